@@ -1,0 +1,1 @@
+//! lms200-serial (under construction).

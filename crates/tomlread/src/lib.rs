@@ -1,0 +1,1 @@
+//! tomlread (under construction).
