@@ -1,1 +1,63 @@
-//! sim (under construction).
+//! The simulated SICK LMS 200: a tilted scanner on a moving vehicle, cast
+//! ray by ray against the world's geometry.
+//!
+//! What it reproduces of the real device:
+//!
+//! - every variant (180° at 1° or 0.5°, 100° at 1°, 0.5° or 0.25°), values in
+//!   ascending angle, 0.5° and 0.25° built from two or four interlaced mirror
+//!   turns of 13.32 ms, each value at its own time and so from its own
+//!   sensor pose while the vehicle moves;
+//! - ranges quantised to the units (1 mm to 8.183 m, 10 mm to 81.83 m), no
+//!   echo beyond them, and a shorter reach on dark surfaces
+//!   (10 m at 10 % remission, growing with the square root of remission);
+//! - the datasheet's noise: σ = 5 mm per shot plus a systematic error within
+//!   ±15 mm that belongs to the device (its seed) and so does not average
+//!   out over shots of the same target;
+//! - glass that returns the beam, lets it through to what lies behind, or
+//!   mirrors it, with probabilities that depend on the angle of incidence;
+//!   and sunlight that dazzles (0x1FFE);
+//! - ground truth per beam: what it hit and the noise-free range.
+//!
+//! Every random draw is a pure function of (seed, scan, beam, purpose): the
+//! same seed gives the same bytes on any machine and thread count.
+//!
+//! The geometry comes through the [`Caster`] trait: rapier colliders of a
+//! [`world::World`] by default, an [`AnalyticScene`] for reference tests, or
+//! any faster caster. Beams are thin rays: the 4.4 mrad divergence and the
+//! mixed pixels it causes at edges are not modelled yet (a caster that
+//! returns several sub-ray hits per beam is where they would go).
+//!
+//! ```
+//! use nalgebra::Point3;
+//! use scan::{Mount, Pose2, Reading, Scan, ScanSource, Units, Variant};
+//! use sim::{AnalyticScene, Drive, LaserConfig, NoiseModel, Optics, OdometryModel, SimSource};
+//!
+//! // A bare floor, the seed paper's mount: 12° down at 1.1 m.
+//! let floor = AnalyticScene { floor: Some(Optics { remission: 0.5, glass: None }), bodies: vec![] };
+//! let mount = Mount::from_tilt_height_deg(12.0, 1.1).unwrap();
+//! let mut laser = LaserConfig::new(Variant::FOV180_RES05, Units::Mm, mount, 7);
+//! laser.noise = NoiseModel::off();
+//! let drive = Drive::stationary(Pose2::default());
+//! let mut source = SimSource::new(floor, laser, drive, OdometryModel::default(), Some(0.0));
+//!
+//! let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
+//! assert!(source.next_scan(&mut scan).unwrap());
+//! // The centre beam (90°) meets the floor at H / sin θ = 5.291 m.
+//! assert_eq!(scan.beams[180].reading, Reading::Range(5.291));
+//! // The beam at 30° would reach the floor beyond 8.183 m: no echo.
+//! assert_eq!(scan.beams[60].reading, Reading::NoEcho);
+//! ```
+
+mod analytic;
+mod caster;
+mod drive;
+mod laser;
+pub mod rng;
+mod source;
+mod world_caster;
+
+pub use analytic::{AnalyticScene, Body, Shape};
+pub use caster::{CastHit, Caster, GlassOptics, GlassOutcome, Optics};
+pub use drive::{DEFAULT_TURN_RATE_RAD_S, Drive, DriveError, Odometry, OdometryModel};
+pub use laser::{LaserConfig, Lms200Sim, MAX_GLASS_EVENTS, NoiseModel, RANGE_AT_10_PERCENT_M, Sun};
+pub use source::SimSource;

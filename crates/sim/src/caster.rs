@@ -1,0 +1,110 @@
+//! The seam between the simulated scanner and the geometry it looks at.
+//!
+//! The scanner asks a [`Caster`] for the first surface along a ray and what
+//! that surface is made of; the world's rapier colliders answer by default,
+//! and anything faster (a GPU caster, a voxel grid) can take their place by
+//! implementing the same trait.
+
+use nalgebra::{Point3, Vector3};
+use scan::HitTruth;
+
+/// How a glass pane treats a beam, as probabilities that depend on the
+/// angle of incidence φ (0 = along the normal):
+///
+/// - return to the sensor: `diffuse_return + return_at_normal · exp(−(φ / return_width)²)`
+///   (a specular flash near normal incidence, plus the faint scatter of dirt),
+/// - mirror the beam: `mirror_at_grazing · (φ / 90°)²` of what is left,
+/// - otherwise pass through to whatever lies behind.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct GlassOptics {
+    /// Peak specular return at normal incidence, 0..1.
+    pub return_at_normal: f64,
+    /// Angular width of the specular return, radians.
+    pub return_width_rad: f64,
+    /// Return at any angle (dust, coatings), 0..1.
+    pub diffuse_return: f64,
+    /// Share of the non-returned light mirrored at grazing incidence, 0..1.
+    pub mirror_at_grazing: f64,
+}
+
+/// What a glass pane did with one beam.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum GlassOutcome {
+    /// The pane itself returned the beam.
+    Return,
+    /// The beam went through to what lies behind.
+    Transmit,
+    /// The pane mirrored the beam.
+    Mirror,
+}
+
+impl GlassOptics {
+    /// The probabilities (return, mirror, transmit) at incidence `phi_rad`.
+    pub fn probabilities(&self, phi_rad: f64) -> (f64, f64, f64) {
+        let phi = phi_rad.abs().min(std::f64::consts::FRAC_PI_2);
+        let width = self.return_width_rad.max(1e-9);
+        let ret = (self.diffuse_return + self.return_at_normal * (-(phi / width).powi(2)).exp())
+            .clamp(0.0, 1.0);
+        let grazing = phi / std::f64::consts::FRAC_PI_2;
+        let mirror =
+            ((1.0 - ret) * self.mirror_at_grazing * grazing * grazing).clamp(0.0, 1.0 - ret);
+        (ret, mirror, 1.0 - ret - mirror)
+    }
+
+    /// The outcome for a uniform draw `u` in [0, 1).
+    pub fn outcome(&self, phi_rad: f64, u: f64) -> GlassOutcome {
+        let (ret, mirror, _) = self.probabilities(phi_rad);
+        if u < ret {
+            GlassOutcome::Return
+        } else if u < ret + mirror {
+            GlassOutcome::Mirror
+        } else {
+            GlassOutcome::Transmit
+        }
+    }
+}
+
+/// The optical properties of a surface.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Optics {
+    /// Diffuse reflectivity, 0..1 (above 1 for retro-reflectors).
+    pub remission: f64,
+    /// Set for glass.
+    pub glass: Option<GlassOptics>,
+}
+
+/// The first surface along a ray.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct CastHit<K> {
+    /// Distance from the ray's origin, metres.
+    pub range_m: f64,
+    /// Where the ray met the surface.
+    pub point: Point3<f64>,
+    /// The surface normal there, unit length, facing the ray.
+    pub normal: Vector3<f64>,
+    /// What the surface belongs to.
+    pub truth: HitTruth,
+    /// What it is made of.
+    pub optics: Optics,
+    /// The collider hit, to step past it when a beam goes through or off glass.
+    pub key: K,
+}
+
+/// Geometry that answers ray casts.
+pub trait Caster {
+    /// Names one collider, so a continued ray can skip it.
+    type Key: Copy + Eq;
+
+    /// The first surface along the ray from `origin` in the unit direction
+    /// `dir` within `max_range_m`, skipping the collider `exclude`.
+    fn cast(
+        &self,
+        origin: &Point3<f64>,
+        dir: &Vector3<f64>,
+        max_range_m: f64,
+        exclude: Option<Self::Key>,
+    ) -> Option<CastHit<Self::Key>>;
+
+    /// Moves whatever moves (people) to where it is at `t_s`.
+    fn set_time(&mut self, t_s: f64);
+}

@@ -1,0 +1,315 @@
+//! The vehicle's motion: along a path of waypoints at a speed, turning on
+//! the spot at the corners, and the odometry it reports, which may drift.
+
+use scan::{Pose2, wrap_angle};
+
+use crate::rng::{self, Purpose};
+
+/// A path the vehicle cannot drive.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DriveError {
+    /// No waypoint at all.
+    #[error("a path needs at least one waypoint")]
+    Empty,
+    /// A speed or turn rate that is not a positive number.
+    #[error("the {what} must be a positive number, not {value}")]
+    NotPositive {
+        /// Which quantity.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A waypoint that is not a finite point.
+    #[error("waypoint {index} is not a finite point")]
+    NotFinite {
+        /// Its position in the path.
+        index: usize,
+    },
+}
+
+#[derive(Copy, Clone, Debug, PartialEq)]
+enum Leg {
+    /// Turning on the spot at (x, y) from one heading to another.
+    Turn { x: f64, y: f64, from: f64, by: f64 },
+    /// Driving straight from one point to another.
+    Straight {
+        from: [f64; 2],
+        to: [f64; 2],
+        yaw: f64,
+    },
+}
+
+/// Timed motion along waypoints: straight legs at `speed_mps`, turns on the
+/// spot at `turn_rate_rad_s`. The vehicle starts at the first waypoint facing
+/// the second (or `start_yaw` when given) and stops at the last.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Drive {
+    legs: Vec<(f64, f64, Leg)>,
+    start: Pose2,
+    end: Pose2,
+    duration_s: f64,
+    length_m: f64,
+}
+
+/// The default turn rate on the spot: 90° a second.
+pub const DEFAULT_TURN_RATE_RAD_S: f64 = std::f64::consts::FRAC_PI_2;
+
+impl Drive {
+    /// A vehicle standing still at `pose` for ever.
+    pub fn stationary(pose: Pose2) -> Drive {
+        Drive {
+            legs: Vec::new(),
+            start: pose,
+            end: pose,
+            duration_s: 0.0,
+            length_m: 0.0,
+        }
+    }
+
+    /// Motion along `waypoints`.
+    pub fn along(
+        waypoints: &[[f64; 2]],
+        speed_mps: f64,
+        turn_rate_rad_s: f64,
+        start_yaw: Option<f64>,
+    ) -> Result<Drive, DriveError> {
+        check_positive("speed", speed_mps)?;
+        check_positive("turn rate", turn_rate_rad_s)?;
+        let first = *waypoints.first().ok_or(DriveError::Empty)?;
+        if let Some(index) = waypoints
+            .iter()
+            .position(|p| !p[0].is_finite() || !p[1].is_finite())
+        {
+            return Err(DriveError::NotFinite { index });
+        }
+        let mut yaw = start_yaw.unwrap_or_else(|| first_heading(waypoints));
+        let start = Pose2::new(first[0], first[1], yaw);
+        let (mut t, mut length_m) = (0.0, 0.0);
+        let mut legs = Vec::new();
+        for pair in waypoints.windows(2) {
+            let (from, to) = (pair[0], pair[1]);
+            let dist = (to[0] - from[0]).hypot(to[1] - from[1]);
+            if dist < 1e-9 {
+                continue;
+            }
+            let heading = (to[1] - from[1]).atan2(to[0] - from[0]);
+            let by = wrap_angle(heading - yaw);
+            if by.abs() > 1e-9 {
+                let dt = by.abs() / turn_rate_rad_s;
+                legs.push((
+                    t,
+                    t + dt,
+                    Leg::Turn {
+                        x: from[0],
+                        y: from[1],
+                        from: yaw,
+                        by,
+                    },
+                ));
+                t += dt;
+            }
+            let dt = dist / speed_mps;
+            legs.push((
+                t,
+                t + dt,
+                Leg::Straight {
+                    from,
+                    to,
+                    yaw: heading,
+                },
+            ));
+            t += dt;
+            length_m += dist;
+            yaw = heading;
+        }
+        let last = waypoints[waypoints.len() - 1];
+        Ok(Drive {
+            legs,
+            start,
+            end: Pose2::new(last[0], last[1], yaw),
+            duration_s: t,
+            length_m,
+        })
+    }
+
+    /// The true pose at time `t_s` (held at the ends outside the motion).
+    pub fn pose_at(&self, t_s: f64) -> Pose2 {
+        if self.legs.is_empty() || t_s <= 0.0 || t_s.is_nan() {
+            return self.start;
+        }
+        let i = self.legs.partition_point(|(_, end, _)| *end < t_s);
+        let Some(&(t0, t1, leg)) = self.legs.get(i) else {
+            return self.end;
+        };
+        let f = if t1 > t0 {
+            ((t_s - t0) / (t1 - t0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        match leg {
+            Leg::Turn { x, y, from, by } => Pose2::new(x, y, wrap_angle(from + by * f)),
+            Leg::Straight { from, to, yaw } => Pose2::new(
+                from[0] + (to[0] - from[0]) * f,
+                from[1] + (to[1] - from[1]) * f,
+                yaw,
+            ),
+        }
+    }
+
+    /// How long the motion takes, seconds.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// The path's length, metres.
+    pub fn length_m(&self) -> f64 {
+        self.length_m
+    }
+
+    /// Where the motion ends.
+    pub fn end(&self) -> Pose2 {
+        self.end
+    }
+}
+
+fn check_positive(what: &'static str, value: f64) -> Result<(), DriveError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(DriveError::NotPositive { what, value })
+    }
+}
+
+fn first_heading(waypoints: &[[f64; 2]]) -> f64 {
+    let first = waypoints[0];
+    waypoints
+        .iter()
+        .find(|p| (p[0] - first[0]).hypot(p[1] - first[1]) > 1e-9)
+        .map_or(0.0, |p| (p[1] - first[1]).atan2(p[0] - first[0]))
+}
+
+/// How the odometry errs.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct OdometryModel {
+    /// Relative error of the distance travelled (0.01 = 1 % too long).
+    pub scale_error: f64,
+    /// Heading drift per metre travelled, radians.
+    pub yaw_drift_rad_per_m: f64,
+    /// Random heading error per metre, σ in radians (a random walk).
+    pub yaw_noise_rad_per_sqrt_m: f64,
+}
+
+impl OdometryModel {
+    /// True when the odometry is exact.
+    pub fn is_exact(&self) -> bool {
+        *self == OdometryModel::default()
+    }
+}
+
+/// Odometry integrated from the true motion with the model's errors; the
+/// noise is drawn per update from the seed, so a run is reproducible.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Odometry {
+    model: OdometryModel,
+    seed: u64,
+    step: u64,
+    last_true: Pose2,
+    pose: Pose2,
+}
+
+impl Odometry {
+    /// Odometry that starts where the vehicle truly is.
+    pub fn new(model: OdometryModel, seed: u64, start: Pose2) -> Odometry {
+        Odometry {
+            model,
+            seed,
+            step: 0,
+            last_true: start,
+            pose: start,
+        }
+    }
+
+    /// Advances to the vehicle's new true pose and returns the odometry's.
+    pub fn advance(&mut self, true_pose: Pose2) -> Pose2 {
+        if self.model.is_exact() {
+            self.last_true = true_pose;
+            self.pose = true_pose;
+            return true_pose;
+        }
+        let delta = self.last_true.inverse().compose(&true_pose);
+        let dist = delta.x.hypot(delta.y);
+        let noise = rng::normal(self.seed, self.step, 0, Purpose::Odometry);
+        let scale = 1.0 + self.model.scale_error;
+        let yaw_error = self.model.yaw_drift_rad_per_m * dist
+            + self.model.yaw_noise_rad_per_sqrt_m * dist.sqrt() * noise;
+        let measured = Pose2::new(delta.x * scale, delta.y * scale, delta.yaw + yaw_error);
+        self.pose = self.pose.compose(&measured);
+        self.last_true = true_pose;
+        self.step += 1;
+        self.pose
+    }
+
+    /// The odometry's pose now.
+    pub fn pose(&self) -> Pose2 {
+        self.pose
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn a_straight_drive_is_at_speed_times_time() {
+        let d = Drive::along(&[[0.0, 0.0], [10.0, 0.0]], 0.5, 1.0, None).unwrap();
+        assert_eq!(d.duration_s(), 20.0);
+        let p = d.pose_at(3.0);
+        assert!((p.x - 1.5).abs() < 1e-12 && p.y == 0.0 && p.yaw == 0.0);
+        assert_eq!(d.pose_at(99.0), Pose2::new(10.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn corners_are_turned_on_the_spot() {
+        let d = Drive::along(&[[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]], 1.0, FRAC_PI_2, None).unwrap();
+        // 1 s straight, 1 s turning 90°, 2 s straight.
+        assert!((d.duration_s() - 4.0).abs() < 1e-12);
+        let mid_turn = d.pose_at(1.5);
+        assert!((mid_turn.x - 1.0).abs() < 1e-12 && (mid_turn.yaw - FRAC_PI_2 / 2.0).abs() < 1e-12);
+        let p = d.pose_at(3.0);
+        assert!((p.x - 1.0).abs() < 1e-12 && (p.y - 1.0).abs() < 1e-12);
+        assert!((d.length_m() - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_paths_are_refused() {
+        assert_eq!(Drive::along(&[], 1.0, 1.0, None), Err(DriveError::Empty));
+        assert!(matches!(
+            Drive::along(&[[0.0, 0.0]], 0.0, 1.0, None),
+            Err(DriveError::NotPositive { .. })
+        ));
+        assert!(matches!(
+            Drive::along(&[[0.0, 0.0], [f64::NAN, 1.0]], 1.0, 1.0, None),
+            Err(DriveError::NotFinite { index: 1 })
+        ));
+    }
+
+    #[test]
+    fn exact_odometry_follows_the_truth_and_drift_accumulates() {
+        let d = Drive::along(&[[0.0, 0.0], [10.0, 0.0]], 1.0, 1.0, None).unwrap();
+        let mut exact = Odometry::new(OdometryModel::default(), 1, d.pose_at(0.0));
+        let model = OdometryModel {
+            scale_error: 0.02,
+            yaw_drift_rad_per_m: 0.0,
+            yaw_noise_rad_per_sqrt_m: 0.0,
+        };
+        let mut long = Odometry::new(model, 1, d.pose_at(0.0));
+        for k in 1..=100 {
+            let truth = d.pose_at(k as f64 * 0.1);
+            assert_eq!(exact.advance(truth), truth);
+            long.advance(truth);
+        }
+        // 2 % long over 10 m.
+        assert!((long.pose().x - 10.2).abs() < 1e-9, "{:?}", long.pose());
+    }
+}

@@ -1,0 +1,441 @@
+//! The simulated LMS 200 against geometry worked out by hand, on analytic
+//! scenes (independent of rapier).
+
+use nalgebra::{Point3, Vector3};
+use scan::{HitTruth, MIRROR_TURN_S, Mount, Pose2, Reading, Scan, ScanSource, Units, Variant};
+use sim::{
+    AnalyticScene, Body, Drive, GlassOptics, LaserConfig, Lms200Sim, NoiseModel, OdometryModel,
+    Optics, Shape, SimSource, Sun,
+};
+
+const PAINT: Optics = Optics {
+    remission: 0.8,
+    glass: None,
+};
+
+fn floor_only() -> AnalyticScene {
+    AnalyticScene {
+        floor: Some(Optics {
+            remission: 0.5,
+            glass: None,
+        }),
+        bodies: vec![],
+    }
+}
+
+fn wall_box(x: f64, remission: f64) -> Body {
+    Body {
+        shape: Shape::Box {
+            min: Point3::new(x, -20.0, 0.0),
+            max: Point3::new(x + 0.2, 20.0, 3.0),
+        },
+        truth: HitTruth::Obstacle(0),
+        optics: Optics {
+            remission,
+            glass: None,
+        },
+    }
+}
+
+fn laser(
+    variant: Variant,
+    units: Units,
+    tilt_deg: f64,
+    height_m: f64,
+    seed: u64,
+    noise: bool,
+) -> LaserConfig {
+    let mount = Mount::from_tilt_height_deg(tilt_deg, height_m).unwrap();
+    let mut config = LaserConfig::new(variant, units, mount, seed);
+    if !noise {
+        config.noise = NoiseModel::off();
+    }
+    config
+}
+
+fn one_scan(scene: AnalyticScene, config: LaserConfig, pose: Pose2) -> Scan {
+    scan_at(scene, config, Drive::stationary(pose), 0)
+}
+
+fn scan_at(scene: AnalyticScene, config: LaserConfig, drive: Drive, skip: usize) -> Scan {
+    let mut source = SimSource::new(scene, config, drive, OdometryModel::default(), None);
+    let mut scan = Scan::with_variant(config.variant, config.units);
+    for _ in 0..=skip {
+        source.next_scan(&mut scan).unwrap();
+    }
+    scan
+}
+
+#[test]
+fn on_a_bare_floor_each_beam_reads_h_over_sin_alpha_sin_theta_up_to_the_limit() {
+    let (theta, h) = (12f64.to_radians(), 1.1);
+    let scan = one_scan(
+        floor_only(),
+        laser(Variant::FOV180_RES05, Units::Mm, 12.0, h, 1, false),
+        Pose2::default(),
+    );
+    assert_eq!(scan.beams.len(), 361);
+    let mut echoes = 0;
+    for (i, beam) in scan.beams.iter().enumerate() {
+        let alpha = (i as f64 * 0.5).to_radians();
+        assert!((beam.angle_rad - alpha).abs() < 1e-12);
+        let expected = h / (alpha.sin() * theta.sin());
+        match beam.reading {
+            Reading::Range(r) => {
+                echoes += 1;
+                assert!(
+                    (r - expected).abs() <= 0.0005 + 1e-9,
+                    "beam {i}: {r} vs {expected}"
+                );
+            }
+            Reading::NoEcho => assert!(
+                alpha.sin() < 1e-9 || expected > 8.1825,
+                "beam {i}: {expected}"
+            ),
+            other => panic!("beam {i}: {other:?}"),
+        }
+    }
+    // sin α ≥ 1.1 / (8.183 · sin 12°) for α in about [40.3°, 139.7°]: 199 values.
+    assert_eq!(echoes, 199);
+    assert_eq!(scan.beams[180].reading, Reading::Range(5.291));
+    assert!(
+        scan.truth
+            .iter()
+            .filter(|t| t.hit == HitTruth::Floor)
+            .count()
+            >= 199
+    );
+}
+
+#[test]
+fn a_wall_ahead_of_a_horizontal_scanner_reads_d_over_sin_alpha() {
+    let scene = AnalyticScene {
+        floor: Some(PAINT),
+        bodies: vec![wall_box(3.0, 0.8)],
+    };
+    let scan = one_scan(
+        scene,
+        laser(Variant::FOV180_RES1, Units::Mm, 0.0, 0.5, 1, false),
+        Pose2::new(0.5, 0.0, 0.0),
+    );
+    for (i, beam) in scan.beams.iter().enumerate().skip(30).take(121) {
+        let alpha = (i as f64).to_radians();
+        let expected = 2.5 / alpha.sin();
+        let r = beam.reading.range_m().unwrap();
+        assert!(
+            (r - expected).abs() <= 0.0005 + 1e-9,
+            "beam {i}: {r} vs {expected}"
+        );
+        assert_eq!(scan.truth[i].hit, HitTruth::Obstacle(0));
+        assert!((scan.truth[i].range_m.unwrap() - expected).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_thin_pole_between_whole_degrees_is_missed_at_1_degree_and_hit_at_a_quarter() {
+    // A 2 cm pole 5 m out at 90.5°: the 1° beams at 90° and 91° pass 4.4 cm
+    // either side of its axis; the 0.25° variant has a beam on it.
+    let alpha = 90.5f64.to_radians();
+    let (px, py) = (5.0 * alpha.sin(), -5.0 * alpha.cos());
+    let scene = || AnalyticScene {
+        floor: None,
+        bodies: vec![Body {
+            shape: Shape::Cylinder {
+                x: px,
+                y: py,
+                radius: 0.01,
+                z_min: 0.0,
+                z_max: 2.0,
+            },
+            truth: HitTruth::Obstacle(9),
+            optics: PAINT,
+        }],
+    };
+    let hits = |variant| {
+        let scan = one_scan(
+            scene(),
+            laser(variant, Units::Mm, 0.0, 1.0, 1, false),
+            Pose2::default(),
+        );
+        scan.truth
+            .iter()
+            .filter(|t| t.hit == HitTruth::Obstacle(9))
+            .count()
+    };
+    assert_eq!(hits(Variant::FOV180_RES1), 0);
+    assert_eq!(hits(Variant::FOV100_RES1), 0);
+    assert_eq!(hits(Variant::FOV100_RES025), 1);
+    assert_eq!(hits(Variant::FOV180_RES05), 1);
+}
+
+#[test]
+fn interlaced_values_carry_their_own_turn_times() {
+    let scan = one_scan(
+        floor_only(),
+        laser(Variant::FOV100_RES025, Units::Mm, 12.0, 1.1, 1, false),
+        Pose2::default(),
+    );
+    for (i, beam) in scan.beams.iter().enumerate() {
+        let angle_deg = 40.0 + 0.25 * i as f64;
+        let turn = (i % 4) as f64;
+        let expected = (turn + angle_deg / 360.0) * MIRROR_TURN_S;
+        assert!((beam.t_s - expected).abs() < 1e-12, "value {i}");
+    }
+    // Neighbours lie a whole turn apart in time, and a full scan takes 53.28 ms.
+    assert!(
+        (scan.beams[241].t_s - scan.beams[240].t_s - MIRROR_TURN_S * (1.0 + 0.25 / 360.0)).abs()
+            < 1e-12
+    );
+    assert!(scan.beams.iter().all(|b| b.t_s < 4.0 * MIRROR_TURN_S));
+}
+
+#[test]
+fn each_value_is_measured_from_the_pose_the_vehicle_had_at_its_own_time() {
+    // Driving at 2 m/s towards a wall: the 90.5° value, measured one turn
+    // after the 90° one, reads 2 m/s × 13.32 ms ≈ 26.6 mm shorter (less the
+    // tiny 1/ sin 90.5° stretch).
+    let scene = AnalyticScene {
+        floor: None,
+        bodies: vec![wall_box(6.0, 0.8)],
+    };
+    let drive = Drive::along(&[[0.0, 0.0], [4.0, 0.0]], 2.0, 1.0, None).unwrap();
+    let config = laser(Variant::FOV180_RES05, Units::Mm, 0.0, 0.5, 1, false);
+    let scan = scan_at(scene, config, drive.clone(), 3);
+    let at = |i: usize| {
+        let b = &scan.beams[i];
+        let x = drive.pose_at(b.t_s).x;
+        ((6.0 - x) / b.angle_rad.sin(), b.reading.range_m().unwrap())
+    };
+    for i in [179, 180, 181, 182] {
+        let (expected, r) = at(i);
+        assert!(
+            (r - expected).abs() <= 0.0005 + 1e-9,
+            "value {i}: {r} vs {expected}"
+        );
+    }
+    let (r180, r181) = (at(180).1, at(181).1);
+    assert!(((r180 - r181) - 0.0266).abs() < 0.0015, "{r180} {r181}");
+}
+
+#[test]
+fn noise_has_sigma_5_mm_and_a_device_bias_that_does_not_average_out() {
+    let config = laser(Variant::FOV180_RES05, Units::Mm, 12.0, 1.1, 42, true);
+    let device = Lms200Sim::new(config);
+    let mut source = SimSource::new(
+        floor_only(),
+        config,
+        Drive::stationary(Pose2::default()),
+        OdometryModel::default(),
+        Some(1e9),
+    );
+    let mut scan = Scan::with_variant(config.variant, config.units);
+    let true_centre = 1.1 / 12f64.to_radians().sin();
+    let mut errors = Vec::new();
+    let mut all_beam_errors = Vec::new();
+    for _ in 0..4000 {
+        source.next_scan(&mut scan).unwrap();
+        errors.push(scan.beams[180].reading.range_m().unwrap() - true_centre);
+        for (beam, truth) in scan.beams.iter().zip(&scan.truth) {
+            if let (Some(r), Some(t)) = (beam.reading.range_m(), truth.range_m) {
+                all_beam_errors.push(r - t);
+            }
+        }
+    }
+    let n = errors.len() as f64;
+    let mean = errors.iter().sum::<f64>() / n;
+    let sd = (errors.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / n).sqrt();
+    // σ of one shot ≈ 5 mm (quantisation to 1 mm adds 0.29 mm in quadrature).
+    assert!((sd - 0.005).abs() < 0.0004, "sd {sd}");
+    // The mean of 4000 shots of one target converges on the device's
+    // systematic error there, not on zero, and that stays within ±15 mm.
+    let bias = device.systematic_error_m(true_centre);
+    assert!(bias.abs() <= 0.015);
+    assert!((mean - bias).abs() < 0.0005, "mean {mean} bias {bias}");
+    let m = all_beam_errors.len() as f64;
+    let overall = all_beam_errors.iter().sum::<f64>() / m;
+    assert!(overall.abs() <= 0.015, "{overall}");
+    // Another device (seed) errs differently.
+    let other = Lms200Sim::new(laser(Variant::FOV180_RES05, Units::Mm, 12.0, 1.1, 43, true));
+    assert_ne!(other.systematic_error_m(true_centre), bias);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_scan_and_another_seed_another() {
+    let make = |seed| {
+        one_scan(
+            floor_only(),
+            laser(Variant::FOV180_RES05, Units::Mm, 12.0, 1.1, seed, true),
+            Pose2::default(),
+        )
+    };
+    let (a, b, c) = (make(5), make(5), make(6));
+    assert_eq!(a, b);
+    assert_ne!(a.beams, c.beams);
+}
+
+fn glass_pane(x: f64, optics: GlassOptics) -> Body {
+    Body {
+        shape: Shape::Box {
+            min: Point3::new(x, -20.0, 0.0),
+            max: Point3::new(x + 0.01, 20.0, 3.0),
+        },
+        truth: HitTruth::Obstacle(1),
+        optics: Optics {
+            remission: 0.05,
+            glass: Some(optics),
+        },
+    }
+}
+
+#[test]
+fn glass_returns_passes_or_mirrors_as_often_as_its_optics_say() {
+    let optics = GlassOptics {
+        return_at_normal: 0.6,
+        return_width_rad: 10f64.to_radians(),
+        diffuse_return: 0.05,
+        mirror_at_grazing: 0.5,
+    };
+    // A pane 2 m ahead, a back wall 5 m ahead: the 90° beam meets the pane at
+    // normal incidence, the 45° beam at 45°.
+    let scene = || AnalyticScene {
+        floor: None,
+        bodies: vec![glass_pane(2.0, optics), wall_box(5.0, 0.8)],
+    };
+    let config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 3, false);
+    let mut source = SimSource::new(
+        scene(),
+        config,
+        Drive::stationary(Pose2::default()),
+        OdometryModel::default(),
+        Some(1e9),
+    );
+    let mut scan = Scan::with_variant(config.variant, config.units);
+    let shots = 6000;
+    let mut counts = [[0usize; 3]; 2];
+    for _ in 0..shots {
+        source.next_scan(&mut scan).unwrap();
+        for (slot, beam) in [(0, 90usize), (1, 45)] {
+            let alpha = (beam as f64).to_radians();
+            let to_pane = 2.0 / alpha.sin();
+            let to_wall = 5.0 / alpha.sin();
+            let r = scan.truth[beam].range_m;
+            match r {
+                Some(r) if (r - to_pane).abs() < 1e-6 => counts[slot][0] += 1,
+                Some(r) if (r - to_wall).abs() < 1e-6 => counts[slot][2] += 1,
+                // A mirrored beam travels back and is lost (no echo within
+                // range) or meets nothing: both count as mirrored.
+                _ => counts[slot][1] += 1,
+            }
+        }
+    }
+    for (slot, phi) in [(0, 0.0f64), (1, 45f64.to_radians())] {
+        let (p_ret, p_mirror, p_through) = optics.probabilities(phi);
+        for (k, p) in [p_ret, p_mirror, p_through].into_iter().enumerate() {
+            let observed = counts[slot][k] as f64 / shots as f64;
+            let sd = (p * (1.0 - p) / shots as f64).sqrt();
+            assert!(
+                (observed - p).abs() <= 4.0 * sd + 1e-3,
+                "φ={phi} outcome {k}: {observed} vs {p}"
+            );
+        }
+    }
+    // At normal incidence glass mostly returns; at 45° it mostly lets the beam through.
+    assert!(counts[0][0] > counts[0][2]);
+    assert!(counts[1][2] > counts[1][0]);
+}
+
+#[test]
+fn a_mirrored_beam_reports_the_path_length_to_what_it_saw_in_the_mirror() {
+    // The 45° beam heads for (+x, −y) and meets a pane at x = 2 at (2, −2)
+    // after 2√2 m. The pane never returns and mirrors (45°/90°)² = 25 % of
+    // beams; a mirrored beam heads for (−x, −y) and meets a side wall at
+    // y = −3 after another √2 m, so the device reads 3√2 m.
+    let optics = GlassOptics {
+        return_at_normal: 0.0,
+        return_width_rad: 0.1,
+        diffuse_return: 0.0,
+        mirror_at_grazing: 1.0,
+    };
+    let side = Body {
+        shape: Shape::Box {
+            min: Point3::new(-20.0, -3.2, 0.0),
+            max: Point3::new(1.999, -3.0, 3.0),
+        },
+        truth: HitTruth::Obstacle(2),
+        optics: PAINT,
+    };
+    let scene = AnalyticScene {
+        floor: None,
+        bodies: vec![glass_pane(2.0, optics), side],
+    };
+    let config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 11, false);
+    let mut source = SimSource::new(
+        scene,
+        config,
+        Drive::stationary(Pose2::default()),
+        OdometryModel::default(),
+        Some(1e9),
+    );
+    let mut scan = Scan::with_variant(config.variant, config.units);
+    let mut mirrored = 0;
+    for _ in 0..400 {
+        source.next_scan(&mut scan).unwrap();
+        if scan.truth[45].hit == HitTruth::Obstacle(2) {
+            mirrored += 1;
+            let r = scan.truth[45].range_m.unwrap();
+            assert!((r - 3.0 * 2f64.sqrt()).abs() < 1e-6, "{r}");
+            assert!((scan.beams[45].reading.range_m().unwrap() - r).abs() < 0.0006);
+        }
+    }
+    // At 45° the mirror law gives (45/90)² = 25 %.
+    assert!((60..=140).contains(&mirrored), "{mirrored}");
+}
+
+#[test]
+fn dark_surfaces_return_only_from_nearer() {
+    // 4 % remission reaches 10 m · sqrt(0.4) = 6.32 m.
+    let dark_at = |x| AnalyticScene {
+        floor: None,
+        bodies: vec![wall_box(x, 0.04)],
+    };
+    let config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 1, false);
+    let near = one_scan(dark_at(6.0), config, Pose2::default());
+    let far = one_scan(dark_at(6.6), config, Pose2::default());
+    assert_eq!(near.beams[90].reading, Reading::Range(6.0));
+    assert_eq!(far.beams[90].reading, Reading::NoEcho);
+    assert_eq!(far.truth[90].hit, HitTruth::Obstacle(0));
+}
+
+#[test]
+fn sunlight_straight_ahead_dazzles_the_beams_that_look_into_it() {
+    let mut config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 1, false);
+    config.sun = Some(Sun {
+        direction: Vector3::x(),
+        half_width_rad: 4.5f64.to_radians(),
+        probability: 1.0,
+    });
+    let scene = AnalyticScene {
+        floor: None,
+        bodies: vec![wall_box(3.0, 0.8)],
+    };
+    let scan = one_scan(scene, config, Pose2::default());
+    for (i, beam) in scan.beams.iter().enumerate() {
+        let dazzled = (i as i64 - 90).abs() <= 4;
+        assert_eq!(beam.reading == Reading::Dazzled, dazzled, "value {i}");
+    }
+}
+
+#[test]
+fn cm_units_quantise_to_10_mm_and_reach_81_83_m() {
+    let scene = AnalyticScene {
+        floor: None,
+        bodies: vec![wall_box(30.004, 5.0)],
+    };
+    let scan = one_scan(
+        scene,
+        laser(Variant::FOV180_RES1, Units::Cm, 0.0, 1.0, 1, false),
+        Pose2::default(),
+    );
+    assert_eq!(scan.beams[90].reading, Reading::Range(30.0));
+    assert_eq!(scan.units, Units::Cm);
+}
