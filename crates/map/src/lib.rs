@@ -1,1 +1,172 @@
-//! map (under construction).
+//! The cowcatcher's world model: scans from a tilted LMS 200 fused into a
+//! scrolling, vehicle-centred 2.5D grid that knows floor, obstacles,
+//! overhangs and drop-offs, and what each means for a robot of a given
+//! height and step height.
+//!
+//! The mapper reads only [`scan::Scan`]: it does not know whether a scan came
+//! from the simulator, the serial driver or a recording.
+//!
+//! ```
+//! use map::{Class, MapConfig, Mapper, synth::{Scene, SceneBox}};
+//! use scan::{Motion, Mount, Pose2, Units, Variant};
+//!
+//! // A 12° mount at 1.1 m; a box 0.6 m high, 3.02 m ahead.
+//! let mount = Mount::from_tilt_height_deg(12.0, 1.1).unwrap();
+//! let scene = Scene {
+//!     boxes: vec![SceneBox::solid([3.02, -0.5, 0.0], [3.3, 0.5, 0.6])],
+//!     ..Scene::default()
+//! };
+//! let mut mapper = Mapper::new(MapConfig::default(), mount).unwrap();
+//! for i in 0..3 {
+//!     let motion = Motion::stationary(Pose2::default(), i as f64 * 0.03);
+//!     let scan = scene.scan(Variant::FOV180_RES05, Units::Mm, &mount, motion, i, i as f64 * 0.03);
+//!     mapper.integrate(&scan);
+//! }
+//! let grid = mapper.grid();
+//! // The centre beam meets the box's face 3.02 m ahead, 1.1 − 3.02 tan 12° = 0.46 m up:
+//! // the box is lethal there.
+//! let face = grid.get(grid.cell_of(3.03, 0.0)).unwrap();
+//! assert_eq!(face.class, Class::Obstacle);
+//! assert!(face.is_lethal());
+//! // The tilted plane meets the floor 1.1 / tan 12° = 5.175 m ahead.
+//! let floor = grid.get(grid.cell_of(5.17, 1.0)).unwrap();
+//! assert_eq!(floor.class, Class::Floor);
+//! assert!(!floor.is_lethal());
+//! ```
+//!
+//! # Frames and transforms
+//!
+//! REP 103 throughout: x forward, y left, z up, the world floor at z = 0.
+//! Each beam has its own time and so its own vehicle pose
+//! (`scan.motion.pose_at(beam.t_s)`); [`sensor_pose_in_world`] composes the
+//! vehicle pose with [`scan::Mount::sensor_to_vehicle`] (the seed paper's
+//! homogeneous matrix, rotation −θ about the lateral axis and H up, with
+//! its y-forward axes renamed), and [`beam_endpoint_world`] puts a range in
+//! the world. [`SensorRig`] is the same computation prepared for many beams.
+//!
+//! # The grid
+//!
+//! [`Grid`] holds `n × n` cells (`n = round(size_m / resolution_m)`,
+//! 320 by default) in one allocation made at start-up. World cell
+//! `(floor(x / res), floor(y / res))` lives in slot `(x mod n, y mod n)`.
+//! Before each scan the window is centred on the vehicle's cell (at the
+//! scan's end); when that cell changed, the window moves by whole cells and
+//! only the slots of the columns and rows that enter are reset. Nothing is
+//! copied and memory does not depend on the distance travelled. A jump of a
+//! whole window or more resets every slot exactly once.
+//!
+//! # The evidence model
+//!
+//! Each cell keeps its evidence and derives its public layers from it after
+//! every change:
+//!
+//! - **Floor**: returns within [`SensorModel::floor_tolerance_m`] above the
+//!   floor (or down to [`SensorModel::drop_tolerance_m`] below it) raise the
+//!   floor confidence; their heights feed the floor's elevation.
+//! - **Spans**: a return above the floor tolerance falls into a height
+//!   interval `[lo, hi]` of the cell: it extends the span it lies within
+//!   [`SensorModel::merge_gap_m`] of, or starts a new one (at most
+//!   [`MAX_SPANS`]; a return far from both when two exist joins the nearer).
+//!   Each span has its own confidence and weighted-mean height. Spans that
+//!   grow into each other merge.
+//! - **Negative evidence**: a beam that passes over a cell between heights
+//!   `za` and `zb` says the cell holds nothing there. It lowers, by
+//!   [`SensorModel::pass_fall`], the confidence of every span it runs
+//!   through: a span `[lo, hi]` is contradicted by a pass reaching
+//!   `[lo − tol, hi − tol]` (tol = [`SensorModel::surface_tolerance_m`]:
+//!   a beam grazing just above a surface it is about to hit says nothing
+//!   against it). The lowest span, when it *stands on the floor* (no floor
+//!   seen in the cell, or its underside within
+//!   [`MapConfig::min_overhang_clearance_m`] of it), is contradicted by any
+//!   pass below its top: a thing standing on the floor and reaching above h
+//!   must fill h. This clears a person who walked away in a few scans. A
+//!   table top is a span high above floor that was seen in the same cell:
+//!   passes beneath it (where the robot would drive) and grazing passes
+//!   above it do not touch it. A span whose confidence reaches 0 is removed.
+//!   A pass counts only where the beam's trace runs at least
+//!   [`SensorModel::min_pass_fraction`] of a cell through it: corner clips,
+//!   and the part of a cell behind a pane the beam went through, say little.
+//! - **Missing floor**: a return more than the drop tolerance below the
+//!   floor means the floor was missing where the beam crossed z = 0: that
+//!   cell (not the one the beam ended in, which may lie under the floor's
+//!   edge) gains drop-off confidence and loses floor confidence; a floor
+//!   return does the opposite. A no-echo beam whose floor point lies
+//!   [`SensorModel::no_echo_margin_m`] within the range limit counts the
+//!   same. No-echo beams also pass (clear) along their length up to their
+//!   floor point or the range limit.
+//!
+//! Every confidence rises by [`SensorModel::hit_rise`] per return and falls
+//! by [`SensorModel::pass_fall`] per contradiction, linearly, clamped to
+//! `0..=`[`SensorModel::max_confidence`] (Oskard's confidence-based
+//! mapping); evidence counts once it reaches
+//! [`SensorModel::occupied_threshold`]. A surface that returns a fraction
+//! `p` of the beams reaching it and lets the others through accumulates when
+//! `p > fall / (rise + fall)`, 0.21 with the defaults: a pane of glass that
+//! returns one beam in three builds up, even where beams cross it obliquely. Elevations are weighted averages
+//! `(w · mean + z) / (w + 1)`, `w` counting returns up to
+//! [`SensorModel::elevation_weight_max`].
+//!
+//! Derived layers ([`Cell`]): the class is [`Class::Obstacle`] when the
+//! lowest confident span stands on the floor, [`Class::DropOff`] when the
+//! drop-off confidence counts (and no obstacle stands there),
+//! [`Class::Overhang`] for a confident span with floor seen beneath it,
+//! [`Class::Floor`] for confident floor and nothing else, and
+//! [`Class::Unknown`] otherwise. The clearance is the lowest confident
+//! span's underside above the floor (0 when it stands on the floor,
+//! infinite when there is none). The cost, for the configured [`Robot`], is
+//! lethal when a confident span reaches above the step height with its
+//! underside below the robot's height, or on a drop-off; free on floor and
+//! under overhangs the robot fits beneath; 1–253 for things below the step
+//! height; unknown where nothing is known. The provenance records the last
+//! evidence (scan, beam, time, sensed height, kind) that raised what the
+//! class rests on.
+//!
+//! # Limitations
+//!
+//! - 2.5D with at most two spans per cell: a third distinct object in one
+//!   cell's column merges with the nearer span, and a span never shrinks
+//!   (only its confidence falls): a person who stood under a table top,
+//!   merged with it, and left takes the table top's span with them until
+//!   the top is seen again.
+//! - Whether something high is an overhang rests on floor seen in the same
+//!   cell, at any time before: something that appears above floor seen
+//!   earlier (a person stepping into view at a distance, first seen at
+//!   their knees) is taken for an overhang until it is seen lower. Space
+//!   under an overhang is assumed free; an obstacle there that no beam
+//!   reached is not known.
+//! - Cells hold confidences, not probabilities, and neighbours are
+//!   independent: there is no inflation by the robot's footprint (the
+//!   planner's job) and no smoothing.
+//! - The floor is the plane z = 0 of the odometry frame: a sloping floor,
+//!   or a vehicle that pitches and rolls, reads as obstacles and drop-offs.
+//!   Drops shallower than the drop tolerance (6 cm by default) are floor.
+//! - A no-echo beam is taken for free space along its length: a surface
+//!   too dark to return within the range limit is cleared.
+//! - Mixed pixels (a spot split across an edge) land between two surfaces
+//!   and make weak spans there; they count once repeated.
+//! - Beams are fused one by one at their own time, but the window scrolls
+//!   once per scan, to the vehicle's cell at the scan's end.
+//! - Poses further than [`MAX_POSITION_M`] from the origin are refused.
+
+mod cell;
+mod config;
+mod grid;
+mod mapper;
+pub mod synth;
+mod transform;
+mod traverse;
+
+pub use cell::{
+    COST_FREE, COST_LETHAL, COST_UNKNOWN, Cell, Class, EvidenceKind, MAX_SPANS, Provenance, Span,
+};
+pub use config::{
+    MAX_CELLS_PER_SIDE, MIN_CELLS_PER_SIDE, MapConfig, MapConfigError, Robot, SensorModel,
+};
+pub use grid::{CellIndex, CellRect, Grid};
+pub use mapper::{IntegrateStats, MAX_POSITION_M, Mapper};
+pub use transform::{
+    BeamRay, SensorRig, beam_endpoint_world, beam_ray_world, sensor_pose_in_world,
+};
+
+#[cfg(test)]
+mod scroll_tests;

@@ -1,0 +1,689 @@
+//! One cell of the map: its evidence, and the layers derived from it.
+
+use crate::config::MapConfig;
+
+/// Cost of a cell the robot can drive on.
+pub const COST_FREE: u8 = 0;
+/// Cost of a cell the robot must not enter.
+pub const COST_LETHAL: u8 = 254;
+/// Cost of a cell nothing is known about.
+pub const COST_UNKNOWN: u8 = 255;
+
+/// The most height spans a cell keeps (see the crate doc).
+pub const MAX_SPANS: usize = 2;
+
+/// What a cell holds, as far as the map can tell.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Class {
+    /// Nothing known: never seen, or only passed over.
+    #[default]
+    Unknown,
+    /// Floor, and nothing on it worth a span.
+    Floor,
+    /// Something standing on the floor (or with no floor seen beneath it).
+    Obstacle,
+    /// Something high with floor seen beneath it: a table top, a fountain.
+    Overhang,
+    /// The floor is missing: a beam went below where it should have been.
+    DropOff,
+}
+
+/// The kind of evidence a [`Provenance`] records.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub enum EvidenceKind {
+    /// No evidence yet.
+    #[default]
+    None,
+    /// A return from the floor.
+    FloorReturn,
+    /// A return from something above the floor.
+    Return,
+    /// A return from below the floor: the floor was missing where the beam crossed it.
+    BelowFloor,
+    /// No echo although the floor should have returned well within range.
+    NoEchoFloorMissing,
+}
+
+/// Why a cell is what it is: the last piece of evidence that raised the
+/// confidence of what the cell's class rests on.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct Provenance {
+    /// What kind of evidence it was.
+    pub evidence: EvidenceKind,
+    /// The scan's index in its stream.
+    pub scan_index: u64,
+    /// The beam's index in the scan.
+    pub beam_index: u32,
+    /// The beam's time, seconds.
+    pub t_s: f64,
+    /// The sensed height, metres: of the return, or of the beam's end for
+    /// a return below the floor; NaN for no echo.
+    pub sensed_height_m: f32,
+}
+
+/// A height interval of a cell that returns came from, with its own
+/// confidence and elevation statistics.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct Span {
+    /// The lowest return, metres above z = 0.
+    pub lo_m: f32,
+    /// The highest return, metres.
+    pub hi_m: f32,
+    /// The weighted mean height of its returns, metres.
+    pub mean_m: f32,
+    /// The weight the mean carries (returns counted up to the cap).
+    pub weight: f32,
+    /// Its confidence.
+    pub confidence: f32,
+}
+
+/// Floor returns of a cell.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+struct Floor {
+    confidence: f32,
+    mean_m: f32,
+    min_m: f32,
+    max_m: f32,
+    weight: f32,
+}
+
+/// The raw evidence of a cell.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+struct Evidence {
+    floor: Floor,
+    drop_confidence: f32,
+    spans: [Span; MAX_SPANS],
+    span_count: u8,
+}
+
+/// One cell: its layers (public fields, derived from its evidence after
+/// every change) and the evidence itself (read through methods).
+///
+/// Two cells are equal when every layer and every piece of evidence is
+/// bit-for-bit identical (so the NaN elevations of unknown cells compare
+/// equal).
+#[derive(Copy, Clone, Debug)]
+pub struct Cell {
+    /// Weighted mean height of the returns the cell's current evidence
+    /// rests on (floor and spans), metres; NaN when there is none.
+    pub elevation_mean_m: f32,
+    /// Lowest such return, metres; NaN when there is none.
+    pub elevation_min_m: f32,
+    /// Highest such return, metres; NaN when there is none.
+    pub elevation_max_m: f32,
+    /// Confidence of what the class rests on; 0 when unknown.
+    pub confidence: f32,
+    /// The geometric class.
+    pub class: Class,
+    /// Height above the floor of the lowest confident thing: 0 for
+    /// something standing on the floor, the underside for an overhang,
+    /// INFINITY when there is nothing.
+    pub clearance_m: f32,
+    /// Traversability for the configured robot: [`COST_FREE`],
+    /// 1..=253 for something below the step height, [`COST_LETHAL`],
+    /// [`COST_UNKNOWN`].
+    pub cost: u8,
+    /// When a beam last reached the cell (passed over it or ended in it),
+    /// seconds; −∞ when never.
+    pub last_seen_s: f64,
+    /// Why the cell is what it is.
+    pub provenance: Provenance,
+    evidence: Evidence,
+}
+
+impl Default for Cell {
+    fn default() -> Cell {
+        Cell {
+            elevation_mean_m: f32::NAN,
+            elevation_min_m: f32::NAN,
+            elevation_max_m: f32::NAN,
+            confidence: 0.0,
+            class: Class::Unknown,
+            clearance_m: f32::INFINITY,
+            cost: COST_UNKNOWN,
+            last_seen_s: f64::NEG_INFINITY,
+            provenance: Provenance::default(),
+            evidence: Evidence::default(),
+        }
+    }
+}
+
+impl PartialEq for Cell {
+    fn eq(&self, other: &Cell) -> bool {
+        self.bits() == other.bits()
+    }
+}
+
+impl Cell {
+    /// True when something is known about the cell (its class is not unknown).
+    pub fn is_known(&self) -> bool {
+        self.class != Class::Unknown
+    }
+
+    /// True when the configured robot must not enter the cell.
+    pub fn is_lethal(&self) -> bool {
+        self.cost == COST_LETHAL
+    }
+
+    /// The height spans of the cell, lowest first.
+    pub fn spans(&self) -> &[Span] {
+        &self.evidence.spans[..usize::from(self.evidence.span_count)]
+    }
+
+    /// The confidence that the floor is there.
+    pub fn floor_confidence(&self) -> f32 {
+        self.evidence.floor.confidence
+    }
+
+    /// The confidence that the floor is missing.
+    pub fn drop_confidence(&self) -> f32 {
+        self.evidence.drop_confidence
+    }
+
+    /// The floor's sensed height, metres, when floor was seen.
+    pub fn floor_height_m(&self) -> Option<f32> {
+        (self.evidence.floor.weight > 0.0).then_some(self.evidence.floor.mean_m)
+    }
+
+    fn bits(&self) -> impl PartialEq + use<> {
+        let e = &self.evidence;
+        let f = &e.floor;
+        let spans = e
+            .spans
+            .map(|s| [s.lo_m, s.hi_m, s.mean_m, s.weight, s.confidence].map(f32::to_bits));
+        let p = &self.provenance;
+        (
+            [
+                self.elevation_mean_m,
+                self.elevation_min_m,
+                self.elevation_max_m,
+                self.confidence,
+                self.clearance_m,
+                f.confidence,
+                f.mean_m,
+                f.min_m,
+                f.max_m,
+                f.weight,
+                e.drop_confidence,
+                p.sensed_height_m,
+            ]
+            .map(f32::to_bits),
+            (self.class, self.cost, e.span_count, spans),
+            (
+                self.last_seen_s.to_bits(),
+                p.evidence,
+                p.scan_index,
+                p.beam_index,
+                p.t_s.to_bits(),
+            ),
+        )
+    }
+}
+
+/// The configuration, boiled down to the numbers the per-cell rules use.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub(crate) struct Rules {
+    pub rise: f32,
+    pub fall: f32,
+    pub max: f32,
+    pub threshold: f32,
+    pub floor_tolerance: f32,
+    pub drop_tolerance: f32,
+    pub surface_tolerance: f32,
+    pub merge_gap: f32,
+    pub weight_max: f32,
+    pub min_overhang_clearance: f32,
+    pub step_height: f32,
+    pub robot_height: f32,
+}
+
+impl Rules {
+    pub fn new(config: &MapConfig) -> Rules {
+        let s = &config.sensor;
+        Rules {
+            rise: s.hit_rise as f32,
+            fall: s.pass_fall as f32,
+            max: s.max_confidence as f32,
+            // Confidences add up in f32 steps: 0.3 + 0.3 − 0.1 must reach 0.5.
+            threshold: s.occupied_threshold as f32 - 1e-4,
+            floor_tolerance: s.floor_tolerance_m as f32,
+            drop_tolerance: s.drop_tolerance_m as f32,
+            surface_tolerance: s.surface_tolerance_m as f32,
+            merge_gap: s.merge_gap_m as f32,
+            weight_max: s.elevation_weight_max as f32,
+            min_overhang_clearance: config.min_overhang_clearance_m as f32,
+            step_height: config.robot.step_height_m as f32,
+            robot_height: config.robot.height_m as f32,
+        }
+    }
+
+    fn raise(&self, c: f32) -> f32 {
+        (c + self.rise).min(self.max)
+    }
+
+    fn lower(&self, c: f32) -> f32 {
+        (c - self.fall).max(0.0)
+    }
+
+    fn weighted(&self, mean: f32, weight: f32, z: f32) -> (f32, f32) {
+        (
+            (mean * weight + z) / (weight + 1.0),
+            (weight + 1.0).min(self.weight_max),
+        )
+    }
+}
+
+/// What a beam said about a cell it ended in, or crossed the floor in.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub(crate) enum Observation {
+    /// A return from height `z`, floor or above.
+    Return(f32),
+    /// The floor should have been here and was not.
+    FloorMissing(EvidenceKind, f32),
+}
+
+impl Cell {
+    /// Fuses a return or a missing floor, refreshes the layers, and records
+    /// the provenance when the evidence supports the class it leads to.
+    pub(crate) fn observe(&mut self, what: Observation, rules: &Rules, mut provenance: Provenance) {
+        let kind = match what {
+            Observation::Return(z) if z <= rules.floor_tolerance => {
+                self.floor_return(z, rules);
+                EvidenceKind::FloorReturn
+            }
+            Observation::Return(z) => {
+                self.span_return(z, rules);
+                EvidenceKind::Return
+            }
+            Observation::FloorMissing(kind, _) => {
+                self.floor_missing(rules);
+                kind
+            }
+        };
+        self.refresh(rules);
+        let supports = match kind {
+            EvidenceKind::FloorReturn => self.class == Class::Floor,
+            EvidenceKind::Return => matches!(self.class, Class::Obstacle | Class::Overhang),
+            EvidenceKind::BelowFloor | EvidenceKind::NoEchoFloorMissing => {
+                self.class == Class::DropOff
+            }
+            EvidenceKind::None => false,
+        };
+        if supports {
+            provenance.evidence = kind;
+            provenance.sensed_height_m = match what {
+                Observation::Return(z) | Observation::FloorMissing(_, z) => z,
+            };
+            self.provenance = provenance;
+        }
+    }
+
+    /// A beam passed over the cell between heights `z_a` and `z_b` (either
+    /// order) on its way to a point at height `z_end`. Lowers the confidence
+    /// of every span the pass runs through (see the crate doc); returns true
+    /// when it did.
+    pub(crate) fn pass(&mut self, z_a: f32, z_b: f32, z_end: f32, rules: &Rules) -> bool {
+        if self.evidence.span_count == 0 {
+            return false;
+        }
+        let (lo, hi) = if z_a <= z_b { (z_a, z_b) } else { (z_b, z_a) };
+        if hi <= rules.floor_tolerance {
+            return false;
+        }
+        let grounded = self.lowest_span_grounded(rules);
+        let mut changed = false;
+        for i in 0..usize::from(self.evidence.span_count) {
+            let s = &mut self.evidence.spans[i];
+            // A beam that ends about as high as the span's top may be grazing
+            // the surface it is about to hit: it must pass clearly below it.
+            let tol = if z_end >= s.hi_m - rules.surface_tolerance {
+                rules.surface_tolerance
+            } else {
+                0.0
+            };
+            let bottom = if i == 0 && grounded {
+                f32::NEG_INFINITY
+            } else {
+                s.lo_m - tol
+            };
+            if hi >= bottom && lo <= s.hi_m - tol {
+                s.confidence = rules.lower(s.confidence);
+                changed = true;
+            }
+        }
+        if changed {
+            self.drop_empty_spans();
+            self.refresh(rules);
+        }
+        changed
+    }
+
+    fn floor_return(&mut self, z: f32, rules: &Rules) {
+        let f = &mut self.evidence.floor;
+        if f.weight == 0.0 {
+            (f.min_m, f.max_m) = (z, z);
+        }
+        f.confidence = rules.raise(f.confidence);
+        (f.mean_m, f.weight) = rules.weighted(f.mean_m, f.weight, z);
+        f.min_m = f.min_m.min(z);
+        f.max_m = f.max_m.max(z);
+        self.evidence.drop_confidence = rules.lower(self.evidence.drop_confidence);
+    }
+
+    fn floor_missing(&mut self, rules: &Rules) {
+        let e = &mut self.evidence;
+        e.drop_confidence = rules.raise(e.drop_confidence);
+        e.floor.confidence = rules.lower(e.floor.confidence);
+        if e.floor.confidence == 0.0 {
+            e.floor = Floor::default();
+        }
+    }
+
+    fn span_return(&mut self, z: f32, rules: &Rules) {
+        let e = &mut self.evidence;
+        let count = usize::from(e.span_count);
+        let near = |s: &Span| z >= s.lo_m - rules.merge_gap && z <= s.hi_m + rules.merge_gap;
+        let target = match e.spans[..count].iter().position(near) {
+            Some(i) => i,
+            None if count < MAX_SPANS => {
+                let at = e.spans[..count]
+                    .iter()
+                    .position(|s| s.lo_m > z)
+                    .unwrap_or(count);
+                e.spans.copy_within(at..count, at + 1);
+                e.spans[at] = Span {
+                    lo_m: z,
+                    hi_m: z,
+                    mean_m: z,
+                    weight: 0.0,
+                    confidence: 0.0,
+                };
+                e.span_count += 1;
+                at
+            }
+            None => nearest_span(&e.spans[..count], z),
+        };
+        let s = &mut e.spans[target];
+        s.lo_m = s.lo_m.min(z);
+        s.hi_m = s.hi_m.max(z);
+        (s.mean_m, s.weight) = rules.weighted(s.mean_m, s.weight, z);
+        s.confidence = rules.raise(s.confidence);
+        self.merge_touching_spans(rules);
+    }
+
+    /// Spans that have grown to within the merge gap of each other become one.
+    fn merge_touching_spans(&mut self, rules: &Rules) {
+        let e = &mut self.evidence;
+        let mut i = 0;
+        while i + 1 < usize::from(e.span_count) {
+            let (a, b) = (e.spans[i], e.spans[i + 1]);
+            if b.lo_m - a.hi_m <= rules.merge_gap {
+                let weight = a.weight + b.weight;
+                e.spans[i] = Span {
+                    lo_m: a.lo_m.min(b.lo_m),
+                    hi_m: a.hi_m.max(b.hi_m),
+                    mean_m: (a.mean_m * a.weight + b.mean_m * b.weight)
+                        / weight.max(f32::MIN_POSITIVE),
+                    weight: weight.min(rules.weight_max),
+                    confidence: a.confidence.max(b.confidence),
+                };
+                let count = usize::from(e.span_count);
+                e.spans.copy_within(i + 2..count, i + 1);
+                e.span_count -= 1;
+            } else {
+                i += 1;
+            }
+        }
+    }
+
+    fn drop_empty_spans(&mut self) {
+        let e = &mut self.evidence;
+        let mut kept = 0;
+        for i in 0..usize::from(e.span_count) {
+            if e.spans[i].confidence > 0.0 {
+                e.spans[kept] = e.spans[i];
+                kept += 1;
+            }
+        }
+        e.span_count = kept as u8;
+    }
+
+    fn floor_seen(&self, rules: &Rules) -> bool {
+        self.evidence.floor.confidence >= rules.threshold
+    }
+
+    fn floor_level(&self) -> f32 {
+        let f = &self.evidence.floor;
+        if f.weight > 0.0 { f.mean_m } else { 0.0 }
+    }
+
+    /// The lowest span stands on the floor unless floor was seen in the cell
+    /// and the span's bottom is at least the overhang clearance above it.
+    fn lowest_span_grounded(&self, rules: &Rules) -> bool {
+        let Some(s) = self.spans().first() else {
+            return false;
+        };
+        !self.floor_seen(rules) || s.lo_m - self.floor_level() < rules.min_overhang_clearance
+    }
+
+    /// Derives the public layers from the evidence.
+    fn refresh(&mut self, rules: &Rules) {
+        self.refresh_elevation();
+        let floor = self.floor_level();
+        let grounded = self.lowest_span_grounded(rules);
+        let e = &self.evidence;
+        let confident = |s: &&Span| s.confidence >= rules.threshold;
+        let spans = &e.spans[..usize::from(e.span_count)];
+        // Only the lowest span can stand on the floor; its underside is the floor then.
+        let underside = |i: usize, s: &Span| {
+            if i == 0 && grounded {
+                0.0
+            } else {
+                s.lo_m - floor
+            }
+        };
+        let lowest = spans.iter().enumerate().find(|(_, s)| confident(s));
+        let dropped = e.drop_confidence >= rules.threshold;
+        let lethal_span = spans
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| confident(s))
+            .any(|(i, s)| {
+                s.hi_m - floor > rules.step_height && underside(i, s) < rules.robot_height
+            });
+        let (class, confidence) = match lowest {
+            Some((i, s)) if i == 0 && grounded => (Class::Obstacle, s.confidence),
+            _ if dropped => (Class::DropOff, e.drop_confidence),
+            Some((_, s)) => (Class::Overhang, s.confidence),
+            None if self.floor_seen(rules) => (Class::Floor, e.floor.confidence),
+            None => (Class::Unknown, 0.0),
+        };
+        self.class = class;
+        self.confidence = confidence;
+        self.clearance_m = lowest.map_or(f32::INFINITY, |(i, s)| underside(i, s).max(0.0));
+        self.cost = match class {
+            Class::Unknown => COST_UNKNOWN,
+            Class::DropOff => COST_LETHAL,
+            _ if lethal_span => COST_LETHAL,
+            Class::Obstacle => {
+                let top = lowest.map_or(0.0, |(_, s)| s.hi_m - floor);
+                low_obstacle_cost(top, rules.step_height)
+            }
+            Class::Floor | Class::Overhang => COST_FREE,
+        };
+    }
+
+    fn refresh_elevation(&mut self) {
+        let e = &self.evidence;
+        let floor = (e.floor.weight > 0.0).then_some((
+            e.floor.mean_m,
+            e.floor.weight,
+            e.floor.min_m,
+            e.floor.max_m,
+        ));
+        let spans = e.spans[..usize::from(e.span_count)]
+            .iter()
+            .map(|s| (s.mean_m, s.weight.max(f32::MIN_POSITIVE), s.lo_m, s.hi_m));
+        let (mut sum, mut weight, mut min, mut max) =
+            (0.0f32, 0.0f32, f32::INFINITY, f32::NEG_INFINITY);
+        for (mean, w, lo, hi) in floor.into_iter().chain(spans) {
+            sum += mean * w;
+            weight += w;
+            min = min.min(lo);
+            max = max.max(hi);
+        }
+        if weight > 0.0 {
+            self.elevation_mean_m = sum / weight;
+            self.elevation_min_m = min;
+            self.elevation_max_m = max;
+        } else {
+            self.elevation_mean_m = f32::NAN;
+            self.elevation_min_m = f32::NAN;
+            self.elevation_max_m = f32::NAN;
+        }
+    }
+}
+
+/// 1..=253 in proportion to how close a low obstacle comes to the step height.
+fn low_obstacle_cost(top_m: f32, step_m: f32) -> u8 {
+    if step_m <= 0.0 {
+        return COST_LETHAL - 1;
+    }
+    let f = (top_m / step_m).clamp(0.0, 1.0);
+    1 + (f * f32::from(COST_LETHAL - 2)).round() as u8
+}
+
+fn nearest_span(spans: &[Span], z: f32) -> usize {
+    let gap = |s: &Span| (s.lo_m - z).max(z - s.hi_m).max(0.0);
+    let mut best = 0;
+    for (i, s) in spans.iter().enumerate() {
+        if gap(s) < gap(&spans[best]) {
+            best = i;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rules() -> Rules {
+        Rules::new(&MapConfig::default())
+    }
+
+    fn hit(cell: &mut Cell, z: f32) {
+        cell.observe(Observation::Return(z), &rules(), Provenance::default());
+    }
+
+    #[test]
+    fn a_fresh_cell_is_unknown() {
+        let c = Cell::default();
+        assert!(!c.is_known() && !c.is_lethal());
+        assert_eq!(c.cost, COST_UNKNOWN);
+        assert_eq!(c, Cell::default());
+    }
+
+    #[test]
+    fn confidence_rises_and_falls_linearly_and_saturates() {
+        let r = rules();
+        let mut c = Cell::default();
+        hit(&mut c, 0.5);
+        assert!((c.spans()[0].confidence - 0.3).abs() < 1e-6);
+        hit(&mut c, 0.5);
+        assert!((c.spans()[0].confidence - 0.6).abs() < 1e-6);
+        for _ in 0..5 {
+            hit(&mut c, 0.5);
+        }
+        assert_eq!(c.spans()[0].confidence, 1.0);
+        assert!(c.pass(0.4, 0.41, 0.0, &r));
+        assert!((c.spans()[0].confidence - 0.92).abs() < 1e-6);
+    }
+
+    #[test]
+    fn elevation_is_the_weighted_average_of_sensed_and_accumulated() {
+        let mut c = Cell::default();
+        hit(&mut c, 0.50);
+        hit(&mut c, 0.56);
+        hit(&mut c, 0.53);
+        // (0.50·1 + 0.56)/2 = 0.53; (0.53·2 + 0.53)/3 = 0.53.
+        assert!((c.elevation_mean_m - 0.53).abs() < 1e-6);
+        assert_eq!(c.elevation_min_m, 0.50);
+        assert_eq!(c.elevation_max_m, 0.56);
+        // With a cap of 20 the 22nd return weighs 1/21 against the rest.
+        let mut c = Cell::default();
+        for _ in 0..21 {
+            hit(&mut c, 0.3);
+        }
+        hit(&mut c, 0.3 + 0.021);
+        assert!(
+            (c.elevation_mean_m - (0.3 + 0.001)).abs() < 1e-5,
+            "{}",
+            c.elevation_mean_m
+        );
+    }
+
+    #[test]
+    fn returns_far_apart_make_two_spans_and_a_third_joins_the_nearest() {
+        let mut c = Cell::default();
+        hit(&mut c, 0.75);
+        hit(&mut c, 0.30);
+        assert_eq!(c.spans().len(), 2);
+        assert_eq!(c.spans()[0].lo_m, 0.30);
+        hit(&mut c, 1.20);
+        assert_eq!(c.spans().len(), 2);
+        assert_eq!((c.spans()[1].lo_m, c.spans()[1].hi_m), (0.75, 1.20));
+        // Filling the gap merges the two.
+        for z in [0.45, 0.54, 0.62] {
+            hit(&mut c, z);
+        }
+        assert_eq!(c.spans().len(), 2);
+        hit(&mut c, 0.70);
+        assert_eq!(c.spans().len(), 1);
+        assert_eq!((c.spans()[0].lo_m, c.spans()[0].hi_m), (0.30, 1.20));
+    }
+
+    #[test]
+    fn a_pass_below_a_surface_contradicts_it_and_a_graze_above_does_not() {
+        let r = rules();
+        let mut c = Cell::default();
+        hit(&mut c, 0.75);
+        hit(&mut c, 0.75);
+        let before = c.spans()[0].confidence;
+        // Beams about to hit the same surface further on (ending at 0.75).
+        assert!(!c.pass(0.752, 0.76, 0.75, &r), "grazing above");
+        assert!(
+            !c.pass(0.74, 0.745, 0.75, &r),
+            "within the surface tolerance"
+        );
+        assert!(c.pass(0.72, 0.725, 0.75, &r), "through where it was");
+        // A beam that goes on to the floor passes where the surface was.
+        assert!(c.pass(0.745, 0.755, 0.0, &r), "on its way to the floor");
+        assert!(
+            !c.pass(0.752, 0.76, 0.0, &r),
+            "above it, on its way to the floor"
+        );
+        assert!(c.spans()[0].confidence < before);
+    }
+
+    #[test]
+    fn a_pass_beneath_clears_a_thing_standing_on_the_floor_but_not_an_overhang() {
+        let r = rules();
+        // No floor seen: the span is taken to stand on the floor, and a beam
+        // passing beneath it says it does not.
+        let mut standing = Cell::default();
+        hit(&mut standing, 0.75);
+        hit(&mut standing, 0.75);
+        assert_eq!(standing.class, Class::Obstacle);
+        assert!(standing.pass(0.30, 0.31, 0.0, &r));
+        // Floor seen beneath: an overhang, and the same pass leaves it alone.
+        let mut overhang = Cell::default();
+        hit(&mut overhang, 0.0);
+        hit(&mut overhang, 0.0);
+        hit(&mut overhang, 0.75);
+        hit(&mut overhang, 0.75);
+        assert_eq!(overhang.class, Class::Overhang);
+        assert!((overhang.clearance_m - 0.75).abs() < 1e-6);
+        assert!(!overhang.pass(0.30, 0.31, 0.0, &r));
+    }
+}

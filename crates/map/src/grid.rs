@@ -1,0 +1,264 @@
+//! The scrolling, vehicle-centred grid: a ring buffer of cells indexed by
+//! world cell modulo the window size.
+
+use crate::cell::Cell;
+
+/// A world cell index: `floor(x / resolution)`, `floor(y / resolution)`.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct CellIndex {
+    /// Column (along world x).
+    pub x: i64,
+    /// Row (along world y).
+    pub y: i64,
+}
+
+impl CellIndex {
+    /// The index (x, y).
+    pub const fn new(x: i64, y: i64) -> CellIndex {
+        CellIndex { x, y }
+    }
+}
+
+/// A rectangle of world cells: `min` inclusive, `width` × `height` cells.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct CellRect {
+    /// The corner with the lowest indices.
+    pub min: CellIndex,
+    /// Cells along x.
+    pub width: usize,
+    /// Cells along y.
+    pub height: usize,
+}
+
+impl CellRect {
+    /// True when `c` lies inside.
+    pub fn contains(&self, c: CellIndex) -> bool {
+        let dx = c.x.wrapping_sub(self.min.x);
+        let dy = c.y.wrapping_sub(self.min.y);
+        (0..self.width as i64).contains(&dx) && (0..self.height as i64).contains(&dy)
+    }
+
+    /// The first index past the rectangle on each axis.
+    pub fn max_exclusive(&self) -> CellIndex {
+        CellIndex::new(
+            self.min.x + self.width as i64,
+            self.min.y + self.height as i64,
+        )
+    }
+
+    /// Every index inside, row by row (y outer, x inner).
+    pub fn iter(&self) -> impl Iterator<Item = CellIndex> + use<> {
+        let r = *self;
+        (0..r.height as i64).flat_map(move |dy| {
+            (0..r.width as i64).map(move |dx| CellIndex::new(r.min.x + dx, r.min.y + dy))
+        })
+    }
+}
+
+/// What the fusion code needs from a store of cells: the scrolling grid is
+/// one; the tests' unbounded reference map is another.
+pub(crate) trait CellStore {
+    fn resolution_m(&self) -> f64;
+    fn window(&self) -> CellRect;
+    /// The cell at `c`, when it lies inside the window.
+    fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell>;
+    /// Moves the window so that `centre` is its centre cell; returns how
+    /// many cells were reset.
+    fn scroll_to(&mut self, centre: CellIndex) -> usize;
+}
+
+/// The map's grid: `n × n` cells around the vehicle, held in a ring buffer.
+///
+/// World cell (x, y) lives in slot (x mod n, y mod n). The window is the
+/// `n × n` block of world cells whose centre cell is [`Grid::centre`] (with
+/// `n` even the centre is the cell just past the middle). When the vehicle
+/// leaves the centre cell the window moves by whole cells: the slots of the
+/// columns and rows that leave are reset and reused for those that enter;
+/// nothing else is touched or copied. A move of a whole window or more
+/// resets every slot once.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    resolution_m: f64,
+    n: usize,
+    cells: Vec<Cell>,
+    window_min: CellIndex,
+    /// Slot of `window_min` along x and y.
+    base: (usize, usize),
+    placed: bool,
+}
+
+impl Grid {
+    /// An unknown grid of `n × n` cells of `resolution_m`, centred on cell (0, 0).
+    pub(crate) fn new(resolution_m: f64, n: usize) -> Grid {
+        let mut grid = Grid {
+            resolution_m,
+            n,
+            cells: vec![Cell::default(); n * n],
+            window_min: CellIndex::default(),
+            base: (0, 0),
+            placed: false,
+        };
+        grid.place(CellIndex::default());
+        grid
+    }
+
+    /// The side of a cell, metres.
+    pub fn resolution_m(&self) -> f64 {
+        self.resolution_m
+    }
+
+    /// Cells per side of the window.
+    pub fn cells_per_side(&self) -> usize {
+        self.n
+    }
+
+    /// The world cells currently held.
+    pub fn window(&self) -> CellRect {
+        CellRect {
+            min: self.window_min,
+            width: self.n,
+            height: self.n,
+        }
+    }
+
+    /// The world cell holding the point (x, y): `floor(x / res)`, `floor(y / res)`.
+    /// Non-finite coordinates saturate (NaN gives 0).
+    pub fn cell_of(&self, x: f64, y: f64) -> CellIndex {
+        cell_of(self.resolution_m, x, y)
+    }
+
+    /// The world coordinates of a cell's centre.
+    pub fn cell_center(&self, c: CellIndex) -> (f64, f64) {
+        (
+            (c.x as f64 + 0.5) * self.resolution_m,
+            (c.y as f64 + 0.5) * self.resolution_m,
+        )
+    }
+
+    /// The cell at `c`; `None` outside the window.
+    pub fn get(&self, c: CellIndex) -> Option<&Cell> {
+        self.slot(c).map(|i| &self.cells[i])
+    }
+
+    /// Every cell of the window with its index, row by row.
+    pub fn cells(&self) -> impl Iterator<Item = (CellIndex, &Cell)> {
+        self.window()
+            .iter()
+            .map(|c| (c, &self.cells[self.slot(c).unwrap_or(0)]))
+    }
+
+    /// The window's centre cell: the vehicle's cell at the last scroll.
+    pub fn centre(&self) -> CellIndex {
+        let half = (self.n / 2) as i64;
+        CellIndex::new(self.window_min.x + half, self.window_min.y + half)
+    }
+
+    /// How many cells the grid stores (always `n²`: storage never grows).
+    pub fn capacity(&self) -> usize {
+        self.cells.capacity()
+    }
+
+    fn slot(&self, c: CellIndex) -> Option<usize> {
+        let n = self.n;
+        let dx = c.x.wrapping_sub(self.window_min.x) as u64;
+        let dy = c.y.wrapping_sub(self.window_min.y) as u64;
+        if dx >= n as u64 || dy >= n as u64 {
+            return None;
+        }
+        let wrap = |base: usize, d: u64| {
+            let s = base + d as usize;
+            if s >= n { s - n } else { s }
+        };
+        Some(wrap(self.base.1, dy) * n + wrap(self.base.0, dx))
+    }
+
+    fn place(&mut self, centre: CellIndex) {
+        let half = (self.n / 2) as i64;
+        self.window_min =
+            CellIndex::new(centre.x.saturating_sub(half), centre.y.saturating_sub(half));
+        let n = self.n as i64;
+        self.base = (
+            self.window_min.x.rem_euclid(n) as usize,
+            self.window_min.y.rem_euclid(n) as usize,
+        );
+    }
+
+    /// Resets the slots of column `sx`, except those of the rows in
+    /// `entering_rows` (they are reset whole afterwards).
+    fn reset_column(&mut self, sx: usize, entering_rows: &std::ops::Range<i64>) -> usize {
+        let n = self.n;
+        let mut reset = 0;
+        for sy in 0..n {
+            // The world row of the (new) window that slot row `sy` holds.
+            let offset = (sy + n - self.base.1) % n;
+            if !entering_rows.contains(&(self.window_min.y + offset as i64)) {
+                self.cells[sy * n + sx] = Cell::default();
+                reset += 1;
+            }
+        }
+        reset
+    }
+
+    fn reset_row(&mut self, sy: usize) -> usize {
+        self.cells[sy * self.n..(sy + 1) * self.n].fill(Cell::default());
+        self.n
+    }
+}
+
+/// The world cells `[from, to)` of one axis that enter when the window's
+/// start moves from `old` to `new` (window `n` wide).
+fn entering(old: i64, new: i64, n: i64) -> std::ops::Range<i64> {
+    if new > old {
+        (old + n).max(new)..new + n
+    } else {
+        new..old.min(new + n)
+    }
+}
+
+impl CellStore for Grid {
+    fn resolution_m(&self) -> f64 {
+        self.resolution_m
+    }
+
+    fn window(&self) -> CellRect {
+        Grid::window(self)
+    }
+
+    fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell> {
+        self.slot(c).map(|i| &mut self.cells[i])
+    }
+
+    fn scroll_to(&mut self, centre: CellIndex) -> usize {
+        if !self.placed {
+            self.placed = true;
+            self.place(centre);
+            return 0;
+        }
+        let old = self.window_min;
+        self.place(centre);
+        let new = self.window_min;
+        let n = self.n as i64;
+        let (dx, dy) = (new.x.saturating_sub(old.x), new.y.saturating_sub(old.y));
+        if dx == 0 && dy == 0 {
+            return 0;
+        }
+        if dx.unsigned_abs() >= n as u64 || dy.unsigned_abs() >= n as u64 {
+            self.cells.fill(Cell::default());
+            return self.cells.len();
+        }
+        let rows = entering(old.y, new.y, n);
+        let mut reset = 0;
+        for w in entering(old.x, new.x, n) {
+            reset += self.reset_column(w.rem_euclid(n) as usize, &rows);
+        }
+        for w in rows {
+            reset += self.reset_row(w.rem_euclid(n) as usize);
+        }
+        reset
+    }
+}
+
+/// `floor(x / res)`, `floor(y / res)` as world cell indices.
+pub(crate) fn cell_of(res: f64, x: f64, y: f64) -> CellIndex {
+    CellIndex::new((x / res).floor() as i64, (y / res).floor() as i64)
+}

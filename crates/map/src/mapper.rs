@@ -1,0 +1,292 @@
+//! The mapper: scans in, evidence into the scrolling grid.
+
+use scan::{Beam, Motion, Mount, Pose2, Reading, Scan};
+
+use crate::cell::{Cell, EvidenceKind, Observation, Provenance, Rules};
+use crate::config::{MapConfig, MapConfigError};
+use crate::grid::{CellStore, Grid, cell_of};
+use crate::transform::{BeamRay, SensorRig};
+use crate::traverse::traverse;
+
+/// Vehicle positions further than this from the origin (metres) are taken
+/// for garbage: a scan whose poses lie out there is not fused.
+pub const MAX_POSITION_M: f64 = 1.0e9;
+
+/// What one [`Mapper::integrate`] call did.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct IntegrateStats {
+    /// Beams in the scan.
+    pub beams: usize,
+    /// Beams with a range that were fused.
+    pub returns: usize,
+    /// No-echo beams that were fused (as free space, and as a missing floor
+    /// when the floor should have returned).
+    pub no_echo: usize,
+    /// Beams that told nothing: dazzled, invalid, a range that is not a
+    /// positive finite number, or a time, angle or pose that is not usable.
+    pub rejected: usize,
+    /// Cells that beams passed over.
+    pub cells_traversed: usize,
+    /// Passes that lowered the confidence of something recorded in a cell.
+    pub contradictions: usize,
+    /// Cells marked where the floor should have been and was not.
+    pub floor_missing: usize,
+    /// Cells reset because the window scrolled.
+    pub cells_reset: usize,
+}
+
+impl IntegrateStats {
+    /// Beams that contributed evidence.
+    pub fn fused(&self) -> usize {
+        self.returns + self.no_echo
+    }
+}
+
+/// Fuses scans into a scrolling, vehicle-centred 2.5D grid.
+#[derive(Clone, Debug)]
+pub struct Mapper {
+    config: MapConfig,
+    mount: Mount,
+    fusion: Fusion,
+    grid: Grid,
+}
+
+impl Mapper {
+    /// A mapper with an unknown grid, for a scanner on `mount`.
+    pub fn new(config: MapConfig, mount: Mount) -> Result<Mapper, MapConfigError> {
+        let config = config.validated()?;
+        let mount = mount.validated()?;
+        let grid = Grid::new(config.resolution_m, config.cells_per_side());
+        Ok(Mapper {
+            fusion: Fusion::new(&config, &mount),
+            config,
+            mount,
+            grid,
+        })
+    }
+
+    /// Fuses one scan: scrolls the window to the vehicle's cell at the end
+    /// of the scan, then fuses every beam with the sensor pose at its own
+    /// time. Allocates nothing; never panics; beams it cannot use are
+    /// counted in [`IntegrateStats::rejected`].
+    pub fn integrate(&mut self, scan: &Scan) -> IntegrateStats {
+        self.fusion.fuse_scan(&mut self.grid, scan)
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MapConfig {
+        &self.config
+    }
+
+    /// The mount.
+    pub fn mount(&self) -> &Mount {
+        &self.mount
+    }
+
+    /// Forgets everything: every cell unknown again (the window stays where it is).
+    pub fn clear(&mut self) {
+        let centre = self.grid.centre();
+        self.grid = Grid::new(self.config.resolution_m, self.config.cells_per_side());
+        self.grid.scroll_to(centre);
+    }
+}
+
+/// The per-scan fusion, independent of the store it writes to.
+#[derive(Copy, Clone, Debug)]
+pub(crate) struct Fusion {
+    rules: Rules,
+    rig: SensorRig,
+    range_limit_m: f64,
+    no_echo_margin_m: f64,
+    drop_tolerance_m: f64,
+    min_pass_m: f64,
+}
+
+impl Fusion {
+    pub(crate) fn new(config: &MapConfig, mount: &Mount) -> Fusion {
+        Fusion {
+            rules: Rules::new(config),
+            rig: SensorRig::new(mount),
+            range_limit_m: config.sensor.range_limit_m,
+            no_echo_margin_m: config.sensor.no_echo_margin_m,
+            drop_tolerance_m: config.sensor.drop_tolerance_m,
+            min_pass_m: config.sensor.min_pass_fraction * config.resolution_m,
+        }
+    }
+
+    pub(crate) fn fuse_scan<S: CellStore>(&self, store: &mut S, scan: &Scan) -> IntegrateStats {
+        let mut stats = IntegrateStats {
+            beams: scan.beams.len(),
+            ..IntegrateStats::default()
+        };
+        if let Some(pose) = scroll_pose(&scan.motion) {
+            stats.cells_reset = store.scroll_to(cell_of(store.resolution_m(), pose.x, pose.y));
+        }
+        let range_limit = self.range_limit_m.min(scan.units.max_range_m());
+        for (i, beam) in scan.beams.iter().enumerate() {
+            let provenance = Provenance {
+                evidence: EvidenceKind::None,
+                scan_index: scan.index,
+                beam_index: u32::try_from(i).unwrap_or(u32::MAX),
+                t_s: beam.t_s,
+                sensed_height_m: f32::NAN,
+            };
+            match self.beam_ray(&scan.motion, beam) {
+                Some(ray) => self.fuse_beam(store, &ray, beam, range_limit, provenance, &mut stats),
+                None => stats.rejected += 1,
+            }
+        }
+        stats
+    }
+
+    /// The beam's world ray at its own time, when its time, angle and pose are usable.
+    fn beam_ray(&self, motion: &Motion, beam: &Beam) -> Option<BeamRay> {
+        if !beam.t_s.is_finite() || !beam.angle_rad.is_finite() {
+            return None;
+        }
+        let pose = motion.pose_at(beam.t_s);
+        usable(&pose).then(|| self.rig.ray(&pose, beam.angle_rad))
+    }
+
+    fn fuse_beam<S: CellStore>(
+        &self,
+        store: &mut S,
+        ray: &BeamRay,
+        beam: &Beam,
+        range_limit: f64,
+        provenance: Provenance,
+        stats: &mut IntegrateStats,
+    ) {
+        let floor_range = ray.floor_range_m();
+        match beam.reading {
+            Reading::Range(r) if r.is_finite() && r > 0.0 => {
+                let end = ray.at(r);
+                if !(end.x.is_finite() && end.y.is_finite() && end.z.is_finite()) {
+                    stats.rejected += 1;
+                    return;
+                }
+                stats.returns += 1;
+                match floor_range {
+                    // Below the floor: it was missing where the beam crossed it.
+                    Some(fr) if end.z < -self.drop_tolerance_m && fr < r => {
+                        let crossing = ray.at(fr);
+                        let what =
+                            Observation::FloorMissing(EvidenceKind::BelowFloor, end.z as f32);
+                        self.pass_then_observe(
+                            store,
+                            ray,
+                            crossing,
+                            Some(what),
+                            beam.t_s,
+                            provenance,
+                            stats,
+                        );
+                    }
+                    _ => {
+                        let what = Observation::Return(end.z as f32);
+                        self.pass_then_observe(
+                            store,
+                            ray,
+                            end,
+                            Some(what),
+                            beam.t_s,
+                            provenance,
+                            stats,
+                        );
+                    }
+                }
+            }
+            Reading::NoEcho => {
+                stats.no_echo += 1;
+                let reach = floor_range.map_or(range_limit, |fr| fr.min(range_limit));
+                let floor_missing =
+                    floor_range.is_some_and(|fr| fr + self.no_echo_margin_m <= range_limit);
+                let what = floor_missing.then_some(Observation::FloorMissing(
+                    EvidenceKind::NoEchoFloorMissing,
+                    f32::NAN,
+                ));
+                self.pass_then_observe(
+                    store,
+                    ray,
+                    ray.at(reach),
+                    what,
+                    beam.t_s,
+                    provenance,
+                    stats,
+                );
+            }
+            Reading::Range(_) | Reading::Dazzled | Reading::Invalid => stats.rejected += 1,
+        }
+    }
+
+    /// Passes over every cell from the sensor up to the cell of `end`, then
+    /// fuses `what` into that cell.
+    #[allow(clippy::too_many_arguments)]
+    fn pass_then_observe<S: CellStore>(
+        &self,
+        store: &mut S,
+        ray: &BeamRay,
+        end: nalgebra::Point3<f64>,
+        what: Option<Observation>,
+        t_s: f64,
+        provenance: Provenance,
+        stats: &mut IntegrateStats,
+    ) {
+        let o = ray.origin;
+        let (z0, dz, z_end) = (o.z, end.z - o.z, end.z as f32);
+        let rules = &self.rules;
+        let res = store.resolution_m();
+        let window = store.window();
+        // The pass must run min_pass_m through a cell: t_out − t_in ≥ min_t.
+        let min_t = self.min_pass_m / (end.x - o.x).hypot(end.y - o.y);
+        let mut contradictions = 0;
+        stats.cells_traversed +=
+            traverse(res, window, (o.x, o.y), (end.x, end.y), |c, t_in, t_out| {
+                if let Some(cell) = store.cell_mut(c) {
+                    cell.last_seen_s = t_s;
+                    if t_out - t_in >= min_t {
+                        let (za, zb) = ((z0 + t_in * dz) as f32, (z0 + t_out * dz) as f32);
+                        contradictions += usize::from(cell.pass(za, zb, z_end, rules));
+                    }
+                }
+            });
+        stats.contradictions += contradictions;
+        let Some(what) = what else { return };
+        if let Some(cell) = store.cell_mut(cell_of(res, end.x, end.y)) {
+            observe(cell, what, rules, t_s, provenance, stats);
+        }
+    }
+}
+
+fn observe(
+    cell: &mut Cell,
+    what: Observation,
+    rules: &Rules,
+    t_s: f64,
+    provenance: Provenance,
+    stats: &mut IntegrateStats,
+) {
+    cell.last_seen_s = t_s;
+    if matches!(what, Observation::FloorMissing(..)) {
+        stats.floor_missing += 1;
+    }
+    cell.observe(what, rules, provenance);
+}
+
+/// A pose the grid can be placed at: finite and within [`MAX_POSITION_M`].
+fn usable(pose: &Pose2) -> bool {
+    pose.is_finite() && pose.x.abs() <= MAX_POSITION_M && pose.y.abs() <= MAX_POSITION_M
+}
+
+/// Where the window goes for a scan: the vehicle at the scan's end, or at
+/// its start when the end is not usable.
+fn scroll_pose(motion: &Motion) -> Option<Pose2> {
+    [motion.end.pose, motion.start.pose]
+        .into_iter()
+        .find(usable)
+}
