@@ -390,6 +390,13 @@ impl<'a> Value<'a> {
         &self.name
     }
 
+    /// The value's TOML type: "string", "integer", "float", "boolean",
+    /// "datetime", "array" or "table" (for values that may take one of
+    /// several types).
+    pub fn type_name(&self) -> &'static str {
+        self.value.type_str()
+    }
+
     /// The parsed TOML value, for anything the typed accessors do not cover.
     pub fn raw(&self) -> &'a DeValue<'a> {
         self.value

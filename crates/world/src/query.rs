@@ -1,0 +1,268 @@
+//! What the world answers: ray casts, occupancy, footprints, heights.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use rapier3d::math::{Pose, Vector};
+use rapier3d::parry::query::intersection_test;
+use rapier3d::parry::shape::Cuboid;
+use rapier3d::prelude::{ColliderHandle, QueryFilter, Ray};
+
+use crate::world::{to_pose, untag};
+use crate::{Material, MaterialIndex, Obstacle, ObstacleIndex, World};
+
+/// What a ray hit.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Target {
+    /// The floor.
+    Floor,
+    /// An obstacle, by index into [`World::obstacles`].
+    Obstacle(ObstacleIndex),
+}
+
+/// Names one collider of the world, so a continued ray can skip it
+/// (through or off a glass pane). Opaque; valid for the world (and its
+/// clones) that returned it.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct ColliderKey(pub(crate) ColliderHandle);
+
+/// The first surface along a ray.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct RayHit {
+    /// Distance from the ray's origin, metres.
+    pub range_m: f64,
+    /// Where the ray met the surface.
+    pub point: Point3<f64>,
+    /// The surface normal there: unit length, facing the ray.
+    pub normal: Vector3<f64>,
+    /// What the surface belongs to.
+    pub target: Target,
+    /// Which of the target's parts (or floor slabs) was hit.
+    pub part: u32,
+    /// What the surface is made of.
+    pub material: MaterialIndex,
+    /// The collider hit.
+    pub collider: ColliderKey,
+}
+
+impl World {
+    /// The world's name (from the file, or the file's stem).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Every obstacle, in file order (a door's knobs right after it).
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// The index of the obstacle with this id.
+    pub fn find(&self, id: &str) -> Option<ObstacleIndex> {
+        self.obstacles
+            .iter()
+            .position(|o| o.id == id)
+            .map(|i| i as ObstacleIndex)
+    }
+
+    /// Every material: the built-in palette, then the file's own.
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    /// A material by index (as found in parts and ray hits). An index from
+    /// another world that is out of range gives the first material.
+    pub fn material(&self, m: MaterialIndex) -> &Material {
+        self.materials.get(m as usize).unwrap_or(&self.materials[0])
+    }
+
+    /// The floor's material.
+    pub fn floor_material(&self) -> MaterialIndex {
+        self.floor_material
+    }
+
+    /// The floor's extent: (min, max) corners in x and y, metres.
+    pub fn bounds_xy(&self) -> ([f64; 2], [f64; 2]) {
+        self.bounds
+    }
+
+    /// The first surface along the ray from `origin` in the unit direction
+    /// `dir`, within `max_range_m`; `exclude` skips one collider (to continue
+    /// a beam through or off a glass pane). A ray starting inside a solid
+    /// hits it at range 0.
+    ///
+    /// Geometry is single precision: ranges are good to a few micrometres
+    /// over the scanner's 80 m. Allocates nothing.
+    pub fn cast_ray(
+        &self,
+        origin: &Point3<f64>,
+        dir: &Vector3<f64>,
+        max_range_m: f64,
+        exclude: Option<ColliderKey>,
+    ) -> Option<RayHit> {
+        if !(max_range_m > 0.0
+            && origin
+                .coords
+                .iter()
+                .chain(dir.iter())
+                .all(|v| v.is_finite()))
+        {
+            return None;
+        }
+        let physics = &self.physics;
+        let filter = QueryFilter {
+            exclude_collider: exclude.map(|k| k.0),
+            ..QueryFilter::default()
+        };
+        let query = physics.broad_phase.as_query_pipeline(
+            physics.narrow_phase.query_dispatcher(),
+            &physics.bodies,
+            &physics.colliders,
+            filter,
+        );
+        let ray = Ray::new(to_vector(&origin.coords), to_vector(dir));
+        let max = max_range_m.min(f64::from(f32::MAX)) as f32;
+        let (handle, hit) = query.cast_ray_and_get_normal(&ray, max, true)?;
+        let collider = physics.colliders.get(handle)?;
+        let (obstacle, part, material) = untag(collider.user_data);
+        let range_m = f64::from(hit.time_of_impact);
+        let n = Vector3::new(
+            f64::from(hit.normal.x),
+            f64::from(hit.normal.y),
+            f64::from(hit.normal.z),
+        );
+        let normal = match n.try_normalize(1e-9) {
+            Some(n) if n.dot(dir) > 0.0 => -n,
+            Some(n) => n,
+            // Inside a solid there is no surface normal: face the ray.
+            None => -dir.normalize(),
+        };
+        Some(RayHit {
+            range_m,
+            point: origin + dir * range_m,
+            normal,
+            target: obstacle.map_or(Target::Floor, Target::Obstacle),
+            part,
+            material,
+            collider: ColliderKey(handle),
+        })
+    }
+
+    /// Whether obstacle `o`, where it is now, intersects the vertical prism
+    /// `[x0, x1] × [y0, y1] × [z_lo, z_hi]` (touching counts). Each part is
+    /// tested exactly against the prism (parry's intersection test).
+    ///
+    /// A drop-off occupies the empty pit under its hole (from its bottom
+    /// up to the floor, z ≤ 0), not the walls around it. An unknown index
+    /// or an empty or non-finite prism occupies nothing.
+    pub fn occupies(
+        &self,
+        o: ObstacleIndex,
+        xy_min: [f64; 2],
+        xy_max: [f64; 2],
+        z_lo: f64,
+        z_hi: f64,
+    ) -> bool {
+        let (Some(obstacle), Some(handles)) = (
+            self.obstacles.get(o as usize),
+            self.colliders.get(o as usize),
+        ) else {
+            return false;
+        };
+        let lo = [xy_min[0], xy_min[1], z_lo];
+        let hi = [xy_max[0], xy_max[1], z_hi];
+        if !(0..3).all(|i| lo[i].is_finite() && hi[i].is_finite() && lo[i] <= hi[i]) {
+            return false;
+        }
+        if let Some(hole) = &obstacle.hole {
+            let pit = (
+                [hole.min[0], hole.min[1], -hole.depth_m],
+                [hole.max[0], hole.max[1], 0.0],
+            );
+            return (0..3).all(|i| lo[i] <= pit.1[i] && pit.0[i] <= hi[i]);
+        }
+        let half = Vector::new(
+            ((hi[0] - lo[0]) / 2.0) as f32,
+            ((hi[1] - lo[1]) / 2.0) as f32,
+            ((hi[2] - lo[2]) / 2.0) as f32,
+        );
+        let prism = Cuboid::new(half);
+        let center = Isometry3::translation(
+            (lo[0] + hi[0]) / 2.0,
+            (lo[1] + hi[1]) / 2.0,
+            (lo[2] + hi[2]) / 2.0,
+        );
+        let prism_pose: Pose = to_pose(&center);
+        handles.iter().any(|&h| {
+            self.physics.colliders.get(h).is_some_and(|c| {
+                intersection_test(c.position(), c.shape(), &prism_pose, &prism)
+                    .is_ok_and(|r| r.intersecting)
+            })
+        })
+    }
+
+    /// The x-y bounds of obstacle `o` where it is now: (min, max). A
+    /// drop-off's footprint is its hole. An unknown index gives zeros.
+    pub fn footprint_aabb(&self, o: ObstacleIndex) -> ([f64; 2], [f64; 2]) {
+        let Some(obstacle) = self.obstacles.get(o as usize) else {
+            return ([0.0; 2], [0.0; 2]);
+        };
+        if let Some(hole) = &obstacle.hole {
+            return (hole.min, hole.max);
+        }
+        let (lo, hi) = self.aabb_now(o);
+        ([lo[0], lo[1]], [hi[0], hi[1]])
+    }
+
+    /// The lowest and highest z of obstacle `o`: (z_min, z_max), metres. A
+    /// drop-off spans from its pit's bottom (negative) to the floor (0).
+    pub fn height_span(&self, o: ObstacleIndex) -> (f64, f64) {
+        let Some(obstacle) = self.obstacles.get(o as usize) else {
+            return (0.0, 0.0);
+        };
+        if let Some(hole) = &obstacle.hole {
+            return (-hole.depth_m, 0.0);
+        }
+        let (lo, hi) = self.aabb_now(o);
+        (lo[2], hi[2])
+    }
+
+    /// How obstacle `o` has moved since t = 0: identity for everything but
+    /// walking people. A part's pose now is `displacement(o) * part.pose`.
+    pub fn displacement(&self, o: ObstacleIndex) -> Isometry3<f64> {
+        self.movers
+            .iter()
+            .find(|m| m.obstacle == o)
+            .map_or_else(Isometry3::identity, |m| m.displacement())
+    }
+
+    /// The true height field at the current time: the highest surface at
+    /// (x, y) — 0 on bare floor, an obstacle's top where one stands (a
+    /// table top, a person's head), negative over a drop-off (its pit's
+    /// bottom). Off the floor, with nothing there, `f64::NEG_INFINITY`.
+    pub fn surface_height_at(&self, x: f64, y: f64) -> f64 {
+        let origin = Point3::new(x, y, self.top_z);
+        let down = Vector3::new(0.0, 0.0, -1.0);
+        self.cast_ray(&origin, &down, self.top_z - self.bottom_z, None)
+            .map_or(f64::NEG_INFINITY, |hit| hit.point.z)
+    }
+
+    /// Axis-aligned bounds of an obstacle's parts where they are now.
+    fn aabb_now(&self, o: ObstacleIndex) -> ([f64; 3], [f64; 3]) {
+        let motion = self.displacement(o);
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for part in &self.obstacles[o as usize].parts {
+            let (a, b) = part.moved(&motion).aabb();
+            for i in 0..3 {
+                lo[i] = lo[i].min(a[i]);
+                hi[i] = hi[i].max(b[i]);
+            }
+        }
+        if lo[0] > hi[0] {
+            return ([0.0; 3], [0.0; 3]);
+        }
+        (lo, hi)
+    }
+}
+
+fn to_vector(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x as f32, v.y as f32, v.z as f32)
+}

@@ -1,0 +1,393 @@
+//! The world: obstacles as rapier colliders, the floor, and moving people.
+
+use std::path::Path;
+
+use nalgebra::Isometry3;
+use rapier3d::math::{Pose, Vector};
+use rapier3d::prelude::{
+    BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet, CollisionPipeline,
+    IntegrationParameters, IslandManager, NarrowPhase, RigidBodyBuilder, RigidBodyHandle,
+    RigidBodySet, SharedShape,
+};
+use tomlread::Document;
+
+use crate::file::{self, FLOOR_THICKNESS_M, Spec};
+use crate::part::pose_yaw;
+use crate::{Material, MaterialIndex, Obstacle, ObstacleIndex, Part, WorldError};
+
+/// Floor around the obstacles when a file gives no `[floor] bounds`, metres:
+/// enough for the scanner's 8 m mm-mode range from anywhere near them.
+pub(crate) const FLOOR_MARGIN_M: f64 = 10.0;
+/// Half the side of a world's floor when it holds nothing to measure, metres.
+const EMPTY_FLOOR_HALF_M: f64 = 40.0;
+
+/// A world: obstacles with their ground truth, built into rapier colliders
+/// that answer ray casts, and a floor.
+///
+/// Build one with [`World::load`] or [`World::parse`]; see the crate
+/// documentation for the file format.
+#[derive(Clone)]
+pub struct World {
+    pub(crate) name: String,
+    pub(crate) obstacles: Vec<Obstacle>,
+    pub(crate) materials: Vec<Material>,
+    pub(crate) floor_material: MaterialIndex,
+    pub(crate) bounds: ([f64; 2], [f64; 2]),
+    /// The floor's slabs (the bounds less the drop-offs' holes), x-y rectangles.
+    pub(crate) floor_slabs: Vec<([f64; 2], [f64; 2])>,
+    pub(crate) physics: Physics,
+    /// Each obstacle's colliders, part for part.
+    pub(crate) colliders: Vec<Vec<ColliderHandle>>,
+    pub(crate) movers: Vec<Mover>,
+    pub(crate) time_s: f64,
+    /// Above everything (for downward casts), metres.
+    pub(crate) top_z: f64,
+    /// Below every pit's bottom, metres.
+    pub(crate) bottom_z: f64,
+}
+
+/// The rapier state the queries run on.
+#[derive(Clone)]
+pub(crate) struct Physics {
+    pub(crate) bodies: RigidBodySet,
+    pub(crate) colliders: ColliderSet,
+    pub(crate) broad_phase: BroadPhaseBvh,
+    pub(crate) narrow_phase: NarrowPhase,
+    islands: IslandManager,
+}
+
+/// A person: a kinematic body carrying its parts' colliders.
+#[derive(Clone, Debug)]
+pub(crate) struct Mover {
+    pub(crate) obstacle: ObstacleIndex,
+    body: RigidBodyHandle,
+    /// The body's pose at t = 0.
+    pose0: Isometry3<f64>,
+    /// The body's pose now.
+    pub(crate) now: Isometry3<f64>,
+}
+
+impl Mover {
+    /// The motion from t = 0 to now, in world coordinates.
+    pub(crate) fn displacement(&self) -> Isometry3<f64> {
+        self.now * self.pose0.inverse()
+    }
+}
+
+/// What a collider belongs to, packed into its `user_data`: the obstacle
+/// index plus one (0 for the floor) in bits 0..32, the part index in
+/// bits 32..64, the material in bits 64..96.
+pub(crate) fn tag(obstacle: Option<ObstacleIndex>, part: u32, material: MaterialIndex) -> u128 {
+    let target = obstacle.map_or(0, |o| u128::from(o) + 1);
+    target | u128::from(part) << 32 | u128::from(material) << 64
+}
+
+/// The inverse of [`tag`]: (obstacle, part, material).
+pub(crate) fn untag(data: u128) -> (Option<ObstacleIndex>, u32, MaterialIndex) {
+    let target = (data & 0xffff_ffff) as u32;
+    let obstacle = target.checked_sub(1);
+    (obstacle, (data >> 32) as u32, (data >> 64) as u32)
+}
+
+impl World {
+    /// Reads and builds a world file.
+    pub fn load(path: &Path) -> Result<World, WorldError> {
+        let doc = Document::read(path)?;
+        World::from_document(&doc)
+    }
+
+    /// Builds a world from text; `path` names it in error messages (and its
+    /// file stem is the world's name when the file gives none).
+    pub fn parse(text: &str, path: &Path) -> Result<World, WorldError> {
+        World::from_document(&Document::new(path, text))
+    }
+
+    fn from_document(doc: &Document) -> Result<World, WorldError> {
+        let spec = file::read(doc)?;
+        Ok(World::build(spec))
+    }
+
+    fn build(spec: Spec) -> World {
+        let bounds = spec
+            .floor_bounds
+            .unwrap_or_else(|| computed_bounds(&spec.obstacles));
+        let holes: Vec<_> = spec
+            .obstacles
+            .iter()
+            .filter_map(|o| o.hole.map(|h| (h.min, h.max)))
+            .collect();
+        let floor_slabs = holes
+            .iter()
+            .fold(vec![bounds], |rects, hole| subtract(rects, *hole));
+        let mut physics = Physics {
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            islands: IslandManager::new(),
+        };
+        for (i, (min, max)) in floor_slabs.iter().enumerate() {
+            let slab = Part::aabb_box(
+                [min[0], min[1], -FLOOR_THICKNESS_M],
+                [max[0], max[1], 0.0],
+                spec.floor_material,
+            );
+            physics.insert_fixed(&slab, tag(None, i as u32, spec.floor_material));
+        }
+        let mut colliders = Vec::with_capacity(spec.obstacles.len());
+        let mut movers = Vec::new();
+        for (index, obstacle) in spec.obstacles.iter().enumerate() {
+            let index = index as ObstacleIndex;
+            if obstacle.kind == crate::Kind::Person {
+                let (mover, handles) = physics.insert_person(index, obstacle);
+                movers.push(mover);
+                colliders.push(handles);
+            } else {
+                let handles = obstacle
+                    .parts
+                    .iter()
+                    .enumerate()
+                    .map(|(p, part)| {
+                        physics.insert_fixed(part, tag(Some(index), p as u32, part.material))
+                    })
+                    .collect();
+                colliders.push(handles);
+            }
+        }
+        physics.refresh();
+        let (top_z, bottom_z) = vertical_extent(&spec.obstacles);
+        World {
+            name: spec.name,
+            obstacles: spec.obstacles,
+            materials: spec.materials,
+            floor_material: spec.floor_material,
+            bounds,
+            floor_slabs,
+            physics,
+            colliders,
+            movers,
+            time_s: 0.0,
+            top_z,
+            bottom_z,
+        }
+    }
+
+    /// Moves people along their walks to where they are at `t_s` (seconds)
+    /// and refreshes the broad phase, so queries see them there.
+    ///
+    /// Costs one rapier collision-detection pass when anyone walks (nothing
+    /// otherwise): call it once per mirror turn or per scan, not per beam.
+    pub fn set_time(&mut self, t_s: f64) {
+        if !t_s.is_finite() {
+            return;
+        }
+        self.time_s = t_s;
+        let mut moved = false;
+        for mover in &mut self.movers {
+            let Some(walk) = &self.obstacles[mover.obstacle as usize].walk else {
+                continue;
+            };
+            let (xy, heading) = walk.pose_at(t_s);
+            mover.now = pose_yaw([xy[0], xy[1], 0.0], heading);
+            if let Some(body) = self.physics.bodies.get_mut(mover.body) {
+                body.set_position(to_pose(&mover.now), false);
+                moved = true;
+            }
+        }
+        if moved {
+            self.physics.refresh();
+        }
+    }
+
+    /// The time people were last moved to, seconds (0 after loading).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+}
+
+impl Physics {
+    fn insert_fixed(&mut self, part: &Part, user_data: u128) -> ColliderHandle {
+        let (shape, offset) = part.collision_shape();
+        let collider = collider(shape, &(part.pose * offset), user_data);
+        self.colliders.insert(collider)
+    }
+
+    fn insert_person(
+        &mut self,
+        index: ObstacleIndex,
+        person: &Obstacle,
+    ) -> (Mover, Vec<ColliderHandle>) {
+        let pose0 = match &person.walk {
+            Some(walk) => {
+                let (xy, heading) = walk.pose_at(0.0);
+                pose_yaw([xy[0], xy[1], 0.0], heading)
+            }
+            None => Isometry3::identity(),
+        };
+        let body = self
+            .bodies
+            .insert(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&pose0)));
+        let handles = person
+            .parts
+            .iter()
+            .enumerate()
+            .map(|(p, part)| {
+                let (shape, offset) = part.collision_shape();
+                let relative = pose0.inverse() * part.pose * offset;
+                let collider =
+                    collider(shape, &relative, tag(Some(index), p as u32, part.material));
+                self.colliders
+                    .insert_with_parent(collider, body, &mut self.bodies)
+            })
+            .collect();
+        let mover = Mover {
+            obstacle: index,
+            body,
+            pose0,
+            now: pose0,
+        };
+        (mover, handles)
+    }
+
+    /// Propagates moved bodies to their colliders and updates the broad
+    /// phase: rapier's queries see nothing until this has run.
+    fn refresh(&mut self) {
+        let params = IntegrationParameters::default();
+        CollisionPipeline::new().step(
+            params.prediction_distance(),
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &(),
+            &(),
+        );
+    }
+}
+
+fn collider(
+    shape: SharedShape,
+    pose: &Isometry3<f64>,
+    user_data: u128,
+) -> rapier3d::prelude::Collider {
+    ColliderBuilder::new(shape)
+        .position(to_pose(pose))
+        .user_data(user_data)
+        .build()
+}
+
+/// An f64 nalgebra isometry as rapier's f32 glam pose.
+pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.coords;
+    Pose::from_parts(
+        Vector::new(t.x as f32, t.y as f32, t.z as f32),
+        rapier3d::math::Rotation::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32)
+            .normalize(),
+    )
+}
+
+/// The floor when the file gives none: every part and walk, plus a margin.
+fn computed_bounds(obstacles: &[Obstacle]) -> ([f64; 2], [f64; 2]) {
+    let mut min = [f64::INFINITY; 2];
+    let mut max = [f64::NEG_INFINITY; 2];
+    let mut grow = |x: f64, y: f64| {
+        min = [min[0].min(x), min[1].min(y)];
+        max = [max[0].max(x), max[1].max(y)];
+    };
+    for o in obstacles {
+        for part in &o.parts {
+            let (lo, hi) = part.aabb();
+            grow(lo[0], lo[1]);
+            grow(hi[0], hi[1]);
+        }
+        for p in o.walk.iter().flat_map(|w| &w.path) {
+            grow(p[0], p[1]);
+        }
+    }
+    if min[0] > max[0] {
+        let h = EMPTY_FLOOR_HALF_M;
+        return ([-h, -h], [h, h]);
+    }
+    let m = FLOOR_MARGIN_M;
+    ([min[0] - m, min[1] - m], [max[0] + m, max[1] + m])
+}
+
+/// Heights above everything and below every pit.
+fn vertical_extent(obstacles: &[Obstacle]) -> (f64, f64) {
+    let (mut top, mut bottom) = (3.0f64, -1.0f64);
+    for part in obstacles.iter().flat_map(|o| &o.parts) {
+        let (lo, hi) = part.aabb();
+        top = top.max(hi[2] + 1.0);
+        bottom = bottom.min(lo[2] - 1.0);
+    }
+    (top, bottom)
+}
+
+type Rect = ([f64; 2], [f64; 2]);
+
+/// Rectangles less a hole: each rectangle the hole overlaps is cut into
+/// the (up to four) strips around it.
+fn subtract(rects: Vec<Rect>, hole: Rect) -> Vec<Rect> {
+    let (h0, h1) = hole;
+    let mut out = Vec::new();
+    for (r0, r1) in rects {
+        let overlaps = h0[0] < r1[0] && h1[0] > r0[0] && h0[1] < r1[1] && h1[1] > r0[1];
+        if !overlaps {
+            out.push((r0, r1));
+            continue;
+        }
+        let (x0, x1) = (h0[0].max(r0[0]), h1[0].min(r1[0]));
+        let strips = [
+            ([r0[0], r0[1]], [x0, r1[1]]),
+            ([x1, r0[1]], [r1[0], r1[1]]),
+            ([x0, r0[1]], [x1, h0[1].max(r0[1])]),
+            ([x0, h1[1].min(r1[1])], [x1, r1[1]]),
+        ];
+        out.extend(
+            strips
+                .into_iter()
+                .filter(|(a, b)| b[0] - a[0] > 1e-9 && b[1] - a[1] > 1e-9),
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn area(rects: &[Rect]) -> f64 {
+        rects
+            .iter()
+            .map(|(a, b)| (b[0] - a[0]) * (b[1] - a[1]))
+            .sum()
+    }
+
+    #[test]
+    fn a_hole_inside_leaves_four_strips_of_the_right_area() {
+        let rects = subtract(vec![([0.0, 0.0], [10.0, 10.0])], ([2.0, 3.0], [4.0, 7.0]));
+        assert_eq!(rects.len(), 4);
+        assert!((area(&rects) - (100.0 - 8.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_hole_at_the_edge_and_two_overlapping_holes() {
+        let rects = subtract(vec![([0.0, 0.0], [10.0, 10.0])], ([8.0, -1.0], [12.0, 2.0]));
+        assert!((area(&rects) - (100.0 - 4.0)).abs() < 1e-9);
+        let rects = subtract(rects, ([7.0, 1.0], [9.0, 3.0]));
+        // The second hole adds 2 × 2 less the 1 × 1 already cut.
+        assert!((area(&rects) - (100.0 - 4.0 - 3.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn tags_round_trip() {
+        assert_eq!(untag(tag(None, 3, 7)), (None, 3, 7));
+        assert_eq!(untag(tag(Some(0), 0, 0)), (Some(0), 0, 0));
+        assert_eq!(
+            untag(tag(Some(u32::MAX - 1), u32::MAX, u32::MAX)),
+            (Some(u32::MAX - 1), u32::MAX, u32::MAX)
+        );
+    }
+}
