@@ -20,8 +20,14 @@ fn drive(scene: &Scene, mount: &Mount, scans: u64, speed: f64) -> Vec<Scan> {
     (0..scans)
         .map(|i| {
             let t0 = i as f64 * dt;
-            let at = |t: f64| StampedPose { t_s: t, pose: Pose2::new(-1.5 + speed * t, 0.0, 0.0) };
-            let motion = Motion { start: at(t0), end: at(t0 + dt) };
+            let at = |t: f64| StampedPose {
+                t_s: t,
+                pose: Pose2::new(-1.5 + speed * t, 0.0, 0.0),
+            };
+            let motion = Motion {
+                start: at(t0),
+                end: at(t0 + dt),
+            };
             scene.scan(VARIANT, Units::Mm, mount, motion, i, t0)
         })
         .collect()
@@ -30,7 +36,10 @@ fn drive(scene: &Scene, mount: &Mount, scans: u64, speed: f64) -> Vec<Scan> {
 fn fusion(c: &mut Criterion) {
     let mount = Mount::from_tilt_height_deg(12.0, 1.1).expect("the seed's mount");
     let mut scene = Scene::hallway_with_table();
-    scene.noise = RangeNoise { bias_m: 0.0, sigma_m: 0.005 };
+    scene.noise = RangeNoise {
+        bias_m: 0.0,
+        sigma_m: 0.005,
+    };
     scene.seed = 1;
     // 300 scans: 8 s of driving, 4 m, the table's top swept by the scan plane.
     let scans = drive(&scene, &mount, 300, 0.5);

@@ -318,6 +318,12 @@ impl Cell {
         }
     }
 
+    /// True when the cell holds spans a pass could contradict.
+    #[inline]
+    pub(crate) fn has_spans(&self) -> bool {
+        self.evidence.span_count > 0
+    }
+
     /// A beam passed over the cell between heights `z_a` and `z_b` (either
     /// order) on its way to a point at height `z_end`. Lowers the confidence
     /// of every span the pass runs through (see the crate doc); returns true

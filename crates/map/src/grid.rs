@@ -158,6 +158,12 @@ impl Grid {
         self.cells.capacity()
     }
 
+    /// Every cell unknown again, in place.
+    pub(crate) fn reset_all(&mut self) -> usize {
+        self.cells.fill(Cell::default());
+        self.cells.len()
+    }
+
     fn slot(&self, c: CellIndex) -> Option<usize> {
         let n = self.n;
         let dx = c.x.wrapping_sub(self.window_min.x) as u64;
@@ -243,8 +249,7 @@ impl CellStore for Grid {
             return 0;
         }
         if dx.unsigned_abs() >= n as u64 || dy.unsigned_abs() >= n as u64 {
-            self.cells.fill(Cell::default());
-            return self.cells.len();
+            return self.reset_all();
         }
         let rows = entering(old.y, new.y, n);
         let mut reset = 0;

@@ -90,9 +90,7 @@ impl Mapper {
 
     /// Forgets everything: every cell unknown again (the window stays where it is).
     pub fn clear(&mut self) {
-        let centre = self.grid.centre();
-        self.grid = Grid::new(self.config.resolution_m, self.config.cells_per_side());
-        self.grid.scroll_to(centre);
+        self.grid.reset_all();
     }
 }
 
@@ -249,7 +247,7 @@ impl Fusion {
             traverse(res, window, (o.x, o.y), (end.x, end.y), |c, t_in, t_out| {
                 if let Some(cell) = store.cell_mut(c) {
                     cell.last_seen_s = t_s;
-                    if t_out - t_in >= min_t {
+                    if cell.has_spans() && t_out - t_in >= min_t {
                         let (za, zb) = ((z0 + t_in * dz) as f32, (z0 + t_out * dz) as f32);
                         contradictions += usize::from(cell.pass(za, zb, z_end, rules));
                     }

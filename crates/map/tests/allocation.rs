@@ -43,17 +43,34 @@ fn fusing_scans_allocates_nothing_once_warm() {
     // jump, so that every path runs: returns, passes, spans, drop-offs,
     // no echo, scrolling and the full reset.
     let mut scene = Scene::hallway_with_table();
-    scene.holes.push(Hole { min: [7.0, -1.2], max: [9.0, 1.2], depth_m: 0.3 });
-    scene.noise = RangeNoise { bias_m: 0.01, sigma_m: 0.005 };
+    scene.holes.push(Hole {
+        min: [7.0, -1.2],
+        max: [9.0, 1.2],
+        depth_m: 0.3,
+    });
+    scene.noise = RangeNoise {
+        bias_m: 0.01,
+        sigma_m: 0.005,
+    };
     let mount = common::seed_mount();
     let dt = common::VARIANT.scan_duration_s();
     let scans: Vec<_> = (0..200u64)
         .map(|i| {
-            let x = if i < 150 { i as f64 * 0.02 } else { 20.0 + i as f64 * 0.02 };
+            let x = if i < 150 {
+                i as f64 * 0.02
+            } else {
+                20.0 + i as f64 * 0.02
+            };
             let t0 = i as f64 * dt;
             let motion = Motion {
-                start: StampedPose { t_s: t0, pose: Pose2::new(x, 0.0, 0.01 * i as f64) },
-                end: StampedPose { t_s: t0 + dt, pose: Pose2::new(x + 0.02, 0.0, 0.01 * i as f64) },
+                start: StampedPose {
+                    t_s: t0,
+                    pose: Pose2::new(x, 0.0, 0.01 * i as f64),
+                },
+                end: StampedPose {
+                    t_s: t0 + dt,
+                    pose: Pose2::new(x + 0.02, 0.0, 0.01 * i as f64),
+                },
             };
             scene.scan(common::VARIANT, Units::Mm, &mount, motion, i, t0)
         })
@@ -68,5 +85,10 @@ fn fusing_scans_allocates_nothing_once_warm() {
     let after = ALLOCATIONS.load(Ordering::Relaxed);
     assert!(fused > 50_000, "{fused}");
     assert!(mapper.grid().cells().any(|(_, c)| c.is_lethal()));
-    assert_eq!(after - before, 0, "allocations while fusing {} scans", scans.len() - 1);
+    assert_eq!(
+        after - before,
+        0,
+        "allocations while fusing {} scans",
+        scans.len() - 1
+    );
 }

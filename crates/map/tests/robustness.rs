@@ -40,23 +40,31 @@ fn reading() -> impl Strategy<Value = Reading> {
 }
 
 fn pose() -> impl Strategy<Value = StampedPose> {
-    (wild_f64(), wild_f64(), wild_f64(), wild_f64())
-        .prop_map(|(t_s, x, y, yaw)| StampedPose { t_s, pose: Pose2::new(x, y, yaw) })
+    (wild_f64(), wild_f64(), wild_f64(), wild_f64()).prop_map(|(t_s, x, y, yaw)| StampedPose {
+        t_s,
+        pose: Pose2::new(x, y, yaw),
+    })
 }
 
 fn wild_scan() -> impl Strategy<Value = Scan> {
     let beams = prop::collection::vec((wild_f64(), wild_f64(), reading()), 0..60);
-    (beams, pose(), pose(), any::<bool>(), any::<u64>()).prop_map(|(beams, start, end, cm, index)| {
-        let units = if cm { Units::Cm } else { Units::Mm };
-        let mut scan = Scan::with_variant(Variant::FOV180_RES1, units);
-        scan.reset(index, Variant::FOV180_RES1, units, start.t_s);
-        scan.motion = Motion { start, end };
-        scan.beams = beams
-            .into_iter()
-            .map(|(angle_rad, t_s, reading)| Beam { angle_rad, t_s, reading })
-            .collect();
-        scan
-    })
+    (beams, pose(), pose(), any::<bool>(), any::<u64>()).prop_map(
+        |(beams, start, end, cm, index)| {
+            let units = if cm { Units::Cm } else { Units::Mm };
+            let mut scan = Scan::with_variant(Variant::FOV180_RES1, units);
+            scan.reset(index, Variant::FOV180_RES1, units, start.t_s);
+            scan.motion = Motion { start, end };
+            scan.beams = beams
+                .into_iter()
+                .map(|(angle_rad, t_s, reading)| Beam {
+                    angle_rad,
+                    t_s,
+                    reading,
+                })
+                .collect();
+            scan
+        },
+    )
 }
 
 /// The layers agree with each other in every cell.
@@ -67,12 +75,19 @@ fn assert_consistent(mapper: &Mapper) {
     assert_eq!(grid.capacity(), n * n, "storage never grows");
     assert_eq!(grid.cells().count(), n * n);
     for (c, cell) in grid.cells() {
-        assert_eq!(cell.class == Class::Unknown, cell.cost == COST_UNKNOWN, "{c:?} {cell:?}");
+        assert_eq!(
+            cell.class == Class::Unknown,
+            cell.cost == COST_UNKNOWN,
+            "{c:?} {cell:?}"
+        );
         assert!(cell.class != Class::DropOff || cell.cost == COST_LETHAL);
         assert!((0.0..=max).contains(&cell.confidence), "{cell:?}");
         assert!(cell.spans().len() <= map::MAX_SPANS);
         for s in cell.spans() {
-            assert!(s.lo_m <= s.hi_m && s.confidence > 0.0 && s.confidence <= max, "{s:?}");
+            assert!(
+                s.lo_m <= s.hi_m && s.confidence > 0.0 && s.confidence <= max,
+                "{s:?}"
+            );
         }
         assert!(cell.clearance_m >= 0.0);
         assert!(!cell.last_seen_s.is_nan());
@@ -115,7 +130,11 @@ fn unusable_beams_are_counted_and_change_nothing() {
     let mut mapper = Mapper::new(small_config(), common::seed_mount()).unwrap();
     let mut scan = Scan::with_variant(Variant::FOV180_RES1, Units::Mm);
     scan.motion = Motion::stationary(Pose2::default(), 0.0);
-    let beam = |angle_rad, t_s, reading| Beam { angle_rad, t_s, reading };
+    let beam = |angle_rad, t_s, reading| Beam {
+        angle_rad,
+        t_s,
+        reading,
+    };
     scan.beams = vec![
         beam(1.0, 0.0, Reading::Dazzled),
         beam(1.0, 0.0, Reading::Invalid),
@@ -148,8 +167,14 @@ fn beams_out_of_time_order_each_take_their_own_pose() {
     let dt = common::VARIANT.scan_duration_s();
     for i in 0..3u64 {
         let t0 = i as f64 * dt;
-        let at = |t: f64| StampedPose { t_s: t, pose: Pose2::new(0.0, 0.0, -0.3 + 6.0 * t) };
-        let motion = Motion { start: at(t0), end: at(t0 + dt) };
+        let at = |t: f64| StampedPose {
+            t_s: t,
+            pose: Pose2::new(0.0, 0.0, -0.3 + 6.0 * t),
+        };
+        let motion = Motion {
+            start: at(t0),
+            end: at(t0 + dt),
+        };
         let mut scan = scene.scan(common::VARIANT, Units::Mm, &mount, motion, i, t0);
         scan.beams.reverse();
         mapper.integrate(&scan);
@@ -157,7 +182,11 @@ fn beams_out_of_time_order_each_take_their_own_pose() {
     let grid = mapper.grid();
     let lethal: Vec<_> = grid.cells().filter(|(_, c)| c.is_lethal()).collect();
     assert!(lethal.len() > 50);
-    assert!(lethal.iter().all(|(c, _)| (3.0..3.05).contains(&grid.cell_center(*c).0)));
+    assert!(
+        lethal
+            .iter()
+            .all(|(c, _)| (3.0..3.05).contains(&grid.cell_center(*c).0))
+    );
 }
 
 #[test]
@@ -171,7 +200,14 @@ fn a_pose_jump_larger_than_the_window_resets_everything_once() {
     let n = mapper.grid().cells_per_side();
     let scan_at = |x: f64, i: u64| {
         let motion = Motion::stationary(Pose2::new(x, 0.0, 0.0), i as f64);
-        scene.scan(Variant::FOV180_RES05, Units::Mm, &mount, motion, i, i as f64)
+        scene.scan(
+            Variant::FOV180_RES05,
+            Units::Mm,
+            &mount,
+            motion,
+            i,
+            i as f64,
+        )
     };
     for i in 0..3 {
         mapper.integrate(&scan_at(0.0, i));
@@ -187,6 +223,11 @@ fn a_pose_jump_larger_than_the_window_resets_everything_once() {
     let stats = mapper.integrate(&scan_at(1e12, 5));
     assert_eq!((stats.cells_reset, stats.rejected), (0, stats.beams));
     assert_consistent(&mapper);
+    // Clearing forgets everything and keeps the window where it is.
+    let centre = mapper.grid().centre();
+    mapper.clear();
+    assert_eq!(mapper.grid().centre(), centre);
+    assert!(mapper.grid().cells().all(|(_, c)| !c.is_known()));
 }
 
 #[test]
