@@ -140,6 +140,13 @@
 //! - The floor is the plane z = 0 of the odometry frame: a sloping floor,
 //!   or a vehicle that pitches and rolls, reads as obstacles and drop-offs.
 //!   Drops shallower than the drop tolerance (6 cm by default) are floor.
+//! - `elevation_mean_m` averages every return the cell's evidence rests on
+//!   (floor and spans): on a wall's face it is the mean height the beams met
+//!   it at, not the wall's top; `elevation_max_m` is the top of what was
+//!   seen. A scanner tilted down never sees above its own height.
+//! - Confidence is a bounded random walk: a surface that returns a fraction
+//!   of beams near the break-even fraction (glass at one in three is close)
+//!   keeps most of its cells, not all of them, and which ones varies.
 //! - A no-echo beam is taken for free space along its length: a surface
 //!   too dark to return within the range limit is cleared.
 //! - Mixed pixels (a spot split across an edge) land between two surfaces
