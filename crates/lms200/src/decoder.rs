@@ -245,11 +245,8 @@ impl Decoder {
     }
 
     fn process(&mut self) {
-        loop {
-            match self.step() {
-                Step::Consumed(n) => self.pos += n,
-                Step::NeedMore => break,
-            }
+        while let Step::Consumed(n) = self.step() {
+            self.pos += n;
         }
         self.compact();
     }

@@ -418,11 +418,9 @@ impl Device {
                 None => break,
             }
         }
-        if let Some(until) = self.resetting_until {
-            if self.now >= until {
-                self.finish_reset(until);
-                self.advance(now_s);
-            }
+        if let Some(until) = self.resetting_until.filter(|&until| self.now >= until) {
+            self.finish_reset(until);
+            self.advance(now_s);
         }
     }
 
@@ -582,14 +580,12 @@ impl Device {
     fn set_variant(&mut self, fov_deg: u16, resolution_cdeg: u16, at: f64) {
         self.counters.variant_commands += 1;
         let new = variant_of(fov_deg, resolution_cdeg);
-        if let Some(variant) = new {
-            if variant != self.variant {
-                self.variant = variant;
-                self.latest_full = None;
-                self.latest_partial = None;
-                if variant.resolution().turns() == 1 && self.mode == OperatingMode::StreamPartial {
-                    self.mode = OperatingMode::StreamAll;
-                }
+        if let Some(variant) = new.filter(|&v| v != self.variant) {
+            self.variant = variant;
+            self.latest_full = None;
+            self.latest_partial = None;
+            if variant.resolution().turns() == 1 && self.mode == OperatingMode::StreamPartial {
+                self.mode = OperatingMode::StreamAll;
             }
         }
         let reply = Reply::Variant {

@@ -432,7 +432,7 @@ impl Response {
             },
             0xB0 => Reply::MeasuredValues(MeasuredValues::parse(data)?),
             0xB1 => Reply::Status(Box::new(StatusReport::from_slice(data).ok_or_else(bad)?)),
-            0xB2 if data.len() % 2 == 0 => Reply::Errors(
+            0xB2 if data.len().is_multiple_of(2) => Reply::Errors(
                 data.chunks_exact(2)
                     .map(|p| ErrorEntry {
                         kind: p[0],
@@ -483,7 +483,7 @@ pub fn plausible_reply(payload: &[u8]) -> bool {
         Some(0xB1) => len == STATUS_LEN + 2,
         Some(0xF4) => len == CONFIG_LEN + 2,
         Some(0xF7) => len == CONFIG_LEN + 3,
-        Some(0xB2) => len >= 2 && len % 2 == 0,
+        Some(0xB2) => len >= 2 && len.is_multiple_of(2),
         Some(0xB0) => MeasuredValues::length_agrees(payload),
         Some(_) => len >= 2,
         None => false,

@@ -1,0 +1,474 @@
+//! The device model as a host sees it: every byte of every answer, in each
+//! state, and when the bytes arrive.
+
+use lms200::{
+    Baud, Config, Decoder, Device, DeviceSettings, DeviceTiming, Event, MeasuredValues,
+    OperatingMode, Reply, Request, Response, STATUS_LEN, StatusReport, Telegram, ValuesRequest,
+};
+use scan::{Beam, Reading, Scan, Units, Variant};
+
+const POLL_S: f64 = 1e-4;
+
+/// A scripted host: sends bytes, polls the device every 0.1 ms, keeps what
+/// arrives with its time.
+struct Host {
+    device: Device,
+    t: f64,
+    got: Vec<(f64, u8)>,
+}
+
+impl Host {
+    fn new(settings: DeviceSettings) -> Host {
+        Host {
+            device: Device::new(settings, DeviceTiming::default(), 0.0),
+            t: 0.0,
+            got: Vec::new(),
+        }
+    }
+
+    fn send(&mut self, bytes: &[u8]) {
+        self.device.receive(self.t, bytes);
+    }
+
+    fn request(&mut self, request: &Request) {
+        self.send(&request.to_bytes().unwrap());
+    }
+
+    fn wait(&mut self, seconds: f64) {
+        let end = self.t + seconds;
+        while self.t < end {
+            self.t += POLL_S;
+            let mut out = Vec::new();
+            self.device.transmit(self.t, &mut out);
+            self.got.extend(out.into_iter().map(|b| (self.t, b)));
+        }
+    }
+
+    fn take(&mut self) -> Vec<u8> {
+        self.got.drain(..).map(|(_, b)| b).collect()
+    }
+
+    /// Sends a request, waits, returns the bytes that came.
+    fn exchange(&mut self, request: &Request, wait_s: f64) -> Vec<u8> {
+        self.request(request);
+        self.wait(wait_s);
+        self.take()
+    }
+}
+
+fn hex(s: &str) -> Vec<u8> {
+    s.split_whitespace()
+        .map(|b| u8::from_str_radix(b, 16).unwrap())
+        .collect()
+}
+
+/// ACK then exactly one reply telegram.
+fn ack_then(bytes: &[u8]) -> Response {
+    assert_eq!(bytes.first(), Some(&0x06), "no ACK first: {bytes:02x?}");
+    Response::parse_frame(&bytes[1..]).unwrap()
+}
+
+fn room_scan(variant: Variant, index: u64) -> Scan {
+    let mut scan = Scan::with_variant(variant, Units::Mm);
+    scan.index = index;
+    scan.beams = (0..variant.values())
+        .map(|i| Beam {
+            angle_rad: variant.angle_rad(i),
+            t_s: variant.beam_time_offset_s(i),
+            reading: Reading::Range(1.0 + i as f64 * 1.0e-3 + index as f64 * 1.0e-2 + 0.0004),
+        })
+        .collect();
+    scan
+}
+
+/// Runs the mirror for `scans` full scans, polling all the while.
+fn run_mirror(host: &mut Host, scans: u64) {
+    let variant = host.device.variant();
+    let turns = variant.resolution().turns();
+    for k in 0..scans {
+        let scan = room_scan(variant, k);
+        for turn in 0..turns {
+            host.wait(scan::MIRROR_TURN_S);
+            host.device.mirror_turn(host.t, &scan, turn);
+        }
+    }
+}
+
+fn b0_telegrams(bytes: &[u8]) -> Vec<MeasuredValues> {
+    let mut decoder = Decoder::new(0x80);
+    decoder.push(bytes);
+    decoder
+        .drain()
+        .filter_map(|e| match e {
+            Event::Telegram(t) => match Response::parse(&t.payload).unwrap().reply {
+                Reply::MeasuredValues(v) => Some(v),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn status_is_ack_then_152_bytes_laid_out_as_documented() {
+    let mut host = Host::new(DeviceSettings::default());
+    let bytes = host.exchange(&Request::Status, 0.3);
+    assert_eq!(&bytes[1..5], &[0x02, 0x80, 154, 0x00]);
+    let Reply::Status(report) = ack_then(&bytes).reply else {
+        panic!("not B1")
+    };
+    let b = report.bytes();
+    assert_eq!(b.len(), STATUS_LEN);
+    // Offsets from the reply code at 0: data byte k is offset k + 1.
+    let at = |offset: usize| b[offset - 1];
+    assert_eq!(&b[0..7], b"V02.10 ");
+    assert_eq!(at(8), 0x25, "operating mode");
+    assert_eq!(at(9), 0x00, "no fault");
+    assert_eq!([at(107), at(108)], [180, 0]);
+    assert_eq!([at(109), at(110)], [50, 0]);
+    assert_eq!([at(116), at(117)], [0x67, 0x80], "9600 Bd");
+    assert_eq!(at(120), 0x00, "address");
+    assert_eq!(at(122), 0x01, "mm");
+    let documented = [
+        1, 2, 3, 4, 5, 6, 7, 8, 9, 18, 107, 108, 109, 110, 116, 117, 120, 122,
+    ];
+    for offset in 1..=STATUS_LEN {
+        if !documented.contains(&offset) {
+            assert_eq!(at(offset), 0, "offset {offset}");
+        }
+    }
+}
+
+#[test]
+fn a_bad_crc_gets_one_nak_and_nothing_else() {
+    let mut host = Host::new(DeviceSettings::default());
+    let mut bytes = Request::Status.to_bytes().unwrap();
+    bytes[6] ^= 0x40;
+    host.send(&bytes);
+    host.wait(0.2);
+    assert_eq!(host.take(), [0x15]);
+}
+
+#[test]
+fn another_address_gets_nothing() {
+    let mut host = Host::new(DeviceSettings::default());
+    host.send(&Request::Status.telegram(0x05).to_bytes().unwrap());
+    host.wait(0.2);
+    assert!(host.take().is_empty());
+    assert_eq!(host.device.counters().other_address, 1);
+}
+
+#[test]
+fn a_host_pause_over_6_ms_drops_the_telegram() {
+    let mut host = Host::new(DeviceSettings::default());
+    let bytes = Request::Status.to_bytes().unwrap();
+    host.send(&bytes[..3]);
+    host.wait(0.007);
+    host.send(&bytes[3..]);
+    host.wait(0.2);
+    assert!(host.take().is_empty());
+    assert_eq!(host.device.counters().gap_drops, 1);
+    // A pause of 5 ms is fine.
+    host.send(&bytes[..3]);
+    host.wait(0.005);
+    host.send(&bytes[3..]);
+    host.wait(0.3);
+    assert!(matches!(ack_then(&host.take()).reply, Reply::Status(_)));
+}
+
+#[test]
+fn the_password_opens_installation_mode_and_a_wrong_one_does_not() {
+    let mut host = Host::new(DeviceSettings::default());
+    let wrong = Request::OperatingMode(lms200::ModeCommand::Installation {
+        password: *b"SICK_LMX",
+    });
+    let bytes = host.exchange(&wrong, 0.1);
+    assert_eq!(bytes[0], 0x06);
+    assert_eq!(
+        &bytes[1..],
+        Response::ok(Reply::Mode { accepted: false })
+            .telegram(0)
+            .to_bytes()
+            .unwrap()
+    );
+    assert_eq!(&bytes[1..5], &[0x02, 0x80, 0x03, 0x00]);
+    assert_eq!(bytes[5..7], [0xA0, 0x01]);
+    assert_eq!(host.device.mode(), OperatingMode::OnRequest);
+    let bytes = host.exchange(&Request::installation(), 0.1);
+    assert_eq!(
+        bytes,
+        [&[0x06][..], &hex("02 80 03 00 A0 00 10 16 0A")].concat()
+    );
+    assert_eq!(host.device.mode(), OperatingMode::Installation);
+}
+
+#[test]
+fn configuration_is_written_only_in_installation_mode() {
+    let mut host = Host::new(DeviceSettings::default());
+    let mut cm = Config::default();
+    cm.set_units(Units::Cm);
+    let refused = ack_then(&host.exchange(&Request::WriteConfig(cm.clone()), 0.2));
+    assert_eq!(
+        refused.reply,
+        Reply::ConfigWritten {
+            accepted: false,
+            config: Config::default()
+        }
+    );
+    assert_eq!(host.device.counters().eeprom_writes, 0);
+    host.exchange(&Request::installation(), 0.1);
+    let written = ack_then(&host.exchange(&Request::WriteConfig(cm.clone()), 0.2));
+    assert_eq!(
+        written.reply,
+        Reply::ConfigWritten {
+            accepted: true,
+            config: cm.clone()
+        }
+    );
+    assert_eq!(host.device.counters().eeprom_writes, 1);
+    assert_eq!(host.device.units(), Units::Cm);
+    let read = ack_then(&host.exchange(&Request::ReadConfig, 0.2));
+    assert_eq!(read.reply, Reply::Config(cm));
+    // Units the device lacks are refused even in installation mode.
+    let bad = Config::from_bytes({
+        let mut b = *Config::default().bytes();
+        b[6] = 7;
+        b
+    });
+    let refused = ack_then(&host.exchange(&Request::WriteConfig(bad), 0.2));
+    assert!(matches!(
+        refused.reply,
+        Reply::ConfigWritten {
+            accepted: false,
+            ..
+        }
+    ));
+}
+
+#[test]
+fn commands_not_allowed_now_get_0x92() {
+    let not_allowed = [&[0x06][..], &hex("02 80 02 00 92 10 7F 33")].concat();
+    let mut host = Host::new(DeviceSettings::default());
+    // An unknown command.
+    let unknown = Telegram::new(0, vec![0x66]).to_bytes().unwrap();
+    host.send(&unknown);
+    host.wait(0.1);
+    assert_eq!(host.take(), not_allowed);
+    // A partial scan at 1°.
+    host.exchange(&Request::set_variant(Variant::FOV180_RES1), 0.1);
+    let bytes = host.exchange(&Request::MeasuredValues(ValuesRequest::PartialScan), 0.1);
+    assert_eq!(bytes, not_allowed);
+    // A measured-value request while streaming.
+    host.exchange(&Request::mode(OperatingMode::StreamAll), 0.1);
+    let bytes = host.exchange(&Request::MeasuredValues(ValuesRequest::FullScan), 0.1);
+    assert_eq!(bytes, not_allowed);
+    assert_eq!(host.device.counters().not_allowed, 3);
+}
+
+#[test]
+fn variants_are_set_or_refused_with_the_one_in_force() {
+    let mut host = Host::new(DeviceSettings::default());
+    let bytes = host.exchange(&Request::set_variant(Variant::FOV100_RES025), 0.1);
+    assert_eq!(&bytes[..12], hex("06 02 80 07 00 BB 01 64 00 19 00 10"));
+    assert_eq!(
+        ack_then(&bytes).reply,
+        Reply::Variant {
+            accepted: true,
+            fov_deg: 100,
+            resolution_cdeg: 25
+        }
+    );
+    assert_eq!(host.device.variant(), Variant::FOV100_RES025);
+    let refused = ack_then(&host.exchange(
+        &Request::Variant {
+            fov_deg: 180,
+            resolution_cdeg: 25,
+        },
+        0.1,
+    ));
+    assert_eq!(
+        refused.reply,
+        Reply::Variant {
+            accepted: false,
+            fov_deg: 100,
+            resolution_cdeg: 25
+        }
+    );
+}
+
+#[test]
+fn a_rate_change_is_acknowledged_at_the_old_rate_then_switched() {
+    let mut host = Host::new(DeviceSettings::default());
+    host.request(&Request::baud(Baud::B38400));
+    host.wait(0.2);
+    let times: Vec<f64> = host.got.iter().map(|(t, _)| *t).collect();
+    let bytes = host.take();
+    assert_eq!(
+        bytes,
+        [&[0x06][..], &hex("02 80 03 00 A0 00 10 16 0A")].concat()
+    );
+    // The nine A0 bytes came 1.04 ms apart: 9600 Bd.
+    let span = times[9] - times[1];
+    let expected = 8.0 * Baud::B9600.byte_time_s();
+    assert!((span - expected).abs() < 2.0 * POLL_S, "span {span}");
+    assert_eq!(host.device.baud(), Baud::B38400);
+    host.request(&Request::Status);
+    host.wait(0.2);
+    let times: Vec<f64> = host.got.iter().map(|(t, _)| *t).collect();
+    let span = times[160] - times[1];
+    let expected = 159.0 * Baud::B38400.byte_time_s();
+    assert!((span - expected).abs() < 2.0 * POLL_S, "span {span}");
+    let status = ack_then(&host.take());
+    let Reply::Status(report) = status.reply else {
+        panic!()
+    };
+    assert_eq!(report.baud(), Some(Baud::B38400));
+}
+
+#[test]
+fn a_reset_answers_91_then_90_at_9600_in_request_mode() {
+    let settings = DeviceSettings {
+        baud: Baud::B38400,
+        mode: OperatingMode::StreamAll,
+        ..DeviceSettings::default()
+    };
+    let mut host = Host::new(settings);
+    let bytes = host.exchange(&Request::Reset, 0.05);
+    assert_eq!(
+        bytes,
+        [&[0x06][..], &hex("02 80 02 00 91 10 79 30")].concat()
+    );
+    assert!(host.device.is_resetting());
+    // Deaf while it restarts.
+    assert!(host.exchange(&Request::Status, 0.5).is_empty());
+    host.wait(0.6);
+    let power_on = Response::parse_frame(&host.take()).unwrap();
+    assert_eq!(power_on.reply, Reply::PowerOn("LMS200;30106".to_string()));
+    assert_eq!(host.device.baud(), Baud::B9600);
+    assert_eq!(host.device.mode(), OperatingMode::OnRequest);
+}
+
+#[test]
+fn at_38400_only_every_eighth_half_degree_scan_is_sent() {
+    let settings = DeviceSettings {
+        baud: Baud::B38400,
+        mode: OperatingMode::StreamAll,
+        ..DeviceSettings::default()
+    };
+    let mut host = Host::new(settings);
+    run_mirror(&mut host, 80);
+    host.wait(0.2);
+    let sent = b0_telegrams(&host.take());
+    // A 732-byte telegram takes 190.6 ms; scans end every 26.64 ms: the
+    // line is free again at the eighth scan after the one it carried.
+    assert_eq!(sent.len(), 10);
+    let counters = host.device.counters();
+    assert_eq!(counters.scans_measured, 80);
+    assert_eq!(counters.scan_telegrams, 10);
+    assert_eq!(counters.scans_dropped, 70);
+    // Each is the scan that had just ended, quantised to mm.
+    for (n, values) in sent.iter().enumerate() {
+        let k = 8 * n as u64;
+        let scan = room_scan(Variant::FOV180_RES05, k);
+        let want = MeasuredValues::from_scan(
+            &scan,
+            Variant::FOV180_RES05,
+            None,
+            lms200::MeasuringMode::DEFAULT,
+            Units::Mm,
+        );
+        assert_eq!(values.words, want.words, "telegram {n}");
+        assert_eq!(values.words[1], 1001 + k as u16 * 10);
+    }
+}
+
+#[test]
+fn at_500_kbd_every_scan_is_sent() {
+    let settings = DeviceSettings {
+        baud: Baud::B500000,
+        mode: OperatingMode::StreamAll,
+        ..DeviceSettings::default()
+    };
+    let mut host = Host::new(settings);
+    run_mirror(&mut host, 40);
+    host.wait(0.02);
+    assert_eq!(b0_telegrams(&host.take()).len(), 40);
+    assert_eq!(host.device.counters().scans_dropped, 0);
+}
+
+#[test]
+fn partial_streaming_sends_each_interlaced_turn() {
+    let settings = DeviceSettings {
+        baud: Baud::B500000,
+        variant: Variant::FOV100_RES025,
+        ..DeviceSettings::default()
+    };
+    let mut host = Host::new(settings);
+    let ack = host.exchange(&Request::mode(OperatingMode::StreamPartial), 0.05);
+    assert_eq!(ack_then(&ack).reply, Reply::Mode { accepted: true });
+    run_mirror(&mut host, 3);
+    host.wait(0.01);
+    let sent = b0_telegrams(&host.take());
+    let indices: Vec<Option<u8>> = sent.iter().map(|v| v.partial).collect();
+    assert_eq!(
+        indices,
+        [0, 1, 2, 3]
+            .repeat(3)
+            .into_iter()
+            .map(Some)
+            .collect::<Vec<_>>()
+    );
+    let lens: Vec<usize> = sent.iter().take(4).map(|v| v.words.len()).collect();
+    assert_eq!(lens, [101, 100, 100, 100]);
+}
+
+#[test]
+fn a_request_cuts_the_stream_short() {
+    let settings = DeviceSettings {
+        baud: Baud::B38400,
+        mode: OperatingMode::StreamAll,
+        ..DeviceSettings::default()
+    };
+    let mut host = Host::new(settings);
+    run_mirror(&mut host, 1);
+    host.wait(0.05); // part of the 190 ms telegram is out
+    let stump = host.take();
+    assert!(stump.len() > 100 && stump.len() < 732, "{}", stump.len());
+    let bytes = host.exchange(&Request::mode(OperatingMode::OnRequest), 0.1);
+    assert_eq!(
+        bytes,
+        [&[0x06][..], &hex("02 80 03 00 A0 00 10 16 0A")].concat()
+    );
+    assert_eq!(host.device.counters().interrupted, 1);
+    // Nothing more streams.
+    run_mirror(&mut host, 10);
+    assert!(host.take().is_empty());
+}
+
+#[test]
+fn one_scan_on_request_is_the_latest() {
+    let mut host = Host::new(DeviceSettings {
+        baud: Baud::B500000,
+        ..DeviceSettings::default()
+    });
+    run_mirror(&mut host, 3);
+    let reply = ack_then(&host.exchange(&Request::MeasuredValues(ValuesRequest::FullScan), 0.05));
+    let Reply::MeasuredValues(values) = reply.reply else {
+        panic!()
+    };
+    assert_eq!(values.words[0], 1000 + 2 * 10);
+    assert_eq!(values.count_word(), 0x4169);
+}
+
+#[test]
+fn status_reports_what_was_set() {
+    let mut host = Host::new(DeviceSettings::default());
+    host.exchange(&Request::set_variant(Variant::FOV100_RES1), 0.1);
+    host.exchange(&Request::mode(OperatingMode::StreamAll), 0.1);
+    let Reply::Status(report) = ack_then(&host.exchange(&Request::Status, 0.3)).reply else {
+        panic!()
+    };
+    let report: StatusReport = *report;
+    assert_eq!(report.variant(), Some(Variant::FOV100_RES1));
+    assert_eq!(report.operating_mode(), Some(OperatingMode::StreamAll));
+}
