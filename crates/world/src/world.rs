@@ -89,6 +89,17 @@ pub(crate) fn untag(data: u128) -> (Option<ObstacleIndex>, u32, MaterialIndex) {
     (obstacle, (data >> 32) as u32, (data >> 64) as u32)
 }
 
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World")
+            .field("name", &self.name)
+            .field("obstacles", &self.obstacles.len())
+            .field("bounds_xy", &self.bounds)
+            .field("time_s", &self.time_s)
+            .finish_non_exhaustive()
+    }
+}
+
 impl World {
     /// Reads and builds a world file.
     pub fn load(path: &Path) -> Result<World, WorldError> {

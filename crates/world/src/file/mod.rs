@@ -129,8 +129,12 @@ fn read_obstacles(
 
     for (i, mut t) in top.tables("obstacle").into_iter().enumerate() {
         let (line, column) = doc.line_column(t.span().start);
-        let id = read_id(&t, &mut ids, reader).unwrap_or_else(|| format!("#{}", i + 1));
-        t.set_context(format!("obstacle `{id}`"));
+        t.set_context(format!("obstacle #{}", i + 1));
+        let id = read_id(&t, &mut ids, reader);
+        if let Some(id) = &id {
+            t.set_context(format!("obstacle `{id}`"));
+        }
+        let id = id.unwrap_or_else(|| format!("#{}", i + 1));
         let Some(kind) = t
             .req("kind")
             .and_then(|v| v.choice(&kind_names))
