@@ -1,1 +1,65 @@
-//! lms200-serial (under construction).
+//! The SICK LMS 200 on a serial line, on top of the sans-IO [`lms200`]
+//! crate:
+//!
+//! - [`Lms200`], the host driver on the `serialport` crate: it finds a
+//!   device left at any rate (probing 9600, 19200, 38400 and 500000 Bd with
+//!   `20 25` and a status request), stops a running stream, sets the variant
+//!   and units only where they differ (a configuration write costs the
+//!   device an EEPROM cycle), optionally switches to a faster rate, and
+//!   streams scans with receive-time stamps. It implements
+//!   [`scan::ScanSource`]; a pulled cable, a silent device or a device at a
+//!   rate it cannot find is a typed [`DriverError`], never a hang.
+//! - [`VirtualLms200`] and [`spawn`], a virtual LMS 200 on a
+//!   pseudo-terminal that serves any [`lms200::ConfigurableSource`] with the
+//!   device model of `lms200`, pacing its bytes at the line rate and its
+//!   scans at the mirror's rate.
+//! - [`RoomSource`], a deterministic synthetic room to serve until a
+//!   scenario does.
+//!
+//! ```
+//! use lms200_serial::{DriverOptions, Lms200, RoomSource, VirtualOptions, spawn};
+//! use lms200::{Baud, DeviceSettings};
+//! use scan::{Scan, ScanSource, Units, Variant};
+//!
+//! // A device a previous host left at 500 kBd.
+//! let options = VirtualOptions {
+//!     settings: DeviceSettings { baud: Baud::B500000, ..DeviceSettings::default() },
+//!     ..VirtualOptions::default()
+//! };
+//! let room = RoomSource::new(7, Variant::FOV180_RES05, Units::Mm);
+//! let device = spawn(room, options).unwrap();
+//!
+//! let path = device.path().to_str().unwrap();
+//! let mut lms = Lms200::open(path, DriverOptions::default()).unwrap();
+//! assert_eq!(lms.baud(), Baud::B500000);
+//! let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
+//! assert!(lms.next_scan(&mut scan).unwrap());
+//! assert_eq!(scan.beams.len(), 361);
+//! ```
+//!
+//! # Limitations
+//!
+//! - The scan times are estimates from the receive time (see the
+//!   [`driver`](Lms200) documentation): any latency between the line and
+//!   the read adds to them unless [`HostTiming::latency_s`] says how much.
+//! - The virtual device's pacing is as good as the operating system's
+//!   sleeps: bytes never arrive faster than the line rate (give or take
+//!   [`lms200::DeviceTiming::max_lag_s`]), but on a loaded machine they can
+//!   arrive later, and a late scan telegram can cost the next scan.
+//! - A host that cannot set its port's rate needs
+//!   [`VirtualOptions::check_host_rate`] off.
+//! - SICK's 16-bit checksum cannot see two flipped bits on one diagonal
+//!   (bit j of byte k and bit j + 1 of byte k + 1); such a telegram is
+//!   valid for every receiver, this one included.
+
+mod driver;
+mod room;
+mod virtual_device;
+
+pub use driver::{
+    BaudChoice, DriverError, DriverOptions, DriverStats, HostTiming, Lms200, StreamKind,
+};
+pub use room::RoomSource;
+pub use virtual_device::{
+    RunningDevice, Snapshot, VirtualError, VirtualLms200, VirtualOptions, spawn,
+};

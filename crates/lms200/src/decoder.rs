@@ -190,6 +190,10 @@ impl Decoder {
 
     /// Tells the decoder that the line has been silent for longer than a
     /// device pauses inside a telegram: an incomplete candidate is truncated.
+    ///
+    /// A last byte of 0x06 or 0x15 stays outside the stump's shadow: a
+    /// device that cuts its telegram short for a request sends the ACK (or
+    /// NAK) right after the stump and then falls silent until its reply.
     pub fn line_silent(&mut self) {
         while self.pos < self.buf.len() {
             let abs = self.offset_of(self.pos);
@@ -197,7 +201,9 @@ impl Decoder {
             self.flush_garbage();
             self.emit_error(abs, StreamErrorKind::Truncated { len: have });
             self.stats.truncated += 1;
-            self.shadow_end = self.shadow_end.max(abs + have as u64);
+            let handshake_last = matches!(self.buf.last(), Some(&(ACK | NAK))) && have > 1;
+            let shadow = abs + have as u64 - u64::from(handshake_last);
+            self.shadow_end = self.shadow_end.max(shadow);
             self.pos += 1;
             self.process();
         }
@@ -531,9 +537,17 @@ mod tests {
                 ..
             })
         ));
-        // The NAK lies inside the stump's claimed span: counted as garbage.
-        assert!(!events.contains(&Event::Nak));
+        // The NAK came last, as a device sends it before falling silent.
+        assert_eq!(events.last(), Some(&Event::Nak));
         assert_eq!(decoder.pending_len(), 0);
+    }
+
+    #[test]
+    fn a_0x06_inside_a_stump_is_no_ack() {
+        let mut decoder = Decoder::new(0x80);
+        decoder.push(&[0x02, 0x80, 0x6E, 0x01, 0xB0, ACK, 0x33]);
+        decoder.line_silent();
+        assert!(!decoder.drain().any(|e| e == Event::Ack));
     }
 
     #[test]
