@@ -147,14 +147,15 @@ impl<S: ConfigurableSource> VirtualLms200<S> {
         let clock = || start.elapsed().as_secs_f64();
         let mut mirror = Mirror::new(self.device.variant());
         let mut inbox = [0u8; 2048];
-        let mut outbox = Vec::with_capacity(1024);
+        let mut outbox: Vec<(Baud, Vec<u8>)> = Vec::new();
         while !stop.load(Ordering::Relaxed) {
             let now = clock();
             self.turn_mirror(&mut mirror, now);
             outbox.clear();
-            self.device.transmit(now, &mut outbox);
-            if !outbox.is_empty() {
-                self.send(&outbox)?;
+            self.device
+                .transmit_runs(now, |baud, bytes| outbox.push((baud, bytes.to_vec())));
+            for (baud, bytes) in &outbox {
+                self.send(*baud, bytes)?;
             }
             self.refresh_snapshot();
             report(&self.snapshot);
@@ -223,19 +224,13 @@ impl<S: ConfigurableSource> VirtualLms200<S> {
 
     /// Puts device bytes on the line, garbled when the host listens at
     /// another rate, dropped when no host takes them.
-    fn send(&mut self, bytes: &[u8]) -> Result<(), VirtualError> {
+    fn send(&mut self, baud: Baud, bytes: &[u8]) -> Result<(), VirtualError> {
         self.snapshot.device_bytes_sent += bytes.len() as u64;
+        let sent_at = baud.bits_per_second();
         let garbled;
         let bytes = match self.host_rate() {
-            Some(host)
-                if self.options.check_host_rate && host != self.device.baud().bits_per_second() =>
-            {
-                garbled = garble(
-                    bytes,
-                    self.device.baud().bits_per_second(),
-                    host,
-                    self.snapshot.device_bytes_sent,
-                );
+            Some(host) if self.options.check_host_rate && host != sent_at => {
+                garbled = garble(bytes, sent_at, host, self.snapshot.device_bytes_sent);
                 self.snapshot.device_bytes_garbled += bytes.len() as u64;
                 &garbled[..]
             }

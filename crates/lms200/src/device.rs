@@ -204,6 +204,8 @@ pub struct Device {
     rx: Receiver,
     tx: Transmitter,
     staged: Vec<u8>,
+    /// Where each run of staged bytes at one rate starts, and its rate.
+    staged_runs: Vec<(usize, Baud)>,
     now: f64,
     resetting_until: Option<f64>,
     latest_full: Option<MeasuredValues>,
@@ -227,6 +229,7 @@ impl Device {
             rx: Receiver::default(),
             tx: Transmitter::new(now_s),
             staged: Vec::new(),
+            staged_runs: Vec::new(),
             now: now_s,
             resetting_until: None,
             latest_full: None,
@@ -387,7 +390,28 @@ impl Device {
     /// Appends to `out` every byte whose transmission has completed by `now_s`.
     pub fn transmit(&mut self, now_s: f64, out: &mut Vec<u8>) {
         self.advance(now_s);
+        self.staged_runs.clear();
         out.append(&mut self.staged);
+    }
+
+    /// Like [`Device::transmit`], but hands over the bytes in runs, each
+    /// with the line rate it was sent at (an A0 that changes the rate goes
+    /// out at the old one, what follows at the new one).
+    pub fn transmit_runs(&mut self, now_s: f64, mut each: impl FnMut(Baud, &[u8])) {
+        self.advance(now_s);
+        let ends = self
+            .staged_runs
+            .iter()
+            .skip(1)
+            .map(|&(start, _)| start)
+            .chain(std::iter::once(self.staged.len()));
+        for (&(start, baud), end) in self.staged_runs.iter().zip(ends) {
+            if end > start {
+                each(baud, &self.staged[start..end]);
+            }
+        }
+        self.staged_runs.clear();
+        self.staged.clear();
     }
 
     /// When the device next has something to do (a byte completes, a reset
@@ -407,6 +431,9 @@ impl Device {
     fn advance(&mut self, now_s: f64) {
         self.now = self.now.max(now_s);
         loop {
+            if self.staged_runs.last().is_none_or(|&(_, b)| b != self.baud) {
+                self.staged_runs.push((self.staged.len(), self.baud));
+            }
             let done = self.tx.release(
                 self.now,
                 self.baud.byte_time_s(),

@@ -472,3 +472,26 @@ fn status_reports_what_was_set() {
     assert_eq!(report.variant(), Some(Variant::FOV100_RES1));
     assert_eq!(report.operating_mode(), Some(OperatingMode::StreamAll));
 }
+
+#[test]
+fn the_a0_of_a_rate_change_is_handed_over_at_the_old_rate() {
+    let mut device = Device::new(DeviceSettings::default(), DeviceTiming::default(), 0.0);
+    device.receive(0.0, &Request::baud(Baud::B500000).to_bytes().unwrap());
+    device.receive(0.0, &[]);
+    let mut runs: Vec<(Baud, Vec<u8>)> = Vec::new();
+    let mut t = 0.0;
+    while t < 0.1 {
+        t += 1e-4;
+        device.transmit_runs(t, |baud, bytes| runs.push((baud, bytes.to_vec())));
+        if t > 0.05 && device.baud() == Baud::B500000 && runs.len() > 3 {
+            break;
+        }
+    }
+    let at_9600: Vec<u8> = runs
+        .iter()
+        .filter(|(b, _)| *b == Baud::B9600)
+        .flat_map(|(_, bytes)| bytes.clone())
+        .collect();
+    assert_eq!(at_9600, [&[0x06][..], &hex("02 80 03 00 A0 00 10 16 0A")].concat());
+    assert_eq!(device.baud(), Baud::B500000);
+}
