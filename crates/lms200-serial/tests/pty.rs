@@ -13,7 +13,7 @@ use lms200_serial::{
     VirtualOptions, spawn,
 };
 use scan::{Reading, Scan, ScanSource, Units, Variant};
-use serialport::{SerialPort, TTYPort};
+use serialport::TTYPort;
 
 const SEED: u64 = 42;
 
