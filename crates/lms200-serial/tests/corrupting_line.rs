@@ -79,10 +79,9 @@ fn proxy(mut host: TTYPort, mut device: TTYPort, stop: Arc<AtomicBool>, sent: Ar
     device.set_timeout(Duration::from_millis(1)).unwrap();
     while !stop.load(Ordering::Relaxed) {
         // The host side's master sees the rate the driver set.
-        if let Ok(r) = host.baud_rate() {
-            if r != rate && device.set_baud_rate(r).is_ok() {
-                rate = r;
-            }
+        let changed = host.baud_rate().ok().filter(|&r| r != rate);
+        if let Some(r) = changed.filter(|&r| device.set_baud_rate(r).is_ok()) {
+            rate = r;
         }
         if let Ok(n) = host.read(&mut buf) {
             let _ = device.write_all(&buf[..n]);
@@ -98,7 +97,7 @@ fn proxy(mut host: TTYPort, mut device: TTYPort, stop: Arc<AtomicBool>, sent: Ar
                 let words = words_of(&unit).expect("the device sends good telegrams");
                 scans += 1;
                 let mut sent = sent.lock().unwrap();
-                if scans % 3 == 0 {
+                if scans.is_multiple_of(3) {
                     damage(&mut unit, scans / 3);
                     assert!(Telegram::parse(&unit).is_err());
                     sent.damaged.push(words);
