@@ -1,0 +1,293 @@
+//! The top view: the map from above with the robot at the centre.
+//!
+//! Layout rule (tests rely on it): the robot's position is drawn at the
+//! image centre `(W/2, H/2)`, world +x to the right and +y up, at
+//! `s = min((W − 2m) / span_x, (H − 2m) / span_y)` pixels per metre, where
+//! `m` is [`Style::margin_px`] and `span_x = 2·max(robot_x − min_x,
+//! max_x − robot_x)` (likewise y) is the smallest window centred on the
+//! robot that holds the whole grid. So a wider image of the same map shows
+//! the same content at the same scale, centred, with wider margins.
+
+use crate::canvas::{Anchor, Canvas, Vertex2};
+use crate::error::RenderError;
+use crate::overlay::{self, Entry, Ink, Swatch};
+use crate::scene::{CellClass, Grid, TopScene};
+use crate::style::{Colouring, Rgba8, Style, fade};
+use crate::text::FontAtlas;
+
+/// Where world points land in the image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct TopLayout {
+    pub centre_m: (f64, f64),
+    pub centre_px: (f64, f64),
+    pub px_per_m: f64,
+}
+
+impl TopLayout {
+    pub fn new(scene: &TopScene, size: (u32, u32), style: &Style) -> TopLayout {
+        let (x0, y0, x1, y1) = scene.grid.bounds();
+        let (rx, ry) = (scene.robot.pose.x_m, scene.robot.pose.y_m);
+        let span_x = 2.0 * (rx - x0).max(x1 - rx);
+        let span_y = 2.0 * (ry - y0).max(y1 - ry);
+        let margin = f64::from(style.margin_px.max(0.0));
+        let avail_w = (f64::from(size.0) - 2.0 * margin).max(1.0);
+        let avail_h = (f64::from(size.1) - 2.0 * margin).max(1.0);
+        TopLayout {
+            centre_m: (rx, ry),
+            centre_px: (f64::from(size.0) / 2.0, f64::from(size.1) / 2.0),
+            px_per_m: (avail_w / span_x).min(avail_h / span_y),
+        }
+    }
+
+    /// The pixel position of world point `(x, y)`.
+    pub fn px(&self, x_m: f64, y_m: f64) -> [f32; 2] {
+        [
+            (self.centre_px.0 + (x_m - self.centre_m.0) * self.px_per_m) as f32,
+            (self.centre_px.1 - (y_m - self.centre_m.1) * self.px_per_m) as f32,
+        ]
+    }
+}
+
+/// The pieces of a top-view frame.
+pub(crate) struct TopFrame {
+    /// One RGBA texel per cell, rows in grid order.
+    pub cells_rgba: Vec<u8>,
+    pub quad: [Vertex2; 6],
+    pub overlay: Canvas,
+}
+
+pub(crate) fn build(
+    scene: &TopScene,
+    size: (u32, u32),
+    style: &Style,
+    atlas: &mut FontAtlas,
+) -> Result<TopFrame, RenderError> {
+    scene.grid.validate()?;
+    scene.robot.validate()?;
+    let layout = TopLayout::new(scene, size, style);
+    let px = style.text_px_for(size);
+    let mut canvas = Canvas::new(atlas);
+    draw_outlines(&mut canvas, scene, &layout, style);
+    draw_scan_points(&mut canvas, scene, &layout, style, px);
+    draw_robot(&mut canvas, scene, &layout, style, px);
+    if style.label_outlines {
+        label_outlines(&mut canvas, atlas, scene, &layout, style, px);
+    }
+    let ink = Ink {
+        text: style.palette.text,
+        panel: style.palette.panel,
+    };
+    let margin = style.margin_px.max(0.0);
+    if style.show_scale_bar {
+        let max_bar = (size.0 as f32 * 0.25).max(px * 3.0);
+        overlay::scale_bar(
+            &mut canvas,
+            atlas,
+            [margin, size.1 as f32 - margin],
+            layout.px_per_m,
+            max_bar,
+            px,
+            ink,
+        );
+    }
+    if style.show_legend {
+        overlay::legend(
+            &mut canvas,
+            atlas,
+            [margin, margin],
+            px,
+            ink,
+            &legend_entries(scene, style),
+        );
+    }
+    if let Some(title) = &scene.title {
+        overlay::title(&mut canvas, atlas, size.0, margin, px, ink, title);
+    }
+    Ok(TopFrame {
+        cells_rgba: cell_texels(&scene.grid, style),
+        quad: grid_quad(&scene.grid, &layout),
+        overlay: canvas,
+    })
+}
+
+fn cell_texels(grid: &Grid, style: &Style) -> Vec<u8> {
+    grid.cells
+        .iter()
+        .flat_map(|c| style.cell_colour(c))
+        .collect()
+}
+
+/// Two triangles covering the grid; texture v = 0 at the grid's minimum y
+/// (the bottom of the image), because texture row 0 holds grid row 0.
+fn grid_quad(grid: &Grid, layout: &TopLayout) -> [Vertex2; 6] {
+    let (x0, y0, x1, y1) = grid.bounds();
+    let corner = |x, y, u, v| Vertex2 {
+        pos: layout.px(x, y),
+        uv: [u, v],
+        colour: [255; 4],
+    };
+    let bl = corner(x0, y0, 0.0, 0.0);
+    let br = corner(x1, y0, 1.0, 0.0);
+    let tr = corner(x1, y1, 1.0, 1.0);
+    let tl = corner(x0, y1, 0.0, 1.0);
+    [bl, br, tr, bl, tr, tl]
+}
+
+fn finite_px(layout: &TopLayout, [x, y]: [f64; 2]) -> Option<[f32; 2]> {
+    (x.is_finite() && y.is_finite()).then(|| layout.px(x, y))
+}
+
+fn draw_outlines(canvas: &mut Canvas, scene: &TopScene, layout: &TopLayout, style: &Style) {
+    let halo = [
+        style.palette.panel[0],
+        style.palette.panel[1],
+        style.palette.panel[2],
+        255,
+    ];
+    for outline in &scene.outlines {
+        let points: Vec<[f32; 2]> = outline
+            .points_xy
+            .iter()
+            .filter_map(|&p| finite_px(layout, p))
+            .collect();
+        canvas.polyline(&points, true, 4.0, halo);
+        canvas.polyline(&points, true, 2.0, style.palette.truth_outline);
+    }
+}
+
+fn draw_scan_points(
+    canvas: &mut Canvas,
+    scene: &TopScene,
+    layout: &TopLayout,
+    style: &Style,
+    px: f32,
+) {
+    let radius = (px / 7.0).clamp(1.5, 3.5);
+    for &p in &scene.scan_points_xy {
+        if let Some(c) = finite_px(layout, p) {
+            canvas.disc(c, radius, style.palette.scan_point);
+        }
+    }
+}
+
+fn draw_robot(canvas: &mut Canvas, scene: &TopScene, layout: &TopLayout, style: &Style, px: f32) {
+    let robot = &scene.robot;
+    let corners: Vec<[f32; 2]> = robot
+        .footprint
+        .corners(&robot.pose)
+        .iter()
+        .map(|&(x, y)| layout.px(x, y))
+        .collect();
+    canvas.convex(&corners, fade(style.palette.footprint, 0.25));
+    canvas.polyline(&corners, true, 2.0, style.palette.footprint);
+    let centre = layout.px(robot.pose.x_m, robot.pose.y_m);
+    let length = (px * 1.8).max(20.0);
+    robot_icon(
+        canvas,
+        centre,
+        robot.pose.yaw_rad,
+        length * 1.3,
+        [255, 255, 255, 255],
+    );
+    robot_icon(
+        canvas,
+        centre,
+        robot.pose.yaw_rad,
+        length,
+        style.palette.robot,
+    );
+}
+
+/// A dart (an arrowhead with a notched back) pointing along `yaw` (world,
+/// counter-clockwise from +x), `length` pixels long (wing to tip), whose
+/// centroid is `centre`: tip at 0.6 L, wings at −0.4 L, notch at −0.2 L, so
+/// (0.6 − 0.4 − 0.2) / 3 = 0.
+pub(crate) fn robot_icon(
+    canvas: &mut Canvas,
+    centre: [f32; 2],
+    yaw_rad: f64,
+    length: f32,
+    colour: Rgba8,
+) {
+    let (s, c) = yaw_rad.sin_cos();
+    // Image y runs down, so the world heading (c, s) is (c, −s) on screen.
+    let d = [c as f32, -s as f32];
+    let n = [-d[1], d[0]];
+    let at = |forward: f32, side: f32| {
+        [
+            centre[0] + (d[0] * forward + n[0] * side) * length,
+            centre[1] + (d[1] * forward + n[1] * side) * length,
+        ]
+    };
+    let (tip, notch) = (at(0.6, 0.0), at(-0.2, 0.0));
+    canvas.triangle(tip, at(-0.4, 0.45), notch, colour);
+    canvas.triangle(tip, notch, at(-0.4, -0.45), colour);
+}
+
+fn label_outlines(
+    canvas: &mut Canvas,
+    atlas: &mut FontAtlas,
+    scene: &TopScene,
+    layout: &TopLayout,
+    style: &Style,
+    px: f32,
+) {
+    for outline in scene.outlines.iter().filter(|o| !o.label.is_empty()) {
+        let points: Vec<[f64; 2]> = outline
+            .points_xy
+            .iter()
+            .copied()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+            .collect();
+        if points.is_empty() {
+            continue;
+        }
+        let n = points.len() as f64;
+        let cx = points.iter().map(|p| p[0]).sum::<f64>() / n;
+        let cy = points.iter().map(|p| p[1]).sum::<f64>() / n;
+        canvas.label(
+            atlas,
+            layout.px(cx, cy),
+            Anchor::CENTRE,
+            (px * 0.8).round(),
+            (style.palette.truth_outline, style.palette.panel),
+            2.0,
+            &outline.label,
+        );
+    }
+}
+
+fn legend_entries(scene: &TopScene, style: &Style) -> Vec<Entry> {
+    let p = &style.palette;
+    let has = |class: CellClass| scene.grid.cells.iter().any(|c| c.known && c.class == class);
+    let mut entries = vec![
+        Entry::new(Swatch::Fill(p.unknown), "unknown"),
+        Entry::new(Swatch::Fill(p.floor), "floor"),
+    ];
+    if has(CellClass::Unknown) {
+        entries.push(Entry::new(Swatch::Fill(p.unclassified), "unclassified"));
+    }
+    entries.push(match style.colouring {
+        Colouring::ByClass => Entry::new(Swatch::Fill(p.obstacle), "obstacle"),
+        Colouring::ByHeight => Entry::new(
+            Swatch::Ramp(p.height_ramp),
+            format!(
+                "obstacle {:.1}–{:.1} m high",
+                style.height_range_m[0], style.height_range_m[1]
+            ),
+        ),
+    });
+    entries.push(Entry::new(Swatch::Fill(p.overhang), "overhang"));
+    entries.push(Entry::new(Swatch::Fill(p.drop_off), "drop-off"));
+    if style.mark_lethal && scene.grid.cells.iter().any(|c| c.known && c.lethal) {
+        entries.push(Entry::new(Swatch::Fill(p.lethal), "lethal"));
+    }
+    if !scene.scan_points_xy.is_empty() {
+        entries.push(Entry::new(Swatch::Dot(p.scan_point), "scan points"));
+    }
+    if !scene.outlines.is_empty() {
+        entries.push(Entry::new(Swatch::Line(p.truth_outline), "true obstacles"));
+    }
+    entries.push(Entry::new(Swatch::Arrow(p.robot), "robot"));
+    entries
+}
