@@ -234,6 +234,33 @@ impl Gpu {
         Ok(())
     }
 
+    /// Checks that every buffer the frame needs fits the device.
+    fn check_buffers(&self, frame: &Frame) -> Result<(), RenderError> {
+        let max = self.device.limits().max_buffer_size;
+        let bytes = |what: &str, n: usize, each: usize| {
+            (what.to_owned(), (n as u64).saturating_mul(each as u64))
+        };
+        let mut needs = vec![bytes(
+            "overlay",
+            frame.overlay.len(),
+            std::mem::size_of::<Vertex2>(),
+        )];
+        if let Some(w) = &frame.world {
+            let v3 = std::mem::size_of::<Vertex3>();
+            needs.push(bytes("map mesh", w.opaque.vertices.len(), v3));
+            needs.push(bytes("map mesh indices", w.opaque.indices.len(), 4));
+            needs.push(bytes("scan points", w.markers.vertices.len(), v3));
+            needs.push(bytes("obstacle outlines", w.lines.len(), v3));
+            needs.push(bytes("obstacle surfaces", w.translucent.len(), v3));
+        }
+        match needs.into_iter().find(|(_, n)| *n > max) {
+            Some((what, n)) => Err(RenderError::InvalidScene(format!(
+                "the {what} needs {n} bytes, beyond this device's {max}-byte buffer limit"
+            ))),
+            None => Ok(()),
+        }
+    }
+
     /// Draws a frame and reads it back.
     pub fn draw(&mut self, frame: &Frame, atlas: &mut FontAtlas) -> Result<RgbaImage, RenderError> {
         self.check_size(frame.size)?;
@@ -241,6 +268,7 @@ impl Gpu {
             self.check_size((image.width, image.height))
                 .map_err(|e| RenderError::InvalidScene(format!("map image: {e}")))?;
         }
+        self.check_buffers(frame)?;
         let samples = if frame.msaa && self.msaa_4x { 4 } else { 1 };
         let scopes = [
             self.device.push_error_scope(wgpu::ErrorFilter::Validation),

@@ -74,6 +74,14 @@
 //!   wrong order. Lighting is per face, in display (sRGB) values.
 //! - Lines in the 3D outline mode are one pixel wide (wgpu has no wide lines).
 //! - Text is one line of DejaVu Sans per label; long labels are not wrapped.
+//! - Speed: on lavapipe (a CPU) a 1600×900 3D frame of a 320 × 320-cell map
+//!   with 150 obstacles takes a few hundred milliseconds (see
+//!   `benches/render_3d.rs`); 4× MSAA roughly doubles it, and
+//!   [`Style::msaa`] turns it off. Cells outside the camera's view are
+//!   skipped, but every visible cell is its own column: there is no level
+//!   of detail for far cells.
+//! - On Mesa, libwayland prints "XDG_RUNTIME_DIR is invalid or not set"
+//!   when that variable is unset (as in CI); it is harmless.
 
 mod canvas;
 mod error;
@@ -137,7 +145,15 @@ impl Renderer {
         self.gpu.max_dimension()
     }
 
-    /// The map from above; see the crate docs for the layout.
+    /// The map from above.
+    ///
+    /// Layout: the robot's position is drawn at the image centre
+    /// `(W/2, H/2)`, world +x to the right and +y up, at
+    /// `s = min((W − 2m) / span_x, (H − 2m) / span_y)` pixels per metre,
+    /// where `m` is [`Style::margin_px`] and `span_x = 2·max(robot_x −
+    /// min_x, max_x − robot_x)` (likewise y) is the smallest window centred
+    /// on the robot that holds the whole grid. The legend sits in the top
+    /// left corner, the scale bar in the bottom left, the title at the top.
     pub fn top(
         &mut self,
         scene: &TopScene,
@@ -163,7 +179,13 @@ impl Renderer {
         self.gpu.draw(&frame, &mut self.atlas)
     }
 
-    /// The 2.5D map in perspective.
+    /// The 2.5D map in perspective: every cell a column up to its
+    /// elevation (an overhang a 5 cm slab under its top, floor beneath;
+    /// unseen cells flat on the floor), lit from behind the camera; scan
+    /// points as dots three pixels in radius; the robot as a box of
+    /// [`Scene3d::robot_height_m`] with a white heading arrow on top; the
+    /// world's obstacles as [`Style::obstacles_3d`] says, one colour per
+    /// kind. The legend sits in the top left corner.
     pub fn view_3d(
         &mut self,
         scene: &Scene3d,
@@ -184,7 +206,11 @@ impl Renderer {
         self.gpu.draw(&frame, &mut self.atlas)
     }
 
-    /// One scan in its own plane.
+    /// One scan in its own plane: the half disc out to the outer range
+    /// ring, centred, with the sensor at the middle of its flat side, beam
+    /// angle 0 to the right and π/2 straight up; echoes as dots, beams
+    /// without an echo as faint dots on the outer ring; range rings at a
+    /// 1-2-5 step with their ranges below the baseline.
     pub fn scan(
         &mut self,
         plot: &ScanPlot,

@@ -656,6 +656,22 @@ fn sizes_beyond_the_device_and_broken_scenes_are_errors_not_panics() {
             r.view_3d(&blind, (64, 64), &style),
             Err(RenderError::InvalidScene(_))
         ));
+        // A grid wider than the largest texture is refused, not tiled.
+        let wide = TopScene {
+            grid: Grid::unseen(0.0, 0.0, 0.01, r.max_image_side() + 1, 1),
+            robot: Robot {
+                pose: Pose {
+                    x_m: 1.0,
+                    y_m: 0.005,
+                    yaw_rad: 0.0,
+                },
+                ..Robot::default()
+            },
+            ..Default::default()
+        };
+        assert!(
+            matches!(r.top(&wide, (64, 64), &style), Err(RenderError::InvalidScene(m)) if m.contains("map image"))
+        );
         // The renderer still works after all that.
         assert!(r.top(&scene, (64, 64), &style).is_ok());
     });
