@@ -24,7 +24,6 @@ pub(crate) struct Anchor(pub f32, pub f32);
 
 impl Anchor {
     pub const TOP_LEFT: Anchor = Anchor(0.0, 0.0);
-    pub const CENTRE: Anchor = Anchor(0.5, 0.5);
     pub const LEFT_MIDDLE: Anchor = Anchor(0.0, 0.5);
 }
 
@@ -219,7 +218,7 @@ mod tests {
         let [x, y, w, h] = c.text(
             &mut atlas,
             [100.0, 50.0],
-            Anchor::CENTRE,
+            Anchor(0.5, 0.5),
             16.0,
             [0; 4],
             "90°",

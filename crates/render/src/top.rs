@@ -242,13 +242,22 @@ fn label_outlines(
         if points.is_empty() {
             continue;
         }
-        let n = points.len() as f64;
-        let cx = points.iter().map(|p| p[0]).sum::<f64>() / n;
-        let cy = points.iter().map(|p| p[1]).sum::<f64>() / n;
+        // Just above the outline, centred on it, so the label hides none
+        // of the cells inside.
+        let min_x = points.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+        let max_x = points
+            .iter()
+            .map(|p| p[0])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let top = points
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let [x, y] = layout.px((min_x + max_x) / 2.0, top);
         canvas.label(
             atlas,
-            layout.px(cx, cy),
-            Anchor::CENTRE,
+            [x, y - 3.0],
+            Anchor(0.5, 1.0),
             (px * 0.8).round(),
             (style.palette.truth_outline, style.palette.panel),
             2.0,
