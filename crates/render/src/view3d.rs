@@ -291,6 +291,11 @@ fn grid_mesh(
                 continue;
             }
             let colour = style.cell_colour(cell);
+            add_sides(&mut mesh, grid, kind, colour, origin, (col, row));
+            if !cell.known {
+                // Unseen cells' tops are drawn in runs, below.
+                continue;
+            }
             let face = |z: f32| {
                 let z = f64::from(z);
                 [
@@ -306,10 +311,85 @@ fn grid_mesh(
                 mesh.quad([d, c, b, a], normal_i8(Vec3::NEG_Z), colour);
                 mesh.quad(face(0.0), UP, style.palette.floor);
             }
-            add_sides(&mut mesh, grid, kind, colour, origin, (col, row));
         }
+        add_unseen_runs(&mut mesh, grid, style, origin, row, &in_view);
     }
     mesh
+}
+
+fn unseen(grid: &Grid, col: u32, row: u32) -> bool {
+    grid.get(col, row).is_some_and(|c| !c.known)
+}
+
+/// The floor of each run of unseen cells in `row` as one strip. So that it
+/// meets its neighbours without T-junctions, each long edge carries a
+/// vertex wherever a face of the neighbouring row has a corner: at every
+/// boundary of a seen neighbour cell (unseen neighbours are runs too, and
+/// their ends are such boundaries).
+fn add_unseen_runs(
+    mesh: &mut Mesh,
+    grid: &Grid,
+    style: &Style,
+    origin: (f64, f64),
+    row: u32,
+    in_view: &impl Fn(Vec3, f32) -> bool,
+) {
+    let colour = style.palette.unknown;
+    let mut start = 0;
+    while start < grid.width {
+        if !unseen(grid, start, row) {
+            start += 1;
+            continue;
+        }
+        let mut end = start + 1;
+        while end < grid.width && unseen(grid, end, row) {
+            end += 1;
+        }
+        let a = Vec3::from(lattice(grid, origin, start, row, 0.0));
+        let b = Vec3::from(lattice(grid, origin, end, row + 1, 0.0));
+        if in_view((a + b) / 2.0, (b - a).length() / 2.0) {
+            let mut corners = |edge_row: u32, neighbour_row: Option<u32>| -> Vec<u32> {
+                let seen_at = |col: u32| neighbour_row.is_some_and(|r| !unseen(grid, col, r));
+                (start..=end)
+                    .filter(|&k| k == start || k == end || seen_at(k - 1) || seen_at(k))
+                    .map(|k| {
+                        let index = mesh.vertices.len() as u32;
+                        mesh.vertices.push(Vertex3 {
+                            pos: lattice(grid, origin, k, edge_row, 0.0),
+                            normal: UP,
+                            colour,
+                        });
+                        index
+                    })
+                    .collect()
+            };
+            let below = corners(row, row.checked_sub(1));
+            let above = corners(row + 1, (row + 1 < grid.height).then_some(row + 1));
+            ladder(mesh, &below, &above);
+        }
+        start = end;
+    }
+}
+
+/// Triangulates the strip between two rows of vertices (both running in +x
+/// and sharing their first and last x) so that every segment of either row
+/// is an edge of exactly one triangle; counter-clockwise seen from +z when
+/// `below` has the smaller y.
+fn ladder(mesh: &mut Mesh, below: &[u32], above: &[u32]) {
+    let x = |i: u32| mesh.vertices[i as usize].pos[0];
+    let (mut i, mut j) = (0, 0);
+    while i + 1 < below.len() || j + 1 < above.len() {
+        let advance_below =
+            j + 1 == above.len() || (i + 1 < below.len() && x(below[i + 1]) <= x(above[j + 1]));
+        let triangle = if advance_below {
+            i += 1;
+            [below[i - 1], below[i], above[j]]
+        } else {
+            j += 1;
+            [below[i], above[j], above[j - 1]]
+        };
+        mesh.indices.extend_from_slice(&triangle);
+    }
 }
 
 /// The corner of the cell lattice at column edge `col` and row edge `row`.
@@ -711,5 +791,50 @@ mod tests {
             .map(|v| v.pos[2])
             .fold(f32::MIN, f32::max);
         assert_eq!(highest, 0.5);
+    }
+
+    #[test]
+    fn unseen_runs_meet_their_neighbours_corner_to_corner() {
+        use crate::scene::Cell;
+        // Row 1 is unseen except its last cell; row 0 has a seen cell at
+        // column 2; row 2 is all unseen.
+        let mut grid = Grid::unseen(0.0, 0.0, 1.0, 6, 3);
+        *grid.get_mut(2, 0).unwrap() = Cell::sensed(CellClass::Floor, 0.0);
+        *grid.get_mut(5, 1).unwrap() = Cell::sensed(CellClass::Floor, 0.0);
+        let mut mesh = Mesh::default();
+        add_unseen_runs(
+            &mut mesh,
+            &grid,
+            &Style::default(),
+            (0.0, 0.0),
+            1,
+            &|_, _| true,
+        );
+        // The run covers columns 0..5. Its lower edge needs corners at
+        // x = 0, 2, 3 (the seen cell below), 5; its upper edge at 0 and 5
+        // only: above it, row 2 is unseen throughout.
+        let xs = |y: f32| {
+            let mut v: Vec<f32> = mesh
+                .vertices
+                .iter()
+                .filter(|v| v.pos[1] == y)
+                .map(|v| v.pos[0])
+                .collect();
+            v.sort_by(f32::total_cmp);
+            v
+        };
+        assert_eq!(xs(1.0), [0.0, 2.0, 3.0, 5.0]);
+        assert_eq!(xs(2.0), [0.0, 5.0]);
+        // 4 + 2 corners make a strip of 4 + 2 − 2 = 4 triangles covering
+        // 5 m², each counter-clockwise from above.
+        assert_eq!(mesh.indices.len(), 12);
+        let mut area = 0.0;
+        for t in mesh.indices.chunks(3) {
+            let p = |i: u32| Vec3::from(mesh.vertices[i as usize].pos);
+            let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+            assert!(n.z > 0.0, "clockwise triangle {t:?}");
+            area += n.z / 2.0;
+        }
+        assert!((area - 5.0).abs() < 1e-5, "area {area}");
     }
 }
