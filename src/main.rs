@@ -19,19 +19,26 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run scenarios (all bundled ones by default) and judge the maps.
+    Run(cmd::run::Args),
     /// Simulate one scan of a world from a pose and a mount.
     Scan(cmd::scan::Args),
     /// Check world files, or export their geometry.
     #[command(subcommand)]
     World(cmd::world::Command),
+    /// The LMS 200 on a serial line: serve a virtual one, dump scans, print status.
+    #[command(subcommand)]
+    Lms200(cmd::lms200::Command),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Some(Command::Run(args)) => cmd::run::run(args),
         Some(Command::Scan(args)) => cmd::scan::run(args),
         Some(Command::World(command)) => cmd::world::run(command),
-        None => Ok(ExitCode::SUCCESS),
+        Some(Command::Lms200(command)) => cmd::lms200::run(command),
+        None => cmd::run::run(cmd::run::Args::default()),
     };
     match result {
         Ok(code) => code,

@@ -1,4 +1,6 @@
 //! One module per subcommand: its arguments and what it does.
 
+pub mod lms200;
+pub mod run;
 pub mod scan;
 pub mod world;

@@ -1,1 +1,51 @@
-//! scenario (under construction).
+//! Scenario suites: a world, a scanner on a mount, a robot driving a path,
+//! and what the map must show; the runner that simulates them and the judge
+//! that compares the map with the world's ground truth.
+//!
+//! A scenario file (TOML) names its world (relative to the scenario file),
+//! the scanner (`[scanner] variant = "180/0.5"`, `units = "mm"`), the mount
+//! (`[mount] tilt_deg`, `height_m`, `forward_m`, `lateral_m`, `roll_deg`,
+//! `yaw_deg`), the robot (`[robot] length_m`, `width_m`,
+//! `footprint_offset_m`, `height_m`, `step_height_m`), the path
+//! (`[path] waypoints`, `speed_mps`, `turn_rate_deg_s`, `start_yaw_deg`,
+//! `duration_s`, `linger_s`), the `seed`, the noise switches (`[noise]
+//! range`, `glass`, `remission`, `[noise.odometry]`, `[noise.sun]`), the map
+//! (`[map] resolution_m`, `size_m`), the judge (`[judge] detect_fraction`,
+//! `evaluate_period_s`) and the expectations (`[expect] others`,
+//! `others_min_warning_m`, `max_false_positive_fraction`,
+//! `max_false_positive_cells`, and `[[expect.obstacle]] id`, `status`,
+//! `min_warning_m`). See `scenarios/README.md` for a worked file.
+//!
+//! The judge's rules are in [`judge`]; in short an obstacle is `detected`
+//! once enough of the part of its hazard footprint that beams swept is
+//! lethal in the map, `missed` when beams returned from it but it never
+//! was, and `unobservable` when no beam ever returned from it.
+//!
+//! ```no_run
+//! use scenario::{NoObserver, RunOptions, Scenario, run};
+//!
+//! let scenario = Scenario::load("scenarios/nist_hallway.toml".as_ref())?;
+//! let outcome = run(&scenario, RunOptions::default(), &mut NoObserver)?;
+//! print!("{}", outcome.report.table());
+//! assert!(outcome.report.passed);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod cells;
+mod expect;
+pub mod judge;
+mod report;
+mod runner;
+mod spec;
+
+pub use expect::status_meets;
+pub use judge::{Judge, JudgeConfig, ObstacleVerdict, Status};
+pub use report::{MountReport, ObstacleReport, Report, ScenarioReport};
+pub use runner::{
+    NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive, elevation_rmse,
+    laser_config, load_world, map_config, run, sim_source,
+};
+pub use spec::{
+    Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation, PathSpec,
+    RobotSpec, Scenario, ScenarioError, SunSpec,
+};

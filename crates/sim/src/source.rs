@@ -58,6 +58,11 @@ impl<C: Caster> SimSource<C> {
         &self.caster
     }
 
+    /// The scene, taken back.
+    pub fn into_caster(self) -> C {
+        self.caster
+    }
+
     /// The simulated device.
     pub fn laser(&self) -> &Lms200Sim {
         &self.laser
@@ -85,6 +90,13 @@ impl<C: Caster> SimSource<C> {
         config.variant = variant;
         config.units = units;
         self.laser = Lms200Sim::new(config);
+    }
+
+    /// Moves the stream on to `t_s` without scanning: the next scan starts
+    /// then (the odometry follows the vehicle there).
+    pub fn skip_to(&mut self, t_s: f64) {
+        let pose = self.odometry.advance(self.drive.pose_at(t_s));
+        self.odometry_at_next = StampedPose { t_s, pose };
     }
 
     /// The number of scans streamed so far.

@@ -1,0 +1,346 @@
+//! The judge: the map against the world's ground truth.
+//!
+//! For a robot of a given height, an obstacle's *hazard footprint* is the
+//! set of floor cells above which the obstacle occupies height between the
+//! robot's step height and its top (for a drop-off: the cells over the
+//! hole). A hazard cell is *swept* once a beam's trace (in plan, from the
+//! sensor to where the beam ended) has crossed it. An obstacle is
+//! *detected* at the first evaluation at which at least `detect_fraction`
+//! of its swept hazard cells are marked lethal in the map, with a one-cell
+//! tolerance (a lethal cell among the 3 × 3 around a hazard cell counts);
+//! the robot's distance to it then is the warning distance. It is *missed*
+//! when a beam's echo came from it but it was never detected, and
+//! *unobservable* when no beam ever returned from it (above the sensor, or
+//! hidden). Lethal cells more than a cell away from every hazard footprint
+//! are false positives.
+
+use map::{CellIndex, Grid};
+use nalgebra::{Isometry3, Point3};
+use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
+use world::{Kind, ObstacleIndex, World};
+
+use crate::cells::{Cell, CellSet, cell_of, centre_of};
+use crate::spec::RobotSpec;
+
+/// What the judge needs of a map: which cells are known and which lethal.
+pub trait MapView {
+    /// Whether the cell is held and lethal.
+    fn is_lethal(&self, c: Cell) -> bool;
+    /// Calls `f` with every known cell and whether it is lethal.
+    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool));
+}
+
+impl MapView for Grid {
+    fn is_lethal(&self, c: Cell) -> bool {
+        self.get(CellIndex { x: c.0, y: c.1 }).is_some_and(|cell| cell.is_lethal())
+    }
+
+    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool)) {
+        for (index, cell) in self.cells() {
+            if cell.is_known() {
+                f((index.x, index.y), cell.is_lethal());
+            }
+        }
+    }
+}
+
+/// An obstacle's status at the end of a run.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Enough of its swept hazard footprint was marked lethal.
+    Detected,
+    /// Beams returned from it, but the map never marked enough of it.
+    Missed,
+    /// No beam ever returned from it.
+    Unobservable,
+}
+
+impl Status {
+    /// The word used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Detected => "detected",
+            Status::Missed => "missed",
+            Status::Unobservable => "unobservable",
+        }
+    }
+}
+
+/// The judge's parameters.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct JudgeConfig {
+    /// Cell size (the map's), metres.
+    pub resolution_m: f64,
+    /// The robot whose hazards are judged.
+    pub robot: RobotSpec,
+    /// The share of the swept hazard footprint that must be lethal.
+    pub detect_fraction: f64,
+}
+
+/// What the judge found about one obstacle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleVerdict {
+    /// Its index in the world.
+    pub index: ObstacleIndex,
+    /// Its id.
+    pub id: String,
+    /// Its kind.
+    pub kind: Kind,
+    /// Its status.
+    pub status: Status,
+    /// When it was first detected, seconds.
+    pub first_detected_s: Option<f64>,
+    /// The robot's distance to it then, metres.
+    pub warning_distance_m: Option<f64>,
+    /// The cells of its hazard footprint (at the end of the run).
+    pub hazard_cells: usize,
+    /// How many of them a beam swept.
+    pub swept_cells: usize,
+    /// The best share of its swept hazard footprint ever marked lethal.
+    pub best_lethal_fraction: f64,
+    /// How many beams returned from it.
+    pub echoes: u64,
+}
+
+#[derive(Clone, Debug)]
+struct Track {
+    index: ObstacleIndex,
+    moving: bool,
+    hazard: Vec<Cell>,
+    echoes: u64,
+    first_detected: Option<(f64, f64)>,
+    best_fraction: f64,
+}
+
+/// Follows a run scan by scan and compares the map with the truth.
+#[derive(Clone, Debug)]
+pub struct Judge {
+    config: JudgeConfig,
+    tracks: Vec<Track>,
+    /// For each obstacle index, its track (if it has a hazard footprint).
+    track_of: Vec<Option<usize>>,
+    /// Static hazard cells grown by one cell: lethal cells here are not false positives.
+    static_near_hazard: CellSet,
+    swept: CellSet,
+    observed: CellSet,
+    false_positive: CellSet,
+}
+
+impl Judge {
+    /// A judge for `world` at the world's current time; obstacles with no
+    /// hazard footprint for this robot (entirely above it, or below its step)
+    /// are left out.
+    pub fn new(world: &World, config: JudgeConfig) -> Judge {
+        let res = config.resolution_m;
+        let (lo, hi) = world.bounds_xy();
+        let margin = 2.0;
+        let (lo, hi) = ([lo[0] - margin, lo[1] - margin], [hi[0] + margin, hi[1] + margin]);
+        let mut static_near_hazard = CellSet::covering(lo, hi, res);
+        let mut tracks = Vec::new();
+        let mut track_of = vec![None; world.obstacles().len()];
+        for (i, obstacle) in world.obstacles().iter().enumerate() {
+            let index = i as ObstacleIndex;
+            let hazard = hazard_cells(world, index, &config);
+            if hazard.is_empty() {
+                continue;
+            }
+            let moving = obstacle.walk.is_some();
+            if !moving {
+                for &c in &hazard {
+                    insert_grown(&mut static_near_hazard, c);
+                }
+            }
+            track_of[i] = Some(tracks.len());
+            tracks.push(Track {
+                index,
+                moving,
+                hazard,
+                echoes: 0,
+                first_detected: None,
+                best_fraction: 0.0,
+            });
+        }
+        Judge {
+            config,
+            tracks,
+            track_of,
+            static_near_hazard,
+            swept: CellSet::covering(lo, hi, res),
+            observed: CellSet::covering(lo, hi, res),
+            false_positive: CellSet::covering(lo, hi, res),
+        }
+    }
+
+    /// Takes in one scan: which obstacles returned echoes, and which cells
+    /// the beams swept. `sensor_at(t)` gives the sensor's true pose in the
+    /// world at a beam's time.
+    pub fn observe(&mut self, scan: &Scan, sensor_at: impl Fn(f64) -> Isometry3<f64>, max_range_m: f64) {
+        for (beam, truth) in scan.beams.iter().zip(scan.truth.iter()) {
+            let range = match beam.reading {
+                Reading::Range(r) if r.is_finite() => r,
+                Reading::NoEcho => truth.range_m.unwrap_or(max_range_m).min(max_range_m),
+                _ => continue,
+            };
+            if let (Reading::Range(_), HitTruth::Obstacle(o)) = (beam.reading, truth.hit)
+            {
+                self.record_echo(o);
+            }
+            let sensor = sensor_at(beam.t_s);
+            let origin = sensor * Point3::origin();
+            let end = sensor * Point3::from(beam_direction_sensor(beam.angle_rad) * range);
+            self.sweep([origin.x, origin.y], [end.x, end.y]);
+        }
+    }
+
+    /// Counts one echo returned from obstacle `o`.
+    pub fn record_echo(&mut self, o: ObstacleIndex) {
+        if let Some(&Some(t)) = self.track_of.get(o as usize) {
+            self.tracks[t].echoes += 1;
+        }
+    }
+
+    /// Marks the cells under a beam's trace in plan as swept.
+    pub fn sweep(&mut self, from: [f64; 2], to: [f64; 2]) {
+        self.swept.insert_segment(from, to, self.config.resolution_m);
+    }
+
+    /// Compares the map with the truth at time `t_s`, the robot truly at
+    /// `robot`; `world` must be at the same time (people where they are).
+    pub fn evaluate(&mut self, grid: &dyn MapView, world: &World, robot: &Pose2, t_s: f64) {
+        let config = self.config;
+        let mut moving_near = Vec::new();
+        for track in &mut self.tracks {
+            if track.moving {
+                track.hazard = hazard_cells(world, track.index, &config);
+                moving_near.extend(track.hazard.iter().copied());
+            }
+            if track.first_detected.is_some() {
+                continue;
+            }
+            let (swept, marked) = swept_and_marked(&track.hazard, &self.swept, grid);
+            if swept == 0 {
+                continue;
+            }
+            let fraction = marked as f64 / swept as f64;
+            track.best_fraction = track.best_fraction.max(fraction);
+            if marked > 0 && fraction >= config.detect_fraction {
+                let distance = distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m);
+                track.first_detected = Some((t_s, distance));
+            }
+        }
+        self.count_cells(grid, &moving_near);
+    }
+
+    fn count_cells(&mut self, grid: &dyn MapView, moving_hazard: &[Cell]) {
+        let (observed, false_positive) = (&mut self.observed, &mut self.false_positive);
+        let near_hazard = &self.static_near_hazard;
+        grid.for_each_known(&mut |c, lethal| {
+            observed.insert(c);
+            if lethal && !near_hazard.contains(c) && !near_any(c, moving_hazard) {
+                false_positive.insert(c);
+            }
+        });
+    }
+
+    /// The verdicts so far.
+    pub fn verdicts(&self, world: &World) -> Vec<ObstacleVerdict> {
+        self.tracks
+            .iter()
+            .map(|t| {
+                let obstacle = &world.obstacles()[t.index as usize];
+                let status = match (t.first_detected, t.echoes) {
+                    (Some(_), _) => Status::Detected,
+                    (None, 0) => Status::Unobservable,
+                    (None, _) => Status::Missed,
+                };
+                let swept = t.hazard.iter().filter(|&&c| self.swept.contains(c)).count();
+                ObstacleVerdict {
+                    index: t.index,
+                    id: obstacle.id.clone(),
+                    kind: obstacle.kind,
+                    status,
+                    first_detected_s: t.first_detected.map(|d| d.0),
+                    warning_distance_m: t.first_detected.map(|d| d.1),
+                    hazard_cells: t.hazard.len(),
+                    swept_cells: swept,
+                    best_lethal_fraction: t.best_fraction,
+                    echoes: t.echoes,
+                }
+            })
+            .collect()
+    }
+
+    /// Distinct cells the map ever held as known.
+    pub fn observed_cells(&self) -> u64 {
+        self.observed.len()
+    }
+
+    /// Distinct cells the map ever held as lethal away from every hazard.
+    pub fn false_positive_cells(&self) -> u64 {
+        self.false_positive.len()
+    }
+}
+
+/// The cells of an obstacle's hazard footprint for this robot, at the
+/// world's current time.
+pub fn hazard_cells(world: &World, index: ObstacleIndex, config: &JudgeConfig) -> Vec<Cell> {
+    let res = config.resolution_m;
+    let obstacle = &world.obstacles()[index as usize];
+    let (z_lo, z_hi) = if obstacle.kind == Kind::DropOff {
+        (-1e3, -config.robot.step_height_m)
+    } else {
+        (config.robot.step_height_m, config.robot.height_m)
+    };
+    let (lo, hi) = world.footprint_aabb(index);
+    let (c0, c1) = (cell_of(lo[0], lo[1], res), cell_of(hi[0], hi[1], res));
+    let mut cells = Vec::new();
+    for x in c0.0..=c1.0 {
+        for y in c0.1..=c1.1 {
+            let min = [x as f64 * res, y as f64 * res];
+            let max = [min[0] + res, min[1] + res];
+            if world.occupies(index, min, max, z_lo, z_hi) {
+                cells.push((x, y));
+            }
+        }
+    }
+    cells
+}
+
+fn insert_grown(set: &mut CellSet, c: Cell) {
+    for dx in -1..=1 {
+        for dy in -1..=1 {
+            set.insert((c.0 + dx, c.1 + dy));
+        }
+    }
+}
+
+fn near_any(c: Cell, cells: &[Cell]) -> bool {
+    cells.iter().any(|h| (h.0 - c.0).abs() <= 1 && (h.1 - c.1).abs() <= 1)
+}
+
+fn lethal_near(grid: &dyn MapView, c: Cell) -> bool {
+    (-1..=1).any(|dx| (-1..=1).any(|dy| grid.is_lethal((c.0 + dx, c.1 + dy))))
+}
+
+fn swept_and_marked(hazard: &[Cell], swept: &CellSet, grid: &dyn MapView) -> (usize, usize) {
+    hazard
+        .iter()
+        .filter(|&&c| swept.contains(c))
+        .fold((0, 0), |(s, m), &c| (s + 1, m + usize::from(lethal_near(grid, c))))
+}
+
+/// The distance from the robot's footprint to the nearest of `cells`.
+pub fn distance_to_cells(robot: &Pose2, spec: &RobotSpec, cells: &[Cell], res: f64) -> f64 {
+    let inverse = robot.inverse();
+    cells
+        .iter()
+        .map(|&c| {
+            let [x, y] = centre_of(c, res);
+            let (px, py) = inverse.transform_point(x, y);
+            let dx = ((px - spec.footprint_offset_m).abs() - spec.length_m / 2.0).max(0.0);
+            let dy = (py.abs() - spec.width_m / 2.0).max(0.0);
+            (dx.hypot(dy) - res / 2.0).max(0.0)
+        })
+        .fold(f64::INFINITY, f64::min)
+}

@@ -1,0 +1,327 @@
+//! The runner: a scenario's world, simulated scanner and mapper, driven at
+//! the scanner's rate, with the judge watching.
+
+use map::{MapConfig, Mapper};
+use nalgebra::Vector3;
+use scan::{Pose2, Scan, ScanSource};
+use sim::{Drive, LaserConfig, NoiseModel, SimSource, Sun};
+use world::World;
+
+use crate::expect::check_expectations;
+use crate::judge::{Judge, JudgeConfig};
+use crate::report::{MountReport, ScenarioReport};
+use crate::spec::{Scenario, ScenarioError};
+
+/// Why a scenario could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The scenario or its world is unusable.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The path cannot be driven.
+    #[error("{at}: {source}")]
+    Path {
+        /// `file:line:column` of the scenario.
+        at: String,
+        /// Why.
+        #[source]
+        source: sim::DriveError,
+    },
+    /// The map's parameters are unusable.
+    #[error("{at}: {source}")]
+    Map {
+        /// `file:line:column` of the scenario.
+        at: String,
+        /// Why.
+        #[source]
+        source: map::MapConfigError,
+    },
+    /// An expectation names an obstacle the world does not have.
+    #[error("{at}: the world `{world}` has no obstacle `{id}`")]
+    UnknownObstacle {
+        /// `file:line:column` of the id.
+        at: String,
+        /// The world file.
+        world: String,
+        /// The id.
+        id: String,
+    },
+}
+
+/// What an observer sees after each scan.
+pub struct RunState<'a> {
+    /// The scenario.
+    pub scenario: &'a Scenario,
+    /// The scan just mapped (with ground truth).
+    pub scan: &'a Scan,
+    /// The vehicle's true pose at the scan's end.
+    pub true_pose: Pose2,
+    /// The map after the scan.
+    pub mapper: &'a Mapper,
+    /// The world at the scan's time.
+    pub world: &'a World,
+    /// The simulated device (for sensor poses).
+    pub laser: &'a sim::Lms200Sim,
+    /// Seconds simulated so far.
+    pub t_s: f64,
+    /// How far through the run, 0..1.
+    pub progress: f64,
+}
+
+/// Something that watches a run: a progress bar, a recorder, a live view.
+pub trait Observer {
+    /// Called after every scan.
+    fn scan(&mut self, state: &RunState<'_>);
+    /// Called once with the final report.
+    fn finish(&mut self, _report: &ScenarioReport) {}
+}
+
+/// An observer that does nothing.
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn scan(&mut self, _state: &RunState<'_>) {}
+}
+
+/// Options for one run.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct RunOptions {
+    /// Stop after this many simulated seconds (default: the scenario's end).
+    pub until_s: Option<f64>,
+}
+
+/// A finished run: its report and its final state (for figures).
+pub struct Outcome {
+    /// The report.
+    pub report: ScenarioReport,
+    /// The map at the end.
+    pub mapper: Mapper,
+    /// The world at the end.
+    pub world: World,
+    /// The last scan.
+    pub last_scan: Scan,
+    /// The vehicle's true pose at the end.
+    pub true_pose: Pose2,
+    /// The simulated device.
+    pub laser: sim::Lms200Sim,
+}
+
+/// Loads the world a scenario names.
+pub fn load_world(scenario: &Scenario) -> Result<World, ScenarioError> {
+    World::load(&scenario.world).map_err(|source| ScenarioError::World {
+        at: scenario.locate(scenario.world_at),
+        world: scenario.world.clone(),
+        source,
+    })
+}
+
+/// The simulated device a scenario describes.
+pub fn laser_config(scenario: &Scenario) -> LaserConfig {
+    let mut laser = LaserConfig::new(scenario.variant, scenario.units, scenario.mount, scenario.seed);
+    if !scenario.noise.range {
+        laser.noise = NoiseModel::off();
+    }
+    laser.glass = scenario.noise.glass;
+    laser.remission_limit = scenario.noise.remission;
+    laser.sun = scenario.noise.sun.map(|s| Sun {
+        direction: Vector3::new(
+            s.elevation_rad.cos() * s.azimuth_rad.cos(),
+            s.elevation_rad.cos() * s.azimuth_rad.sin(),
+            s.elevation_rad.sin(),
+        ),
+        half_width_rad: s.half_width_rad,
+        probability: s.probability,
+    });
+    laser
+}
+
+/// The vehicle's motion a scenario describes.
+pub fn drive(scenario: &Scenario) -> Result<Drive, RunError> {
+    let p = &scenario.path;
+    Drive::along(&p.waypoints, p.speed_mps, p.turn_rate_rad_s, p.start_yaw_rad).map_err(|source| {
+        RunError::Path {
+            at: scenario.locate((1, 1)),
+            source,
+        }
+    })
+}
+
+/// The map's configuration for a scenario.
+pub fn map_config(scenario: &Scenario) -> MapConfig {
+    let mut config = MapConfig::default();
+    config.resolution_m = scenario.map.resolution_m;
+    config.size_m = scenario.map.size_m;
+    config.robot.height_m = scenario.robot.height_m;
+    config.robot.step_height_m = scenario.robot.step_height_m;
+    config
+}
+
+/// The simulated scan source of a scenario, over its world.
+pub fn sim_source(scenario: &Scenario, world: World) -> Result<SimSource<World>, RunError> {
+    let drive = drive(scenario)?;
+    let end = scenario
+        .path
+        .duration_s
+        .unwrap_or(drive.duration_s() + scenario.path.linger_s);
+    Ok(SimSource::new(
+        world,
+        laser_config(scenario),
+        drive,
+        scenario.noise.odometry,
+        Some(end),
+    ))
+}
+
+fn check_ids(scenario: &Scenario, world: &World) -> Result<(), RunError> {
+    for e in &scenario.expect.obstacles {
+        if world.find(&e.id).is_none() {
+            return Err(RunError::UnknownObstacle {
+                at: scenario.locate(e.at),
+                world: scenario.world.display().to_string(),
+                id: e.id.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Runs a scenario to its end (or `options.until_s`), telling `observer`
+/// after each scan.
+pub fn run(scenario: &Scenario, options: RunOptions, observer: &mut dyn Observer) -> Result<Outcome, RunError> {
+    let mut world = load_world(scenario)?;
+    check_ids(scenario, &world)?;
+    world.set_time(0.0);
+    let judge_config = JudgeConfig {
+        resolution_m: scenario.map.resolution_m,
+        robot: scenario.robot,
+        detect_fraction: scenario.judge.detect_fraction,
+    };
+    let mut judge = Judge::new(&world, judge_config);
+    let mut mapper = Mapper::new(map_config(scenario), scenario.mount).map_err(|source| RunError::Map {
+        at: scenario.locate((1, 1)),
+        source,
+    })?;
+    let mut source = sim_source(scenario, world)?;
+    let end_s = options.until_s.map_or(source.end_s(), |u| u.min(source.end_s()));
+    let max_range = scenario.units.max_range_m();
+    let mut scan = Scan::with_variant(scenario.variant, scenario.units);
+    let mut next_evaluation = 0.0;
+    let mut t_s = 0.0;
+    let mut scans = 0u64;
+    loop {
+        let has_scan = match source.next_scan(&mut scan) {
+            Ok(more) => more,
+            Err(never) => match never {},
+        };
+        if !has_scan {
+            break;
+        }
+        scans += 1;
+        mapper.integrate(&scan);
+        t_s = scan.motion.end.t_s;
+        let laser = source.laser();
+        let drive = source.drive();
+        judge.observe(&scan, |t| laser.sensor_pose(&drive.pose_at(t)), max_range);
+        let true_pose = source.true_pose_at(t_s);
+        if t_s >= next_evaluation {
+            judge.evaluate(mapper.grid(), source.caster(), &true_pose, t_s);
+            next_evaluation = t_s + scenario.judge.evaluate_period_s;
+        }
+        observer.scan(&RunState {
+            scenario,
+            scan: &scan,
+            true_pose,
+            mapper: &mapper,
+            world: source.caster(),
+            laser: source.laser(),
+            t_s,
+            progress: (t_s / end_s.max(1e-9)).min(1.0),
+        });
+        if t_s >= end_s {
+            break;
+        }
+    }
+    let true_pose = source.true_pose_at(t_s);
+    judge.evaluate(mapper.grid(), source.caster(), &true_pose, t_s);
+    let report = build_report(scenario, &judge, &mapper, source.caster(), t_s, scans);
+    observer.finish(&report);
+    let laser = source.laser().clone();
+    Ok(Outcome {
+        report,
+        mapper,
+        world: source.into_caster(),
+        last_scan: scan,
+        true_pose,
+        laser,
+    })
+}
+
+fn build_report(
+    scenario: &Scenario,
+    judge: &Judge,
+    mapper: &Mapper,
+    world: &World,
+    duration_s: f64,
+    scans: u64,
+) -> ScenarioReport {
+    let verdicts = judge.verdicts(world);
+    let harmless = world
+        .obstacles()
+        .iter()
+        .filter(|o| !verdicts.iter().any(|v| v.id == o.id))
+        .map(|o| o.id.clone())
+        .collect();
+    let observed = judge.observed_cells();
+    let false_positive = judge.false_positive_cells();
+    let mut report = ScenarioReport {
+        name: scenario.name.clone(),
+        file: scenario.file.display().to_string(),
+        world: scenario.world.display().to_string(),
+        passed: false,
+        variant: scenario.variant.to_string(),
+        units: scenario.units.to_string(),
+        mount: MountReport {
+            tilt_deg: round6(scenario.mount.tilt_deg()),
+            height_m: scenario.mount.height_m,
+            forward_m: scenario.mount.forward_m,
+            lateral_m: scenario.mount.lateral_m,
+        },
+        robot_height_m: scenario.robot.height_m,
+        speed_mps: scenario.path.speed_mps,
+        seed: scenario.seed,
+        duration_s: round6(duration_s),
+        scans,
+        obstacles: Vec::new(),
+        harmless,
+        observed_cells: observed,
+        false_positive_cells: false_positive,
+        false_positive_fraction: if observed > 0 {
+            false_positive as f64 / observed as f64
+        } else {
+            0.0
+        },
+        elevation_rmse_m: elevation_rmse(mapper, world),
+        failures: Vec::new(),
+    };
+    check_expectations(scenario, &verdicts, &mut report);
+    report
+}
+
+fn round6(x: f64) -> f64 {
+    (x * 1e6).round() / 1e6
+}
+
+/// RMS error of the map's mean elevation against the world's true height
+/// field, over the known cells of the final window.
+pub fn elevation_rmse(mapper: &Mapper, world: &World) -> f64 {
+    let grid = mapper.grid();
+    let (sum, n) = grid
+        .cells()
+        .filter(|(_, cell)| cell.is_known())
+        .fold((0.0, 0u64), |(sum, n), (index, cell)| {
+            let (x, y) = grid.cell_center(index);
+            let error = f64::from(cell.elevation_mean_m) - world.surface_height_at(x, y);
+            if error.is_finite() { (sum + error * error, n + 1) } else { (sum, n) }
+        });
+    if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
+}

@@ -1,0 +1,490 @@
+//! Scenario files: what to simulate and what the run must show.
+
+use std::path::{Path, PathBuf};
+
+use scan::{Mount, Units, Variant};
+use sim::OdometryModel;
+use tomlread::{Check, Document, Errors, Table};
+
+/// What an expectation says of one obstacle's status.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Expected {
+    /// It must be detected (in time, when a warning distance is given).
+    Detected,
+    /// A beam reaches it but the map must not mark it: the mount is expected to miss it.
+    Missed,
+    /// No beam may reach it.
+    Unobservable,
+    /// It must not be detected (missed or unobservable).
+    NotDetected,
+    /// Anything goes; the obstacle is only reported.
+    Any,
+}
+
+impl Expected {
+    /// The words used in scenario files.
+    pub const NAMES: [&'static str; 5] = ["detected", "missed", "unobservable", "not_detected", "any"];
+
+    fn from_name(name: &str) -> Expected {
+        match name {
+            "detected" => Expected::Detected,
+            "missed" => Expected::Missed,
+            "unobservable" => Expected::Unobservable,
+            "not_detected" => Expected::NotDetected,
+            _ => Expected::Any,
+        }
+    }
+
+    /// The word used in scenario files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Expected::Detected => "detected",
+            Expected::Missed => "missed",
+            Expected::Unobservable => "unobservable",
+            Expected::NotDetected => "not_detected",
+            Expected::Any => "any",
+        }
+    }
+}
+
+/// The expectation on one obstacle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleExpectation {
+    /// The obstacle's id in the world.
+    pub id: String,
+    /// Its expected status.
+    pub status: Expected,
+    /// The least distance between robot and obstacle at first detection.
+    pub min_warning_m: Option<f64>,
+    /// Where the id was written (line, column), for messages.
+    pub at: (usize, usize),
+}
+
+/// What the run must show.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expectations {
+    /// Per-obstacle expectations.
+    pub obstacles: Vec<ObstacleExpectation>,
+    /// The status every obstacle not listed must have.
+    pub others: Expected,
+    /// The minimum warning distance for `others` that must be detected.
+    pub others_min_warning_m: Option<f64>,
+    /// The most false-positive cells tolerated, as a share of observed cells.
+    pub max_false_positive_fraction: f64,
+    /// The most false-positive cells tolerated, as a count (if given).
+    pub max_false_positive_cells: Option<u64>,
+}
+
+/// The robot that carries the scanner.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct RobotSpec {
+    /// Footprint length (along x), metres.
+    pub length_m: f64,
+    /// Footprint width, metres.
+    pub width_m: f64,
+    /// How far the footprint's centre lies ahead of the vehicle's reference point.
+    pub footprint_offset_m: f64,
+    /// The robot's height: anything below it (and above the step height) is in its way.
+    pub height_m: f64,
+    /// The highest step it drives over.
+    pub step_height_m: f64,
+}
+
+/// The vehicle's path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathSpec {
+    /// Waypoints in the world.
+    pub waypoints: Vec<[f64; 2]>,
+    /// Speed along the straight legs.
+    pub speed_mps: f64,
+    /// Turn rate on the spot at the corners.
+    pub turn_rate_rad_s: f64,
+    /// Heading at the start (default: towards the second waypoint).
+    pub start_yaw_rad: Option<f64>,
+    /// How long to run (default: until the path ends, plus `linger_s`).
+    pub duration_s: Option<f64>,
+    /// How long to stay at the end of the path, scanning.
+    pub linger_s: f64,
+}
+
+/// Sunlight in a scenario.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct SunSpec {
+    /// Compass direction to the sun in the world frame (0 = +x, 90 = +y), radians.
+    pub azimuth_rad: f64,
+    /// Elevation above the horizon, radians.
+    pub elevation_rad: f64,
+    /// Half-width of the dazzling cone, radians.
+    pub half_width_rad: f64,
+    /// Probability that a beam in the cone is dazzled.
+    pub probability: f64,
+}
+
+/// Which of the device's imperfections are simulated.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct NoiseSpec {
+    /// Range noise and systematic error.
+    pub range: bool,
+    /// Glass returns, passes and mirrors (off: panes are opaque).
+    pub glass: bool,
+    /// Shorter reach on dark surfaces.
+    pub remission: bool,
+    /// Odometry errors.
+    pub odometry: OdometryModel,
+    /// Sunlight.
+    pub sun: Option<SunSpec>,
+}
+
+/// The map's parameters.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct MapSpec {
+    /// Cell size, metres.
+    pub resolution_m: f64,
+    /// Window side, metres.
+    pub size_m: f64,
+}
+
+/// How the judge decides.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct JudgeSpec {
+    /// The share of the swept hazard footprint that must be lethal for "detected".
+    pub detect_fraction: f64,
+    /// How often the map is compared with the truth during the run.
+    pub evaluate_period_s: f64,
+}
+
+/// One scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Its name (default: the file's stem).
+    pub name: String,
+    /// A sentence on what it shows.
+    pub description: String,
+    /// The scenario file.
+    pub file: PathBuf,
+    /// The world file, resolved against the scenario file's folder.
+    pub world: PathBuf,
+    /// Where the world was named in the file (line, column).
+    pub world_at: (usize, usize),
+    /// The scanner's variant.
+    pub variant: Variant,
+    /// Its units.
+    pub units: Units,
+    /// Its mount.
+    pub mount: Mount,
+    /// The robot.
+    pub robot: RobotSpec,
+    /// Its path.
+    pub path: PathSpec,
+    /// The seed of every random draw.
+    pub seed: u64,
+    /// The device's imperfections.
+    pub noise: NoiseSpec,
+    /// The map.
+    pub map: MapSpec,
+    /// The judge.
+    pub judge: JudgeSpec,
+    /// What the run must show.
+    pub expect: Expectations,
+}
+
+/// A scenario file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// Errors in the file, each with its line and column.
+    #[error("{0}")]
+    File(#[from] Errors),
+    /// The world it names could not be loaded.
+    #[error("{at}: the world `{world}` could not be loaded")]
+    World {
+        /// `path:line:column` of the reference.
+        at: String,
+        /// The world file.
+        world: PathBuf,
+        /// Why.
+        #[source]
+        source: world::WorldError,
+    },
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file (not yet its world).
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let doc = Document::read(path).map_err(Errors::from)?;
+        Scenario::parse(&doc)
+    }
+
+    /// Parses a scenario held in memory; its world is resolved against the
+    /// document's folder.
+    pub fn parse(doc: &Document) -> Result<Scenario, ScenarioError> {
+        let reader = doc.reader()?;
+        let top = reader.root();
+        let scenario = read_scenario(doc, &top);
+        top.finish();
+        reader.finish()?;
+        // Every getter above records its error in the reader, so reaching
+        // here without errors means every part was read.
+        scenario.ok_or_else(|| Errors::from(doc.error_at(0..0, "the scenario is incomplete")).into())
+    }
+
+    /// `file:line:column` of a position in the scenario file.
+    pub fn locate(&self, at: (usize, usize)) -> String {
+        format!("{}:{}:{}", self.file.display(), at.0, at.1)
+    }
+}
+
+fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
+    let stem = doc
+        .path()
+        .file_stem()
+        .map_or_else(|| "scenario".to_string(), |s| s.to_string_lossy().into_owned());
+    let name = top.opt_str("name").map_or(stem, str::to_string);
+    let description = top.opt_str("description").unwrap_or_default().to_string();
+    let world_value = top.req("world");
+    let world_name = world_value.as_ref().and_then(|v| v.str());
+    let world_at = world_value
+        .as_ref()
+        .map_or((0, 0), |v| doc.line_column(v.span().start));
+    let seed = top.i64_or("seed", 1, 0, i64::MAX) as u64;
+    let scanner = read_scanner(top);
+    let mount = read_mount(top);
+    let robot = read_robot(top);
+    let path = read_path(top);
+    let noise = read_noise(top);
+    let map = read_map(top);
+    let judge = read_judge(top);
+    let expect = read_expectations(doc, top);
+    let folder = doc.path().parent().unwrap_or(Path::new("."));
+    let (variant, units) = scanner?;
+    Some(Scenario {
+        name,
+        description,
+        file: doc.path().to_path_buf(),
+        world: folder.join(world_name?),
+        world_at,
+        variant,
+        units,
+        mount: mount?,
+        robot: robot?,
+        path: path?,
+        seed,
+        noise: noise?,
+        map: map?,
+        judge: judge?,
+        expect: expect?,
+    })
+}
+
+fn read_scanner(top: &Table) -> Option<(Variant, Units)> {
+    let Some(t) = top.opt_table("scanner", "[scanner]") else {
+        return Some((Variant::FOV180_RES05, Units::Mm));
+    };
+    let variant = match t.get("variant") {
+        None => Some(Variant::FOV180_RES05),
+        Some(v) => v.str().and_then(|s| match s.parse::<Variant>() {
+            Ok(variant) => Some(variant),
+            Err(e) => {
+                v.error(e.to_string());
+                None
+            }
+        }),
+    };
+    let units = match t.choice_or("units", &["mm", "cm"], "mm") {
+        "cm" => Units::Cm,
+        _ => Units::Mm,
+    };
+    t.finish();
+    Some((variant?, units))
+}
+
+fn read_mount(top: &Table) -> Option<Mount> {
+    let t = top.req_table("mount", "[mount]")?;
+    let tilt = t.req_f64("tilt_deg", Check::range(-89.9, 89.9));
+    let height = t.req_f64("height_m", Check::positive_at_most(5.0));
+    let mount = Mount {
+        tilt_rad: tilt?.to_radians(),
+        height_m: height?,
+        forward_m: t.f64_or("forward_m", 0.0, Check::range(-5.0, 5.0)),
+        lateral_m: t.f64_or("lateral_m", 0.0, Check::range(-5.0, 5.0)),
+        roll_rad: t.f64_or("roll_deg", 0.0, Check::range(-90.0, 90.0)).to_radians(),
+        yaw_rad: t.f64_or("yaw_deg", 0.0, Check::range(-180.0, 180.0)).to_radians(),
+    };
+    t.finish();
+    match mount.validated() {
+        Ok(m) => Some(m),
+        Err(e) => {
+            top.error(e.to_string());
+            None
+        }
+    }
+}
+
+fn read_robot(top: &Table) -> Option<RobotSpec> {
+    let Some(t) = top.opt_table("robot", "[robot]") else {
+        return Some(RobotSpec {
+            length_m: 0.6,
+            width_m: 0.5,
+            footprint_offset_m: 0.0,
+            height_m: 1.2,
+            step_height_m: 0.03,
+        });
+    };
+    let robot = RobotSpec {
+        length_m: t.f64_or("length_m", 0.6, Check::positive_at_most(10.0)),
+        width_m: t.f64_or("width_m", 0.5, Check::positive_at_most(10.0)),
+        footprint_offset_m: t.f64_or("footprint_offset_m", 0.0, Check::range(-5.0, 5.0)),
+        height_m: t.f64_or("height_m", 1.2, Check::positive_at_most(5.0)),
+        step_height_m: t.f64_or("step_height_m", 0.03, Check::range(0.0, 1.0)),
+    };
+    t.finish();
+    if robot.step_height_m >= robot.height_m {
+        top.error("the robot's step height must be below its height");
+        return None;
+    }
+    Some(robot)
+}
+
+fn read_path(top: &Table) -> Option<PathSpec> {
+    let t = top.req_table("path", "[path]")?;
+    let waypoints = t.req_points2("waypoints", 1, Check::range(-1e5, 1e5));
+    let speed = t.f64_or("speed_mps", 0.5, Check::positive_at_most(20.0));
+    let turn = t.f64_or("turn_rate_deg_s", 90.0, Check::positive_at_most(3600.0));
+    let start_yaw = t.opt_f64("start_yaw_deg", Check::range(-360.0, 360.0));
+    let duration = t.opt_f64("duration_s", Check::positive_at_most(1e5));
+    let linger = t.f64_or("linger_s", 0.0, Check::range(0.0, 1e5));
+    t.finish();
+    Some(PathSpec {
+        waypoints: waypoints?,
+        speed_mps: speed,
+        turn_rate_rad_s: turn.to_radians(),
+        start_yaw_rad: start_yaw.map(f64::to_radians),
+        duration_s: duration,
+        linger_s: linger,
+    })
+}
+
+fn read_noise(top: &Table) -> Option<NoiseSpec> {
+    let Some(t) = top.opt_table("noise", "[noise]") else {
+        return Some(NoiseSpec {
+            range: true,
+            glass: true,
+            remission: true,
+            odometry: OdometryModel::default(),
+            sun: None,
+        });
+    };
+    let range = t.bool_or("range", true);
+    let glass = t.bool_or("glass", true);
+    let remission = t.bool_or("remission", true);
+    let odometry = t.opt_table("odometry", "[noise.odometry]").map(|o| {
+        let model = OdometryModel {
+            scale_error: o.f64_or("scale_error", 0.0, Check::range(-0.5, 0.5)),
+            yaw_drift_rad_per_m: o.f64_or("yaw_drift_deg_per_m", 0.0, Check::range(-90.0, 90.0)).to_radians(),
+            yaw_noise_rad_per_sqrt_m: o
+                .f64_or("yaw_noise_deg_per_sqrt_m", 0.0, Check::range(0.0, 90.0))
+                .to_radians(),
+        };
+        o.finish();
+        model
+    });
+    let sun = t.opt_table("sun", "[noise.sun]").map(|s| {
+        let sun = SunSpec {
+            azimuth_rad: s.f64_or("azimuth_deg", 0.0, Check::range(-360.0, 360.0)).to_radians(),
+            elevation_rad: s.f64_or("elevation_deg", 0.0, Check::range(-90.0, 90.0)).to_radians(),
+            half_width_rad: s.f64_or("half_width_deg", 2.0, Check::positive_at_most(90.0)).to_radians(),
+            probability: s.f64_or("probability", 1.0, Check::range(0.0, 1.0)),
+        };
+        s.finish();
+        sun
+    });
+    t.finish();
+    Some(NoiseSpec {
+        range,
+        glass,
+        remission,
+        odometry: odometry.unwrap_or_default(),
+        sun,
+    })
+}
+
+fn read_map(top: &Table) -> Option<MapSpec> {
+    let Some(t) = top.opt_table("map", "[map]") else {
+        return Some(MapSpec {
+            resolution_m: 0.05,
+            size_m: 16.0,
+        });
+    };
+    let spec = MapSpec {
+        resolution_m: t.f64_or("resolution_m", 0.05, Check::range(0.005, 1.0)),
+        size_m: t.f64_or("size_m", 16.0, Check::range(1.0, 200.0)),
+    };
+    t.finish();
+    Some(spec)
+}
+
+fn read_judge(top: &Table) -> Option<JudgeSpec> {
+    let Some(t) = top.opt_table("judge", "[judge]") else {
+        return Some(JudgeSpec {
+            detect_fraction: 0.5,
+            evaluate_period_s: 0.2,
+        });
+    };
+    let spec = JudgeSpec {
+        detect_fraction: t.f64_or("detect_fraction", 0.5, Check::positive_at_most(1.0)),
+        evaluate_period_s: t.f64_or("evaluate_period_s", 0.2, Check::range(0.01, 10.0)),
+    };
+    t.finish();
+    Some(spec)
+}
+
+fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
+    let Some(t) = top.opt_table("expect", "[expect]") else {
+        return Some(Expectations {
+            obstacles: Vec::new(),
+            others: Expected::Any,
+            others_min_warning_m: None,
+            max_false_positive_fraction: 0.02,
+            max_false_positive_cells: None,
+        });
+    };
+    let others = Expected::from_name(t.choice_or("others", &Expected::NAMES, "any"));
+    let others_min_warning_m = t.opt_f64("others_min_warning_m", Check::NON_NEGATIVE);
+    let max_false_positive_fraction = t.f64_or("max_false_positive_fraction", 0.02, Check::range(0.0, 1.0));
+    let max_false_positive_cells = t
+        .get("max_false_positive_cells")
+        .and_then(|v| v.i64(0, i64::MAX))
+        .map(|n| n as u64);
+    let mut obstacles = Vec::new();
+    for mut o in t.tables("obstacle") {
+        let id_value = o.req("id");
+        let id = id_value.as_ref().and_then(|v| v.str());
+        if let Some(id) = id {
+            o.set_context(format!("expectation for `{id}`"));
+        }
+        let status = o.req_choice("status", &Expected::NAMES).map(Expected::from_name);
+        let min_warning_m = o.opt_f64("min_warning_m", Check::NON_NEGATIVE);
+        let at = id_value.as_ref().map_or((0, 0), |v| doc.line_column(v.span().start));
+        o.finish();
+        if let (Some(id), Some(status)) = (id, status) {
+            if obstacles.iter().any(|e: &ObstacleExpectation| e.id == id) {
+                if let Some(v) = &id_value {
+                    v.error(format!("`{id}` already has an expectation"));
+                }
+            }
+            obstacles.push(ObstacleExpectation {
+                id: id.to_string(),
+                status,
+                min_warning_m,
+                at,
+            });
+        }
+    }
+    t.finish();
+    Some(Expectations {
+        obstacles,
+        others,
+        others_min_warning_m,
+        max_false_positive_fraction,
+        max_false_positive_cells,
+    })
+}

@@ -1,0 +1,200 @@
+//! `cowcatcher run`: run scenarios, print a table per scenario and a
+//! verdict, and exit non-zero when an expectation fails.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use scenario::{Observer, Outcome, Report, RunOptions, RunState, Scenario, ScenarioReport};
+
+/// Arguments of `cowcatcher run`.
+#[derive(clap::Args, Default)]
+pub struct Args {
+    /// Scenario files; none runs every bundled scenario.
+    pub scenarios: Vec<PathBuf>,
+    /// Write the report as JSON to PATH (`-` for standard output).
+    #[arg(long, value_name = "PATH")]
+    pub json: Option<PathBuf>,
+    /// How many scenarios to run at once (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Print only the verdicts.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The folder of bundled scenarios: `scenarios/` in the working directory,
+/// or the one this program was built from.
+pub fn bundled_scenarios_dir() -> PathBuf {
+    let here = PathBuf::from("scenarios");
+    if here.is_dir() {
+        here
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+    }
+}
+
+/// Every `*.toml` in the bundled scenarios folder, sorted.
+pub fn bundled_scenarios() -> anyhow::Result<Vec<PathBuf>> {
+    let dir = bundled_scenarios_dir();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("cannot list the bundled scenarios in {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// Loads scenario files, or the bundled ones when none are given.
+pub fn load_scenarios(paths: &[PathBuf]) -> anyhow::Result<Vec<Scenario>> {
+    let paths = if paths.is_empty() {
+        bundled_scenarios()?
+    } else {
+        paths.to_vec()
+    };
+    anyhow::ensure!(!paths.is_empty(), "no scenarios to run");
+    paths
+        .iter()
+        .map(|p| Scenario::load(p).map_err(anyhow::Error::from))
+        .collect()
+}
+
+/// A progress bar per scenario.
+struct Progress {
+    bar: ProgressBar,
+    last: u64,
+}
+
+impl Observer for Progress {
+    fn scan(&mut self, state: &RunState<'_>) {
+        let permille = (state.progress * 1000.0) as u64;
+        if permille != self.last {
+            self.bar.set_position(permille);
+            self.last = permille;
+        }
+    }
+}
+
+fn progress_bar(multi: &MultiProgress, name: &str) -> ProgressBar {
+    let bar = multi.add(ProgressBar::new(1000));
+    let style = ProgressStyle::with_template("{prefix:>24} [{bar:30}] {percent:>3}% {elapsed_precise} eta {eta}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ");
+    bar.set_style(style);
+    bar.set_prefix(name.to_string());
+    bar
+}
+
+/// Runs scenarios in parallel (results in the given order), each with a
+/// progress bar and `extra(i)` as a further observer.
+pub fn run_all(
+    scenarios: &[Scenario],
+    jobs: Option<usize>,
+    options: RunOptions,
+    make_observer: &(dyn Fn(usize) -> Option<Box<dyn Observer + Send>> + Sync),
+    finish: &(dyn Fn(usize, &Outcome) -> anyhow::Result<()> + Sync),
+) -> anyhow::Result<Vec<ScenarioReport>> {
+    let multi = MultiProgress::new();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    let results: Vec<anyhow::Result<ScenarioReport>> = pool.install(|| {
+        scenarios
+            .par_iter()
+            .enumerate()
+            .map(|(i, scenario)| {
+                let mut progress = Progress {
+                    bar: progress_bar(&multi, &scenario.name),
+                    last: u64::MAX,
+                };
+                let mut both = Both(&mut progress, make_observer(i));
+                let outcome = scenario::run(scenario, options, &mut both)
+                    .with_context(|| format!("scenario {}", scenario.file.display()))?;
+                drop(both);
+                progress.bar.finish_and_clear();
+                finish(i, &outcome)?;
+                Ok(outcome.report)
+            })
+            .collect()
+    });
+    results.into_iter().collect()
+}
+
+/// Two observers in one.
+struct Both<'a>(&'a mut Progress, Option<Box<dyn Observer + Send>>);
+
+impl Observer for Both<'_> {
+    fn scan(&mut self, state: &RunState<'_>) {
+        self.0.scan(state);
+        if let Some(o) = self.1.as_mut() {
+            o.scan(state);
+        }
+    }
+    fn finish(&mut self, report: &ScenarioReport) {
+        if let Some(o) = self.1.as_mut() {
+            o.finish(report);
+        }
+    }
+}
+
+/// Writes the report as JSON to a file or, for `-`, standard output.
+pub fn write_json(report: &Report, path: &Path) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(report)?;
+    if path == Path::new("-") {
+        let mut out = std::io::stdout().lock();
+        writeln!(out, "{text}")?;
+    } else {
+        std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// Prints each scenario's table (or verdict) and the overall verdict.
+pub fn print_report(report: &Report, quiet: bool, to_stderr: bool) {
+    let mut text = String::new();
+    for s in &report.scenarios {
+        if quiet {
+            text.push_str(&format!("{}: {}\n", s.name, if s.passed { "PASS" } else { "FAIL" }));
+        } else {
+            text.push_str(&s.table());
+            text.push('\n');
+        }
+    }
+    let failed = report.scenarios.iter().filter(|s| !s.passed).count();
+    text.push_str(&format!(
+        "{} scenarios, {} passed, {} failed: {}\n",
+        report.scenarios.len(),
+        report.scenarios.len() - failed,
+        failed,
+        if failed == 0 { "PASS" } else { "FAIL" }
+    ));
+    if to_stderr {
+        eprint!("{text}");
+    } else {
+        print!("{text}");
+    }
+}
+
+/// Runs `cowcatcher run`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let scenarios = load_scenarios(&args.scenarios)?;
+    let no_extra = |_| None;
+    let nothing = |_, _: &Outcome| Ok(());
+    let reports = run_all(&scenarios, args.jobs, RunOptions::default(), &no_extra, &nothing)?;
+    let report = Report { scenarios: reports };
+    let json_to_stdout = args.json.as_deref() == Some(Path::new("-"));
+    print_report(&report, args.quiet, json_to_stdout);
+    if let Some(path) = &args.json {
+        write_json(&report, path)?;
+    }
+    Ok(if report.passed() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
