@@ -1,1 +1,145 @@
-//! record (under construction).
+//! Recording and replay of cowcatcher runs as MCAP files that Foxglove
+//! opens as they are.
+//!
+//! A [`Recorder`] writes what a run saw — scans, the vehicle's frames, the
+//! scan points in the world, the map a few times a second, the world's
+//! obstacles, ground truth, raw telegrams — with Foxglove's own message
+//! schemas (protobuf, from the official `foxglove` crate) where Foxglove has
+//! one, in zstd-compressed chunks with a summary and indexes. A [`Replay`]
+//! reads a recording back as a [`scan::ScanSource`], so the mapper (and the
+//! judge, when the recording holds ground truth) runs over it exactly as
+//! it ran live.
+//!
+//! ```
+//! use map::{MapConfig, Mapper, synth::Scene};
+//! use record::{Frame, RecordOptions, Recorder, Replay, RunInfo};
+//! use scan::{Motion, Mount, Pose2, Scan, ScanSource, Units, Variant};
+//!
+//! let path = std::env::temp_dir().join(format!("record-doc-{}.mcap", std::process::id()));
+//! let mount = Mount::from_tilt_height_deg(12.0, 1.1).unwrap();
+//! let variant = Variant::FOV180_RES05;
+//! let mut info = RunInfo::new("simulation", variant, Units::Mm, mount);
+//! info.map = Some(MapConfig::default());
+//!
+//! let scene = Scene::hallway_with_table();
+//! let mut mapper = Mapper::new(MapConfig::default(), mount).unwrap();
+//! let mut recorder = Recorder::create(&path, &info, RecordOptions::default()).unwrap();
+//! let mut recorded = Vec::new();
+//! for i in 0..3u64 {
+//!     let t = i as f64 * variant.scan_duration_s();
+//!     let motion = Motion::stationary(Pose2::default(), t);
+//!     let scan = scene.scan(variant, Units::Mm, &mount, motion, i, t);
+//!     mapper.integrate(&scan);
+//!     let frame = Frame { grid: Some(mapper.grid()), ..Frame::scan(&scan) };
+//!     recorder.scan(&frame).unwrap();
+//!     recorded.push(scan);
+//! }
+//! let totals = recorder.finish(Some(&"a report")).unwrap();
+//! assert_eq!(totals.scans, 3);
+//!
+//! let mut replay = Replay::open(&path).unwrap();
+//! assert_eq!(replay.info().mount, Some(mount));
+//! assert!(replay.truncation().is_none());
+//! let mut scan = Scan::with_variant(variant, Units::Mm);
+//! let mut replayed = Vec::new();
+//! while replay.next_scan(&mut scan).unwrap() {
+//!     replayed.push(scan.clone());
+//! }
+//! assert_eq!(replayed, recorded);
+//! # std::fs::remove_file(&path).unwrap();
+//! ```
+//!
+//! # Channels
+//!
+//! | topic          | schema                       | encoding | frame       | what |
+//! |----------------|------------------------------|----------|-------------|------|
+//! | `/scan`        | `foxglove.LaserScan`         | protobuf | `laser`     | each scan, stamped at its start |
+//! | `/tf`          | `foxglove.FrameTransforms`   | protobuf | —           | `world`→`base_link` (odometry at the scan's start), `base_link`→`laser` (the mount), with every scan |
+//! | `/points`      | `foxglove.PointCloud`        | protobuf | `world`     | each scan's returns in the world, fields `x y z range` (FLOAT32) |
+//! | `/map`         | `foxglove.Grid`              | protobuf | `world`     | the map's layers every [`RecordOptions::map_period_s`] (4 Hz): see [`grid`] |
+//! | `/world`       | `foxglove.SceneUpdate`       | protobuf | `world`     | the world's obstacles, entity id = obstacle id, metadata `kind` and `index` |
+//! | `/lms200/scan` | `cowcatcher.Lms200Scan`      | json     | —           | each scan beam for beam (angle, time, range, status) with its motion: what replay reads |
+//! | `/truth`       | `cowcatcher.BeamTruth`       | json     | —           | per-beam ground truth (hit `nothing`/`floor`/`obstacle`, obstacle index and id or null, noise-free range or null) and the true pose |
+//! | `/lms200/raw`  | `cowcatcher.Lms200Telegram`  | json     | —           | telegrams as the host received them (hex, STX to CRC) with their receive time |
+//!
+//! Channels appear at their first message: a device recording has no
+//! `/truth` or `/world`. Message log times are the scans' own clock in
+//! nanoseconds (a simulated run starts at 0, i.e. 1970-01-01 in
+//! Foxglove's timeline); they never decrease within a file (a message
+//! stamped earlier than the previous one is logged at the previous one's
+//! time; its header keeps its own stamp).
+//!
+//! **Angles.** The LMS 200's beam angle α (0° right, 90° ahead, 180° left)
+//! is the LaserScan bearing α − 90° about the laser's z axis, counted
+//! counter-clockwise from its x axis (the 90° beam): `start_angle` is
+//! −90° for the 180° field and −50° for the 100° field.
+//!
+//! **No return.** A beam without echo is `+inf` in `/scan` (REP 117's
+//! "nothing within range"; Foxglove draws no point for it); a dazzled or
+//! invalid value is NaN. `/lms200/scan` keeps the device's status word.
+//! The LMS 200 sends no intensities: `intensities` is empty.
+//!
+//! **Metadata.** At the start of the file, before any message, the
+//! metadata record `cowcatcher.run` ([`RunInfo`]: `format`, `source`,
+//! `variant`, `units`, `mount` and `map` as JSON, `seed`, the scenario and
+//! world paths, `program`, and any extra keys) and the attachments
+//! `scenario.toml` and `world.toml` (their texts); at the end the
+//! attachment `report.json` (the final report) and the metadata record
+//! `cowcatcher.recording` (the totals, including map frames dropped).
+//!
+//! # Writing off the run's thread
+//!
+//! [`Recorder::scan`] copies the scan (and, when a map frame is due, packs
+//! the map's layers, about 2 MB for the default 320 × 320 window) and
+//! queues them; encoding, compression and writing happen on a writer
+//! thread. The queue is bounded ([`RecordOptions::queue_capacity`]): when
+//! it is full, a due map frame is dropped and counted (the next one is
+//! offered a map period later); scans, scenes and raw telegrams are never
+//! dropped: the call waits until the writer has room. Every
+//! [`RecordOptions::flush_period_s`] of recorded time the current chunk is
+//! closed and flushed, so a program killed mid-run loses at most about
+//! that much. Output is deterministic: the same run gives the same bytes.
+//!
+//! # Faults
+//!
+//! A recording cut short (killed, disk full) is read up to its last
+//! complete chunk; [`Replay::truncation`] says at which byte it was cut and
+//! why. A file that is not MCAP, or holds no scans, is refused with an
+//! error naming the file; channels of other schemas in a foreign MCAP are
+//! ignored. No input makes the reader panic; a chunk claiming more than
+//! [`MAX_CHUNK_BYTES`] uncompressed is taken for damage.
+//!
+//! # Limitations
+//!
+//! - A recording's scans are replayed in file order; a file whose scan
+//!   messages are not in time order is replayed in that order.
+//! - Replay reads only the project's `/lms200/scan` channel: a foreign
+//!   MCAP with `foxglove.LaserScan` or ROS scans alone holds no scans for it.
+//! - Opening reads the whole file once (decompressing every chunk) to find
+//!   its readable end and its metadata; then the scans are decoded a chunk
+//!   at a time. The report at the end of the file is available as soon as
+//!   it is opened.
+//! - When a cut falls between a scan and its truth, that last scan is left
+//!   out of a recording that holds truth.
+//! - `/points` are FLOAT32: about 0.1 mm resolution at 1 km from the origin.
+//! - Map frames are the mapper's window only (cells outside it are gone);
+//!   elevations of unknown cells are NaN.
+
+pub mod channels;
+pub mod convert;
+mod file;
+pub mod grid;
+mod info;
+mod recorder;
+mod records;
+mod replay;
+
+pub use channels::{ChannelSpec, Topic};
+pub use file::{FileError, MAX_CHUNK_BYTES, Truncation};
+pub use grid::{CELL_STRIDE, CLASS_CODES, MapSnapshot, class_code};
+pub use info::{
+    FORMAT, REPORT_ATTACHMENT, RUN_METADATA, RunInfo, SCENARIO_ATTACHMENT, TOTALS_METADATA,
+    TextFile, WORLD_ATTACHMENT,
+};
+pub use recorder::{Frame, RecordError, RecordOptions, RecordTotals, Recorder};
+pub use replay::{RawReplay, RawTelegram, RecordingCounts, RecordingInfo, Replay, ReplayError};

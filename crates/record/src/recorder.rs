@@ -1,0 +1,674 @@
+//! The recorder: the run's thread hands copies of what it saw to a bounded
+//! queue; a writer thread turns them into Foxglove messages and MCAP.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::thread::JoinHandle;
+
+use foxglove::Encode;
+use map::Grid;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, Compression, WriteOptions, Writer};
+use scan::{Mount, Pose2, Scan};
+use serde::Serialize;
+use world::World;
+
+use crate::channels::Topic;
+use crate::convert::{
+    SceneObstacle, frame_transforms, laser_scan, nanos, point_cloud, scene_update,
+};
+use crate::grid::MapSnapshot;
+use crate::info::{
+    REPORT_ATTACHMENT, RUN_METADATA, RunInfo, SCENARIO_ATTACHMENT, TOTALS_METADATA,
+    WORLD_ATTACHMENT,
+};
+use crate::records::{RawRecord, ScanRecord, TruthRecord, to_hex};
+
+/// How a recording is written.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct RecordOptions {
+    /// Seconds between two `/map` frames (default 0.25: 4 Hz).
+    pub map_period_s: f64,
+    /// Seconds between two full `/world` scenes (default 1.0); moving
+    /// obstacles are also updated every map period.
+    pub scene_period_s: f64,
+    /// Seconds of recorded time after which the current chunk is closed
+    /// and the file flushed (default 1.0): what a killed program loses at most.
+    pub flush_period_s: f64,
+    /// Events the queue between the run and the writer holds (default 64).
+    pub queue_capacity: usize,
+    /// Target uncompressed size of a chunk, bytes (default 1 MiB).
+    pub chunk_size_bytes: u64,
+    /// zstd level (default 3).
+    pub zstd_level: u32,
+}
+
+impl Default for RecordOptions {
+    fn default() -> RecordOptions {
+        RecordOptions {
+            map_period_s: 0.25,
+            scene_period_s: 1.0,
+            flush_period_s: 1.0,
+            queue_capacity: 64,
+            chunk_size_bytes: 1 << 20,
+            zstd_level: 3,
+        }
+    }
+}
+
+/// Why a recording could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The file could not be created.
+    #[error("cannot create the recording {path}: {source}")]
+    Create {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Writing failed (a full disk, a closed pipe, …).
+    #[error("cannot write the recording {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: mcap::McapError,
+    },
+    /// Closing failed: the last data may not have reached the disk.
+    #[error("cannot close the recording {path}: {source}")]
+    Close {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A message could not be encoded.
+    #[error("cannot encode a {topic} message for {path}: {detail}")]
+    Encode {
+        /// The file.
+        path: PathBuf,
+        /// The topic.
+        topic: &'static str,
+        /// Why.
+        detail: String,
+    },
+    /// The writer stopped earlier; [`Recorder::finish`] gives the reason.
+    #[error("the recording {path} stopped after an earlier error")]
+    Stopped {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The writer thread panicked.
+    #[error("the writer of the recording {path} failed unexpectedly")]
+    WriterPanicked {
+        /// The file.
+        path: PathBuf,
+    },
+}
+
+/// What one call of [`Recorder::scan`] hands over: the scan, and what the
+/// run knows beside it.
+#[derive(Copy, Clone)]
+pub struct Frame<'a> {
+    /// The scan, with its motion (odometry) and, from a simulator, its truth.
+    pub scan: &'a Scan,
+    /// The map after the scan, when the run maps: recorded every map period.
+    pub grid: Option<&'a Grid>,
+    /// The world at the scan's time, for a simulated run: its obstacles are
+    /// recorded, and name the truth's hits.
+    pub world: Option<&'a World>,
+    /// The vehicle's true pose at the scan's end, for a simulated run.
+    pub true_pose: Option<Pose2>,
+}
+
+impl<'a> Frame<'a> {
+    /// A frame holding only a scan.
+    pub fn scan(scan: &'a Scan) -> Frame<'a> {
+        Frame {
+            scan,
+            grid: None,
+            world: None,
+            true_pose: None,
+        }
+    }
+}
+
+/// What a finished recording holds.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct RecordTotals {
+    /// Scans written.
+    pub scans: u64,
+    /// Map frames written.
+    pub map_frames: u64,
+    /// Map frames dropped because the queue was full.
+    pub map_frames_dropped: u64,
+    /// Scene updates written.
+    pub scene_updates: u64,
+    /// Raw telegrams written.
+    pub raw_telegrams: u64,
+    /// Messages written, all channels.
+    pub messages: u64,
+}
+
+enum Event {
+    Scan(Box<ScanEvent>),
+    Map(Box<MapSnapshot>),
+    Scene(Box<SceneEvent>),
+    Raw(RawRecord),
+    Finish {
+        report_json: Option<String>,
+        map_frames_dropped: u64,
+    },
+}
+
+struct ScanEvent {
+    scan: Scan,
+    true_pose: Option<Pose2>,
+}
+
+struct SceneEvent {
+    t_s: f64,
+    obstacles: Vec<SceneObstacle>,
+    /// Every obstacle's id by index, sent with the first full scene.
+    ids: Option<Vec<String>>,
+}
+
+/// Records a run to an MCAP file (see the crate documentation for the
+/// channels).
+///
+/// The calls copy what they need and queue it; a writer thread encodes,
+/// compresses and writes. When the queue is full a map frame is dropped
+/// (and counted); scans, scenes and raw telegrams wait for room, so the run
+/// slows down rather than lose one. After a write error every call returns
+/// [`RecordError::Stopped`] and [`Recorder::finish`] the error itself.
+pub struct Recorder {
+    path: PathBuf,
+    tx: Option<SyncSender<Event>>,
+    thread: Option<JoinHandle<Result<RecordTotals, RecordError>>>,
+    options: RecordOptions,
+    next_map_s: f64,
+    next_scene_s: f64,
+    next_movers_s: f64,
+    world_sent: bool,
+    map_frames_dropped: u64,
+}
+
+impl Recorder {
+    /// Creates (or replaces) the file at `path` and writes the run's
+    /// description to it.
+    pub fn create(
+        path: &Path,
+        info: &RunInfo,
+        options: RecordOptions,
+    ) -> Result<Recorder, RecordError> {
+        let file = File::create(path).map_err(|source| RecordError::Create {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let write_error = |source| RecordError::Write {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut writer = mcap_options(&options)
+            .create(BufWriter::new(file))
+            .map_err(write_error)?;
+        write_run_info(&mut writer, info).map_err(write_error)?;
+        let (tx, rx) = sync_channel(options.queue_capacity.max(1));
+        let state = WriterState::new(path.to_path_buf(), writer, info.mount, options);
+        let thread = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || state.run(rx))
+            .map_err(|source| RecordError::Create {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        Ok(Recorder {
+            path: path.to_path_buf(),
+            tx: Some(tx),
+            thread: Some(thread),
+            options,
+            next_map_s: f64::NEG_INFINITY,
+            next_scene_s: f64::NEG_INFINITY,
+            next_movers_s: f64::NEG_INFINITY,
+            world_sent: false,
+            map_frames_dropped: 0,
+        })
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Records a scan (`/scan`, `/tf`, `/points`, `/lms200/scan`, and
+    /// `/truth` when the scan has truth) and, when their periods are due,
+    /// the map (`/map`) and the world's obstacles (`/world`).
+    pub fn scan(&mut self, frame: &Frame<'_>) -> Result<(), RecordError> {
+        let scan = frame.scan;
+        let end_s = scan.motion.end.t_s.max(scan.t_s);
+        if let Some(world) = frame.world {
+            self.world(world, scan.t_s)?;
+        }
+        self.send(Event::Scan(Box::new(ScanEvent {
+            scan: scan.clone(),
+            true_pose: frame.true_pose,
+        })))?;
+        if let Some(grid) = frame.grid
+            && end_s >= self.next_map_s
+        {
+            self.next_map_s = next_due(self.next_map_s, end_s, self.options.map_period_s);
+            self.offer_map(MapSnapshot::of(grid, end_s))?;
+        }
+        Ok(())
+    }
+
+    /// Records the world's obstacles when due: all of them every scene
+    /// period (the first call always), the moving ones every map period.
+    pub fn world(&mut self, world: &World, t_s: f64) -> Result<(), RecordError> {
+        let ids =
+            (!self.world_sent).then(|| world.obstacles().iter().map(|o| o.id.clone()).collect());
+        let obstacles = if t_s >= self.next_scene_s || !self.world_sent {
+            self.next_scene_s = next_due(self.next_scene_s, t_s, self.options.scene_period_s);
+            self.next_movers_s = next_due(self.next_movers_s, t_s, self.options.map_period_s);
+            SceneObstacle::all(world, false)
+        } else if t_s >= self.next_movers_s {
+            self.next_movers_s = next_due(self.next_movers_s, t_s, self.options.map_period_s);
+            SceneObstacle::all(world, true)
+        } else {
+            return Ok(());
+        };
+        self.world_sent = true;
+        if obstacles.is_empty() && ids.is_none() {
+            return Ok(());
+        }
+        self.send(Event::Scene(Box::new(SceneEvent {
+            t_s,
+            obstacles,
+            ids,
+        })))
+    }
+
+    /// Records the map now, whatever the map period (e.g. the final map).
+    /// Waits for room in the queue.
+    pub fn map(&mut self, grid: &Grid, t_s: f64) -> Result<(), RecordError> {
+        self.send(Event::Map(Box::new(MapSnapshot::of(grid, t_s))))
+    }
+
+    /// Records a telegram as the host received it (`/lms200/raw`): `t_s` is
+    /// when its last byte arrived, on the scans' clock.
+    pub fn raw_telegram(&mut self, t_s: f64, bytes: &[u8]) -> Result<(), RecordError> {
+        self.send(Event::Raw(RawRecord {
+            t_s,
+            data_hex: to_hex(bytes),
+        }))
+    }
+
+    /// Writes the report (any serializable value, stored as the attachment
+    /// `report.json`), the totals, the summary and the indexes, and closes
+    /// the file.
+    pub fn finish<R: Serialize + ?Sized>(
+        mut self,
+        report: Option<&R>,
+    ) -> Result<RecordTotals, RecordError> {
+        let report_json = report.and_then(|r| serde_json::to_string_pretty(r).ok());
+        let finish = Event::Finish {
+            report_json,
+            map_frames_dropped: self.map_frames_dropped,
+        };
+        let sent = self.tx.take().map(|tx| tx.send(finish).is_ok());
+        let result = self.join();
+        match (sent, result) {
+            (_, Err(e)) => Err(e),
+            (Some(true), Ok(totals)) => Ok(totals),
+            _ => Err(RecordError::Stopped {
+                path: self.path.clone(),
+            }),
+        }
+    }
+
+    fn offer_map(&mut self, snapshot: MapSnapshot) -> Result<(), RecordError> {
+        let Some(tx) = &self.tx else {
+            return Err(self.stopped());
+        };
+        match tx.try_send(Event::Map(Box::new(snapshot))) {
+            Ok(()) => Ok(()),
+            Err(TrySendError::Full(_)) => {
+                self.map_frames_dropped += 1;
+                Ok(())
+            }
+            Err(TrySendError::Disconnected(_)) => Err(self.stopped()),
+        }
+    }
+
+    fn send(&mut self, event: Event) -> Result<(), RecordError> {
+        match &self.tx {
+            Some(tx) if tx.send(event).is_ok() => Ok(()),
+            _ => Err(self.stopped()),
+        }
+    }
+
+    fn stopped(&self) -> RecordError {
+        RecordError::Stopped {
+            path: self.path.clone(),
+        }
+    }
+
+    fn join(&mut self) -> Result<RecordTotals, RecordError> {
+        self.tx = None;
+        match self.thread.take().map(JoinHandle::join) {
+            Some(Ok(result)) => result,
+            Some(Err(_)) => Err(RecordError::WriterPanicked {
+                path: self.path.clone(),
+            }),
+            None => Err(self.stopped()),
+        }
+    }
+}
+
+impl Drop for Recorder {
+    /// A recorder dropped without [`Recorder::finish`] still closes its
+    /// file properly (without a report).
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            if let Some(tx) = self.tx.take() {
+                let _ = tx.send(Event::Finish {
+                    report_json: None,
+                    map_frames_dropped: self.map_frames_dropped,
+                });
+            }
+            let _ = self.join();
+        }
+    }
+}
+
+/// The next time a periodic record is due after one at `now`.
+fn next_due(previous_due: f64, now: f64, period_s: f64) -> f64 {
+    let period = if period_s.is_finite() && period_s > 0.0 {
+        period_s
+    } else {
+        0.0
+    };
+    if previous_due.is_finite() && now - previous_due < period {
+        previous_due + period
+    } else {
+        now + period
+    }
+}
+
+fn mcap_options(options: &RecordOptions) -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .compression_level(options.zstd_level)
+        // Compress on the writer thread itself: deterministic, and no
+        // threads competing with the run.
+        .compression_threads(0)
+        .chunk_size(Some(options.chunk_size_bytes.max(4096)))
+        .library(format!(
+            "cowcatcher-record/{} {}",
+            env!("CARGO_PKG_VERSION"),
+            mcap::LIBRARY_IDENTIFIER
+        ))
+}
+
+fn write_run_info<W: Write + std::io::Seek>(
+    writer: &mut Writer<W>,
+    info: &RunInfo,
+) -> mcap::McapResult<()> {
+    writer.write_metadata(&Metadata {
+        name: RUN_METADATA.into(),
+        metadata: info.to_metadata(),
+    })?;
+    for (name, file) in [
+        (SCENARIO_ATTACHMENT, &info.scenario),
+        (WORLD_ATTACHMENT, &info.world),
+    ] {
+        if let Some(file) = file {
+            writer.attach(&Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.into(),
+                media_type: "application/toml".into(),
+                data: Cow::Borrowed(file.text.as_bytes()),
+            })?;
+        }
+    }
+    Ok(())
+}
+
+/// The writer thread's state.
+struct WriterState {
+    path: PathBuf,
+    writer: Writer<BufWriter<File>>,
+    mount: Mount,
+    options: RecordOptions,
+    channels: BTreeMap<Topic, u16>,
+    sequences: BTreeMap<Topic, u32>,
+    last_log_ns: u64,
+    next_flush_s: f64,
+    obstacle_ids: Vec<String>,
+    buf: Vec<u8>,
+    totals: RecordTotals,
+}
+
+impl WriterState {
+    fn new(
+        path: PathBuf,
+        writer: Writer<BufWriter<File>>,
+        mount: Mount,
+        options: RecordOptions,
+    ) -> WriterState {
+        WriterState {
+            path,
+            writer,
+            mount,
+            options,
+            channels: BTreeMap::new(),
+            sequences: BTreeMap::new(),
+            last_log_ns: 0,
+            next_flush_s: f64::NEG_INFINITY,
+            obstacle_ids: Vec::new(),
+            buf: Vec::with_capacity(64 * 1024),
+            totals: RecordTotals::default(),
+        }
+    }
+
+    fn run(mut self, rx: Receiver<Event>) -> Result<RecordTotals, RecordError> {
+        let mut finish = (None, 0);
+        for event in rx.iter() {
+            match event {
+                Event::Scan(e) => self.write_scan(&e.scan, e.true_pose)?,
+                Event::Map(snapshot) => self.write_map(*snapshot)?,
+                Event::Scene(e) => self.write_scene(*e)?,
+                Event::Raw(raw) => self.write_raw(&raw)?,
+                Event::Finish {
+                    report_json,
+                    map_frames_dropped,
+                } => {
+                    finish = (report_json, map_frames_dropped);
+                    break;
+                }
+            }
+        }
+        self.close(finish.0, finish.1)
+    }
+
+    fn write_scan(&mut self, scan: &Scan, true_pose: Option<Pose2>) -> Result<(), RecordError> {
+        let t = scan.t_s;
+        self.write_proto(Topic::Tf, t, &frame_transforms(scan, &self.mount))?;
+        self.write_proto(Topic::Scan, t, &laser_scan(scan))?;
+        self.write_json(Topic::Lms200Scan, t, &ScanRecord::of(scan))?;
+        if scan.has_truth() {
+            let truth = TruthRecord::of(scan, true_pose, &self.obstacle_ids);
+            self.write_json(Topic::Truth, t, &truth)?;
+        }
+        self.write_proto(Topic::Points, t, &point_cloud(scan, &self.mount))?;
+        self.totals.scans += 1;
+        if t >= self.next_flush_s {
+            if self.next_flush_s.is_finite() {
+                self.writer.flush().map_err(|e| self.write_error(e))?;
+            }
+            self.next_flush_s = t + self.options.flush_period_s.max(0.0);
+        }
+        Ok(())
+    }
+
+    fn write_map(&mut self, snapshot: MapSnapshot) -> Result<(), RecordError> {
+        let t = snapshot.t_s;
+        self.write_proto(Topic::Map, t, &snapshot.into_message())?;
+        self.totals.map_frames += 1;
+        Ok(())
+    }
+
+    fn write_scene(&mut self, e: SceneEvent) -> Result<(), RecordError> {
+        if let Some(ids) = e.ids {
+            self.obstacle_ids = ids;
+        }
+        if !e.obstacles.is_empty() {
+            self.write_proto(Topic::World, e.t_s, &scene_update(&e.obstacles, e.t_s))?;
+            self.totals.scene_updates += 1;
+        }
+        Ok(())
+    }
+
+    fn write_raw(&mut self, raw: &RawRecord) -> Result<(), RecordError> {
+        self.write_json(Topic::Raw, raw.t_s, raw)?;
+        self.totals.raw_telegrams += 1;
+        Ok(())
+    }
+
+    fn write_proto<M: Encode>(
+        &mut self,
+        topic: Topic,
+        t_s: f64,
+        message: &M,
+    ) -> Result<(), RecordError> {
+        self.buf.clear();
+        message
+            .encode(&mut self.buf)
+            .map_err(|e| self.encode_error(topic, e.to_string()))?;
+        self.write_buf(topic, t_s)
+    }
+
+    fn write_json<M: Serialize>(
+        &mut self,
+        topic: Topic,
+        t_s: f64,
+        message: &M,
+    ) -> Result<(), RecordError> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, message)
+            .map_err(|e| self.encode_error(topic, e.to_string()))?;
+        self.write_buf(topic, t_s)
+    }
+
+    /// Writes the encoded message in `buf`; log times never go back (a
+    /// message stamped before the last one is logged at the last one's time).
+    fn write_buf(&mut self, topic: Topic, t_s: f64) -> Result<(), RecordError> {
+        let channel_id = self.channel(topic)?;
+        let log_time = nanos(t_s).max(self.last_log_ns);
+        self.last_log_ns = log_time;
+        let sequence = self.sequences.entry(topic).or_insert(0);
+        *sequence = sequence.wrapping_add(1);
+        let header = MessageHeader {
+            channel_id,
+            sequence: *sequence,
+            log_time,
+            publish_time: log_time,
+        };
+        self.writer
+            .write_to_known_channel(&header, &self.buf)
+            .map_err(|e| self.write_error(e))?;
+        self.totals.messages += 1;
+        Ok(())
+    }
+
+    /// The channel of `topic`, added to the file at its first message.
+    fn channel(&mut self, topic: Topic) -> Result<u16, RecordError> {
+        if let Some(&id) = self.channels.get(&topic) {
+            return Ok(id);
+        }
+        let spec = topic.spec();
+        let schema_id = self
+            .writer
+            .add_schema(&spec.schema_name, &spec.schema_encoding, &spec.schema_data)
+            .map_err(|e| self.write_error(e))?;
+        let id = self
+            .writer
+            .add_channel(
+                schema_id,
+                spec.topic,
+                &spec.message_encoding,
+                &spec.metadata,
+            )
+            .map_err(|e| self.write_error(e))?;
+        self.channels.insert(topic, id);
+        Ok(id)
+    }
+
+    fn close(
+        mut self,
+        report_json: Option<String>,
+        map_frames_dropped: u64,
+    ) -> Result<RecordTotals, RecordError> {
+        self.totals.map_frames_dropped = map_frames_dropped;
+        if let Some(report) = report_json {
+            let attachment = Attachment {
+                log_time: self.last_log_ns,
+                create_time: self.last_log_ns,
+                name: REPORT_ATTACHMENT.into(),
+                media_type: "application/json".into(),
+                data: Cow::Owned(report.into_bytes()),
+            };
+            self.writer
+                .attach(&attachment)
+                .map_err(|e| self.write_error(e))?;
+        }
+        let totals = serde_json::to_value(&self.totals).unwrap_or_default();
+        let metadata = totals
+            .as_object()
+            .map(|o| o.iter().map(|(k, v)| (k.clone(), v.to_string())).collect())
+            .unwrap_or_default();
+        self.writer
+            .write_metadata(&Metadata {
+                name: TOTALS_METADATA.into(),
+                metadata,
+            })
+            .map_err(|e| self.write_error(e))?;
+        self.writer.finish().map_err(|e| self.write_error(e))?;
+        let path = self.path.clone();
+        let close_error = |source| RecordError::Close {
+            path: path.clone(),
+            source,
+        };
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| close_error(e.into_error()))?;
+        file.sync_all().map_err(close_error)?;
+        Ok(self.totals)
+    }
+
+    fn write_error(&self, source: mcap::McapError) -> RecordError {
+        RecordError::Write {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    fn encode_error(&self, topic: Topic, detail: String) -> RecordError {
+        RecordError::Encode {
+            path: self.path.clone(),
+            topic: topic.name(),
+            detail,
+        }
+    }
+}
