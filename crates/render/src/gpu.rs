@@ -100,7 +100,10 @@ struct WorldUniform {
 }
 
 struct Pipelines {
+    /// 2D over a 3D layer (the pass has depth).
     flat: wgpu::RenderPipeline,
+    /// 2D alone (the pass has no depth attachment).
+    flat_only: wgpu::RenderPipeline,
     opaque: wgpu::RenderPipeline,
     markers: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
@@ -354,13 +357,16 @@ impl Gpu {
                         store,
                     },
                 })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
+                // Flat figures need no depth (and save its multisampled clear).
+                depth_stencil_attachment: frame.world.as_ref().map(|_| {
+                    wgpu::RenderPassDepthStencilAttachment {
+                        view: &targets.depth,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }
                 }),
                 timestamp_writes: None,
                 occlusion_query_set: None,
@@ -369,7 +375,11 @@ impl Gpu {
             if let (Some(layer), Some(buffers)) = (&frame.world, &world) {
                 draw_world(&mut pass, pipelines, layer, buffers);
             }
-            pass.set_pipeline(&pipelines.flat);
+            pass.set_pipeline(if frame.world.is_some() {
+                &pipelines.flat
+            } else {
+                &pipelines.flat_only
+            });
             if let Some((group, quad)) = &image {
                 pass.set_bind_group(0, group, &[]);
                 pass.set_vertex_buffer(0, quad.slice(..));
@@ -568,6 +578,13 @@ impl Gpu {
             depth_write: true,
             depth_compare: wgpu::CompareFunction::Less,
             blend: false,
+            depth: true,
+        };
+        let flat = PipelineSpec {
+            depth_write: false,
+            depth_compare: wgpu::CompareFunction::Always,
+            blend: true,
+            ..spec
         };
         let solid = PipelineSpec {
             cull: Some(wgpu::Face::Back),
@@ -579,14 +596,13 @@ impl Gpu {
             ..spec
         };
         Pipelines {
-            flat: self.pipeline(
+            flat: self.pipeline(&flat_layout, ("vs_2d", &flat_vertices), flat),
+            flat_only: self.pipeline(
                 &flat_layout,
                 ("vs_2d", &flat_vertices),
                 PipelineSpec {
-                    depth_write: false,
-                    depth_compare: wgpu::CompareFunction::Always,
-                    blend: true,
-                    ..spec
+                    depth: false,
+                    ..flat
                 },
             ),
             // Opaque geometry is closed or faces the eye, wound
@@ -644,7 +660,7 @@ impl Gpu {
                     cull_mode: spec.cull,
                     ..Default::default()
                 },
-                depth_stencil: Some(wgpu::DepthStencilState {
+                depth_stencil: spec.depth.then(|| wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
                     depth_write_enabled: Some(spec.depth_write),
                     depth_compare: Some(spec.depth_compare),
@@ -759,6 +775,8 @@ struct PipelineSpec {
     depth_write: bool,
     depth_compare: wgpu::CompareFunction,
     blend: bool,
+    /// Whether the pass has a depth attachment.
+    depth: bool,
 }
 
 fn draw_world(
