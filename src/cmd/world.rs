@@ -1,21 +1,103 @@
-//! `cowcatcher world check|export`.
+//! `cowcatcher world check|export`: validate world files, export their geometry.
 
-use std::path::PathBuf;
+use std::fs::File;
+use std::io::{BufWriter, Write as _};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use anyhow::Context as _;
+use world::{Kind, World};
 
 /// The `world` subcommands.
 #[derive(clap::Subcommand)]
 pub enum Command {
-    /// Validate world files.
+    /// Validate world files: a summary of each good one, every error of
+    /// each bad one (`path:line:column: message`).
     Check {
         /// World files (TOML).
+        #[arg(required = true)]
         files: Vec<PathBuf>,
+    },
+    /// Write a world's geometry as Wavefront OBJ: one object per obstacle,
+    /// named by its id, and one for the floor (z up).
+    Export {
+        /// The world file (TOML).
+        file: PathBuf,
+        /// Where to write the OBJ file.
+        #[arg(long, value_name = "OUT")]
+        obj: PathBuf,
+        /// The time to place walking people at, seconds.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        time_s: f64,
     },
 }
 
 /// Runs a `world` subcommand.
 pub fn run(command: Command) -> anyhow::Result<ExitCode> {
     match command {
-        Command::Check { files } => anyhow::bail!("world check is not built yet ({} files)", files.len()),
+        Command::Check { files } => Ok(check(&files)),
+        Command::Export { file, obj, time_s } => export(&file, &obj, time_s),
     }
+}
+
+/// Checks each file; fails if any is bad.
+fn check(files: &[PathBuf]) -> ExitCode {
+    let mut bad = 0;
+    for path in files {
+        match World::load(path) {
+            Ok(world) => println!("ok  {}: {}", path.display(), summary(&world)),
+            Err(err) => {
+                bad += 1;
+                eprintln!("{err}");
+            }
+        }
+    }
+    if bad == 0 {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("{bad} of {} world file(s) have errors", files.len());
+        ExitCode::FAILURE
+    }
+}
+
+/// "N obstacles (2 wall, 1 door, ...)", kinds in [`Kind::ALL`] order.
+fn summary(world: &World) -> String {
+    let obstacles = world.obstacles();
+    let counts: Vec<String> = Kind::ALL
+        .iter()
+        .filter_map(|&kind| {
+            let n = obstacles.iter().filter(|o| o.kind == kind).count();
+            (n > 0).then(|| format!("{n} {kind}"))
+        })
+        .collect();
+    let noun = if obstacles.len() == 1 {
+        "obstacle"
+    } else {
+        "obstacles"
+    };
+    if counts.is_empty() {
+        format!("{} {noun}", obstacles.len())
+    } else {
+        format!("{} {noun} ({})", obstacles.len(), counts.join(", "))
+    }
+}
+
+fn export(file: &Path, out: &Path, time_s: f64) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(
+        time_s.is_finite(),
+        "--time-s must be a finite number of seconds"
+    );
+    let mut world = World::load(file)?;
+    world.set_time(time_s);
+    let create = || format!("cannot write {}", out.display());
+    let mut writer = BufWriter::new(File::create(out).with_context(create)?);
+    world.write_obj(&mut writer).with_context(create)?;
+    writer.flush().with_context(create)?;
+    println!(
+        "wrote {}: {} objects (the floor and {} obstacles)",
+        out.display(),
+        world.obstacles().len() + 1,
+        world.obstacles().len()
+    );
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,245 @@
+//! `cowcatcher world check|export`, end to end.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn cowcatcher(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cowcatcher"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run cowcatcher")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A fresh directory for one test's files.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "cowcatcher-world-cli-{}-{test}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+fn write(dir: &Path, name: &str, contents: &[u8]) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, contents).expect("write file");
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn check_accepts_every_bundled_world_and_summarises_it() {
+    let worlds = [
+        "worlds/empty.toml",
+        "worlds/nist_hallway.toml",
+        "worlds/hospital_ward.toml",
+        "worlds/glass_bridge.toml",
+        "worlds/stairwell.toml",
+    ];
+    let mut args = vec!["world", "check"];
+    args.extend(worlds);
+    let out = cowcatcher(&args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), worlds.len(), "{stdout}");
+    for (line, world) in lines.iter().zip(worlds) {
+        assert!(line.starts_with(&format!("ok  {world}: ")), "{line}");
+    }
+    assert_eq!(lines[0], "ok  worlds/empty.toml: 0 obstacles");
+    assert_eq!(
+        lines[4],
+        "ok  worlds/stairwell.toml: 9 obstacles (4 wall, 1 pillar, 1 handrail, 1 wastebasket, 2 drop_off)"
+    );
+}
+
+#[test]
+fn check_reports_every_error_with_its_position_and_fails() {
+    let dir = scratch("errors");
+    let bad = write(
+        &dir,
+        "bad.toml",
+        b"[[obstacle]]\nid = \"t1\"\nkind = \"table\"\nat = [1, 1]\nheigth_m = 0.7\n\n\
+          [[obstacle]]\nid = \"d\"\nkind = \"door\"\nwall = \"nowhere\"\ndoorway = \"x\"\n",
+    );
+    let good = write(
+        &dir,
+        "good.toml",
+        b"[[obstacle]]\nid = \"b\"\nkind = \"box\"\nat = [1, 1]\n",
+    );
+    let out = cowcatcher(&["world", "check", &good, &bad]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        text(&out.stdout),
+        format!("ok  {good}: 1 obstacle (1 box)\n")
+    );
+    let stderr = text(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert!(
+        lines[0].starts_with(&format!(
+            "{bad}:5:1: unknown key `heigth_m` in obstacle `t1` (did you mean `height_m`?)"
+        )),
+        "{stderr}"
+    );
+    assert_eq!(
+        lines[1],
+        format!("{bad}:10:8: door `d` is in wall `nowhere`, but there is no wall with that id")
+    );
+    assert_eq!(lines[2], "1 of 2 world file(s) have errors");
+}
+
+#[test]
+fn check_survives_missing_files_garbage_and_nan() {
+    let dir = scratch("garbage");
+    let garbage: Vec<u8> = (0u32..2000)
+        .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+        .collect();
+    let garbage = write(&dir, "garbage.toml", &garbage);
+    let nan = write(
+        &dir,
+        "nan.toml",
+        b"[[obstacle]]\nid = \"w\"\nkind = \"wall\"\npoints = [[0, 0], [nan, 1]]\n",
+    );
+    let missing = dir.join("missing.toml").to_string_lossy().into_owned();
+    let out = cowcatcher(&["world", "check", &garbage, &nan, &missing]);
+    // Errors, not a panic (which would exit with 101).
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains(&format!("{garbage}:1:")), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "{nan}:4:20: `points[1][0]` must be a finite number, found nan"
+        )),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!("{missing}: cannot read the file")),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn export_writes_one_object_per_obstacle_in_world_coordinates() {
+    let dir = scratch("export");
+    let obj = dir.join("hallway.obj");
+    let out = cowcatcher(&[
+        "world",
+        "export",
+        "worlds/nist_hallway.toml",
+        "--obj",
+        obj.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).starts_with(&format!("wrote {}: 18 objects", obj.display())));
+    let contents = std::fs::read_to_string(&obj).unwrap();
+    assert!(
+        contents
+            .lines()
+            .take(3)
+            .any(|l| l.starts_with('#') && l.contains("z up"))
+    );
+    let objects: Vec<&str> = contents
+        .lines()
+        .filter_map(|l| l.strip_prefix("o "))
+        .collect();
+    assert_eq!(objects.len(), 18);
+    assert_eq!(objects[0], "floor");
+    for id in [
+        "north_wall",
+        "double_door",
+        "double_door.knob.start",
+        "water_fountain",
+        "wall_cabinet",
+    ] {
+        assert!(objects.contains(&id), "no object {id}");
+    }
+    // The wall cabinet's vertices span its box: x 17.0..18.2, z 1.4..1.9.
+    let cabinet: Vec<[f64; 3]> = contents
+        .split("o wall_cabinet\n")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .take_while(|l| !l.starts_with("o "))
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|v| {
+            let c: Vec<f64> = v.split(' ').map(|n| n.parse().unwrap()).collect();
+            [c[0], c[1], c[2]]
+        })
+        .collect();
+    let extent = |i: usize| {
+        let lo = cabinet.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min);
+        let hi = cabinet
+            .iter()
+            .map(|v| v[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    };
+    assert_eq!(extent(0), (17.0, 18.2));
+    assert_eq!(extent(2), (1.4, 1.9));
+    assert!(contents.lines().any(|l| l.starts_with("vn ")));
+}
+
+#[test]
+fn export_places_walking_people_at_the_time_asked() {
+    let dir = scratch("people");
+    let world = write(
+        &dir,
+        "walk.toml",
+        b"[[obstacle]]\nid = \"p\"\nkind = \"person\"\nwalk = { path = [[0, 0], [10, 0]], speed_mps = 1.0 }\n",
+    );
+    let x_of_head = |time: &str| {
+        let obj = dir.join(format!("walk-{time}.obj"));
+        let out = cowcatcher(&[
+            "world",
+            "export",
+            &world,
+            "--obj",
+            obj.to_str().unwrap(),
+            "--time-s",
+            time,
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let contents = std::fs::read_to_string(&obj).unwrap();
+        // The highest vertex is the top of the head, above the walker's x.
+        contents
+            .lines()
+            .filter_map(|l| l.strip_prefix("v "))
+            .map(|v| {
+                v.split(' ')
+                    .map(|n| n.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .max_by(|a, b| a[2].total_cmp(&b[2]))
+            .map(|v| v[0])
+            .unwrap()
+    };
+    assert!(x_of_head("0").abs() < 1e-6);
+    assert!((x_of_head("3.5") - 3.5).abs() < 1e-6);
+}
+
+#[test]
+fn export_of_a_bad_world_fails_with_its_errors() {
+    let dir = scratch("bad-export");
+    let bad = write(
+        &dir,
+        "bad.toml",
+        b"[[obstacle]]\nid = \"b\"\nkind = \"box\"\nat = [1]\n",
+    );
+    let obj = dir.join("out.obj");
+    let out = cowcatcher(&["world", "export", &bad, "--obj", obj.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains(&format!(
+            "{bad}:4:6: `at` must be an array of 2 numbers [x, y], found [1]"
+        )),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!obj.exists());
+}
