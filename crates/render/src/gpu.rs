@@ -412,7 +412,17 @@ impl Gpu {
         Ok(())
     }
 
+    /// Reads the frame back; after a failure the targets are rebuilt on the
+    /// next frame, so a buffer left mapped or pending cannot poison it.
     fn read_back(&mut self) -> Result<RgbaImage, RenderError> {
+        let image = self.read_targets();
+        if image.is_err() {
+            self.targets = None;
+        }
+        image
+    }
+
+    fn read_targets(&self) -> Result<RgbaImage, RenderError> {
         let Some(targets) = self.targets.as_ref() else {
             return Err(RenderError::Gpu("render targets were not created".into()));
         };
