@@ -407,7 +407,7 @@ impl<'a> Value<'a> {
         self.reader.error(self.span(), message);
     }
 
-    /// Records "`name` <complaint>, found <source text>".
+    /// Records "`name` COMPLAINT, found SOURCE-TEXT" (the value quoted from the file).
     pub fn complain(&self, complaint: &str) {
         let found = self.reader.snippet(&self.span);
         self.error(format!("{} {complaint}, found {found}", self.name));
