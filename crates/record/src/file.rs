@@ -193,7 +193,17 @@ impl Walker {
         visit: &mut dyn FnMut(Record<'_>),
     ) -> bool {
         match opcode {
-            op::DATA_END | op::FOOTER => {
+            op::DATA_END => {
+                self.done = true;
+                if !self.ends_with_footer() {
+                    self.cut(
+                        self.offset,
+                        "the data section is complete but the summary and footer after it are cut short".into(),
+                    );
+                }
+                false
+            }
+            op::FOOTER => {
                 self.done = true;
                 false
             }
@@ -219,6 +229,28 @@ impl Walker {
                 }
             },
         }
+    }
+
+    /// True when the file ends with a footer record and the magic.
+    fn ends_with_footer(&mut self) -> bool {
+        use std::io::{Seek, SeekFrom};
+        const TAIL: u64 = 1 + 8 + 20 + 8;
+        if self.file_len < self.offset + TAIL {
+            return false;
+        }
+        let mut tail = [0u8; TAIL as usize];
+        let back = self.reader.stream_position().ok();
+        let read = self
+            .reader
+            .seek(SeekFrom::Start(self.file_len - TAIL))
+            .and_then(|_| self.reader.read_exact(&mut tail));
+        if let Some(pos) = back {
+            let _ = self.reader.seek(SeekFrom::Start(pos));
+        }
+        read.is_ok()
+            && tail[0] == op::FOOTER
+            && tail[1..9] == 20u64.to_le_bytes()
+            && tail[29..] == MAGIC[..]
     }
 
     fn read_exact(&mut self, buf: &mut [u8]) -> Result<(), FileError> {

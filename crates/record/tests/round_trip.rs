@@ -255,8 +255,7 @@ fn map_frames_follow_foxglove_s_grid_layout_cell_for_cell() {
     recorder.finish::<()>(None).unwrap();
     let (_, schema, log_time, data) = common::messages(&path)
         .into_iter()
-        .filter(|(t, ..)| t == "/map")
-        .last()
+        .rfind(|(t, ..)| t == "/map")
         .unwrap();
     assert_eq!(schema, "foxglove.Grid");
     assert_eq!(log_time, (t_end * 1e9).round() as u64);

@@ -47,11 +47,11 @@ pub fn scan(scene: &Scene, i: u64) -> Scan {
     let mut scan = scene.scan(VARIANT, Units::Mm, &mount(), motion, i, t);
     let rig = mount();
     for (b, beam) in scan.beams.iter_mut().enumerate() {
-        if (b as u64 + i) % 97 == 0 {
+        if (b as u64 + i).is_multiple_of(97) {
             beam.reading = Reading::Dazzled;
-        } else if (b as u64 + i) % 89 == 0 {
+        } else if (b as u64 + i).is_multiple_of(89) {
             beam.reading = Reading::Invalid;
-        } else if (b as u64 + i) % 83 == 0 {
+        } else if (b as u64 + i).is_multiple_of(83) {
             beam.reading = Reading::NoEcho;
         }
         let truth = match beam.reading {
