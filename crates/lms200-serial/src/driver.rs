@@ -469,10 +469,20 @@ impl Lms200 {
     /// answered at is believed, and checked at that rate.
     fn answers_at(&mut self, baud: Baud) -> Result<bool, DriverError> {
         let window = self.options.timing.probe_window_s;
+        let before = (self.acks, self.naks, self.activity);
         let stopped = self.try_once(&Request::mode(OperatingMode::OnRequest), window)?;
         let status = match self.try_once(&Request::Status, window)? {
             Some(Reply::Status(report)) => *report,
-            _ if stopped.is_some() => self.status()?,
+            // Something answered here (perhaps through a noisy line): ask
+            // again with the usual retries, but a stray byte of garbage
+            // that looked like an ACK must not end the probe.
+            _ if stopped.is_some() || (self.acks, self.naks, self.activity) != before => {
+                match self.status() {
+                    Ok(report) => report,
+                    Err(DriverError::Timeout { .. } | DriverError::Nak { .. }) => return Ok(false),
+                    Err(e) => return Err(e),
+                }
+            }
             _ => return Ok(false),
         };
         if let Some(reported) = status.baud().filter(|&r| r != baud) {

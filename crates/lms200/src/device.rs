@@ -41,7 +41,9 @@
 //! late the line is taken to have stalled (a real device may pause up to
 //! 14 ms between bytes) rather than catching up in a burst: bytes never
 //! reach the host faster than the line allows, give or take
-//! [`DeviceTiming::max_lag_s`].
+//! [`DeviceTiming::max_lag_s`]. Whether a scan fits is decided on the line
+//! as it would have been without the stall, so a late caller delays scans
+//! but does not cost them.
 
 use std::collections::VecDeque;
 
@@ -206,6 +208,8 @@ pub struct Device {
     staged: Vec<u8>,
     /// Where each run of staged bytes at one rate starts, and its rate.
     staged_runs: Vec<(usize, Baud)>,
+    /// When the line would be free had the caller never polled late.
+    ideal_free_at: f64,
     now: f64,
     resetting_until: Option<f64>,
     latest_full: Option<MeasuredValues>,
@@ -230,6 +234,7 @@ impl Device {
             tx: Transmitter::new(now_s),
             staged: Vec::new(),
             staged_runs: Vec::new(),
+            ideal_free_at: now_s,
             now: now_s,
             resetting_until: None,
             latest_full: None,
@@ -378,13 +383,21 @@ impl Device {
             _ => None,
         };
         if let Some(values) = stream {
-            if self.tx.idle() {
+            if self.line_free_for_a_scan() {
                 self.counters.scan_telegrams += 1;
                 self.queue_values(values, self.now);
             } else {
                 self.counters.scans_dropped += 1;
             }
         }
+    }
+
+    /// True when a scan telegram can start now: the line, as a real UART
+    /// would have sent what is queued, is free, and no telegram waits.
+    /// (When the caller polls late the emulated line lags the real one; a
+    /// scan is then queued behind the late bytes rather than dropped.)
+    fn line_free_for_a_scan(&self) -> bool {
+        self.ideal_free_at <= self.now + 1e-9 && self.tx.waiting_telegrams() == 0
     }
 
     /// Appends to `out` every byte whose transmission has completed by `now_s`.
@@ -475,6 +488,7 @@ impl Device {
         self.baud = Baud::B9600;
         self.mode = OperatingMode::OnRequest;
         self.tx.restart(at);
+        self.ideal_free_at = at;
         self.queue_power_on(at);
     }
 
@@ -502,6 +516,7 @@ impl Device {
     }
 
     fn interrupt(&mut self) {
+        self.ideal_free_at = self.now;
         let cut = self.tx.interrupt();
         self.counters.interrupted += cut.truncated;
         for action in cut.actions {
@@ -673,6 +688,7 @@ impl Device {
             .encode(self.identity.address, &mut bytes)
             .is_ok()
         {
+            self.occupy_line(at, bytes.len());
             self.tx.push(Segment {
                 bytes,
                 sent: 0,
@@ -684,6 +700,7 @@ impl Device {
     }
 
     fn queue_raw(&mut self, byte: u8, at: f64) {
+        self.occupy_line(at, 1);
         self.tx.push(Segment {
             bytes: vec![byte],
             sent: 0,
@@ -691,6 +708,14 @@ impl Device {
             telegram: false,
             after: None,
         });
+    }
+}
+
+impl Device {
+    /// Books `bytes` on the line as a real UART would send them, from `at`.
+    fn occupy_line(&mut self, at: f64, bytes: usize) {
+        let start = self.ideal_free_at.max(at).max(self.now);
+        self.ideal_free_at = start + bytes as f64 * self.baud.byte_time_s();
     }
 }
 
@@ -761,6 +786,14 @@ impl Transmitter {
 
     fn idle(&self) -> bool {
         self.queue.is_empty()
+    }
+
+    /// Telegrams queued whose first byte has not left yet.
+    fn waiting_telegrams(&self) -> usize {
+        self.queue
+            .iter()
+            .filter(|s| s.telegram && s.sent == 0)
+            .count()
     }
 
     fn push(&mut self, segment: Segment) {

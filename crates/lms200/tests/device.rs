@@ -492,6 +492,43 @@ fn the_a0_of_a_rate_change_is_handed_over_at_the_old_rate() {
         .filter(|(b, _)| *b == Baud::B9600)
         .flat_map(|(_, bytes)| bytes.clone())
         .collect();
-    assert_eq!(at_9600, [&[0x06][..], &hex("02 80 03 00 A0 00 10 16 0A")].concat());
+    assert_eq!(
+        at_9600,
+        [&[0x06][..], &hex("02 80 03 00 A0 00 10 16 0A")].concat()
+    );
     assert_eq!(device.baud(), Baud::B500000);
+}
+
+#[test]
+fn a_late_caller_delays_scans_but_does_not_cost_them() {
+    let settings = DeviceSettings {
+        baud: Baud::B500000,
+        mode: OperatingMode::StreamAll,
+        variant: Variant::FOV180_RES1,
+        ..DeviceSettings::default()
+    };
+    let mut device = Device::new(settings, DeviceTiming::default(), 0.0);
+    let mut out = Vec::new();
+    let mut t = 0.0;
+    for k in 0..40u64 {
+        // A 372-byte telegram takes 7.44 ms of the 13.32 ms turn. The caller
+        // looks every 0.5 ms, but every fifth scan it sleeps 10 ms: the
+        // emulated line stalls, and the telegram ends after the next scan.
+        let end = (k + 1) as f64 * scan::MIRROR_TURN_S;
+        while t + 5e-4 < end {
+            t += if k % 5 == 1 && (end - t - scan::MIRROR_TURN_S).abs() < 0.25e-3 {
+                10e-3
+            } else {
+                5e-4
+            };
+            device.transmit(t, &mut out);
+        }
+        device.mirror_turn(end, &room_scan(Variant::FOV180_RES1, k), 0);
+    }
+    for _ in 0..200 {
+        t += 5e-4;
+        device.transmit(t, &mut out);
+    }
+    assert_eq!(device.counters().scans_dropped, 0);
+    assert_eq!(b0_telegrams(&out).len(), 40);
 }
