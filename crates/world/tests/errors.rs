@@ -112,6 +112,23 @@ fn a_door_needs_its_wall_and_doorway() {
 }
 
 #[test]
+fn a_doorway_holds_one_door() {
+    let door = |id: &str| {
+        format!("[[obstacle]]\nid = \"{id}\"\nkind = \"door\"\nwall = \"w1\"\ndoorway = \"a\"\n")
+    };
+    let file = format!(
+        "{WALL}doorways = [{{ name = \"a\", at_m = 3 }}]\n{}{}",
+        door("d1"),
+        door("d2")
+    );
+    assert_one(
+        &file,
+        "15:11",
+        "door `d2` is in doorway `a` of `w1`, which already holds door `d1`",
+    );
+}
+
+#[test]
 fn doorways_must_fit_their_wall() {
     let file = format!("{WALL}doorways = [{{ name = \"big\", at_m = 9.8, width_m = 0.9 }}]\n");
     assert_one(
@@ -366,6 +383,11 @@ proptest! {
             }
         }
         no_panic_on(&out);
+    }
+
+    #[test]
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..300)) {
+        no_panic_on(&String::from_utf8_lossy(&bytes));
     }
 
     #[test]

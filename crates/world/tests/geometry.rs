@@ -5,6 +5,25 @@ use std::path::Path;
 use nalgebra::{Point3, Vector3};
 use world::{Kind, Target, World};
 
+#[test]
+fn a_world_can_be_cloned_and_shared_between_threads() {
+    fn shareable<T: Clone + Send + Sync>() {}
+    shareable::<World>();
+    let w = world(WALL_AT_5);
+    let copy = w.clone();
+    let range = std::thread::spawn(move || {
+        copy.cast_ray(&Point3::new(0.5, 0.0, 1.0), &Vector3::x(), 20.0, None)
+            .map(|h| h.range_m)
+    })
+    .join()
+    .unwrap();
+    assert_eq!(
+        range,
+        w.cast_ray(&Point3::new(0.5, 0.0, 1.0), &Vector3::x(), 20.0, None)
+            .map(|h| h.range_m)
+    );
+}
+
 fn world(text: &str) -> World {
     World::parse(text, Path::new("test.toml")).unwrap_or_else(|e| panic!("{e}"))
 }

@@ -205,7 +205,21 @@ fn read_obstacles(
         }
     }
 
+    let mut filled: HashMap<(String, String), String> = HashMap::new();
     for door in doors {
+        let doorway = (door.spec.wall.clone(), door.spec.doorway.clone());
+        if let Some(first) = filled.get(&doorway) {
+            reader.error(
+                door.spec.doorway_span.clone(),
+                format!(
+                    "door `{}` is in doorway `{}` of `{}`, which already holds door `{first}`",
+                    door.id, doorway.1, doorway.0
+                ),
+            );
+            ok = false;
+            continue;
+        }
+        filled.insert(doorway, door.id.clone());
         ok &= resolve_door(door, &walls, &ids, reader, &mut slots);
     }
     if !ok {
