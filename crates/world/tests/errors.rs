@@ -129,6 +129,81 @@ fn a_doorway_holds_one_door() {
 }
 
 #[test]
+fn knobs_and_elements_must_make_sense() {
+    let door = |extra: &str| {
+        format!(
+            "{WALL}doorways = [{{ name = \"a\", at_m = 3 }}]\n[[obstacle]]\nid = \"d\"\nkind = \"door\"\n\
+             wall = \"w1\"\ndoorway = \"a\"\n{extra}"
+        )
+    };
+    assert_one(
+        &door("knob = true\n"),
+        "11:8",
+        "`knob = true` is the default",
+    );
+    assert_one(
+        &door("knob = { radius_m = 0.05, proud_m = 0.06 }\n"),
+        "6:1",
+        "is 0.1 m across but stands only 0.06 m proud",
+    );
+    let low_doorway =
+        door("knob = { height_m = 1.6 }\n").replace("at_m = 3 }", "at_m = 3, height_m = 1.6 }");
+    assert_one(
+        &low_doorway,
+        "6:1",
+        "door `d`: its knob (1.6 m up) does not fit a leaf 1.597 m high",
+    );
+    assert_one(
+        &door("leaves = 2\nhinge = \"end\"\n"),
+        "6:1",
+        "has two leaves, hinged at both jambs: remove `hinge`",
+    );
+    let element =
+        |kind: &str, keys: &str| format!("[[obstacle]]\nid = \"e\"\nkind = \"{kind}\"\n{keys}");
+    assert_one(
+        &element("table", "at = [0, 0]\nsize_m = [0.1, 0.5]\n"),
+        "1:1",
+        "is too small for legs 0.05 m thick",
+    );
+    assert_one(
+        &element("water_fountain", "at = [0, 0]\nunderside_m = 0.85\n"),
+        "1:1",
+        "must be at least 9 cm below `top_m`",
+    );
+    assert_one(
+        &element(
+            "glass_wall",
+            "from = [0, 0]\nto = [5, 0]\npillar_spacing_m = 0.2\n",
+        ),
+        "1:1",
+        "leaves no room for glass",
+    );
+    assert_one(
+        &element(
+            "capsule",
+            "center = [0, 0, 1]\nradius_m = 0.5\nheight_m = 0.8\n",
+        ),
+        "1:1",
+        "must be at least twice `radius_m`",
+    );
+    assert_one(
+        &element("cart", "at = [0, 0]\nbottom_shelf_m = 1.2\n"),
+        "1:1",
+        "must lie between its castors",
+    );
+    assert_one(
+        &element("iv_pole", "at = [0, 0]\nbase_height_m = 0.3\n"),
+        "5:17",
+        "`base_height_m` must be between 0.03 and 0.15",
+    );
+    assert_one(
+        &element("cuboid", "parts = []\n"),
+        "1:1",
+        "`parts` of obstacle `e` holds no parts",
+    );
+}
+
+#[test]
 fn doorways_must_fit_their_wall() {
     let file = format!("{WALL}doorways = [{{ name = \"big\", at_m = 9.8, width_m = 0.9 }}]\n");
     assert_one(

@@ -104,10 +104,33 @@ fn read_floor(top: &Table<'_>, cx: &Cx<'_>) -> Option<(Option<Bounds>, MaterialI
 /// wall is known.
 type Slot = Option<Obstacle>;
 
+/// What every obstacle's table starts with.
+struct Header {
+    id: String,
+    kind: Kind,
+    line: usize,
+    column: usize,
+}
+
+impl Header {
+    fn obstacle(&self, parts: Vec<Part>) -> Obstacle {
+        Obstacle {
+            id: self.id.clone(),
+            kind: self.kind,
+            parts,
+            line: self.line,
+            column: self.column,
+            walk: None,
+            attached_to: None,
+            hole: None,
+        }
+    }
+}
+
 /// A door waiting for its wall.
 struct PendingDoor {
     slot: usize,
-    id: String,
+    header: Header,
     spec: DoorSpec,
     span: Range<usize>,
 }
@@ -118,114 +141,152 @@ fn read_obstacles(
     cx: &Cx<'_>,
     floor_bounds: Option<Bounds>,
 ) -> Option<Vec<Obstacle>> {
-    let reader = top.reader();
-    let doc = reader.document();
-    let kind_names = Kind::ALL.map(Kind::as_str);
-    let mut slots: Vec<Slot> = Vec::new();
-    let mut ids = Ids::default();
-    let mut walls: HashMap<String, (usize, WallInfo)> = HashMap::new();
-    let mut doors = Vec::new();
-    let mut ok = true;
+    let mut obstacles = Obstacles {
+        reader: top.reader(),
+        cx,
+        floor_bounds,
+        slots: Vec::new(),
+        ids: Ids::default(),
+        walls: HashMap::new(),
+        doors: Vec::new(),
+        ok: true,
+    };
+    for (i, t) in top.tables("obstacle").into_iter().enumerate() {
+        obstacles.read(i, t);
+    }
+    obstacles.resolve_doors();
+    if !obstacles.ok {
+        return None;
+    }
+    obstacles.slots.into_iter().collect()
+}
 
-    for (i, mut t) in top.tables("obstacle").into_iter().enumerate() {
-        let (line, column) = doc.line_column(t.span().start);
+/// The obstacles read so far.
+struct Obstacles<'a> {
+    reader: &'a Reader<'a>,
+    cx: &'a Cx<'a>,
+    floor_bounds: Option<Bounds>,
+    slots: Vec<Slot>,
+    ids: Ids,
+    /// Walls by id: their slot and what doors need to know.
+    walls: HashMap<String, (usize, WallInfo)>,
+    doors: Vec<PendingDoor>,
+    /// False once any obstacle has failed.
+    ok: bool,
+}
+
+impl Obstacles<'_> {
+    /// Reads the `i`-th (0-based) obstacle's table.
+    fn read(&mut self, i: usize, mut t: Table<'_>) {
+        let (line, column) = self.reader.document().line_column(t.span().start);
         t.set_context(format!("obstacle #{}", i + 1));
-        let id = read_id(&t, &mut ids, reader);
+        let id = read_id(&t, &mut self.ids, self.reader);
         if let Some(id) = &id {
             t.set_context(format!("obstacle `{id}`"));
         }
-        let id = id.unwrap_or_else(|| format!("#{}", i + 1));
-        let Some(kind) = t
-            .req("kind")
-            .and_then(|v| v.choice(&kind_names))
-            .and_then(Kind::from_name)
-        else {
+        let kind_names = Kind::ALL.map(Kind::as_str);
+        let kind = t.req("kind").and_then(|v| v.choice(&kind_names));
+        let Some(kind) = kind.and_then(Kind::from_name) else {
             // Without a kind the other keys mean nothing: report no more.
-            ok = false;
-            continue;
+            self.ok = false;
+            return;
         };
-        let new = |parts: Vec<Part>| Obstacle {
-            id: id.clone(),
+        let header = Header {
+            id: id.unwrap_or_else(|| format!("#{}", i + 1)),
             kind,
-            parts,
             line,
             column,
-            walk: None,
-            attached_to: None,
-            hole: None,
         };
-        let slot = slots.len();
-        let built: Option<Obstacle> = match kind {
-            Kind::Wall => structure::wall(&t, cx).map(|(parts, info)| {
-                walls.insert(id.clone(), (slot, info));
-                new(parts)
-            }),
-            Kind::Door => {
-                if let Some(spec) = structure::door(&t, &id, cx) {
-                    for knob in spec.knob.iter().flat_map(|k| &k.ids) {
-                        ids.claim(knob, t.span(), reader);
-                    }
-                    let knobs = spec.knob.as_ref().map_or(0, |k| k.ids.len());
-                    doors.push(PendingDoor {
-                        slot,
-                        id: id.clone(),
-                        spec,
-                        span: t.span(),
-                    });
-                    slots.extend(std::iter::repeat_n(None, 1 + knobs));
-                } else {
-                    ok = false;
-                }
-                t.finish();
-                continue;
+        if kind == Kind::Door {
+            self.queue_door(&t, header);
+        } else {
+            let built = self.build(&t, &header);
+            match built {
+                Some(obstacle) => self.slots.push(Some(obstacle)),
+                None => self.ok = false,
+            }
+        }
+        t.finish();
+    }
+
+    /// Builds any obstacle but a door.
+    fn build(&mut self, t: &Table<'_>, header: &Header) -> Option<Obstacle> {
+        let cx = self.cx;
+        match header.kind {
+            Kind::Wall => {
+                let (parts, info) = structure::wall(t, cx)?;
+                self.walls
+                    .insert(header.id.clone(), (self.slots.len(), info));
+                Some(header.obstacle(parts))
             }
             Kind::DropOff => {
-                structure::drop_off(&t, cx, FLOOR_THICKNESS_M).and_then(|(parts, hole)| {
-                    check_hole_in_floor(&t, &hole, floor_bounds)?;
-                    Some(Obstacle {
-                        hole: Some(hole),
-                        ..new(parts)
-                    })
+                let (parts, hole) = structure::drop_off(t, cx, FLOOR_THICKNESS_M)?;
+                check_hole_in_floor(t, &hole, self.floor_bounds)?;
+                Some(Obstacle {
+                    hole: Some(hole),
+                    ..header.obstacle(parts)
                 })
             }
-            Kind::Person => person::person(&t, cx)
-                .map(|(parts, walk): (Vec<Part>, Option<Walk>)| Obstacle { walk, ..new(parts) }),
+            Kind::Person => {
+                let (parts, walk): (Vec<Part>, Option<Walk>) = person::person(t, cx)?;
+                Some(Obstacle {
+                    walk,
+                    ..header.obstacle(parts)
+                })
+            }
             Kind::Doorknob => {
                 t.error(format!(
-                    "obstacle `{id}`: doorknobs come with their doors (see the door's `knob` table)"
+                    "obstacle `{}`: doorknobs come with their doors (see the door's `knob` table)",
+                    header.id
                 ));
                 None
             }
-            other => element_parts(&t, other, cx).map(new),
-        };
-        t.finish();
-        match built {
-            Some(obstacle) => slots.push(Some(obstacle)),
-            None => ok = false,
+            other => element_parts(t, other, cx).map(|parts| header.obstacle(parts)),
         }
     }
 
-    let mut filled: HashMap<(String, String), String> = HashMap::new();
-    for door in doors {
-        let doorway = (door.spec.wall.clone(), door.spec.doorway.clone());
-        if let Some(first) = filled.get(&doorway) {
-            reader.error(
-                door.spec.doorway_span.clone(),
-                format!(
-                    "door `{}` is in doorway `{}` of `{}`, which already holds door `{first}`",
-                    door.id, doorway.1, doorway.0
-                ),
-            );
-            ok = false;
-            continue;
+    /// Reads a door and keeps slots for it and its knobs until its wall is known.
+    fn queue_door(&mut self, t: &Table<'_>, header: Header) {
+        let Some(spec) = structure::door(t, &header.id, self.cx) else {
+            self.ok = false;
+            return;
+        };
+        let knob_ids = spec.knob.iter().flat_map(|k| &k.ids);
+        for knob in knob_ids.clone() {
+            self.ids.claim(knob, t.span(), self.reader);
         }
-        filled.insert(doorway, door.id.clone());
-        ok &= resolve_door(door, &walls, &ids, reader, &mut slots);
+        let slot = self.slots.len();
+        self.slots
+            .extend(std::iter::repeat_n(None, 1 + knob_ids.count()));
+        self.doors.push(PendingDoor {
+            slot,
+            header,
+            spec,
+            span: t.span(),
+        });
     }
-    if !ok {
-        return None;
+
+    /// Builds every door (and its knobs) now that every wall is known.
+    fn resolve_doors(&mut self) {
+        let mut filled: HashMap<(String, String), String> = HashMap::new();
+        for door in std::mem::take(&mut self.doors) {
+            let doorway = (door.spec.wall.clone(), door.spec.doorway.clone());
+            if let Some(first) = filled.get(&doorway) {
+                self.reader.error(
+                    door.spec.doorway_span.clone(),
+                    format!(
+                        "door `{}` is in doorway `{}` of `{}`, which already holds door `{first}`",
+                        door.header.id, doorway.1, doorway.0
+                    ),
+                );
+                self.ok = false;
+                continue;
+            }
+            filled.insert(doorway, door.header.id.clone());
+            let resolved = resolve_door(door, &self.walls, &self.ids, self.reader, &mut self.slots);
+            self.ok &= resolved;
+        }
     }
-    slots.into_iter().collect()
 }
 
 /// The parts of the kinds that need nothing but their own table.
@@ -301,7 +362,7 @@ fn check_hole_in_floor(t: &Table<'_>, hole: &Hole, floor: Option<Bounds>) -> Opt
     Some(())
 }
 
-/// Builds a door (and its knobs) now that every wall is known.
+/// Builds a door (and its knobs) in the slots kept for them.
 fn resolve_door(
     door: PendingDoor,
     walls: &HashMap<String, (usize, WallInfo)>,
@@ -309,17 +370,17 @@ fn resolve_door(
     reader: &Reader<'_>,
     slots: &mut [Slot],
 ) -> bool {
-    let spec = &door.spec;
+    let (spec, id) = (&door.spec, &door.header.id);
     let Some((wall_slot, wall)) = walls.get(&spec.wall) else {
         let why = if ids.contains(&spec.wall) {
             format!(
-                "door `{}` is in `{}`, which is not a wall (or has errors)",
-                door.id, spec.wall
+                "door `{id}` is in `{}`, which is not a wall (or has errors)",
+                spec.wall
             )
         } else {
             format!(
-                "door `{}` is in wall `{}`, but there is no wall with that id",
-                door.id, spec.wall
+                "door `{id}` is in wall `{}`, but there is no wall with that id",
+                spec.wall
             )
         };
         reader.error(spec.wall_span.clone(), why);
@@ -342,25 +403,25 @@ fn resolve_door(
         return false;
     };
     if let Err(why) = structure::check_knob_fits(spec, doorway) {
-        reader.error(door.span.clone(), format!("door `{}`: {why}", door.id));
+        reader.error(door.span.clone(), format!("door `{id}`: {why}"));
         return false;
     }
     let (leaves, knobs) = structure::door_parts(spec, wall, doorway);
-    let (line, column) = reader.document().line_column(door.span.start);
-    let obstacle = |id: &str, kind, parts, attached_to| Obstacle {
-        id: id.to_string(),
-        kind,
-        parts,
-        line,
-        column,
-        walk: None,
-        attached_to: Some(attached_to as ObstacleIndex),
-        hole: None,
+    let attached = |header: Header, parts, to: usize| Obstacle {
+        attached_to: Some(to as ObstacleIndex),
+        ..header.obstacle(parts)
     };
-    slots[door.slot] = Some(obstacle(&door.id, Kind::Door, leaves, *wall_slot));
     let knob_ids = spec.knob.iter().flat_map(|k| &k.ids);
-    for (i, (id, parts)) in knob_ids.zip(knobs).enumerate() {
-        slots[door.slot + 1 + i] = Some(obstacle(id, Kind::Doorknob, parts, door.slot));
+    for (i, (knob_id, parts)) in knob_ids.zip(knobs).enumerate() {
+        let header = Header {
+            id: knob_id.clone(),
+            kind: Kind::Doorknob,
+            line: door.header.line,
+            column: door.header.column,
+        };
+        slots[door.slot + 1 + i] = Some(attached(header, parts, door.slot));
     }
+    let slot = door.slot;
+    slots[slot] = Some(attached(door.header, leaves, *wall_slot));
     true
 }

@@ -311,31 +311,10 @@ fn knob(t: &Table<'_>, door_id: &str, leaves: usize, cx: &Cx<'_>) -> Option<Opti
         Some(v) => Some(v.table(format!("`knob` of {}", t.context()))?),
         None => None,
     };
-    let spec = |k: Option<&Table<'_>>| {
-        let get = |key: &str, default: f64, check: Check| {
-            k.map_or(default, |k| k.f64_or(key, default, check))
-        };
-        let base = k
-            .and_then(|k| k.opt_str("id"))
-            .map_or_else(|| format!("{door_id}.knob"), str::to_string);
-        let ids = if leaves == 1 {
-            vec![base]
-        } else {
-            vec![format!("{base}.start"), format!("{base}.end")]
-        };
-        KnobSpec {
-            ids,
-            height_m: get("height_m", 0.95, Check::range(0.3, 1.8)),
-            proud_m: get("proud_m", 0.06, Check::range(0.02, 0.15)),
-            radius_m: get("radius_m", 0.028, Check::range(0.01, 0.05)),
-            backset_m: get("backset_m", 0.065, Check::range(0.03, 0.3)),
-            material: k.map_or_else(
-                || cx.materials.builtin("metal"),
-                |k| cx.material(k, "material", "metal"),
-            ),
-        }
-    };
-    let spec = spec(table.as_ref());
+    let spec = knob_spec(table.as_ref(), door_id, leaves, cx);
+    if let Some(k) = table {
+        k.finish();
+    }
     if spec.radius_m * 2.0 > spec.proud_m {
         t.error(format!(
             "the knob of {} is {} m across but stands only {} m proud of the leaf",
@@ -343,11 +322,35 @@ fn knob(t: &Table<'_>, door_id: &str, leaves: usize, cx: &Cx<'_>) -> Option<Opti
             2.0 * spec.radius_m,
             spec.proud_m
         ));
-    }
-    if let Some(k) = table {
-        k.finish();
+        return None;
     }
     Some(Some(spec))
+}
+
+/// A knob from its table, or the default knob without one.
+fn knob_spec(k: Option<&Table<'_>>, door_id: &str, leaves: usize, cx: &Cx<'_>) -> KnobSpec {
+    let get = |key: &str, default: f64, check: Check| {
+        k.map_or(default, |k| k.f64_or(key, default, check))
+    };
+    let base = k
+        .and_then(|k| k.opt_str("id"))
+        .map_or_else(|| format!("{door_id}.knob"), str::to_string);
+    let ids = if leaves == 1 {
+        vec![base]
+    } else {
+        vec![format!("{base}.start"), format!("{base}.end")]
+    };
+    KnobSpec {
+        ids,
+        height_m: get("height_m", 0.95, Check::range(0.3, 1.8)),
+        proud_m: get("proud_m", 0.06, Check::range(0.02, 0.15)),
+        radius_m: get("radius_m", 0.028, Check::range(0.01, 0.05)),
+        backset_m: get("backset_m", 0.065, Check::range(0.03, 0.3)),
+        material: match k {
+            Some(k) => cx.material(k, "material", "metal"),
+            None => cx.materials.builtin("metal"),
+        },
+    }
 }
 
 /// Whether a door's knobs fit its leaves in this doorway.
