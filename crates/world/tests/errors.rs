@@ -176,7 +176,7 @@ fn knobs_and_elements_must_make_sense() {
             "from = [0, 0]\nto = [5, 0]\npillar_spacing_m = 0.2\n",
         ),
         "1:1",
-        "leaves no room for glass",
+        "leave no room for glass",
     );
     assert_one(
         &element(
@@ -399,6 +399,84 @@ max = [14, 2]
 id = "c"
 kind = "cuboid"
 parts = [{ center = [3, 3, 0.5], size_m = [1, 1, 1] }]
+
+[[obstacle]]
+id = "t1"
+kind = "table"
+at = [4, -3]
+base = "pedestal"
+size_m = [0.8, 0.8]
+height_m = 0.72
+
+[[obstacle]]
+id = "t2"
+kind = "table"
+at = [6, -3]
+base = "cantilever"
+yaw_deg = 30
+
+[[obstacle]]
+id = "iv"
+kind = "iv_pole"
+at = [2, -4]
+legs = 5
+base_height_m = 0.1
+
+[[obstacle]]
+id = "cart"
+kind = "cart"
+at = [8, -4]
+shelves = 2
+
+[[obstacle]]
+id = "fountain"
+kind = "water_fountain"
+at = [3, 0.94]
+yaw_deg = -90
+
+[[obstacle]]
+id = "bin"
+kind = "wastebasket"
+at = [1, -5]
+
+[[obstacle]]
+id = "b"
+kind = "box"
+at = [9, 5]
+size_m = [0.5, 0.4, 0.3]
+
+[[obstacle]]
+id = "col"
+kind = "pillar"
+at = [11, 5]
+shape = "round"
+
+[[obstacle]]
+id = "rail"
+kind = "handrail"
+from = [0, 5]
+to = [6, 5]
+
+[[obstacle]]
+id = "cap"
+kind = "capsule"
+center = [5, 6, 1]
+radius_m = 0.1
+height_m = 1.2
+roll_deg = 45
+
+[[obstacle]]
+id = "cyl"
+kind = "cylinder"
+center = [7, 6, 1]
+radius_m = 0.2
+height_m = 2
+
+[[obstacle]]
+id = "ball"
+kind = "sphere"
+center = [8, 7, 1]
+radius_m = 0.3
 "#;
 
 #[test]
@@ -440,7 +518,7 @@ proptest! {
         Just("nan".to_string()), Just("-inf".to_string()), Just("1e308".to_string()),
         Just("-0.0".to_string()), Just("0".to_string()), Just("1e-300".to_string()),
         any::<f64>().prop_map(|v| format!("{v:?}")),
-    ], which in 0usize..40) {
+    ], which in 0usize..120) {
         // Replace the `which`-th number in the file with `value`.
         let mut count = 0;
         let mut out = String::new();

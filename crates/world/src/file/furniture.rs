@@ -37,6 +37,13 @@ pub(crate) fn table(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
         return None;
     }
     let under = height - top_t;
+    if base != "legs" && under < 0.1 {
+        t.error(format!(
+            "{} stands only {under:.3} m under its top: too low for a {base} base",
+            t.context()
+        ));
+        return None;
+    }
     let mut parts = vec![frame.cuboid(
         [0.0, 0.0, height - top_t / 2.0],
         [length, width, top_t],

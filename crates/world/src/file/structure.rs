@@ -480,13 +480,14 @@ pub(crate) fn glass_wall(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
     let Some(spacing) = spacing else {
         return Some(vec![pane(0.0, length)]);
     };
-    if spacing <= pillar + 0.01 {
+    let at = stations(length, spacing);
+    let apart = at[1] - at[0];
+    if apart <= pillar + 0.01 {
         t.error(format!(
-            "`pillar_spacing_m` ({spacing}) leaves no room for glass between pillars {pillar} m wide"
+            "pillars {pillar} m wide every {apart:.3} m (`pillar_spacing_m` = {spacing}) leave no room for glass"
         ));
         return None;
     }
-    let at = stations(length, spacing);
     let mut parts: Vec<Part> = at
         .iter()
         .map(|&s| {
