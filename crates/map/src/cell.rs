@@ -225,6 +225,7 @@ impl Cell {
 pub(crate) struct Rules {
     pub rise: f32,
     pub fall: f32,
+    pub fall_under: f32,
     pub max: f32,
     pub threshold: f32,
     pub floor_tolerance: f32,
@@ -243,6 +244,7 @@ impl Rules {
         Rules {
             rise: s.hit_rise as f32,
             fall: s.pass_fall as f32,
+            fall_under: s.pass_under_fall as f32,
             max: s.max_confidence as f32,
             // Confidences add up in f32 steps: 0.3 + 0.3 − 0.1 must reach 0.5.
             threshold: s.occupied_threshold as f32 - 1e-4,
@@ -354,6 +356,14 @@ impl Cell {
             };
             if hi >= bottom && lo <= s.hi_m - tol {
                 s.confidence = rules.lower(s.confidence);
+                changed = true;
+            } else if hi < bottom && rules.fall_under > 0.0 {
+                // Under an overhang: consistent with a table top, but a
+                // tilted scanner looks under a real one only before it sees
+                // it; beams passing under it afterwards, scan after scan,
+                // say it has gone (a person who walked away from floor seen
+                // before they came).
+                s.confidence = (s.confidence - rules.fall_under).max(0.0);
                 changed = true;
             }
         }
@@ -673,7 +683,7 @@ mod tests {
     }
 
     #[test]
-    fn a_pass_beneath_clears_a_thing_standing_on_the_floor_but_not_an_overhang() {
+    fn a_pass_beneath_clears_a_thing_standing_on_the_floor_and_wears_an_overhang_down_slowly() {
         let r = rules();
         // No floor seen: the span is taken to stand on the floor, and a beam
         // passing beneath it says it does not.
@@ -682,7 +692,10 @@ mod tests {
         hit(&mut standing, 0.75);
         assert_eq!(standing.class, Class::Obstacle);
         assert!(standing.pass(0.30, 0.31, 0.0, &r));
-        // Floor seen beneath: an overhang, and the same pass leaves it alone.
+        let standing_after = standing.spans()[0].confidence;
+        // Floor seen beneath: an overhang. The same pass is consistent with
+        // it but, repeated scan after scan, says it has gone: it costs the
+        // overhang `pass_under_fall`, half what a contradiction costs.
         let mut overhang = Cell::default();
         hit(&mut overhang, 0.0);
         hit(&mut overhang, 0.0);
@@ -690,6 +703,10 @@ mod tests {
         hit(&mut overhang, 0.75);
         assert_eq!(overhang.class, Class::Overhang);
         assert!((overhang.clearance_m - 0.75).abs() < 1e-6);
-        assert!(!overhang.pass(0.30, 0.31, 0.0, &r));
+        let before = overhang.spans()[0].confidence;
+        assert!(overhang.pass(0.30, 0.31, 0.0, &r));
+        let after = overhang.spans()[0].confidence;
+        assert!((before - after - 0.04).abs() < 1e-6, "{before} {after}");
+        assert!((0.6 - standing_after - 0.08).abs() < 1e-6, "{standing_after}");
     }
 }

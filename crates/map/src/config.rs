@@ -83,6 +83,10 @@ pub struct SensorModel {
     pub hit_rise: f64,
     /// Confidence lost per contradicting pass (default 0.08).
     pub pass_fall: f64,
+    /// Confidence an overhang loses to a pass beneath it: a tilted scanner
+    /// looks under a real table top only before it sees the top, so passes
+    /// under a recorded overhang, scan after scan, mean it has gone.
+    pub pass_under_fall: f64,
     /// The ceiling of every confidence (default 1.0).
     pub max_confidence: f64,
     /// The confidence at which evidence counts (default 0.5: two returns).
@@ -123,6 +127,7 @@ impl Default for SensorModel {
         SensorModel {
             hit_rise: 0.3,
             pass_fall: 0.08,
+            pass_under_fall: 0.04,
             max_confidence: 1.0,
             occupied_threshold: 0.5,
             range_limit_m: 8.183,
@@ -258,6 +263,7 @@ impl SensorModel {
     pub fn validated(self) -> Result<SensorModel, MapConfigError> {
         positive("sensor.hit_rise", self.hit_rise)?;
         non_negative("sensor.pass_fall", self.pass_fall)?;
+        non_negative("sensor.pass_under_fall", self.pass_under_fall)?;
         positive("sensor.max_confidence", self.max_confidence)?;
         positive("sensor.occupied_threshold", self.occupied_threshold)?;
         positive("sensor.range_limit_m", self.range_limit_m)?;

@@ -75,14 +75,22 @@
 //!   through: a span `[lo, hi]` is contradicted by a pass reaching
 //!   `[lo − tol, hi − tol]` (tol = [`SensorModel::surface_tolerance_m`]:
 //!   a beam grazing just above a surface it is about to hit says nothing
-//!   against it). The lowest span, when it *stands on the floor* (no floor
+//!   against it; the tolerance holds only in the last
+//!   [`GRAZE_DISTANCE_M`] before the beam's end, so a horizontal beam
+//!   running at its own height through where something stood does clear
+//!   it). The lowest span, when it *stands on the floor* (no floor
 //!   seen in the cell, or its underside within
 //!   [`MapConfig::min_overhang_clearance_m`] of it), is contradicted by any
 //!   pass below its top: a thing standing on the floor and reaching above h
 //!   must fill h. This clears a person who walked away in a few scans. A
-//!   table top is a span high above floor that was seen in the same cell:
-//!   passes beneath it (where the robot would drive) and grazing passes
-//!   above it do not touch it. A span whose confidence reaches 0 is removed.
+//!   table top is a span high above floor that was seen in the same cell
+//!   (an overhang): grazing passes above it do not touch it, and a pass
+//!   beneath it costs it only [`SensorModel::pass_under_fall`]. A tilted
+//!   scanner looks under a real table top only before it sees the top (once
+//!   seen, the top hides what lies beyond it), so repeated passes under a
+//!   recorded overhang mean it has gone: a person who stepped onto floor
+//!   seen before and walked on leaves an "overhang" that wears away in a
+//!   dozen scans. A span whose confidence reaches 0 is removed.
 //!   A pass counts only where the beam's trace runs at least
 //!   [`SensorModel::min_pass_fraction`] of a cell through it: corner clips,
 //!   and the part of a cell behind a pane the beam went through, say little.
@@ -170,7 +178,7 @@ pub use config::{
     MAX_CELLS_PER_SIDE, MIN_CELLS_PER_SIDE, MapConfig, MapConfigError, Robot, SensorModel,
 };
 pub use grid::{CellIndex, CellRect, Grid};
-pub use mapper::{IntegrateStats, MAX_POSITION_M, Mapper};
+pub use mapper::{IntegrateStats, GRAZE_DISTANCE_M, MAX_POSITION_M, Mapper};
 pub use transform::{
     BeamRay, SensorRig, beam_endpoint_world, beam_ray_world, sensor_pose_in_world,
 };

@@ -12,6 +12,11 @@ use crate::traverse::traverse;
 /// for garbage: a scan whose poses lie out there is not fused.
 pub const MAX_POSITION_M: f64 = 1.0e9;
 
+/// How far before its end (in plan) a beam may be grazing the surface it
+/// ends on, metres: within it a pass must run clearly below a span's top to
+/// contradict it (see the crate doc).
+pub const GRAZE_DISTANCE_M: f64 = 0.15;
+
 /// What one [`Mapper::integrate`] call did.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
 pub struct IntegrateStats {
@@ -241,7 +246,12 @@ impl Fusion {
         let res = store.resolution_m();
         let window = store.window();
         // The pass must run min_pass_m through a cell: t_out − t_in ≥ min_t.
-        let min_t = self.min_pass_m / (end.x - o.x).hypot(end.y - o.y);
+        let plan_length = (end.x - o.x).hypot(end.y - o.y);
+        let min_t = self.min_pass_m / plan_length;
+        // Only the last stretch before the beam's end can be grazing the
+        // surface it ends on; further back (a horizontal beam running through
+        // where something stood at its own height) a pass contradicts.
+        let graze_from_t = 1.0 - GRAZE_DISTANCE_M / plan_length;
         let mut contradictions = 0;
         stats.cells_traversed +=
             traverse(res, window, (o.x, o.y), (end.x, end.y), |c, t_in, t_out| {
@@ -249,6 +259,7 @@ impl Fusion {
                     cell.last_seen_s = t_s;
                     if cell.has_spans() && t_out - t_in >= min_t {
                         let (za, zb) = ((z0 + t_in * dz) as f32, (z0 + t_out * dz) as f32);
+                        let z_end = if t_out >= graze_from_t { z_end } else { f32::NEG_INFINITY };
                         contradictions += usize::from(cell.pass(za, zb, z_end, rules));
                     }
                 }

@@ -11,8 +11,19 @@
 //! the robot's distance to it then is the warning distance. It is *missed*
 //! when a beam's echo came from it but it was never detected, and
 //! *unobservable* when no beam ever returned from it (above the sensor, or
-//! hidden). Lethal cells more than a cell away from every hazard footprint
-//! are false positives.
+//! hidden). Detection counts only once at least `min_swept_share` of the
+//! part of the footprint the whole run sweeps has been swept, so that a few
+//! cells seen first (a table's leg) do not stand for the whole.
+//!
+//! A lethal cell more than a cell away from every hazard footprint, that a
+//! beam reached within the last `grace_s` seconds, is a *false positive* —
+//! unless a moving obstacle covered it earlier in the run: then it is a
+//! *ghost* (where a person was), counted apart. Cells a moving obstacle
+//! covered within the last `grace_s` seconds are neither: the map needs a
+//! few scans to clear them. Ghosts are a limit of a forward-moving tilted
+//! scanner more than of the mapper: a leg seen at 0.1 m and gone is, from
+//! then on, only ever seen over from higher up, which cannot tell it from a
+//! 0.1 m obstacle.
 
 use map::{CellIndex, Grid};
 use nalgebra::{Isometry3, Point3};
@@ -22,12 +33,16 @@ use world::{Kind, ObstacleIndex, World};
 use crate::cells::{Cell, CellSet, cell_of, centre_of};
 use crate::spec::RobotSpec;
 
+/// How many false-positive cells a report lists by position.
+const FALSE_POSITIVE_SAMPLE: usize = 20;
+
 /// What the judge needs of a map: which cells are known and which lethal.
 pub trait MapView {
     /// Whether the cell is held and lethal.
     fn is_lethal(&self, c: Cell) -> bool;
-    /// Calls `f` with every known cell and whether it is lethal.
-    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool));
+    /// Calls `f` with every known cell, whether it is lethal, and when a
+    /// beam last reached it.
+    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool, f64));
 }
 
 impl MapView for Grid {
@@ -35,10 +50,10 @@ impl MapView for Grid {
         self.get(CellIndex { x: c.0, y: c.1 }).is_some_and(|cell| cell.is_lethal())
     }
 
-    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool)) {
+    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool, f64)) {
         for (index, cell) in self.cells() {
             if cell.is_known() {
-                f((index.x, index.y), cell.is_lethal());
+                f((index.x, index.y), cell.is_lethal(), cell.last_seen_s);
             }
         }
     }
@@ -76,6 +91,13 @@ pub struct JudgeConfig {
     pub robot: RobotSpec,
     /// The share of the swept hazard footprint that must be lethal.
     pub detect_fraction: f64,
+    /// The least share of the footprint the whole run sweeps that must have
+    /// been swept before a detection counts.
+    pub min_swept_share: f64,
+    /// How long the map may take to catch up with a moving obstacle: cells
+    /// it covered this recently are not false positives, and a lethal cell
+    /// counts as a false positive only if a beam reached it this recently.
+    pub grace_s: f64,
 }
 
 /// What the judge found about one obstacle.
@@ -97,10 +119,21 @@ pub struct ObstacleVerdict {
     pub hazard_cells: usize,
     /// How many of them a beam swept.
     pub swept_cells: usize,
-    /// The best share of its swept hazard footprint ever marked lethal.
+    /// The best share of its swept hazard footprint marked lethal at any
+    /// evaluation that counted (see [`JudgeConfig::min_swept_share`]).
     pub best_lethal_fraction: f64,
     /// How many beams returned from it.
     pub echoes: u64,
+}
+
+/// One evaluation of one obstacle.
+#[derive(Copy, Clone, Debug, PartialEq)]
+struct Sample {
+    t_s: f64,
+    swept: u32,
+    marked: u32,
+    /// The robot's distance to it, when enough was marked to detect it.
+    distance_m: Option<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -109,8 +142,23 @@ struct Track {
     moving: bool,
     hazard: Vec<Cell>,
     echoes: u64,
-    first_detected: Option<(f64, f64)>,
-    best_fraction: f64,
+    samples: Vec<Sample>,
+}
+
+impl Track {
+    /// The first sample that detects the obstacle: enough of the swept
+    /// footprint lethal, over at least `min_swept_share` of all the footprint
+    /// the run ever swept (so that a few lucky cells seen first do not count
+    /// for the whole), and the best share of the swept footprint marked.
+    fn detection(&self, config: &JudgeConfig) -> (Option<Sample>, f64) {
+        let max_swept = self.samples.iter().map(|s| s.swept).max().unwrap_or(0);
+        let needed = (config.min_swept_share * f64::from(max_swept)).ceil().max(1.0) as u32;
+        let fraction = |s: &Sample| f64::from(s.marked) / f64::from(s.swept.max(1));
+        let eligible = || self.samples.iter().filter(move |s| s.swept >= needed);
+        let first = eligible().find(|s| s.distance_m.is_some()).copied();
+        let best = eligible().map(fraction).fold(0.0, f64::max);
+        (first, best)
+    }
 }
 
 /// Follows a run scan by scan and compares the map with the truth.
@@ -125,6 +173,13 @@ pub struct Judge {
     swept: CellSet,
     observed: CellSet,
     false_positive: CellSet,
+    false_positive_sample: Vec<Cell>,
+    /// Where moving obstacles were at recent evaluations.
+    recent_moving: std::collections::VecDeque<(f64, Vec<Cell>)>,
+    /// Every cell (grown by one) a moving obstacle ever covered.
+    ever_moving: CellSet,
+    /// Lethal cells where a moving obstacle had been but no longer was.
+    ghosts: CellSet,
 }
 
 impl Judge {
@@ -157,8 +212,7 @@ impl Judge {
                 moving,
                 hazard,
                 echoes: 0,
-                first_detected: None,
-                best_fraction: 0.0,
+                samples: Vec::new(),
             });
         }
         Judge {
@@ -169,6 +223,10 @@ impl Judge {
             swept: CellSet::covering(lo, hi, res),
             observed: CellSet::covering(lo, hi, res),
             false_positive: CellSet::covering(lo, hi, res),
+            false_positive_sample: Vec::new(),
+            recent_moving: std::collections::VecDeque::new(),
+            ever_moving: CellSet::covering(lo, hi, res),
+            ghosts: CellSet::covering(lo, hi, res),
         }
     }
 
@@ -215,30 +273,63 @@ impl Judge {
                 track.hazard = hazard_cells(world, track.index, &config);
                 moving_near.extend(track.hazard.iter().copied());
             }
-            if track.first_detected.is_some() {
-                continue;
-            }
             let (swept, marked) = swept_and_marked(&track.hazard, &self.swept, grid);
             if swept == 0 {
                 continue;
             }
-            let fraction = marked as f64 / swept as f64;
-            track.best_fraction = track.best_fraction.max(fraction);
-            if marked > 0 && fraction >= config.detect_fraction {
-                let distance = distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m);
-                track.first_detected = Some((t_s, distance));
-            }
+            let detects = marked > 0 && marked as f64 >= config.detect_fraction * swept as f64;
+            let distance_m = detects
+                .then(|| distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m));
+            track.samples.push(Sample {
+                t_s,
+                swept: u32::try_from(swept).unwrap_or(u32::MAX),
+                marked: u32::try_from(marked).unwrap_or(u32::MAX),
+                distance_m,
+            });
         }
-        self.count_cells(grid, &moving_near);
+        for &c in &moving_near {
+            insert_grown(&mut self.ever_moving, c);
+        }
+        self.recent_moving.push_back((t_s, moving_near));
+        while self
+            .recent_moving
+            .front()
+            .is_some_and(|(t, _)| *t < t_s - config.grace_s)
+        {
+            self.recent_moving.pop_front();
+        }
+        self.count_cells(grid, t_s);
     }
 
-    fn count_cells(&mut self, grid: &dyn MapView, moving_hazard: &[Cell]) {
+    fn count_cells(&mut self, grid: &dyn MapView, t_s: f64) {
+        let mut moving = std::collections::HashSet::new();
+        for (_, cells) in &self.recent_moving {
+            for &c in cells {
+                for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        moving.insert((c.0 + dx, c.1 + dy));
+                    }
+                }
+            }
+        }
+        let fresh_since = t_s - self.config.grace_s;
         let (observed, false_positive) = (&mut self.observed, &mut self.false_positive);
+        let (ghosts, ever_moving) = (&mut self.ghosts, &self.ever_moving);
+        let sample = &mut self.false_positive_sample;
         let near_hazard = &self.static_near_hazard;
-        grid.for_each_known(&mut |c, lethal| {
+        grid.for_each_known(&mut |c, lethal, last_seen_s| {
             observed.insert(c);
-            if lethal && !near_hazard.contains(c) && !near_any(c, moving_hazard) {
-                false_positive.insert(c);
+            let unexplained = lethal
+                && last_seen_s >= fresh_since
+                && !near_hazard.contains(c)
+                && !moving.contains(&c);
+            if !unexplained {
+                return;
+            }
+            if ever_moving.contains(c) {
+                ghosts.insert(c);
+            } else if false_positive.insert(c) && sample.len() < FALSE_POSITIVE_SAMPLE {
+                sample.push(c);
             }
         });
     }
@@ -249,7 +340,8 @@ impl Judge {
             .iter()
             .map(|t| {
                 let obstacle = &world.obstacles()[t.index as usize];
-                let status = match (t.first_detected, t.echoes) {
+                let (first, best) = t.detection(&self.config);
+                let status = match (first, t.echoes) {
                     (Some(_), _) => Status::Detected,
                     (None, 0) => Status::Unobservable,
                     (None, _) => Status::Missed,
@@ -260,11 +352,11 @@ impl Judge {
                     id: obstacle.id.clone(),
                     kind: obstacle.kind,
                     status,
-                    first_detected_s: t.first_detected.map(|d| d.0),
-                    warning_distance_m: t.first_detected.map(|d| d.1),
+                    first_detected_s: first.map(|d| d.t_s),
+                    warning_distance_m: first.and_then(|d| d.distance_m),
                     hazard_cells: t.hazard.len(),
                     swept_cells: swept,
-                    best_lethal_fraction: t.best_fraction,
+                    best_lethal_fraction: best,
                     echoes: t.echoes,
                 }
             })
@@ -279,6 +371,18 @@ impl Judge {
     /// Distinct cells the map ever held as lethal away from every hazard.
     pub fn false_positive_cells(&self) -> u64 {
         self.false_positive.len()
+    }
+
+    /// Distinct cells the map held as lethal where a moving obstacle had
+    /// been more than the grace period before (a person's ghost).
+    pub fn ghost_cells(&self) -> u64 {
+        self.ghosts.len()
+    }
+
+    /// The first false-positive cells found (at most 20), as world (x, y) of their centres.
+    pub fn false_positive_sample(&self) -> Vec<[f64; 2]> {
+        let res = self.config.resolution_m;
+        self.false_positive_sample.iter().map(|&c| centre_of(c, res)).collect()
     }
 }
 
@@ -313,10 +417,6 @@ fn insert_grown(set: &mut CellSet, c: Cell) {
             set.insert((c.0 + dx, c.1 + dy));
         }
     }
-}
-
-fn near_any(c: Cell, cells: &[Cell]) -> bool {
-    cells.iter().any(|h| (h.0 - c.0).abs() <= 1 && (h.1 - c.1).abs() <= 1)
 }
 
 fn lethal_near(grid: &dyn MapView, c: Cell) -> bool {

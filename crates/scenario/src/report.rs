@@ -98,8 +98,13 @@ pub struct ScenarioReport {
     pub false_positive_cells: u64,
     /// False-positive cells as a share of observed cells.
     pub false_positive_fraction: f64,
-    /// RMS error of the final map's mean elevation against the true height
-    /// field over its known cells, metres.
+    /// Distinct cells ever lethal where a moving obstacle had been (ghosts).
+    pub ghost_cells: u64,
+    /// Where the first false-positive cells were (world x, y of their centres; at most 20).
+    pub false_positive_sample_xy: Vec<[f64; 2]>,
+    /// RMS error of the final map's elevation (the highest return in each
+    /// known cell) against the true height field clipped at the sensor's
+    /// height (a scanner looking down sees nothing above itself), metres.
     pub elevation_rmse_m: f64,
     /// Every expectation that failed, in words.
     pub failures: Vec<String>,
@@ -141,10 +146,11 @@ impl ScenarioReport {
         }
         let _ = writeln!(
             out,
-            "  false positives: {} of {} observed cells ({:.2} %); elevation RMSE {:.3} m",
+            "  false positives: {} of {} observed cells ({:.2} %); ghosts of moving obstacles: {} cells; elevation RMSE {:.3} m",
             self.false_positive_cells,
             self.observed_cells,
             100.0 * self.false_positive_fraction,
+            self.ghost_cells,
             self.elevation_rmse_m
         );
         for failure in &self.failures {

@@ -195,6 +195,8 @@ pub fn run(scenario: &Scenario, options: RunOptions, observer: &mut dyn Observer
         resolution_m: scenario.map.resolution_m,
         robot: scenario.robot,
         detect_fraction: scenario.judge.detect_fraction,
+        min_swept_share: scenario.judge.min_swept_share,
+        grace_s: scenario.judge.grace_s,
     };
     let mut judge = Judge::new(&world, judge_config);
     let mut mapper = Mapper::new(map_config(scenario), scenario.mount).map_err(|source| RunError::Map {
@@ -300,7 +302,9 @@ fn build_report(
         } else {
             0.0
         },
-        elevation_rmse_m: elevation_rmse(mapper, world),
+        false_positive_sample_xy: judge.false_positive_sample(),
+        ghost_cells: judge.ghost_cells(),
+        elevation_rmse_m: elevation_rmse(mapper, world, scenario.mount.height_m),
         failures: Vec::new(),
     };
     check_expectations(scenario, &verdicts, &mut report);
@@ -311,16 +315,24 @@ fn round6(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
 }
 
-/// RMS error of the map's mean elevation against the world's true height
-/// field, over the known cells of the final window.
-pub fn elevation_rmse(mapper: &Mapper, world: &World) -> f64 {
+/// RMS error of the map's elevation (the highest return in a cell, or the
+/// floor's height where only floor was seen) against the world's true
+/// height field clipped at `visible_up_to_m`, over the known cells of the
+/// final window.
+pub fn elevation_rmse(mapper: &Mapper, world: &World, visible_up_to_m: f64) -> f64 {
     let grid = mapper.grid();
     let (sum, n) = grid
         .cells()
         .filter(|(_, cell)| cell.is_known())
         .fold((0.0, 0u64), |(sum, n), (index, cell)| {
             let (x, y) = grid.cell_center(index);
-            let error = f64::from(cell.elevation_mean_m) - world.surface_height_at(x, y);
+            let truth = world.surface_height_at(x, y).min(visible_up_to_m);
+            let sensed = if cell.elevation_max_m.is_finite() {
+                cell.elevation_max_m
+            } else {
+                cell.elevation_mean_m
+            };
+            let error = f64::from(sensed) - truth;
             if error.is_finite() { (sum + error * error, n + 1) } else { (sum, n) }
         });
     if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }

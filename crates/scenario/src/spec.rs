@@ -151,6 +151,11 @@ pub struct JudgeSpec {
     pub detect_fraction: f64,
     /// How often the map is compared with the truth during the run.
     pub evaluate_period_s: f64,
+    /// The least share of what the run sweeps of a footprint that must be
+    /// swept before a detection counts.
+    pub min_swept_share: f64,
+    /// How long the map may lag a moving obstacle (see [`crate::JudgeConfig::grace_s`]).
+    pub grace_s: f64,
 }
 
 /// One scenario.
@@ -427,11 +432,15 @@ fn read_judge(top: &Table) -> Option<JudgeSpec> {
         return Some(JudgeSpec {
             detect_fraction: 0.5,
             evaluate_period_s: 0.2,
+            min_swept_share: 0.25,
+            grace_s: 1.0,
         });
     };
     let spec = JudgeSpec {
         detect_fraction: t.f64_or("detect_fraction", 0.5, Check::positive_at_most(1.0)),
         evaluate_period_s: t.f64_or("evaluate_period_s", 0.2, Check::range(0.01, 10.0)),
+        min_swept_share: t.f64_or("min_swept_share", 0.25, Check::range(0.0, 1.0)),
+        grace_s: t.f64_or("grace_s", 1.0, Check::range(0.0, 60.0)),
     };
     t.finish();
     Some(spec)

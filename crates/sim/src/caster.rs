@@ -13,7 +13,10 @@ use scan::HitTruth;
 ///
 /// - return to the sensor: `diffuse_return + return_at_normal · exp(−(φ / return_width)²)`
 ///   (a specular flash near normal incidence, plus the faint scatter of dirt),
-/// - mirror the beam: `mirror_at_grazing · (φ / 90°)²` of what is left,
+/// - mirror the beam: `mirror_at_grazing · R(φ)` of what is left, where
+///   `R(φ) = R0 + (1 − R0)(1 − cos φ)⁵` is Schlick's approximation of the
+///   Fresnel reflectance of glass (R0 = 4 %): little at normal incidence,
+///   rising steeply towards grazing,
 /// - otherwise pass through to whatever lies behind.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct GlassOptics {
@@ -25,6 +28,14 @@ pub struct GlassOptics {
     pub diffuse_return: f64,
     /// Share of the non-returned light mirrored at grazing incidence, 0..1.
     pub mirror_at_grazing: f64,
+}
+
+/// Glass's reflectance at normal incidence ((n − 1)/(n + 1))² for n ≈ 1.5.
+pub const GLASS_R0: f64 = 0.04;
+
+/// Schlick's approximation of the Fresnel reflectance of glass at incidence `phi_rad`.
+pub fn schlick_reflectance(phi_rad: f64) -> f64 {
+    GLASS_R0 + (1.0 - GLASS_R0) * (1.0 - phi_rad.cos().clamp(0.0, 1.0)).powi(5)
 }
 
 /// What a glass pane did with one beam.
@@ -45,9 +56,8 @@ impl GlassOptics {
         let width = self.return_width_rad.max(1e-9);
         let ret = (self.diffuse_return + self.return_at_normal * (-(phi / width).powi(2)).exp())
             .clamp(0.0, 1.0);
-        let grazing = phi / std::f64::consts::FRAC_PI_2;
         let mirror =
-            ((1.0 - ret) * self.mirror_at_grazing * grazing * grazing).clamp(0.0, 1.0 - ret);
+            ((1.0 - ret) * self.mirror_at_grazing * schlick_reflectance(phi)).clamp(0.0, 1.0 - ret);
         (ret, mirror, 1.0 - ret - mirror)
     }
 

@@ -5,7 +5,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use scan::{Beam, BeamTruth, HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
 
-use crate::caster::{CastHit, Caster, GlassOutcome};
+use crate::caster::{CastHit, Caster, GlassOutcome, schlick_reflectance};
 use crate::rng::{self, Purpose};
 
 /// The range at which a surface of 10 % remission still returns an echo
@@ -273,13 +273,16 @@ impl Lms200Sim {
     ) -> Option<Path> {
         let mut travelled = 0.0;
         let mut exclude = None;
+        // The echo comes back the way the light went: through each pane
+        // again (a share 1 − R passes) or off it again (a share R returns).
+        let mut echo_share = 1.0;
         for event in 0..=MAX_GLASS_EVENTS {
             let hit: CastHit<C::Key> =
                 caster.cast(&origin, &dir, max_range - travelled, exclude)?;
             let range_m = travelled + hit.range_m;
+            let incidence = (-dir.dot(&hit.normal)).clamp(-1.0, 1.0).acos();
             let outcome = match hit.optics.glass {
                 Some(glass) if self.config.glass && event < MAX_GLASS_EVENTS => {
-                    let incidence = (-dir.dot(&hit.normal)).clamp(-1.0, 1.0).acos();
                     let u = rng::uniform(
                         self.config.seed,
                         index,
@@ -296,11 +299,14 @@ impl Lms200Sim {
                     return Some(Path {
                         range_m,
                         truth: hit.truth,
-                        remission: hit.optics.remission,
+                        remission: hit.optics.remission * echo_share,
                     });
                 }
-                GlassOutcome::Transmit => {}
-                GlassOutcome::Mirror => dir -= 2.0 * dir.dot(&hit.normal) * hit.normal,
+                GlassOutcome::Transmit => echo_share *= 1.0 - schlick_reflectance(incidence),
+                GlassOutcome::Mirror => {
+                    echo_share *= schlick_reflectance(incidence);
+                    dir -= 2.0 * dir.dot(&hit.normal) * hit.normal;
+                }
             }
             travelled = range_m;
             origin = hit.point;
@@ -310,7 +316,8 @@ impl Lms200Sim {
     }
 
     /// Whether the echo is strong enough to be seen: dark surfaces return
-    /// only from nearer.
+    /// only from nearer, and an echo seen through glass or in it is weakened
+    /// by the pane on its way back (the path's remission carries that).
     fn echoes(&self, path: &Path) -> bool {
         if !self.config.remission_limit {
             return true;

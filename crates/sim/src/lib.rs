@@ -14,8 +14,11 @@
 //!   ±15 mm that belongs to the device (its seed) and so does not average
 //!   out over shots of the same target;
 //! - glass that returns the beam, lets it through to what lies behind, or
-//!   mirrors it, with probabilities that depend on the angle of incidence;
-//!   and sunlight that dazzles (0x1FFE);
+//!   mirrors it, with probabilities that depend on the angle of incidence
+//!   (a specular flash near the normal, Fresnel reflectance after Schlick
+//!   towards grazing), an echo through or off a pane weakened on its way
+//!   back by the pane's transmittance or reflectance; and sunlight that
+//!   dazzles (0x1FFE);
 //! - ground truth per beam: what it hit and the noise-free range.
 //!
 //! Every random draw is a pure function of (seed, scan, beam, purpose): the
@@ -57,7 +60,9 @@ mod source;
 mod world_caster;
 
 pub use analytic::{AnalyticScene, Body, Shape};
-pub use caster::{CastHit, Caster, GlassOptics, GlassOutcome, Optics};
+pub use caster::{
+    CastHit, Caster, GLASS_R0, GlassOptics, GlassOutcome, Optics, schlick_reflectance,
+};
 pub use drive::{DEFAULT_TURN_RATE_RAD_S, Drive, DriveError, Odometry, OdometryModel};
 pub use laser::{LaserConfig, Lms200Sim, MAX_GLASS_EVENTS, NoiseModel, RANGE_AT_10_PERCENT_M, Sun};
 pub use source::SimSource;

@@ -347,8 +347,8 @@ fn glass_returns_passes_or_mirrors_as_often_as_its_optics_say() {
 #[test]
 fn a_mirrored_beam_reports_the_path_length_to_what_it_saw_in_the_mirror() {
     // The 45° beam heads for (+x, −y) and meets a pane at x = 2 at (2, −2)
-    // after 2√2 m. The pane never returns and mirrors (45°/90°)² = 25 % of
-    // beams; a mirrored beam heads for (−x, −y) and meets a side wall at
+    // after 2√2 m. The pane never returns and mirrors Schlick's
+    // R(45°) = 0.04 + 0.96 (1 − cos 45°)⁵ = 4.21 % of beams; a mirrored beam heads for (−x, −y) and meets a side wall at
     // y = −3 after another √2 m, so the device reads 3√2 m.
     let optics = GlassOptics {
         return_at_normal: 0.0,
@@ -378,7 +378,8 @@ fn a_mirrored_beam_reports_the_path_length_to_what_it_saw_in_the_mirror() {
     );
     let mut scan = Scan::with_variant(config.variant, config.units);
     let mut mirrored = 0;
-    for _ in 0..400 {
+    let shots = 6000;
+    for _ in 0..shots {
         source.next_scan(&mut scan).unwrap();
         if scan.truth[45].hit == HitTruth::Obstacle(2) {
             mirrored += 1;
@@ -387,8 +388,12 @@ fn a_mirrored_beam_reports_the_path_length_to_what_it_saw_in_the_mirror() {
             assert!((scan.beams[45].reading.range_m().unwrap() - r).abs() < 0.0006);
         }
     }
-    // At 45° the mirror law gives (45/90)² = 25 %.
-    assert!((60..=140).contains(&mirrored), "{mirrored}");
+    let p = 0.04 + 0.96 * (1.0 - 45f64.to_radians().cos()).powi(5);
+    let sd = (p * (1.0 - p) * shots as f64).sqrt();
+    assert!(
+        (mirrored as f64 - p * shots as f64).abs() < 4.0 * sd,
+        "{mirrored}"
+    );
 }
 
 #[test]
