@@ -281,3 +281,65 @@ fn bundled_worlds_export_one_object_per_obstacle() {
         }
     }
 }
+
+/// The x-y-z box of a person's upright part where it is now, 1 mm smaller
+/// each way (so that touching is not counted).
+fn upright_part_box(part: &world::Part, motion: &nalgebra::Isometry3<f64>) -> ([f64; 3], [f64; 3]) {
+    let (r, h) = match part.shape {
+        PartShape::Cylinder {
+            radius,
+            half_height,
+        } => (radius, half_height),
+        PartShape::Capsule {
+            radius,
+            half_height,
+        } => (radius, half_height + radius),
+        PartShape::Sphere { radius } => (radius, radius),
+        PartShape::Cuboid { half_extents } => (half_extents.x.max(half_extents.y), half_extents.z),
+    };
+    let c = (motion * part.pose).translation.vector;
+    let e = 1e-3;
+    (
+        [c.x - r + e, c.y - r + e, c.z - h + e],
+        [c.x + r - e, c.y + r - e, c.z + h - e],
+    )
+}
+
+#[test]
+fn walkers_keep_clear_of_everything_standing() {
+    for name in WORLDS {
+        let mut w = bundled(name);
+        let standing: Vec<(ObstacleIndex, ([f64; 2], [f64; 2]))> = (0..w.obstacles().len()
+            as ObstacleIndex)
+            .filter(|&o| w.obstacles()[o as usize].kind != Kind::Person)
+            .map(|o| (o, w.footprint_aabb(o)))
+            .collect();
+        let walkers: Vec<ObstacleIndex> = (0..w.obstacles().len() as ObstacleIndex)
+            .filter(|&o| w.obstacles()[o as usize].walk.is_some())
+            .collect();
+        for p in walkers {
+            let walk = w.obstacles()[p as usize].walk.clone().unwrap();
+            let duration = walk.circuit_m() / walk.speed_mps;
+            for step in 0..=(duration / 0.25) as usize {
+                w.set_time(step as f64 * 0.25);
+                let motion = w.displacement(p);
+                for part in &w.obstacles()[p as usize].parts {
+                    let (lo, hi) = upright_part_box(part, &motion);
+                    for &(o, (flo, fhi)) in &standing {
+                        let near = lo[0] <= fhi[0]
+                            && flo[0] <= hi[0]
+                            && lo[1] <= fhi[1]
+                            && flo[1] <= hi[1];
+                        assert!(
+                            !(near && w.occupies(o, [lo[0], lo[1]], [hi[0], hi[1]], lo[2], hi[2])),
+                            "{name}: {} walks into {} at t = {} s",
+                            w.obstacles()[p as usize].id,
+                            w.obstacles()[o as usize].id,
+                            w.time_s()
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
