@@ -305,12 +305,14 @@ fn upright_part_box(part: &world::Part, motion: &nalgebra::Isometry3<f64>) -> ([
     )
 }
 
+/// An obstacle's x-y bounds: (min, max).
+type Footprint = ([f64; 2], [f64; 2]);
+
 #[test]
 fn walkers_keep_clear_of_everything_standing() {
     for name in WORLDS {
         let mut w = bundled(name);
-        let standing: Vec<(ObstacleIndex, ([f64; 2], [f64; 2]))> = (0..w.obstacles().len()
-            as ObstacleIndex)
+        let standing: Vec<(ObstacleIndex, Footprint)> = (0..w.obstacles().len() as ObstacleIndex)
             .filter(|&o| w.obstacles()[o as usize].kind != Kind::Person)
             .map(|o| (o, w.footprint_aabb(o)))
             .collect();
