@@ -1,0 +1,377 @@
+//! `cowcatcher lms200`: the LMS 200 on a serial line. `serve` runs a
+//! virtual LMS 200 on a pseudo-terminal, `dump` reads scans from a device,
+//! `status` prints what a device says of itself.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::Context;
+use lms200::{Baud, ConfigurableSource, DeviceSettings, OperatingMode};
+use lms200_serial::{
+    BaudChoice, DriverOptions, Lms200, RoomSource, StreamKind, VirtualLms200, VirtualOptions,
+};
+use scan::{Reading, Scan, ScanSource, Units, Variant};
+use serde_json::json;
+
+/// The subcommands of `cowcatcher lms200`.
+#[derive(clap::Subcommand)]
+pub enum Command {
+    /// Serve a virtual LMS 200 on a pseudo-terminal until interrupted.
+    ///
+    /// Prints the terminal's path; any LMS 200 software can open it. The
+    /// device starts as a real one powers on (9600 Bd, on request,
+    /// 180°/0.5°, mm) unless told otherwise, paces its bytes at its line
+    /// rate and its scans at the mirror's rate. Set the host's port to the
+    /// device's rate (or pass --ignore-host-rate).
+    ///
+    /// Until the scenario runner is wired in, it serves a deterministic
+    /// synthetic room (walls around the sensor that drift slowly, a
+    /// doorway, now and then a dazzled beam); --scenario is accepted but
+    /// not used yet.
+    Serve(ServeArgs),
+    /// Read scans from an LMS 200 and print them.
+    Dump(DumpArgs),
+    /// Print what an LMS 200 says of itself: type, version, variant, units,
+    /// rate, operating mode and errors.
+    Status(StatusArgs),
+}
+
+/// Arguments of `cowcatcher lms200 serve`.
+#[derive(clap::Args)]
+pub struct ServeArgs {
+    /// The scenario to serve (not used yet: a synthetic room is served).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Also make a symbolic link to the terminal at this path.
+    #[arg(long)]
+    pub link: Option<PathBuf>,
+    /// The line rate the device starts at (a previous host may have left it anywhere).
+    #[arg(long, default_value = "9600")]
+    pub baud: Baud,
+    /// The variant it starts with.
+    #[arg(long, default_value = "180/0.5")]
+    pub variant: Variant,
+    /// The units it starts with.
+    #[arg(long, default_value = "mm")]
+    pub units: Units,
+    /// Start streaming (mode 0x24), as a device a host left streaming.
+    #[arg(long)]
+    pub streaming: bool,
+    /// The synthetic room's seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Understand the host at any port rate. By default a host whose port
+    /// is at another rate than the device's hears garbage and is not heard,
+    /// as on a real line.
+    #[arg(long)]
+    pub ignore_host_rate: bool,
+}
+
+/// A line rate, or `auto` to probe for it.
+#[derive(Clone, Copy, Debug)]
+pub struct BaudArg(BaudChoice);
+
+impl std::str::FromStr for BaudArg {
+    type Err = lms200::UnknownBaud;
+    fn from_str(s: &str) -> Result<BaudArg, Self::Err> {
+        if s.trim() == "auto" {
+            return Ok(BaudArg(BaudChoice::Auto));
+        }
+        s.parse().map(|b| BaudArg(BaudChoice::Fixed(b)))
+    }
+}
+
+/// Arguments of `cowcatcher lms200 dump`.
+#[derive(clap::Args)]
+pub struct DumpArgs {
+    /// The serial port, e.g. /dev/ttyUSB0.
+    #[arg(long)]
+    pub port: String,
+    /// The rate to find the device at: auto (probe 9600, 19200, 38400, 500000) or one of them.
+    #[arg(long, default_value = "auto")]
+    pub baud: BaudArg,
+    /// Switch the device to this rate once found (500000 carries every scan).
+    #[arg(long)]
+    pub session_baud: Option<Baud>,
+    /// Set this variant if the device has another (field°/resolution°).
+    #[arg(long)]
+    pub variant: Option<Variant>,
+    /// Set these units if the device has others (an EEPROM write).
+    #[arg(long)]
+    pub units: Option<Units>,
+    /// How many scans to read.
+    #[arg(long)]
+    pub scans: u64,
+    /// Stream interlaced partial scans (mode 0x2A) and reassemble them.
+    #[arg(long)]
+    pub partial: bool,
+    /// One JSON object per line instead of a summary.
+    #[arg(long)]
+    pub jsonl: bool,
+}
+
+/// Arguments of `cowcatcher lms200 status`.
+#[derive(clap::Args)]
+pub struct StatusArgs {
+    /// The serial port.
+    #[arg(long)]
+    pub port: String,
+    /// The rate to find the device at (auto or a rate).
+    #[arg(long, default_value = "auto")]
+    pub baud: BaudArg,
+}
+
+/// Runs `cowcatcher lms200 …`.
+pub fn run(command: Command) -> anyhow::Result<ExitCode> {
+    match command {
+        Command::Serve(args) => {
+            let source = serve_source(&args)?;
+            serve_with(source, &args)
+        }
+        Command::Dump(args) => dump(&args),
+        Command::Status(args) => status(&args),
+    }
+}
+
+/// The scans `serve` serves. This is where a scenario runner plugs in:
+/// anything that implements [`ConfigurableSource`] (and is `Send`) can be
+/// passed to [`serve_with`]. Until then, the synthetic room.
+pub fn serve_source(args: &ServeArgs) -> anyhow::Result<RoomSource> {
+    if let Some(scenario) = &args.scenario {
+        eprintln!(
+            "note: scenarios are not wired in yet; serving the synthetic room instead of {}",
+            scenario.display()
+        );
+    }
+    Ok(RoomSource::new(args.seed, args.variant, args.units))
+}
+
+/// Serves `source` on a new pseudo-terminal until interrupted.
+pub fn serve_with<S>(source: S, args: &ServeArgs) -> anyhow::Result<ExitCode>
+where
+    S: ConfigurableSource + Send + 'static,
+{
+    let mut config = lms200::Config::default();
+    config.set_units(args.units);
+    let options = VirtualOptions {
+        settings: DeviceSettings {
+            baud: args.baud,
+            variant: args.variant,
+            config,
+            mode: if args.streaming {
+                OperatingMode::StreamAll
+            } else {
+                OperatingMode::OnRequest
+            },
+            ..DeviceSettings::default()
+        },
+        check_host_rate: !args.ignore_host_rate,
+        ..VirtualOptions::default()
+    };
+    let mut device = VirtualLms200::new(source, options).context("starting the virtual LMS 200")?;
+    let path = device.path().to_path_buf();
+    if let Some(link) = &args.link {
+        make_link(&path, link)?;
+    }
+    println!("{}", path.display());
+    std::io::stdout().flush()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
+            .context("installing the interrupt handler")?;
+    }
+    let result = device.run(&stop, |_| {});
+    if let Some(link) = &args.link {
+        let _ = std::fs::remove_file(link);
+    }
+    let last = result.context("serving the virtual LMS 200")?;
+    let c = last.counters;
+    eprintln!(
+        "served {} requests, {} scan telegrams ({} scans dropped by the line), {} bytes; ended at {} Bd in mode {}",
+        c.requests, c.scan_telegrams, c.scans_dropped, last.device_bytes_sent, last.baud, last.mode
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A symbolic link at `link` to `target`, replacing an old link (never a file).
+fn make_link(target: &Path, link: &Path) -> anyhow::Result<()> {
+    if let Ok(meta) = std::fs::symlink_metadata(link) {
+        anyhow::ensure!(
+            meta.file_type().is_symlink(),
+            "{} exists and is not a symbolic link",
+            link.display()
+        );
+        std::fs::remove_file(link).with_context(|| format!("removing {}", link.display()))?;
+    }
+    std::os::unix::fs::symlink(target, link)
+        .with_context(|| format!("linking {} to {}", link.display(), target.display()))
+}
+
+fn dump(args: &DumpArgs) -> anyhow::Result<ExitCode> {
+    let options = DriverOptions {
+        baud: args.baud.0,
+        session_baud: args.session_baud,
+        variant: args.variant,
+        units: args.units,
+        stream: if args.partial {
+            StreamKind::Partial
+        } else {
+            StreamKind::Full
+        },
+        ..DriverOptions::default()
+    };
+    let mut lms = Lms200::open(&args.port, options)
+        .with_context(|| format!("opening the LMS 200 on {}", args.port))?;
+    let (variant, units) = lms.format();
+    let mut scan = Scan::with_variant(variant, units);
+    let mut out = std::io::stdout().lock();
+    for _ in 0..args.scans {
+        lms.next_scan(&mut scan).context("reading a scan")?;
+        if args.jsonl {
+            writeln!(out, "{}", serde_json::to_string(&scan_json(&scan))?)?;
+        } else {
+            writeln!(out, "{}", summary(&scan))?;
+        }
+    }
+    let stats = lms.stats();
+    let d = stats.decoder;
+    eprintln!(
+        "{} scans at {} Bd; {} bytes, {} telegrams, {} garbage bytes, {} bad CRCs, {} truncated, {} rejected",
+        stats.scans,
+        lms.baud(),
+        d.bytes,
+        d.telegrams,
+        d.garbage_bytes,
+        d.bad_crcs,
+        d.truncated,
+        stats.rejected
+    );
+    for error in lms.recent_errors() {
+        eprintln!("  {error}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The fields of `cowcatcher scan --json`, plus the scan's number.
+fn scan_json(scan: &Scan) -> serde_json::Value {
+    let r6 = |x: f64| (x * 1e6).round() / 1e6;
+    json!({
+        "index": scan.index,
+        "variant": scan.variant.to_string(),
+        "units": scan.units.to_string(),
+        "angles_deg": scan.beams.iter().map(|b| r6(b.angle_rad.to_degrees())).collect::<Vec<_>>(),
+        "ranges_m": scan.beams.iter().map(|b| b.reading.range_m()).collect::<Vec<_>>(),
+        "status": scan.beams.iter().map(|b| b.reading.status()).collect::<Vec<_>>(),
+        "t_s": scan.beams.iter().map(|b| r6(b.t_s)).collect::<Vec<_>>(),
+    })
+}
+
+/// One readable line per scan.
+fn summary(scan: &Scan) -> String {
+    let count = |f: fn(&Reading) -> bool| scan.beams.iter().filter(|b| f(&b.reading)).count();
+    let ranges: Vec<f64> = scan
+        .beams
+        .iter()
+        .filter_map(|b| b.reading.range_m())
+        .collect();
+    let min = ranges.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = ranges.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let ahead = scan
+        .beams
+        .iter()
+        .min_by(|a, b| {
+            let d = |x: f64| (x - std::f64::consts::FRAC_PI_2).abs();
+            d(a.angle_rad).total_cmp(&d(b.angle_rad))
+        })
+        .map_or("-".to_string(), |b| match b.reading {
+            Reading::Range(r) => format!("{r:.3} m"),
+            other => other.status().to_string(),
+        });
+    format!(
+        "scan {:>6}  t {:>10.4} s  {} {}  {} beams: {} ok, {} no echo, {} dazzled, {} invalid  range {} .. {}  ahead {}",
+        scan.index,
+        scan.t_s,
+        scan.variant,
+        scan.units,
+        scan.beams.len(),
+        count(|r| matches!(r, Reading::Range(_))),
+        count(|r| *r == Reading::NoEcho),
+        count(|r| *r == Reading::Dazzled),
+        count(|r| *r == Reading::Invalid),
+        if ranges.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{min:.3} m")
+        },
+        if ranges.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{max:.3} m")
+        },
+        ahead
+    )
+}
+
+fn status(args: &StatusArgs) -> anyhow::Result<ExitCode> {
+    let options = DriverOptions {
+        baud: args.baud.0,
+        ..DriverOptions::default()
+    };
+    let mut lms = Lms200::open(&args.port, options)
+        .with_context(|| format!("opening the LMS 200 on {}", args.port))?;
+    let kind = lms.device_type().context("asking for the type")?;
+    let report = lms.status().context("asking for the status")?;
+    let errors = lms.errors().context("asking for the error list")?;
+    let fields = report.fields();
+    let or_code =
+        |known: Option<String>, code: u32| known.unwrap_or_else(|| format!("unknown ({code:#x})"));
+    println!("type:             {kind}");
+    println!("software version: {}", report.software_version());
+    println!(
+        "variant:          {}",
+        or_code(
+            report.variant().map(|v| v.to_string()),
+            u32::from(fields.fov_deg) << 16 | u32::from(fields.resolution_cdeg)
+        )
+    );
+    println!(
+        "units:            {}",
+        or_code(
+            report.units().map(|u| u.to_string()),
+            u32::from(fields.units_code)
+        )
+    );
+    println!(
+        "rate:             {} (answering at {} Bd)",
+        or_code(
+            report.baud().map(|b| format!("{b} Bd")),
+            u32::from(fields.baud_code)
+        ),
+        lms.baud()
+    );
+    println!(
+        "operating mode:   {}",
+        or_code(
+            report.operating_mode().map(|m| m.to_string()),
+            u32::from(fields.operating_mode)
+        )
+    );
+    println!(
+        "device status:    {}",
+        if report.is_faulty() { "fault" } else { "ok" }
+    );
+    if errors.is_empty() {
+        println!("errors:           none");
+    } else {
+        let list: Vec<String> = errors
+            .iter()
+            .map(|e| format!("type {} number {}", e.kind, e.number))
+            .collect();
+        println!("errors:           {}", list.join("; "));
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,203 @@
+//! `cowcatcher lms200 serve | status | dump` end to end: a virtual LMS 200
+//! served by the program, read by the program, checked against the room
+//! it serves (computed here from the same seed).
+
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use lms200::MeasuringMode;
+use lms200_serial::RoomSource;
+use scan::{Reading, Scan, Units, Variant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_cowcatcher");
+const SEED: u64 = 3;
+
+struct Served {
+    child: Child,
+    link: PathBuf,
+}
+
+impl Served {
+    fn start(name: &str, extra: &[&str]) -> Served {
+        let dir =
+            std::env::temp_dir().join(format!("cowcatcher-lms200-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let link = dir.join("lms");
+        let mut child = Command::new(BIN)
+            .args(["lms200", "serve", "--seed", &SEED.to_string(), "--link"])
+            .arg(&link)
+            .args(extra)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let path = PathBuf::from(line.trim());
+        assert!(path.exists(), "serve printed {line:?}");
+        assert_eq!(std::fs::read_link(&link).unwrap(), path);
+        Served { child, link }
+    }
+
+    fn port(&self) -> &str {
+        self.link.to_str().unwrap()
+    }
+
+    /// Interrupts the server as Ctrl-C would and waits for it.
+    fn interrupt(mut self) -> std::process::ExitStatus {
+        let pid = self.child.id().to_string();
+        Command::new("kill").args(["-INT", &pid]).status().unwrap();
+        let until = Instant::now() + Duration::from_secs(20);
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                return status;
+            }
+            assert!(Instant::now() < until, "serve did not stop on SIGINT");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        if self.child.try_wait().ok().flatten().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+fn run(args: &[&str]) -> String {
+    let out = Command::new(BIN).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The room's scan `index` quantised as the device sends it.
+fn room_ranges(index: u64, variant: Variant, units: Units) -> Vec<Option<f64>> {
+    let mut scan = Scan::with_variant(variant, units);
+    RoomSource::new(SEED, variant, units).scan(index, variant, units, 0.0, &mut scan);
+    scan.beams
+        .iter()
+        .map(|b| match b.reading {
+            Reading::Range(r) => MeasuringMode::DEFAULT
+                .code_of(units, r)
+                .map(|c| f64::from(c) / units.steps_per_m()),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn status_then_dump_as_jsonl_then_interrupt() {
+    let served = Served::start("jsonl", &["--baud", "38400"]);
+    let status = run(&["lms200", "status", "--port", served.port()]);
+    for expected in [
+        "type:             LMS200;30106",
+        "software version: V02.10",
+        "variant:          180/0.5",
+        "units:            mm",
+        "rate:             38400 Bd",
+        "operating mode:   on request (0x25)",
+        "errors:           none",
+    ] {
+        assert!(
+            status.contains(expected),
+            "{expected:?} missing from\n{status}"
+        );
+    }
+    let dump = run(&[
+        "lms200",
+        "dump",
+        "--port",
+        served.port(),
+        "--session-baud",
+        "500000",
+        "--variant",
+        "100/1",
+        "--units",
+        "cm",
+        "--scans",
+        "3",
+        "--jsonl",
+    ]);
+    let lines: Vec<serde_json::Value> = dump
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3);
+    let v = Variant::FOV100_RES1;
+    let mut last_index = None;
+    for line in &lines {
+        let angles: Vec<f64> = serde_json::from_value(line["angles_deg"].clone()).unwrap();
+        let ranges: Vec<Option<f64>> = serde_json::from_value(line["ranges_m"].clone()).unwrap();
+        let status: Vec<String> = serde_json::from_value(line["status"].clone()).unwrap();
+        let times: Vec<f64> = serde_json::from_value(line["t_s"].clone()).unwrap();
+        assert_eq!(angles.len(), 101);
+        assert_eq!(angles[0], 40.0);
+        assert_eq!(angles[100], 140.0);
+        assert!(angles.windows(2).all(|w| w[1] > w[0]));
+        for (i, t) in times.iter().enumerate() {
+            assert!(
+                (t - times[0] - v.beam_time_offset_s(i) + v.beam_time_offset_s(0)).abs() < 2e-6
+            );
+        }
+        for (r, s) in ranges.iter().zip(&status) {
+            assert_eq!(r.is_some(), s == "ok", "{r:?} {s}");
+        }
+        // Through the doorway the far wall, 12 m: a range in cm (unless
+        // the room made this beam one of its rare invalid ones).
+        if let Some(ahead) = ranges[50] {
+            assert!((ahead - 12.0).abs() < 0.01, "{ahead}");
+        }
+        let index = line["index"].as_u64().unwrap();
+        let room = (0..5000)
+            .find(|&k| room_ranges(k, v, Units::Cm) == ranges)
+            .expect("every dumped scan is one of the room's");
+        if let Some(last) = last_index {
+            assert!(room > last && index > 0);
+        }
+        last_index = Some(room);
+    }
+    let link = served.link.clone();
+    assert!(served.interrupt().success());
+    assert!(
+        std::fs::symlink_metadata(&link).is_err(),
+        "the link was removed"
+    );
+}
+
+#[test]
+fn dump_prints_a_summary_per_scan() {
+    let served = Served::start("summary", &["--baud", "500000", "--variant", "180/1"]);
+    let out = run(&[
+        "lms200",
+        "dump",
+        "--port",
+        served.port(),
+        "--baud",
+        "500000",
+        "--scans",
+        "2",
+    ]);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 2);
+    for line in lines {
+        assert!(line.starts_with("scan "), "{line}");
+        assert!(line.contains("180/1 mm  181 beams:"), "{line}");
+        // Through the doorway in mm: no echo (or one of the room's rare
+        // invalid beams).
+        assert!(
+            line.contains("ahead no_echo") || line.contains("ahead invalid"),
+            "the doorway: {line}"
+        );
+    }
+}
