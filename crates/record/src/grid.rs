@@ -86,19 +86,15 @@ impl MapSnapshot {
     /// Packs the grid's window.
     pub fn of(grid: &Grid, t_s: f64) -> MapSnapshot {
         let window = grid.window();
-        let mut data = Vec::with_capacity(window.width * window.height * CELL_STRIDE);
-        for (_, cell) in grid.cells() {
-            for v in [
-                cell.elevation_mean_m,
-                cell.elevation_min_m,
-                cell.elevation_max_m,
-                cell.confidence,
-                cell.clearance_m,
-            ] {
-                data.extend_from_slice(&v.to_le_bytes());
-            }
-            data.push(class_code(cell.class));
-            data.push(cell.cost);
+        let mut data = vec![0u8; window.width * window.height * CELL_STRIDE];
+        for (out, (_, cell)) in data.chunks_exact_mut(CELL_STRIDE).zip(grid.cells()) {
+            out[0..4].copy_from_slice(&cell.elevation_mean_m.to_le_bytes());
+            out[4..8].copy_from_slice(&cell.elevation_min_m.to_le_bytes());
+            out[8..12].copy_from_slice(&cell.elevation_max_m.to_le_bytes());
+            out[12..16].copy_from_slice(&cell.confidence.to_le_bytes());
+            out[16..20].copy_from_slice(&cell.clearance_m.to_le_bytes());
+            out[20] = class_code(cell.class);
+            out[21] = cell.cost;
         }
         MapSnapshot {
             t_s,

@@ -87,6 +87,57 @@
 //! attachment `report.json` (the final report) and the metadata record
 //! `cowcatcher.recording` (the totals, including map frames dropped).
 //!
+//! # Recording a scenario run
+//!
+//! The runner's observer hook is where a recorder plugs in; the observer
+//! cannot fail, so it keeps the first error for after the run:
+//!
+//! ```no_run
+//! use record::{Frame, RecordError, RecordOptions, RecordTotals, Recorder, RunInfo, TextFile};
+//! use scenario::{Observer, RunOptions, RunState, Scenario, ScenarioReport};
+//!
+//! struct RunRecorder {
+//!     recorder: Option<Recorder>,
+//!     result: Option<Result<RecordTotals, RecordError>>,
+//! }
+//!
+//! impl Observer for RunRecorder {
+//!     fn scan(&mut self, state: &RunState<'_>) {
+//!         let frame = Frame {
+//!             scan: state.scan,
+//!             grid: Some(state.mapper.grid()),
+//!             world: Some(state.world),
+//!             true_pose: Some(state.true_pose),
+//!         };
+//!         if let Some(recorder) = &mut self.recorder
+//!             && let Err(e) = recorder.scan(&frame)
+//!         {
+//!             self.recorder = None;
+//!             self.result = Some(Err(e));
+//!         }
+//!     }
+//!
+//!     fn finish(&mut self, report: &ScenarioReport) {
+//!         if let Some(recorder) = self.recorder.take() {
+//!             self.result = Some(recorder.finish(Some(report)));
+//!         }
+//!     }
+//! }
+//!
+//! let scenario = Scenario::load("scenarios/nist_hallway.toml".as_ref())?;
+//! let mut info = RunInfo::new("simulation", scenario.variant, scenario.units, scenario.mount);
+//! info.map = Some(scenario::map_config(&scenario));
+//! info.seed = Some(scenario.seed);
+//! info.scenario = Some(TextFile::read(&scenario.file)?);
+//! info.world = Some(TextFile::read(&scenario.world)?);
+//! let recorder = Recorder::create("run.mcap".as_ref(), &info, RecordOptions::default())?;
+//! let mut observer = RunRecorder { recorder: Some(recorder), result: None };
+//! scenario::run(&scenario, RunOptions::default(), &mut observer)?;
+//! let totals = observer.result.expect("the run finished")?;
+//! println!("{} scans, {} map frames", totals.scans, totals.map_frames);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! # Writing off the run's thread
 //!
 //! [`Recorder::scan`] copies the scan (and, when a map frame is due, packs
@@ -122,6 +173,10 @@
 //! - When a cut falls between a scan and its truth, that last scan is left
 //!   out of a recording that holds truth.
 //! - `/points` are FLOAT32: about 0.1 mm resolution at 1 km from the origin.
+//! - Numbers are written as JSON in the project's channels: a NaN or
+//!   infinite value in a scan's times, poses or ranges (which no source
+//!   produces) is written as `null`, and that scan then does not replay
+//!   (replay stops there with an error naming the message).
 //! - Map frames are the mapper's window only (cells outside it are gone);
 //!   elevations of unknown cells are NaN.
 

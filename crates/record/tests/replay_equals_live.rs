@@ -58,8 +58,7 @@ fn run_info(scenario: &Scenario) -> RunInfo {
 fn a_replayed_scenario_maps_exactly_as_the_live_run_did() {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/nist_hallway.toml");
     let scenario = Scenario::load(&file).unwrap();
-    let path =
-        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("live-{}.mcap", std::process::id()));
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("record-live.mcap");
     let recorder = Recorder::create(&path, &run_info(&scenario), RecordOptions::default()).unwrap();
     let mut observer = RunRecorder {
         recorder: Some(recorder),

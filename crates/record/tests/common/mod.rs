@@ -4,7 +4,6 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use map::synth::Scene;
 use map::{MapConfig, Mapper};
@@ -17,11 +16,10 @@ pub fn mount() -> Mount {
     Mount::from_tilt_height_deg(12.0, 1.1).unwrap()
 }
 
-/// A fresh path in the test's scratch directory.
+/// A path in the tests' scratch directory, one per name (overwritten by
+/// the next run, so scratch files do not pile up).
 pub fn scratch(name: &str) -> PathBuf {
-    static N: AtomicU64 = AtomicU64::new(0);
-    let n = N.fetch_add(1, Ordering::Relaxed);
-    Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}-{n}.mcap", std::process::id()))
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("record-{name}.mcap"))
 }
 
 /// The vehicle's pose at `t`: driving along +x at 0.5 m/s from (0, 0).
