@@ -1,0 +1,97 @@
+//! The cowcatcher's figures from its own types: the map ([`map::Grid`]),
+//! the world ([`world::World`]), the robot ([`scenario::RobotSpec`]) and the
+//! last scan ([`scan::Scan`]) turned into the renderer's plain scenes
+//! ([`render::TopScene`], [`render::Scene3d`], [`render::ScanPlot`]) and
+//! rendered to PNG.
+//!
+//! The renderer knows none of these crates; this crate is the bridge, so
+//! that `render` stays free of the domain and the domain free of wgpu.
+//!
+//! - [`render_grid`] copies the map's window cell for cell (a cell no beam
+//!   reached is [`render::Cell::UNSEEN`]; see [`render_cell`]).
+//! - [`obstacle_meshes`] gives the world's obstacles as triangle meshes with
+//!   their ids and kinds, [`obstacle_outlines`] their plan outlines.
+//! - [`scan_points_world`] puts a scan's returns in the world, beam by beam
+//!   from the pose of its own time; [`scan_plot`] draws the scan in its plane.
+//! - A [`Snapshot`] gathers one moment (from a finished run with
+//!   [`Snapshot::of_run`], or by hand from a replay) and renders the three
+//!   [`View`]s, or writes them all with [`Snapshot::write_figures`].
+//!
+//! # Example
+//! ```
+//! use figures::{Snapshot, View};
+//! use map::{MapConfig, Mapper, synth::Scene};
+//! use render::{Cell, Footprint, Pose, RenderError, Renderer, Robot, Style};
+//! use scan::{Motion, Mount, Pose2, Units, Variant};
+//!
+//! // Three scans of a hallway with a table, from a 12° mount at 1.1 m.
+//! let mount = Mount::from_tilt_height_deg(12.0, 1.1).unwrap();
+//! let scene = Scene::hallway_with_table();
+//! let mut mapper = Mapper::new(MapConfig::default(), mount).unwrap();
+//! let mut last = None;
+//! for i in 0..3u64 {
+//!     let t = i as f64 * 0.03;
+//!     let motion = Motion::stationary(Pose2::default(), t);
+//!     let scan = scene.scan(Variant::FOV180_RES05, Units::Mm, &mount, motion, i, t);
+//!     mapper.integrate(&scan);
+//!     last = Some(scan);
+//! }
+//! let scan = last.unwrap();
+//! let snapshot = Snapshot {
+//!     label: "hallway",
+//!     grid: mapper.grid(),
+//!     mount,
+//!     scan: &scan,
+//!     robot: Robot { pose: Pose::default(), footprint: Footprint::default() },
+//!     robot_height_m: 1.6,
+//!     world: None,
+//! };
+//!
+//! let top = snapshot.top_scene();
+//! // The default map is 16 m at 5 cm: 320 × 320 cells, the robot's cell at (160, 160).
+//! assert_eq!((top.grid.width, top.grid.height), (320, 320));
+//! assert_eq!(top.grid.cell_at(0.0, 0.0), Some((160, 160)));
+//! // 7 m behind the robot no beam has been.
+//! let (col, row) = top.grid.cell_at(-7.0, 0.0).unwrap();
+//! assert_eq!(top.grid.get(col, row), Some(&Cell::UNSEEN));
+//! // Every echo of the last scan is a point in the top view.
+//! let echoes = scan.beams.iter().filter(|b| b.reading.range_m().is_some()).count();
+//! assert_eq!(top.scan_points_xy.len(), echoes);
+//!
+//! let mut renderer = match Renderer::new() {
+//!     Ok(renderer) => renderer,
+//!     Err(RenderError::NoAdapter(why)) => {
+//!         eprintln!("SKIPPED: no wgpu adapter ({why})");
+//!         return Ok(());
+//!     }
+//!     Err(e) => return Err(e.into()),
+//! };
+//! let image = snapshot.render(&mut renderer, View::Top, (320, 180), &Style::default())?;
+//! assert_eq!(image.dimensions(), (320, 180));
+//! # Ok::<(), figures::FigureError>(())
+//! ```
+//!
+//! # Limitations
+//! - The world's meshes are read back from its OBJ export
+//!   ([`world::World::write_obj`]), the one triangulation of its parts, at
+//!   the export's precision (1 µm); the world crate has no mesh API yet.
+//! - Outlines are per part, each part's convex hull seen from above (round
+//!   parts as 24-gons); a wall polyline is its segments' rectangles, and a
+//!   part lying wholly within another of the same obstacle is not drawn.
+//! - The map is drawn in its odometry frame and the world's truth in the
+//!   world frame: with odometry noise the two drift apart in the figures,
+//!   as they do in the map.
+//! - A cell beams only passed over (never a return) is "seen, not
+//!   classified", not unknown: the scanner looked through it.
+
+mod cells;
+mod error;
+mod obstacles;
+mod scans;
+mod snapshot;
+
+pub use cells::{render_cell, render_class, render_grid};
+pub use error::FigureError;
+pub use obstacles::{convex_hull, obstacle_meshes, obstacle_outlines, plan_hull};
+pub use scans::{scan_plot, scan_points_world};
+pub use snapshot::{Snapshot, View, figure_path, robot};

@@ -1,0 +1,222 @@
+//! One moment of a run — map, robot, last scan, world — and its three figures.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use render::{Footprint, Pose, Renderer, RgbaImage, Robot, ScanPlot, Scene3d, Style, TopScene};
+use scan::{Mount, Pose2, Scan};
+use scenario::{Outcome, RobotSpec, Scenario};
+use world::World;
+
+use crate::FigureError;
+use crate::cells::render_grid;
+use crate::obstacles::{obstacle_meshes, obstacle_outlines};
+use crate::scans::{scan_plot, scan_points_world};
+
+/// What a figure shows: the map at one moment, the robot that made it, the
+/// last scan, and (from a simulation) the world's true obstacles.
+///
+/// Everything is in the map's frame, the odometry frame the mapper was fed:
+/// the robot stands at its odometry pose and the scan points are placed
+/// from the scan's own motion. The world's obstacles are where they truly
+/// are, so with odometry noise on, the map and the truth part company.
+#[derive(Clone, Copy, Debug)]
+pub struct Snapshot<'a> {
+    /// What the figures are of (a scenario's or a recording's name), for the titles.
+    pub label: &'a str,
+    /// The map.
+    pub grid: &'a map::Grid,
+    /// The scanner's mount (places the scan's returns in the world).
+    pub mount: Mount,
+    /// The last scan integrated into the map.
+    pub scan: &'a Scan,
+    /// The robot: its pose in the map frame and its footprint.
+    pub robot: Robot,
+    /// The robot's height, metres (the box the 3D view draws).
+    pub robot_height_m: f64,
+    /// The world, when the map was made in one: true obstacle outlines in
+    /// the top view, translucent obstacles in the 3D view.
+    pub world: Option<&'a World>,
+}
+
+impl<'a> Snapshot<'a> {
+    /// The end of a scenario run: its map, last scan and world, the robot
+    /// of the scenario at the last scan's odometry pose.
+    pub fn of_run(scenario: &'a Scenario, outcome: &'a Outcome) -> Snapshot<'a> {
+        let scan = &outcome.last_scan;
+        Snapshot {
+            label: &scenario.name,
+            grid: outcome.mapper.grid(),
+            mount: scenario.mount,
+            scan,
+            robot: robot(&scenario.robot, &scan.motion.end.pose),
+            robot_height_m: scenario.robot.height_m,
+            world: Some(&outcome.world),
+        }
+    }
+
+    /// The time of the snapshot: the end of its last scan, seconds.
+    pub fn t_s(&self) -> f64 {
+        self.scan.motion.end.t_s
+    }
+
+    /// The top view: the map window with the robot at its centre, the
+    /// last scan's returns and, with a world, the true obstacles' outlines.
+    pub fn top_scene(&self) -> TopScene {
+        let grid = render_grid(self.grid);
+        let outlines = self
+            .world
+            .map(|w| obstacle_outlines(w, grid.bounds()))
+            .unwrap_or_default();
+        TopScene {
+            outlines,
+            scan_points_xy: self.scan_points().iter().map(|p| [p[0], p[1]]).collect(),
+            title: Some(format!("{} — map at {:.1} s", self.label, self.t_s())),
+            grid,
+            robot: self.robot,
+        }
+    }
+
+    /// The 3D view: the map's columns, the last scan's returns, the robot,
+    /// and, with a world, its obstacles; the renderer's default camera
+    /// behind and above the robot.
+    pub fn scene_3d(&self) -> Result<Scene3d, FigureError> {
+        let obstacles = match self.world {
+            Some(w) => obstacle_meshes(w)?,
+            None => Vec::new(),
+        };
+        Ok(Scene3d {
+            grid: render_grid(self.grid),
+            robot: self.robot,
+            robot_height_m: self.robot_height_m,
+            scan_points: self.scan_points(),
+            obstacles,
+            camera: None,
+            title: Some(format!("{} — 3D map at {:.1} s", self.label, self.t_s())),
+        })
+    }
+
+    /// The last scan in its own plane.
+    pub fn scan_plot(&self) -> ScanPlot {
+        let s = self.scan;
+        let title = format!(
+            "{} — scan {} at {:.2} s: {} {}, {:.0}° down at {:.2} m",
+            self.label,
+            s.index,
+            s.t_s,
+            s.variant,
+            s.units,
+            self.mount.tilt_deg(),
+            self.mount.height_m
+        );
+        scan_plot(s, Some(title))
+    }
+
+    fn scan_points(&self) -> Vec<[f64; 3]> {
+        scan_points_world(self.scan, &self.mount)
+    }
+
+    /// Renders one view.
+    pub fn render(
+        &self,
+        renderer: &mut Renderer,
+        view: View,
+        size: (u32, u32),
+        style: &Style,
+    ) -> Result<RgbaImage, FigureError> {
+        Ok(match view {
+            View::Top => renderer.top(&self.top_scene(), size, style)?,
+            View::ThreeD => renderer.view_3d(&self.scene_3d()?, size, style)?,
+            View::Scan => renderer.scan(&self.scan_plot(), size, style)?,
+        })
+    }
+
+    /// Renders the three views into `dir` (created if missing) as
+    /// [`figure_path`]`(dir, stem, view)` and returns the paths written.
+    pub fn write_figures(
+        &self,
+        renderer: &mut Renderer,
+        dir: &Path,
+        stem: &str,
+        size: (u32, u32),
+        style: &Style,
+    ) -> Result<Vec<PathBuf>, FigureError> {
+        std::fs::create_dir_all(dir).map_err(|source| FigureError::CreateDir {
+            path: dir.to_owned(),
+            source,
+        })?;
+        View::ALL
+            .iter()
+            .map(|&view| {
+                let path = figure_path(dir, stem, view);
+                render::save_png(&self.render(renderer, view, size, style)?, &path)?;
+                Ok(path)
+            })
+            .collect()
+    }
+}
+
+/// The renderer's robot for a scenario's robot at a pose.
+pub fn robot(spec: &RobotSpec, pose: &Pose2) -> Robot {
+    Robot {
+        pose: Pose {
+            x_m: pose.x,
+            y_m: pose.y,
+            yaw_rad: pose.yaw,
+        },
+        footprint: Footprint {
+            length_m: spec.length_m,
+            width_m: spec.width_m,
+            offset_m: spec.footprint_offset_m,
+        },
+    }
+}
+
+/// Where [`Snapshot::write_figures`] writes a view: `dir/<stem>-<view>.png`
+/// (`top`, `3d`, `scan`).
+pub fn figure_path(dir: &Path, stem: &str, view: View) -> PathBuf {
+    dir.join(format!("{stem}-{view}.png"))
+}
+
+/// One of the three figures.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum View {
+    /// The map from above.
+    Top,
+    /// The 2.5D map in perspective.
+    ThreeD,
+    /// The last scan in its own plane.
+    Scan,
+}
+
+impl View {
+    /// Every view, in the order figures are written.
+    pub const ALL: [View; 3] = [View::Top, View::ThreeD, View::Scan];
+
+    /// The view's name on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Top => "top",
+            View::ThreeD => "3d",
+            View::Scan => "scan",
+        }
+    }
+}
+
+impl fmt::Display for View {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for View {
+    type Err = FigureError;
+
+    fn from_str(s: &str) -> Result<View, FigureError> {
+        View::ALL
+            .into_iter()
+            .find(|v| v.name() == s)
+            .ok_or_else(|| FigureError::UnknownView(s.to_owned()))
+    }
+}
