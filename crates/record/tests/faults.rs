@@ -77,13 +77,17 @@ fn a_recording_cut_at_60_percent_replays_its_first_scans_and_says_where_it_was_c
 #[test]
 fn every_prefix_of_a_recording_replays_a_prefix_of_its_scans_or_is_refused_cleanly() {
     let path = scratch("prefixes");
-    // One map frame only: the file stays small enough to cut it every 337 bytes.
+    // A small map (2 m, 40 × 40 cells) at 4 Hz: the file holds map chunks
+    // and scan chunks and stays small enough to cut it every 337 bytes.
     let options = RecordOptions {
         flush_period_s: 0.1,
-        map_period_s: 100.0,
         ..RecordOptions::default()
     };
-    let (recorded, _) = record_drive(&path, 24, options);
+    let config = map::MapConfig {
+        size_m: 2.0,
+        ..map::MapConfig::default()
+    };
+    let (recorded, _) = common::record_drive_mapped(&path, 12, options, config);
     let bytes = std::fs::read(&path).unwrap();
     let part = scratch("prefix-part");
     let mut replayed_some = 0;

@@ -92,8 +92,18 @@ pub fn info() -> RunInfo {
 /// Records `n` scans of the drive (mapping them, with the map in the
 /// frames) and returns the scans and the totals.
 pub fn record_drive(path: &Path, n: u64, options: RecordOptions) -> (Vec<Scan>, RecordTotals) {
+    record_drive_mapped(path, n, options, MapConfig::default())
+}
+
+/// [`record_drive`] with a map of this configuration.
+pub fn record_drive_mapped(
+    path: &Path,
+    n: u64,
+    options: RecordOptions,
+    config: MapConfig,
+) -> (Vec<Scan>, RecordTotals) {
     let scene = Scene::hallway_with_table();
-    let mut mapper = Mapper::new(MapConfig::default(), mount()).unwrap();
+    let mut mapper = Mapper::new(config, mount()).unwrap();
     let mut recorder = Recorder::create(path, &info(), options).unwrap();
     let mut scans = Vec::new();
     for i in 0..n {
