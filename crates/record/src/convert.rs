@@ -72,8 +72,8 @@ pub fn bearing_rad(alpha_rad: f64) -> f64 {
 }
 
 /// What a LaserScan range holds for a reading: the range, `+inf` for no
-/// echo (REP 117's "nothing within range", which Foxglove draws as no
-/// point), NaN for dazzled and invalid values (not a measurement).
+/// echo (REP 117's "nothing within range": no finite point to draw), NaN
+/// for dazzled and invalid values (REP 117's erroneous measurement).
 pub fn laser_range(reading: Reading) -> f64 {
     match reading {
         Reading::Range(r) => r,

@@ -75,8 +75,9 @@
 //! −90° for the 180° field and −50° for the 100° field.
 //!
 //! **No return.** A beam without echo is `+inf` in `/scan` (REP 117's
-//! "nothing within range"; Foxglove draws no point for it); a dazzled or
-//! invalid value is NaN. `/lms200/scan` keeps the device's status word.
+//! "nothing within range": it has no finite position, so no point is
+//! drawn, and it stays apart from the errors); a dazzled or invalid value
+//! is NaN (REP 117's erroneous measurement). `/lms200/scan` keeps the device's status word.
 //! The LMS 200 sends no intensities: `intensities` is empty.
 //!
 //! **Metadata.** At the start of the file, before any message, the
