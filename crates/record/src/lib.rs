@@ -150,7 +150,9 @@
 //! dropped: the call waits until the writer has room. Every
 //! [`RecordOptions::flush_period_s`] of recorded time the current chunk is
 //! closed and flushed, so a program killed mid-run loses at most about
-//! that much. Output is deterministic: the same run gives the same bytes.
+//! that much. Output is deterministic: the same run gives the same bytes,
+//! unless map frames were dropped (which depends on how fast the disk and
+//! the writer thread were).
 //!
 //! # Faults
 //!
