@@ -123,10 +123,11 @@ mod tests {
     #[test]
     fn a_segment_visits_the_cells_it_crosses() {
         let mut cells = Vec::new();
-        for_each_cell_on_segment([0.05, 0.05], [0.35, 0.15], 0.1, |c| cells.push(c));
+        // y = 0.05 + (x − 0.05)·0.13/0.3 meets y = 0.1 at x = 0.165 and x = 0.2 at y = 0.115.
+        for_each_cell_on_segment([0.05, 0.05], [0.35, 0.18], 0.1, |c| cells.push(c));
         assert_eq!(cells, [(0, 0), (1, 0), (1, 1), (2, 1), (3, 1)]);
         let mut back = Vec::new();
-        for_each_cell_on_segment([0.35, 0.15], [0.05, 0.05], 0.1, |c| back.push(c));
+        for_each_cell_on_segment([0.35, 0.18], [0.05, 0.05], 0.1, |c| back.push(c));
         assert_eq!(back.first(), Some(&(3, 1)));
         assert_eq!(back.last(), Some(&(0, 0)));
     }

@@ -42,8 +42,8 @@ pub use expect::status_meets;
 pub use judge::{Judge, JudgeConfig, ObstacleVerdict, Status};
 pub use report::{MountReport, ObstacleReport, Report, ScenarioReport};
 pub use runner::{
-    NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive, elevation_rmse,
-    laser_config, load_world, map_config, run, sim_source,
+    JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive,
+    elevation_rmse, laser_config, load_world, map_config, run, run_with, sim_source,
 };
 pub use spec::{
     Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation, PathSpec,

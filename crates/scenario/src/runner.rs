@@ -36,6 +36,9 @@ pub enum RunError {
         #[source]
         source: map::MapConfigError,
     },
+    /// The scan source failed (a recording that cannot be read on).
+    #[error("the scan source failed: {0}")]
+    Source(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// An expectation names an obstacle the world does not have.
     #[error("{at}: the world `{world}` has no obstacle `{id}`")]
     UnknownObstacle {
@@ -60,8 +63,8 @@ pub struct RunState<'a> {
     pub mapper: &'a Mapper,
     /// The world at the scan's time.
     pub world: &'a World,
-    /// The simulated device (for sensor poses).
-    pub laser: &'a sim::Lms200Sim,
+    /// The scanner's mount (sensor poses are the vehicle's pose with it).
+    pub mount: &'a scan::Mount,
     /// Seconds simulated so far.
     pub t_s: f64,
     /// How far through the run, 0..1.
@@ -102,8 +105,46 @@ pub struct Outcome {
     pub last_scan: Scan,
     /// The vehicle's true pose at the end.
     pub true_pose: Pose2,
-    /// The simulated device.
-    pub laser: sim::Lms200Sim,
+    /// The scanner's mount.
+    pub mount: scan::Mount,
+}
+
+/// Where a judged run's scans come from: a stream of scans with ground
+/// truth per beam, the world they were taken in (at the time of the last
+/// scan), and the vehicle's true motion. The simulator is one; a recording
+/// of a simulated run, replayed over its rebuilt world, is another.
+pub trait JudgedSource {
+    /// Fills `scan` with the next scan; `Ok(false)` at the end.
+    fn next_scan(&mut self, scan: &mut Scan) -> Result<bool, RunError>;
+    /// The world, with its moving obstacles where they were at the last scan.
+    fn world(&self) -> &World;
+    /// Where the vehicle truly was at `t_s`.
+    fn true_pose_at(&self, t_s: f64) -> Pose2;
+    /// When the stream ends (for progress), seconds.
+    fn end_s(&self) -> f64;
+    /// The world, taken back at the end.
+    fn into_world(self) -> World;
+}
+
+impl JudgedSource for SimSource<World> {
+    fn next_scan(&mut self, scan: &mut Scan) -> Result<bool, RunError> {
+        match ScanSource::next_scan(self, scan) {
+            Ok(more) => Ok(more),
+            Err(never) => match never {},
+        }
+    }
+    fn world(&self) -> &World {
+        self.caster()
+    }
+    fn true_pose_at(&self, t_s: f64) -> Pose2 {
+        SimSource::true_pose_at(self, t_s)
+    }
+    fn end_s(&self) -> f64 {
+        SimSource::end_s(self)
+    }
+    fn into_world(self) -> World {
+        self.into_caster()
+    }
 }
 
 /// Loads the world a scenario names.
@@ -188,9 +229,22 @@ fn check_ids(scenario: &Scenario, world: &World) -> Result<(), RunError> {
 /// Runs a scenario to its end (or `options.until_s`), telling `observer`
 /// after each scan.
 pub fn run(scenario: &Scenario, options: RunOptions, observer: &mut dyn Observer) -> Result<Outcome, RunError> {
-    let mut world = load_world(scenario)?;
+    let world = load_world(scenario)?;
     check_ids(scenario, &world)?;
-    world.set_time(0.0);
+    let source = sim_source(scenario, world)?;
+    run_with(scenario, source, options, observer)
+}
+
+/// Maps and judges the scans of `source` as the scenario says: the loop of
+/// [`run`], for any [`JudgedSource`] (a replayed recording gives the same
+/// verdicts as the live run it recorded).
+pub fn run_with<S: JudgedSource>(
+    scenario: &Scenario,
+    mut source: S,
+    options: RunOptions,
+    observer: &mut dyn Observer,
+) -> Result<Outcome, RunError> {
+    check_ids(scenario, source.world())?;
     let judge_config = JudgeConfig {
         resolution_m: scenario.map.resolution_m,
         robot: scenario.robot,
@@ -198,35 +252,30 @@ pub fn run(scenario: &Scenario, options: RunOptions, observer: &mut dyn Observer
         min_swept_share: scenario.judge.min_swept_share,
         grace_s: scenario.judge.grace_s,
     };
-    let mut judge = Judge::new(&world, judge_config);
+    let mut judge = Judge::new(source.world(), judge_config);
     let mut mapper = Mapper::new(map_config(scenario), scenario.mount).map_err(|source| RunError::Map {
         at: scenario.locate((1, 1)),
         source,
     })?;
-    let mut source = sim_source(scenario, world)?;
+    let sensor_to_vehicle = scenario.mount.sensor_to_vehicle();
     let end_s = options.until_s.map_or(source.end_s(), |u| u.min(source.end_s()));
     let max_range = scenario.units.max_range_m();
     let mut scan = Scan::with_variant(scenario.variant, scenario.units);
     let mut next_evaluation = 0.0;
     let mut t_s = 0.0;
     let mut scans = 0u64;
-    loop {
-        let has_scan = match source.next_scan(&mut scan) {
-            Ok(more) => more,
-            Err(never) => match never {},
-        };
-        if !has_scan {
-            break;
-        }
+    while source.next_scan(&mut scan)? {
         scans += 1;
         mapper.integrate(&scan);
         t_s = scan.motion.end.t_s;
-        let laser = source.laser();
-        let drive = source.drive();
-        judge.observe(&scan, |t| laser.sensor_pose(&drive.pose_at(t)), max_range);
+        judge.observe(
+            &scan,
+            |t| source.true_pose_at(t).to_isometry3() * sensor_to_vehicle,
+            max_range,
+        );
         let true_pose = source.true_pose_at(t_s);
         if t_s >= next_evaluation {
-            judge.evaluate(mapper.grid(), source.caster(), &true_pose, t_s);
+            judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
             next_evaluation = t_s + scenario.judge.evaluate_period_s;
         }
         observer.scan(&RunState {
@@ -234,8 +283,8 @@ pub fn run(scenario: &Scenario, options: RunOptions, observer: &mut dyn Observer
             scan: &scan,
             true_pose,
             mapper: &mapper,
-            world: source.caster(),
-            laser: source.laser(),
+            world: source.world(),
+            mount: &scenario.mount,
             t_s,
             progress: (t_s / end_s.max(1e-9)).min(1.0),
         });
@@ -244,17 +293,16 @@ pub fn run(scenario: &Scenario, options: RunOptions, observer: &mut dyn Observer
         }
     }
     let true_pose = source.true_pose_at(t_s);
-    judge.evaluate(mapper.grid(), source.caster(), &true_pose, t_s);
-    let report = build_report(scenario, &judge, &mapper, source.caster(), t_s, scans);
+    judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
+    let report = build_report(scenario, &judge, &mapper, source.world(), t_s, scans);
     observer.finish(&report);
-    let laser = source.laser().clone();
     Ok(Outcome {
         report,
         mapper,
-        world: source.into_caster(),
+        world: source.into_world(),
         last_scan: scan,
         true_pose,
-        laser,
+        mount: scenario.mount,
     })
 }
 

@@ -73,6 +73,9 @@ pub struct Expectations {
     pub max_false_positive_fraction: f64,
     /// The most false-positive cells tolerated, as a count (if given).
     pub max_false_positive_cells: Option<u64>,
+    /// Every obstacle expected detected must be detected at least the
+    /// robot's stopping distance away (reaction plus braking at its speed).
+    pub stop_in_time: bool,
 }
 
 /// The robot that carries the scanner.
@@ -88,6 +91,18 @@ pub struct RobotSpec {
     pub height_m: f64,
     /// The highest step it drives over.
     pub step_height_m: f64,
+    /// How long it takes to start braking once an obstacle is in the map.
+    pub reaction_time_s: f64,
+    /// Its braking deceleration.
+    pub braking_mps2: f64,
+}
+
+impl RobotSpec {
+    /// How far the robot travels from the moment an obstacle is mapped until
+    /// it stands, at `speed_mps`: reaction plus braking, `v·t + v²/(2a)`.
+    pub fn stopping_distance_m(&self, speed_mps: f64) -> f64 {
+        speed_mps * self.reaction_time_s + speed_mps * speed_mps / (2.0 * self.braking_mps2)
+    }
 }
 
 /// The vehicle's path.
@@ -332,6 +347,8 @@ fn read_robot(top: &Table) -> Option<RobotSpec> {
             footprint_offset_m: 0.0,
             height_m: 1.2,
             step_height_m: 0.03,
+            reaction_time_s: 0.5,
+            braking_mps2: 0.5,
         });
     };
     let robot = RobotSpec {
@@ -340,6 +357,8 @@ fn read_robot(top: &Table) -> Option<RobotSpec> {
         footprint_offset_m: t.f64_or("footprint_offset_m", 0.0, Check::range(-5.0, 5.0)),
         height_m: t.f64_or("height_m", 1.2, Check::positive_at_most(5.0)),
         step_height_m: t.f64_or("step_height_m", 0.03, Check::range(0.0, 1.0)),
+        reaction_time_s: t.f64_or("reaction_time_s", 0.5, Check::range(0.0, 10.0)),
+        braking_mps2: t.f64_or("braking_mps2", 0.5, Check::positive_at_most(20.0)),
     };
     t.finish();
     if robot.step_height_m >= robot.height_m {
@@ -454,11 +473,13 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
             others_min_warning_m: None,
             max_false_positive_fraction: 0.02,
             max_false_positive_cells: None,
+            stop_in_time: false,
         });
     };
     let others = Expected::from_name(t.choice_or("others", &Expected::NAMES, "any"));
     let others_min_warning_m = t.opt_f64("others_min_warning_m", Check::NON_NEGATIVE);
     let max_false_positive_fraction = t.f64_or("max_false_positive_fraction", 0.02, Check::range(0.0, 1.0));
+    let stop_in_time = t.bool_or("stop_in_time", false);
     let max_false_positive_cells = t
         .get("max_false_positive_cells")
         .and_then(|v| v.i64(0, i64::MAX))
@@ -495,5 +516,6 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
         others_min_warning_m,
         max_false_positive_fraction,
         max_false_positive_cells,
+        stop_in_time,
     })
 }

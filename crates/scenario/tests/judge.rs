@@ -1,0 +1,215 @@
+//! The judge on synthetic maps: a world with one box worked out by hand, and
+//! maps that mark exactly the cells a test chooses.
+
+use std::collections::HashSet;
+use std::path::Path;
+
+use scan::Pose2;
+use scenario::cells::{Cell, cell_of};
+use scenario::judge::{MapView, hazard_cells};
+use scenario::{Judge, JudgeConfig, RobotSpec, Status};
+use world::World;
+
+const RES: f64 = 0.1;
+
+/// A 1 m × 1 m × 0.5 m box centred on (5, 0): with 0.1 m cells its hazard
+/// footprint is the 10 × 10 cells x 45..=54, y −5..=4.
+fn world() -> World {
+    let text = r#"
+name = "judge test"
+[floor]
+bounds = { min = [-5, -5], max = [15, 5] }
+
+[[obstacle]]
+id = "crate"
+kind = "box"
+at = [5.0, 0.0]
+size_m = [1.0, 1.0, 0.5]
+"#;
+    World::parse(text, Path::new("judge.toml")).unwrap()
+}
+
+fn robot() -> RobotSpec {
+    RobotSpec {
+        length_m: 0.6,
+        width_m: 0.5,
+        footprint_offset_m: 0.0,
+        height_m: 1.2,
+        step_height_m: 0.03,
+        reaction_time_s: 0.5,
+        braking_mps2: 0.5,
+    }
+}
+
+fn config() -> JudgeConfig {
+    JudgeConfig {
+        resolution_m: RES,
+        robot: robot(),
+        detect_fraction: 0.5,
+        min_swept_share: 0.25,
+        grace_s: 1.0,
+    }
+}
+
+/// A map that knows and marks exactly the cells it is given.
+#[derive(Default)]
+struct FakeMap {
+    known: HashSet<Cell>,
+    lethal: HashSet<Cell>,
+    seen_s: f64,
+}
+
+impl FakeMap {
+    fn mark(&mut self, cells: impl IntoIterator<Item = Cell>) {
+        for c in cells {
+            self.known.insert(c);
+            self.lethal.insert(c);
+        }
+    }
+}
+
+impl MapView for FakeMap {
+    fn is_lethal(&self, c: Cell) -> bool {
+        self.lethal.contains(&c)
+    }
+    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool, f64)) {
+        for &c in &self.known {
+            f(c, self.lethal.contains(&c), self.seen_s);
+        }
+    }
+}
+
+fn crate_cells() -> Vec<Cell> {
+    (45..=54).flat_map(|x| (-5..=4).map(move |y| (x, y))).collect()
+}
+
+/// Sweeps the whole box: beams in plan from the robot across it.
+fn sweep_all(judge: &mut Judge) {
+    for y in -5..=4 {
+        let y = (y as f64 + 0.5) * RES;
+        judge.sweep([0.0, y], [6.0, y]);
+    }
+}
+
+#[test]
+fn the_hazard_footprint_of_a_box_is_the_cells_under_it() {
+    let w = world();
+    let mut cells = hazard_cells(&w, 0, &config());
+    cells.sort();
+    let mut expected = crate_cells();
+    expected.sort();
+    assert_eq!(cells, expected);
+    // A robot that steps over half a metre has nothing in its way.
+    let mut tall_step = config();
+    tall_step.robot.step_height_m = 0.6;
+    assert!(hazard_cells(&w, 0, &tall_step).is_empty());
+}
+
+#[test]
+fn a_box_half_marked_is_detected_and_a_third_marked_is_missed() {
+    let w = world();
+    let robot_at = Pose2::new(2.0, 0.0, 0.0);
+    // Half the box's columns lethal (x 45..=49): exactly the threshold.
+    let mut half = FakeMap::default();
+    half.mark(crate_cells().into_iter().filter(|c| c.0 <= 48));
+    let mut judge = Judge::new(&w, config());
+    sweep_all(&mut judge);
+    judge.record_echo(0);
+    judge.evaluate(&half, &w, &robot_at, 1.0);
+    let v = &judge.verdicts(&w)[0];
+    // Columns 45..=48 lethal, and with the one-cell tolerance column 49 counts too: 50 of 100.
+    assert_eq!(v.status, Status::Detected);
+    assert_eq!(v.first_detected_s, Some(1.0));
+    // The robot's front is at x = 2.3; the box's near cells' centres are at
+    // 4.55, less half a cell: 2.2 m.
+    assert!((v.warning_distance_m.unwrap() - 2.2).abs() < 1e-9, "{:?}", v.warning_distance_m);
+
+    let mut third = FakeMap::default();
+    third.mark(crate_cells().into_iter().filter(|c| c.0 <= 46));
+    let mut judge = Judge::new(&w, config());
+    sweep_all(&mut judge);
+    judge.record_echo(0);
+    judge.evaluate(&third, &w, &robot_at, 1.0);
+    let v = &judge.verdicts(&w)[0];
+    // 45, 46 and (tolerance) 47: 30 of 100.
+    assert_eq!(v.status, Status::Missed);
+    assert!((v.best_lethal_fraction - 0.3).abs() < 1e-9);
+}
+
+#[test]
+fn an_obstacle_no_beam_returned_from_is_unobservable_and_one_never_swept_is_not_judged() {
+    let w = world();
+    let mut judge = Judge::new(&w, config());
+    judge.evaluate(&FakeMap::default(), &w, &Pose2::default(), 1.0);
+    assert_eq!(judge.verdicts(&w)[0].status, Status::Unobservable);
+    // Marked but never swept: nothing to judge it on, so not detected.
+    let mut map = FakeMap::default();
+    map.mark(crate_cells());
+    judge.record_echo(0);
+    judge.evaluate(&map, &w, &Pose2::default(), 2.0);
+    assert_eq!(judge.verdicts(&w)[0].status, Status::Missed);
+}
+
+#[test]
+fn an_obstacle_seen_only_at_contact_is_detected_with_no_warning() {
+    let w = world();
+    let mut judge = Judge::new(&w, config());
+    sweep_all(&mut judge);
+    judge.record_echo(0);
+    // Unmarked while the robot approaches...
+    for (t, x) in [(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)] {
+        judge.evaluate(&FakeMap::default(), &w, &Pose2::new(x, 0.0, 0.0), t);
+    }
+    // ...marked only once its front touches the box (front at 4.5).
+    let mut map = FakeMap::default();
+    map.mark(crate_cells());
+    judge.evaluate(&map, &w, &Pose2::new(4.2, 0.0, 0.0), 3.0);
+    let v = &judge.verdicts(&w)[0];
+    assert_eq!(v.status, Status::Detected);
+    assert_eq!(v.first_detected_s, Some(3.0));
+    assert_eq!(v.warning_distance_m, Some(0.0));
+}
+
+#[test]
+fn a_few_lucky_cells_seen_first_do_not_count_for_the_whole() {
+    let w = world();
+    let mut judge = Judge::new(&w, config());
+    // First only the box's corner is swept, and it is marked (a table's leg).
+    judge.sweep([0.0, -0.45], [4.55, -0.45]);
+    judge.record_echo(0);
+    let mut corner = FakeMap::default();
+    corner.mark([(45, -5)]);
+    judge.evaluate(&corner, &w, &Pose2::default(), 1.0);
+    // Then beams pass over the rest of it and find nothing there.
+    sweep_all(&mut judge);
+    judge.evaluate(&corner, &w, &Pose2::default(), 2.0);
+    let v = &judge.verdicts(&w)[0];
+    assert_eq!(v.status, Status::Missed, "{v:?}");
+}
+
+#[test]
+fn a_lethal_cell_away_from_every_hazard_is_a_false_positive_and_one_beside_it_is_not() {
+    let w = world();
+    let mut judge = Judge::new(&w, config());
+    let mut map = FakeMap {
+        seen_s: 1.0,
+        ..FakeMap::default()
+    };
+    let far = cell_of(2.0, 2.0, RES);
+    let beside = (55, 0); // one cell past the box's last column
+    map.mark([far, beside]);
+    map.known.insert(cell_of(1.0, 1.0, RES));
+    judge.evaluate(&map, &w, &Pose2::default(), 1.0);
+    assert_eq!(judge.false_positive_cells(), 1);
+    assert_eq!(judge.observed_cells(), 3);
+    let sample = judge.false_positive_sample();
+    assert_eq!(sample.len(), 1);
+    assert!((sample[0][0] - 2.05).abs() < 1e-9 && (sample[0][1] - 2.05).abs() < 1e-9);
+    // A lethal cell no beam has reached for longer than the grace period is
+    // stale memory, not a fresh mistake.
+    let mut stale = FakeMap::default();
+    stale.mark([cell_of(-2.0, -2.0, RES)]);
+    stale.seen_s = -5.0;
+    judge.evaluate(&stale, &w, &Pose2::default(), 1.2);
+    assert_eq!(judge.false_positive_cells(), 1);
+}

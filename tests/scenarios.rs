@@ -1,0 +1,76 @@
+//! The bundled scenarios as regression suites: each tilted mount catches
+//! every obstacle below the sensor in time, and its horizontal baseline
+//! misses what the seed paper says a horizontal scanner misses.
+
+use std::path::Path;
+
+use scenario::{NoObserver, RunOptions, Scenario, ScenarioReport, run};
+
+fn report(name: &str) -> ScenarioReport {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(format!("{name}.toml"));
+    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let outcome = run(&scenario, RunOptions::default(), &mut NoObserver).unwrap_or_else(|e| panic!("{e}"));
+    let report = outcome.report;
+    assert!(report.passed, "{}", report.table());
+    report
+}
+
+fn status<'a>(report: &'a ScenarioReport, id: &str) -> &'a str {
+    report
+        .obstacles
+        .iter()
+        .find(|o| o.id == id)
+        .map_or_else(|| panic!("{id} not in {}", report.name), |o| o.status.as_str())
+}
+
+fn warning(report: &ScenarioReport, id: &str) -> f64 {
+    report
+        .obstacles
+        .iter()
+        .find(|o| o.id == id)
+        .and_then(|o| o.warning_distance_m)
+        .unwrap_or_else(|| panic!("{id} has no warning distance in {}", report.name))
+}
+
+/// The tilted and the horizontal run of one world, and the obstacles the
+/// tilted one catches in time that the horizontal one does not.
+fn compare(world: &str, caught_only_tilted: &[&str]) {
+    let tilted = report(world);
+    let flat = report(&format!("{world}_horizontal"));
+    for id in caught_only_tilted {
+        assert_eq!(status(&tilted, id), "detected", "{id}\n{}", tilted.table());
+        assert!(warning(&tilted, id) >= 1.0, "{id}\n{}", tilted.table());
+        assert_ne!(status(&flat, id), "detected", "{id}\n{}", flat.table());
+    }
+    for r in [&tilted, &flat] {
+        assert!(r.false_positive_fraction < 0.02, "{}", r.table());
+        assert!(r.observed_cells > 0);
+    }
+}
+
+#[test]
+fn nist_hallway_the_tilted_scanner_catches_the_fountain_and_the_bench_top() {
+    compare("nist_hallway", &["water_fountain", "lab_bench"]);
+    // The wall cabinet above the sensor is the paper's stated limit.
+    assert_eq!(status(&report("nist_hallway"), "wall_cabinet"), "unobservable");
+}
+
+#[test]
+fn hospital_ward_the_tilted_scanner_catches_iv_poles_carts_the_fountain_and_the_desk() {
+    compare(
+        "hospital_ward",
+        &["water_fountain", "iv_pole_1", "iv_pole_2", "cart_1", "cart_2", "cart_3", "desk"],
+    );
+}
+
+#[test]
+fn glass_bridge_the_tilted_scanner_sees_the_glass_the_horizontal_one_runs_under() {
+    compare("glass_bridge", &["glass_north", "glass_south"]);
+}
+
+#[test]
+fn stairwell_only_the_tilted_scanner_sees_the_floor_end() {
+    compare("stairwell", &["side_opening", "stairwell"]);
+    let flat = report("stairwell_horizontal");
+    assert_eq!(status(&flat, "stairwell"), "unobservable");
+}
