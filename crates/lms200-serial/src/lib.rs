@@ -45,7 +45,10 @@
 //! - The virtual device's pacing is as good as the operating system's
 //!   sleeps: bytes never arrive faster than the line rate (give or take
 //!   [`lms200::DeviceTiming::max_lag_s`]), but on a loaded machine they can
-//!   arrive later, and a late scan telegram can cost the next scan.
+//!   arrive later. A late telegram delays the next scan; only when the
+//!   device's thread falls behind by more than a whole telegram is a scan
+//!   dropped (the 500 kBd benchmark loses about 1 in 1000 on a busy 2-core
+//!   machine).
 //! - A host that cannot set its port's rate needs
 //!   [`VirtualOptions::check_host_rate`] off.
 //! - SICK's 16-bit checksum cannot see two flipped bits on one diagonal
