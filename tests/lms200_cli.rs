@@ -26,7 +26,14 @@ impl Served {
         std::fs::create_dir_all(&dir).unwrap();
         let link = dir.join("lms");
         let mut child = Command::new(BIN)
-            .args(["lms200", "serve", "--seed", &SEED.to_string(), "--link"])
+            .args([
+                "lms200",
+                "serve",
+                "--room",
+                "--seed",
+                &SEED.to_string(),
+                "--link",
+            ])
             .arg(&link)
             .args(extra)
             .stdout(Stdio::piped())

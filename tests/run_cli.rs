@@ -15,7 +15,11 @@ fn a_passing_scenario_prints_its_table_and_writes_the_report() {
         .args(["run", "tests/data/short_hallway.toml", "--json", "-"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let table = String::from_utf8_lossy(&out.stderr);
     assert!(table.contains("wastebasket"), "{table}");
     assert!(table.contains("verdict: PASS"), "{table}");
@@ -37,11 +41,13 @@ fn a_passing_scenario_prints_its_table_and_writes_the_report() {
         .unwrap();
     assert_eq!(basket["kind"], "wastebasket");
     assert_eq!(basket["status"], "detected");
-    // The scan line meets the basket's top 0.4 m up (1.1 − 0.4) / tan 12° =
-    // 3.29 m ahead of the sensor; with the footprint's front at the sensor,
-    // the basket (0.15 m radius) is caught about 3.1 m away.
+    // The scan plane runs through the basket (0.4 m high, 0.15 m radius)
+    // wherever it is between 0 and 0.4 m high: from the floor line
+    // 1.1 / tan 12° = 5.175 m ahead of the sensor back to 3.29 m. So the
+    // basket is first seen as its near side crosses the floor line, about
+    // 5 m ahead of the footprint's front (the sensor is on it).
     let warning = basket["warning_distance_m"].as_f64().unwrap();
-    assert!((2.5..3.4).contains(&warning), "{warning}");
+    assert!((4.3..5.2).contains(&warning), "{warning}");
     assert!(basket["first_detected_s"].as_f64().unwrap() > 0.0);
 }
 
@@ -61,10 +67,17 @@ fn a_bad_scenario_file_is_named_with_its_line_and_column() {
     let dir = std::env::temp_dir().join(format!("cowcatcher-run-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, "world = \"w.toml\"\n[mount]\ntilt_deg = 12\nheigth_m = 1\n").unwrap();
+    std::fs::write(
+        &bad,
+        "world = \"w.toml\"\n[mount]\ntilt_deg = 12\nheigth_m = 1\n",
+    )
+    .unwrap();
     let out = cowcatcher().arg("run").arg(&bad).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("bad.toml:4:1: unknown key `heigth_m`"), "{err}");
+    assert!(
+        err.contains("bad.toml:4:1: unknown key `heigth_m`"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }

@@ -14,6 +14,7 @@ use lms200_serial::{
     BaudChoice, DriverOptions, Lms200, RoomSource, StreamKind, VirtualLms200, VirtualOptions,
 };
 use scan::{Reading, Scan, ScanSource, Units, Variant};
+use scenario::{Scenario, ScenarioStream};
 use serde_json::json;
 
 /// The subcommands of `cowcatcher lms200`.
@@ -27,10 +28,11 @@ pub enum Command {
     /// rate and its scans at the mirror's rate. Set the host's port to the
     /// device's rate (or pass --ignore-host-rate).
     ///
-    /// Until the scenario runner is wired in, it serves a deterministic
-    /// synthetic room (walls around the sensor that drift slowly, a
-    /// doorway, now and then a dazzled beam); --scenario is accepted but
-    /// not used yet.
+    /// The scans come from the simulator driving a scenario (by default
+    /// the bundled NIST hallway): the robot drives the scenario's path and
+    /// then stands at its end, scanning, until the device is stopped. With
+    /// --room it serves a synthetic room instead (walls around the sensor
+    /// that drift slowly, a doorway, now and then a dazzled beam).
     Serve(ServeArgs),
     /// Read scans from an LMS 200 and print them.
     Dump(DumpArgs),
@@ -42,9 +44,13 @@ pub enum Command {
 /// Arguments of `cowcatcher lms200 serve`.
 #[derive(clap::Args)]
 pub struct ServeArgs {
-    /// The scenario to serve (not used yet: a synthetic room is served).
-    #[arg(long)]
+    /// The scenario whose simulated scans to serve (default: the bundled
+    /// scenarios/nist_hallway.toml).
+    #[arg(long, conflicts_with = "room")]
     pub scenario: Option<PathBuf>,
+    /// Serve a synthetic room instead of a simulated scenario.
+    #[arg(long)]
+    pub room: bool,
     /// Also make a symbolic link to the terminal at this path.
     #[arg(long)]
     pub link: Option<PathBuf>,
@@ -60,7 +66,7 @@ pub struct ServeArgs {
     /// Start streaming (mode 0x24), as a device a host left streaming.
     #[arg(long)]
     pub streaming: bool,
-    /// The synthetic room's seed.
+    /// The synthetic room's seed (with --room).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Understand the host at any port rate. By default a host whose port
@@ -127,6 +133,9 @@ pub struct StatusArgs {
 /// Runs `cowcatcher lms200 …`.
 pub fn run(command: Command) -> anyhow::Result<ExitCode> {
     match command {
+        Command::Serve(args) if args.room => {
+            serve_with(RoomSource::new(args.seed, args.variant, args.units), &args)
+        }
         Command::Serve(args) => {
             let source = serve_source(&args)?;
             serve_with(source, &args)
@@ -136,17 +145,16 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// The scans `serve` serves. This is where a scenario runner plugs in:
-/// anything that implements [`ConfigurableSource`] (and is `Send`) can be
-/// passed to [`serve_with`]. Until then, the synthetic room.
-pub fn serve_source(args: &ServeArgs) -> anyhow::Result<RoomSource> {
-    if let Some(scenario) = &args.scenario {
-        eprintln!(
-            "note: scenarios are not wired in yet; serving the synthetic room instead of {}",
-            scenario.display()
-        );
-    }
-    Ok(RoomSource::new(args.seed, args.variant, args.units))
+/// The scans `serve` serves: the simulator driving the scenario named by
+/// `--scenario`, or the bundled NIST hallway.
+pub fn serve_source(args: &ServeArgs) -> anyhow::Result<ScenarioStream> {
+    let path = args
+        .scenario
+        .clone()
+        .unwrap_or_else(|| super::run::bundled_scenarios_dir().join("nist_hallway.toml"));
+    let scenario = Scenario::load(&path)?;
+    eprintln!("serving the simulated scans of {}", path.display());
+    Ok(ScenarioStream::new(&scenario, args.variant, args.units)?)
 }
 
 /// Serves `source` on a new pseudo-terminal until interrupted.

@@ -96,8 +96,16 @@ pub fn for_each_cell_on_segment(a: [f64; 2], b: [f64; 2], res: f64, mut f: impl 
     let step = [d[0].signum() as i64, d[1].signum() as i64];
     let t_delta = [res / d[0].abs(), res / d[1].abs()];
     let boundary = |i: usize, ci: i64| {
-        let next = if d[i] > 0.0 { (ci + 1) as f64 * res } else { ci as f64 * res };
-        if d[i] == 0.0 { f64::INFINITY } else { (next - a[i]) / d[i] }
+        let next = if d[i] > 0.0 {
+            (ci + 1) as f64 * res
+        } else {
+            ci as f64 * res
+        };
+        if d[i] == 0.0 {
+            f64::INFINITY
+        } else {
+            (next - a[i]) / d[i]
+        }
     };
     let mut t_max = [boundary(0, c.0), boundary(1, c.1)];
     for _ in 0..100_000 {

@@ -16,13 +16,18 @@ pub fn status_meets(status: Status, expected: Expected) -> bool {
 }
 
 /// Fills the report's obstacles, failures and verdict.
-pub fn check_expectations(scenario: &Scenario, verdicts: &[ObstacleVerdict], report: &mut ScenarioReport) {
+pub fn check_expectations(
+    scenario: &Scenario,
+    verdicts: &[ObstacleVerdict],
+    report: &mut ScenarioReport,
+) {
     let expect = &scenario.expect;
     for v in verdicts {
         let listed = expect.obstacles.iter().find(|e| e.id == v.id);
-        let (expected, listed_warning) = listed.map_or((expect.others, expect.others_min_warning_m), |e| {
-            (e.status, e.min_warning_m)
-        });
+        let (expected, listed_warning) = listed
+            .map_or((expect.others, expect.others_min_warning_m), |e| {
+                (e.status, e.min_warning_m)
+            });
         let min_warning = required_warning(scenario, listed_warning);
         let mut ok = status_meets(v.status, expected);
         if !ok {
@@ -54,7 +59,11 @@ pub fn check_expectations(scenario: &Scenario, verdicts: &[ObstacleVerdict], rep
             first_detected_s: v.first_detected_s.map(round3),
             warning_distance_m: v.warning_distance_m.map(round3),
             expected: expected.name().to_string(),
-            min_warning_m: if expected == Expected::Detected { min_warning } else { None },
+            min_warning_m: if expected == Expected::Detected {
+                min_warning
+            } else {
+                None
+            },
             ok,
             hazard_cells: v.hazard_cells,
             swept_cells: v.swept_cells,

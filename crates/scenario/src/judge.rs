@@ -47,7 +47,8 @@ pub trait MapView {
 
 impl MapView for Grid {
     fn is_lethal(&self, c: Cell) -> bool {
-        self.get(CellIndex { x: c.0, y: c.1 }).is_some_and(|cell| cell.is_lethal())
+        self.get(CellIndex { x: c.0, y: c.1 })
+            .is_some_and(|cell| cell.is_lethal())
     }
 
     fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool, f64)) {
@@ -152,7 +153,9 @@ impl Track {
     /// for the whole), and the best share of the swept footprint marked.
     fn detection(&self, config: &JudgeConfig) -> (Option<Sample>, f64) {
         let max_swept = self.samples.iter().map(|s| s.swept).max().unwrap_or(0);
-        let needed = (config.min_swept_share * f64::from(max_swept)).ceil().max(1.0) as u32;
+        let needed = (config.min_swept_share * f64::from(max_swept))
+            .ceil()
+            .max(1.0) as u32;
         let fraction = |s: &Sample| f64::from(s.marked) / f64::from(s.swept.max(1));
         let eligible = || self.samples.iter().filter(move |s| s.swept >= needed);
         let first = eligible().find(|s| s.distance_m.is_some()).copied();
@@ -190,7 +193,10 @@ impl Judge {
         let res = config.resolution_m;
         let (lo, hi) = world.bounds_xy();
         let margin = 2.0;
-        let (lo, hi) = ([lo[0] - margin, lo[1] - margin], [hi[0] + margin, hi[1] + margin]);
+        let (lo, hi) = (
+            [lo[0] - margin, lo[1] - margin],
+            [hi[0] + margin, hi[1] + margin],
+        );
         let mut static_near_hazard = CellSet::covering(lo, hi, res);
         let mut tracks = Vec::new();
         let mut track_of = vec![None; world.obstacles().len()];
@@ -233,15 +239,19 @@ impl Judge {
     /// Takes in one scan: which obstacles returned echoes, and which cells
     /// the beams swept. `sensor_at(t)` gives the sensor's true pose in the
     /// world at a beam's time.
-    pub fn observe(&mut self, scan: &Scan, sensor_at: impl Fn(f64) -> Isometry3<f64>, max_range_m: f64) {
+    pub fn observe(
+        &mut self,
+        scan: &Scan,
+        sensor_at: impl Fn(f64) -> Isometry3<f64>,
+        max_range_m: f64,
+    ) {
         for (beam, truth) in scan.beams.iter().zip(scan.truth.iter()) {
             let range = match beam.reading {
                 Reading::Range(r) if r.is_finite() => r,
                 Reading::NoEcho => truth.range_m.unwrap_or(max_range_m).min(max_range_m),
                 _ => continue,
             };
-            if let (Reading::Range(_), HitTruth::Obstacle(o)) = (beam.reading, truth.hit)
-            {
+            if let (Reading::Range(_), HitTruth::Obstacle(o)) = (beam.reading, truth.hit) {
                 self.record_echo(o);
             }
             let sensor = sensor_at(beam.t_s);
@@ -260,7 +270,8 @@ impl Judge {
 
     /// Marks the cells under a beam's trace in plan as swept.
     pub fn sweep(&mut self, from: [f64; 2], to: [f64; 2]) {
-        self.swept.insert_segment(from, to, self.config.resolution_m);
+        self.swept
+            .insert_segment(from, to, self.config.resolution_m);
     }
 
     /// Compares the map with the truth at time `t_s`, the robot truly at
@@ -278,8 +289,9 @@ impl Judge {
                 continue;
             }
             let detects = marked > 0 && marked as f64 >= config.detect_fraction * swept as f64;
-            let distance_m = detects
-                .then(|| distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m));
+            let distance_m = detects.then(|| {
+                distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m)
+            });
             track.samples.push(Sample {
                 t_s,
                 swept: u32::try_from(swept).unwrap_or(u32::MAX),
@@ -382,7 +394,10 @@ impl Judge {
     /// The first false-positive cells found (at most 20), as world (x, y) of their centres.
     pub fn false_positive_sample(&self) -> Vec<[f64; 2]> {
         let res = self.config.resolution_m;
-        self.false_positive_sample.iter().map(|&c| centre_of(c, res)).collect()
+        self.false_positive_sample
+            .iter()
+            .map(|&c| centre_of(c, res))
+            .collect()
     }
 }
 
@@ -427,7 +442,9 @@ fn swept_and_marked(hazard: &[Cell], swept: &CellSet, grid: &dyn MapView) -> (us
     hazard
         .iter()
         .filter(|&&c| swept.contains(c))
-        .fold((0, 0), |(s, m), &c| (s + 1, m + usize::from(lethal_near(grid, c))))
+        .fold((0, 0), |(s, m), &c| {
+            (s + 1, m + usize::from(lethal_near(grid, c)))
+        })
 }
 
 /// The distance from the robot's footprint to the nearest of `cells`.

@@ -37,6 +37,7 @@ pub mod judge;
 mod report;
 mod runner;
 mod spec;
+mod stream;
 
 pub use expect::status_meets;
 pub use judge::{Judge, JudgeConfig, ObstacleVerdict, Status};
@@ -49,3 +50,4 @@ pub use spec::{
     Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation, PathSpec,
     RobotSpec, Scenario, ScenarioError, SunSpec,
 };
+pub use stream::ScenarioStream;

@@ -114,11 +114,23 @@ impl ScenarioReport {
     /// The table printed for the scenario: obstacle, kind, status, warning distance.
     pub fn table(&self) -> String {
         let mut out = String::new();
-        let id_width = self.obstacles.iter().map(|o| o.id.len()).max().unwrap_or(8).max(8);
+        let id_width = self
+            .obstacles
+            .iter()
+            .map(|o| o.id.len())
+            .max()
+            .unwrap_or(8)
+            .max(8);
         let _ = writeln!(
             out,
             "{}  ({}; {} at {:.1}° tilt, {:.2} m high; {:.1} s, {} scans)",
-            self.name, self.world, self.variant, self.mount.tilt_deg, self.mount.height_m, self.duration_s, self.scans
+            self.name,
+            self.world,
+            self.variant,
+            self.mount.tilt_deg,
+            self.mount.height_m,
+            self.duration_s,
+            self.scans
         );
         let _ = writeln!(
             out,
@@ -156,7 +168,11 @@ impl ScenarioReport {
         for failure in &self.failures {
             let _ = writeln!(out, "  FAIL: {failure}");
         }
-        let _ = writeln!(out, "  verdict: {}", if self.passed { "PASS" } else { "FAIL" });
+        let _ = writeln!(
+            out,
+            "  verdict: {}",
+            if self.passed { "PASS" } else { "FAIL" }
+        );
         out
     }
 }

@@ -158,7 +158,12 @@ pub fn load_world(scenario: &Scenario) -> Result<World, ScenarioError> {
 
 /// The simulated device a scenario describes.
 pub fn laser_config(scenario: &Scenario) -> LaserConfig {
-    let mut laser = LaserConfig::new(scenario.variant, scenario.units, scenario.mount, scenario.seed);
+    let mut laser = LaserConfig::new(
+        scenario.variant,
+        scenario.units,
+        scenario.mount,
+        scenario.seed,
+    );
     if !scenario.noise.range {
         laser.noise = NoiseModel::off();
     }
@@ -179,11 +184,15 @@ pub fn laser_config(scenario: &Scenario) -> LaserConfig {
 /// The vehicle's motion a scenario describes.
 pub fn drive(scenario: &Scenario) -> Result<Drive, RunError> {
     let p = &scenario.path;
-    Drive::along(&p.waypoints, p.speed_mps, p.turn_rate_rad_s, p.start_yaw_rad).map_err(|source| {
-        RunError::Path {
-            at: scenario.locate((1, 1)),
-            source,
-        }
+    Drive::along(
+        &p.waypoints,
+        p.speed_mps,
+        p.turn_rate_rad_s,
+        p.start_yaw_rad,
+    )
+    .map_err(|source| RunError::Path {
+        at: scenario.locate((1, 1)),
+        source,
     })
 }
 
@@ -228,7 +237,11 @@ fn check_ids(scenario: &Scenario, world: &World) -> Result<(), RunError> {
 
 /// Runs a scenario to its end (or `options.until_s`), telling `observer`
 /// after each scan.
-pub fn run(scenario: &Scenario, options: RunOptions, observer: &mut dyn Observer) -> Result<Outcome, RunError> {
+pub fn run(
+    scenario: &Scenario,
+    options: RunOptions,
+    observer: &mut dyn Observer,
+) -> Result<Outcome, RunError> {
     let world = load_world(scenario)?;
     check_ids(scenario, &world)?;
     let source = sim_source(scenario, world)?;
@@ -253,12 +266,15 @@ pub fn run_with<S: JudgedSource>(
         grace_s: scenario.judge.grace_s,
     };
     let mut judge = Judge::new(source.world(), judge_config);
-    let mut mapper = Mapper::new(map_config(scenario), scenario.mount).map_err(|source| RunError::Map {
-        at: scenario.locate((1, 1)),
-        source,
-    })?;
+    let mut mapper =
+        Mapper::new(map_config(scenario), scenario.mount).map_err(|source| RunError::Map {
+            at: scenario.locate((1, 1)),
+            source,
+        })?;
     let sensor_to_vehicle = scenario.mount.sensor_to_vehicle();
-    let end_s = options.until_s.map_or(source.end_s(), |u| u.min(source.end_s()));
+    let end_s = options
+        .until_s
+        .map_or(source.end_s(), |u| u.min(source.end_s()));
     let max_range = scenario.units.max_range_m();
     let mut scan = Scan::with_variant(scenario.variant, scenario.units);
     let mut next_evaluation = 0.0;
@@ -369,10 +385,9 @@ fn round6(x: f64) -> f64 {
 /// final window.
 pub fn elevation_rmse(mapper: &Mapper, world: &World, visible_up_to_m: f64) -> f64 {
     let grid = mapper.grid();
-    let (sum, n) = grid
-        .cells()
-        .filter(|(_, cell)| cell.is_known())
-        .fold((0.0, 0u64), |(sum, n), (index, cell)| {
+    let (sum, n) = grid.cells().filter(|(_, cell)| cell.is_known()).fold(
+        (0.0, 0u64),
+        |(sum, n), (index, cell)| {
             let (x, y) = grid.cell_center(index);
             let truth = world.surface_height_at(x, y).min(visible_up_to_m);
             let sensed = if cell.elevation_max_m.is_finite() {
@@ -381,7 +396,12 @@ pub fn elevation_rmse(mapper: &Mapper, world: &World, visible_up_to_m: f64) -> f
                 cell.elevation_mean_m
             };
             let error = f64::from(sensed) - truth;
-            if error.is_finite() { (sum + error * error, n + 1) } else { (sum, n) }
-        });
+            if error.is_finite() {
+                (sum + error * error, n + 1)
+            } else {
+                (sum, n)
+            }
+        },
+    );
     if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
 }

@@ -23,7 +23,8 @@ pub enum Expected {
 
 impl Expected {
     /// The words used in scenario files.
-    pub const NAMES: [&'static str; 5] = ["detected", "missed", "unobservable", "not_detected", "any"];
+    pub const NAMES: [&'static str; 5] =
+        ["detected", "missed", "unobservable", "not_detected", "any"];
 
     fn from_name(name: &str) -> Expected {
         match name {
@@ -212,7 +213,7 @@ pub struct Scenario {
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// Errors in the file, each with its line and column.
-    #[error("{0}")]
+    #[error(transparent)]
     File(#[from] Errors),
     /// The world it names could not be loaded.
     #[error("{at}: the world `{world}` could not be loaded")]
@@ -244,7 +245,8 @@ impl Scenario {
         reader.finish()?;
         // Every getter above records its error in the reader, so reaching
         // here without errors means every part was read.
-        scenario.ok_or_else(|| Errors::from(doc.error_at(0..0, "the scenario is incomplete")).into())
+        scenario
+            .ok_or_else(|| Errors::from(doc.error_at(0..0, "the scenario is incomplete")).into())
     }
 
     /// `file:line:column` of a position in the scenario file.
@@ -254,10 +256,10 @@ impl Scenario {
 }
 
 fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
-    let stem = doc
-        .path()
-        .file_stem()
-        .map_or_else(|| "scenario".to_string(), |s| s.to_string_lossy().into_owned());
+    let stem = doc.path().file_stem().map_or_else(
+        || "scenario".to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    );
     let name = top.opt_str("name").map_or(stem, str::to_string);
     let description = top.opt_str("description").unwrap_or_default().to_string();
     let world_value = top.req("world");
@@ -321,15 +323,19 @@ fn read_mount(top: &Table) -> Option<Mount> {
     let t = top.req_table("mount", "[mount]")?;
     let tilt = t.req_f64("tilt_deg", Check::range(-89.9, 89.9));
     let height = t.req_f64("height_m", Check::positive_at_most(5.0));
+    let forward_m = t.f64_or("forward_m", 0.0, Check::range(-5.0, 5.0));
+    let lateral_m = t.f64_or("lateral_m", 0.0, Check::range(-5.0, 5.0));
+    let roll_deg = t.f64_or("roll_deg", 0.0, Check::range(-90.0, 90.0));
+    let yaw_deg = t.f64_or("yaw_deg", 0.0, Check::range(-180.0, 180.0));
+    t.finish();
     let mount = Mount {
         tilt_rad: tilt?.to_radians(),
         height_m: height?,
-        forward_m: t.f64_or("forward_m", 0.0, Check::range(-5.0, 5.0)),
-        lateral_m: t.f64_or("lateral_m", 0.0, Check::range(-5.0, 5.0)),
-        roll_rad: t.f64_or("roll_deg", 0.0, Check::range(-90.0, 90.0)).to_radians(),
-        yaw_rad: t.f64_or("yaw_deg", 0.0, Check::range(-180.0, 180.0)).to_radians(),
+        forward_m,
+        lateral_m,
+        roll_rad: roll_deg.to_radians(),
+        yaw_rad: yaw_deg.to_radians(),
     };
-    t.finish();
     match mount.validated() {
         Ok(m) => Some(m),
         Err(e) => {
@@ -403,7 +409,9 @@ fn read_noise(top: &Table) -> Option<NoiseSpec> {
     let odometry = t.opt_table("odometry", "[noise.odometry]").map(|o| {
         let model = OdometryModel {
             scale_error: o.f64_or("scale_error", 0.0, Check::range(-0.5, 0.5)),
-            yaw_drift_rad_per_m: o.f64_or("yaw_drift_deg_per_m", 0.0, Check::range(-90.0, 90.0)).to_radians(),
+            yaw_drift_rad_per_m: o
+                .f64_or("yaw_drift_deg_per_m", 0.0, Check::range(-90.0, 90.0))
+                .to_radians(),
             yaw_noise_rad_per_sqrt_m: o
                 .f64_or("yaw_noise_deg_per_sqrt_m", 0.0, Check::range(0.0, 90.0))
                 .to_radians(),
@@ -413,9 +421,15 @@ fn read_noise(top: &Table) -> Option<NoiseSpec> {
     });
     let sun = t.opt_table("sun", "[noise.sun]").map(|s| {
         let sun = SunSpec {
-            azimuth_rad: s.f64_or("azimuth_deg", 0.0, Check::range(-360.0, 360.0)).to_radians(),
-            elevation_rad: s.f64_or("elevation_deg", 0.0, Check::range(-90.0, 90.0)).to_radians(),
-            half_width_rad: s.f64_or("half_width_deg", 2.0, Check::positive_at_most(90.0)).to_radians(),
+            azimuth_rad: s
+                .f64_or("azimuth_deg", 0.0, Check::range(-360.0, 360.0))
+                .to_radians(),
+            elevation_rad: s
+                .f64_or("elevation_deg", 0.0, Check::range(-90.0, 90.0))
+                .to_radians(),
+            half_width_rad: s
+                .f64_or("half_width_deg", 2.0, Check::positive_at_most(90.0))
+                .to_radians(),
             probability: s.f64_or("probability", 1.0, Check::range(0.0, 1.0)),
         };
         s.finish();
@@ -478,7 +492,8 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
     };
     let others = Expected::from_name(t.choice_or("others", &Expected::NAMES, "any"));
     let others_min_warning_m = t.opt_f64("others_min_warning_m", Check::NON_NEGATIVE);
-    let max_false_positive_fraction = t.f64_or("max_false_positive_fraction", 0.02, Check::range(0.0, 1.0));
+    let max_false_positive_fraction =
+        t.f64_or("max_false_positive_fraction", 0.02, Check::range(0.0, 1.0));
     let stop_in_time = t.bool_or("stop_in_time", false);
     let max_false_positive_cells = t
         .get("max_false_positive_cells")
@@ -491,9 +506,13 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
         if let Some(id) = id {
             o.set_context(format!("expectation for `{id}`"));
         }
-        let status = o.req_choice("status", &Expected::NAMES).map(Expected::from_name);
+        let status = o
+            .req_choice("status", &Expected::NAMES)
+            .map(Expected::from_name);
         let min_warning_m = o.opt_f64("min_warning_m", Check::NON_NEGATIVE);
-        let at = id_value.as_ref().map_or((0, 0), |v| doc.line_column(v.span().start));
+        let at = id_value
+            .as_ref()
+            .map_or((0, 0), |v| doc.line_column(v.span().start));
         o.finish();
         if let (Some(id), Some(status)) = (id, status) {
             if obstacles.iter().any(|e: &ObstacleExpectation| e.id == id) {

@@ -80,7 +80,9 @@ impl MapView for FakeMap {
 }
 
 fn crate_cells() -> Vec<Cell> {
-    (45..=54).flat_map(|x| (-5..=4).map(move |y| (x, y))).collect()
+    (45..=54)
+        .flat_map(|x| (-5..=4).map(move |y| (x, y)))
+        .collect()
 }
 
 /// Sweeps the whole box: beams in plan from the robot across it.
@@ -122,7 +124,11 @@ fn a_box_half_marked_is_detected_and_a_third_marked_is_missed() {
     assert_eq!(v.first_detected_s, Some(1.0));
     // The robot's front is at x = 2.3; the box's near cells' centres are at
     // 4.55, less half a cell: 2.2 m.
-    assert!((v.warning_distance_m.unwrap() - 2.2).abs() < 1e-9, "{:?}", v.warning_distance_m);
+    assert!(
+        (v.warning_distance_m.unwrap() - 2.2).abs() < 1e-9,
+        "{:?}",
+        v.warning_distance_m
+    );
 
     let mut third = FakeMap::default();
     third.mark(crate_cells().into_iter().filter(|c| c.0 <= 46));

@@ -85,7 +85,10 @@ fn nonsense_values_are_refused_at_their_position() {
     assert!(errors(&steep)[0].contains("`tilt_deg` must be between -89.9 and 89.9"));
     let variant = format!("{GOOD}[scanner]\nvariant = \"180/0.25\"\n");
     let e = errors(&variant);
-    assert!(e[0].starts_with("18:11: `180/0.25` is not an LMS 200 variant"), "{e:?}");
+    assert!(
+        e[0].starts_with("18:11: `180/0.25` is not an LMS 200 variant"),
+        "{e:?}"
+    );
 }
 
 #[test]
