@@ -20,10 +20,14 @@ fn beams(c: &mut Criterion) {
     let mount = Mount::from_tilt_height_deg(12.0, 1.1).expect("a valid mount");
     let variant = Variant::FOV180_RES05;
     let laser = Lms200Sim::new(LaserConfig::new(variant, Units::Mm, mount, 1));
-    let poses: Vec<Pose2> = (0..40).map(|i| Pose2::new(0.5 + i as f64, 0.0, 0.0)).collect();
+    let poses: Vec<Pose2> = (0..40)
+        .map(|i| Pose2::new(0.5 + i as f64, 0.0, 0.0))
+        .collect();
     let mut scan = Scan::with_variant(variant, Units::Mm);
     let mut group = c.benchmark_group("sim");
-    group.throughput(Throughput::Elements((variant.values() * poses.len()) as u64));
+    group.throughput(Throughput::Elements(
+        (variant.values() * poses.len()) as u64,
+    ));
     group.bench_function("hospital_scans_361_beams", |b| {
         b.iter(|| {
             for (i, pose) in poses.iter().enumerate() {

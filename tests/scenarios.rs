@@ -7,20 +7,22 @@ use std::path::Path;
 use scenario::{NoObserver, RunOptions, Scenario, ScenarioReport, run};
 
 fn report(name: &str) -> ScenarioReport {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(format!("{name}.toml"));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(format!("{name}.toml"));
     let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let outcome = run(&scenario, RunOptions::default(), &mut NoObserver).unwrap_or_else(|e| panic!("{e}"));
+    let outcome =
+        run(&scenario, RunOptions::default(), &mut NoObserver).unwrap_or_else(|e| panic!("{e}"));
     let report = outcome.report;
     assert!(report.passed, "{}", report.table());
     report
 }
 
 fn status<'a>(report: &'a ScenarioReport, id: &str) -> &'a str {
-    report
-        .obstacles
-        .iter()
-        .find(|o| o.id == id)
-        .map_or_else(|| panic!("{id} not in {}", report.name), |o| o.status.as_str())
+    report.obstacles.iter().find(|o| o.id == id).map_or_else(
+        || panic!("{id} not in {}", report.name),
+        |o| o.status.as_str(),
+    )
 }
 
 fn warning(report: &ScenarioReport, id: &str) -> f64 {
@@ -52,14 +54,25 @@ fn compare(world: &str, caught_only_tilted: &[&str]) {
 fn nist_hallway_the_tilted_scanner_catches_the_fountain_and_the_bench_top() {
     compare("nist_hallway", &["water_fountain", "lab_bench"]);
     // The wall cabinet above the sensor is the paper's stated limit.
-    assert_eq!(status(&report("nist_hallway"), "wall_cabinet"), "unobservable");
+    assert_eq!(
+        status(&report("nist_hallway"), "wall_cabinet"),
+        "unobservable"
+    );
 }
 
 #[test]
 fn hospital_ward_the_tilted_scanner_catches_iv_poles_carts_the_fountain_and_the_desk() {
     compare(
         "hospital_ward",
-        &["water_fountain", "iv_pole_1", "iv_pole_2", "cart_1", "cart_2", "cart_3", "desk"],
+        &[
+            "water_fountain",
+            "iv_pole_1",
+            "iv_pole_2",
+            "cart_1",
+            "cart_2",
+            "cart_3",
+            "desk",
+        ],
     );
 }
 

@@ -15,7 +15,12 @@ pub struct Args {
     /// The world file.
     pub world: PathBuf,
     /// The vehicle's pose: x and y in metres, heading in degrees.
-    #[arg(long, value_name = "X,Y,YAW_DEG", allow_hyphen_values = true, default_value = "0,0,0")]
+    #[arg(
+        long,
+        value_name = "X,Y,YAW_DEG",
+        allow_hyphen_values = true,
+        default_value = "0,0,0"
+    )]
     pub pose: String,
     /// Downward tilt of the scan plane, degrees (0 horizontal).
     #[arg(long, allow_hyphen_values = true)]
@@ -73,7 +78,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     laser.glass = args.glass == "on";
     let scan = measure(world.clone(), laser, pose, args.t_s);
     if args.json {
-        println!("{}", serde_json::to_string(&scan_json(&scan, &world, &args, pose))?);
+        println!(
+            "{}",
+            serde_json::to_string(&scan_json(&scan, &world, &args, pose))?
+        );
     } else {
         print!("{}", summary(&scan, &world, &args, pose));
     }
@@ -87,14 +95,22 @@ fn parse_pose(text: &str) -> anyhow::Result<Pose2> {
         .collect::<Result<_, _>>()
         .with_context(|| format!("--pose `{text}` is not X,Y,YAW_DEG (three numbers)"))?;
     match parts[..] {
-        [x, y, yaw_deg] if parts.iter().all(|v| v.is_finite()) => Ok(Pose2::new(x, y, yaw_deg.to_radians())),
+        [x, y, yaw_deg] if parts.iter().all(|v| v.is_finite()) => {
+            Ok(Pose2::new(x, y, yaw_deg.to_radians()))
+        }
         _ => anyhow::bail!("--pose `{text}` is not X,Y,YAW_DEG (three finite numbers)"),
     }
 }
 
 /// One scan from a vehicle standing at `pose`, the scan starting at `t_s`.
 fn measure(world: World, laser: LaserConfig, pose: Pose2, t_s: f64) -> Scan {
-    let mut source = SimSource::new(world, laser, Drive::stationary(pose), OdometryModel::default(), Some(t_s));
+    let mut source = SimSource::new(
+        world,
+        laser,
+        Drive::stationary(pose),
+        OdometryModel::default(),
+        Some(t_s),
+    );
     source.skip_to(t_s);
     let mut scan = Scan::with_variant(laser.variant, laser.units);
     match source.next_scan(&mut scan) {
@@ -143,7 +159,11 @@ fn summary(scan: &Scan, world: &World, args: &Args, pose: Pose2) -> String {
     use std::collections::BTreeMap;
     use std::fmt::Write as _;
     let mut out = String::new();
-    let echoes: Vec<f64> = scan.beams.iter().filter_map(|b| b.reading.range_m()).collect();
+    let echoes: Vec<f64> = scan
+        .beams
+        .iter()
+        .filter_map(|b| b.reading.range_m())
+        .collect();
     let count = |r: Reading| scan.beams.iter().filter(|b| b.reading == r).count();
     let _ = writeln!(
         out,
@@ -173,13 +193,22 @@ fn summary(scan: &Scan, world: &World, args: &Args, pose: Pose2) -> String {
     }
     let centre = scan.variant.values() / 2;
     if let Some(b) = scan.beams.get(centre) {
-        let reading = b.reading.range_m().map_or_else(|| b.reading.status().to_string(), |r| format!("{r:.3} m"));
-        let _ = writeln!(out, "  centre beam ({:.1}°): {reading}", b.angle_rad.to_degrees());
+        let reading = b
+            .reading
+            .range_m()
+            .map_or_else(|| b.reading.status().to_string(), |r| format!("{r:.3} m"));
+        let _ = writeln!(
+            out,
+            "  centre beam ({:.1}°): {reading}",
+            b.angle_rad.to_degrees()
+        );
     }
     let mut hits: BTreeMap<&str, usize> = BTreeMap::new();
     for (beam, truth) in scan.beams.iter().zip(&scan.truth) {
         if beam.reading.range_m().is_some() {
-            *hits.entry(hit_id(truth.hit, world).unwrap_or(hit_kind(truth.hit))).or_default() += 1;
+            *hits
+                .entry(hit_id(truth.hit, world).unwrap_or(hit_kind(truth.hit)))
+                .or_default() += 1;
         }
     }
     for (what, n) in hits {

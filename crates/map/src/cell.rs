@@ -707,6 +707,9 @@ mod tests {
         assert!(overhang.pass(0.30, 0.31, 0.0, &r));
         let after = overhang.spans()[0].confidence;
         assert!((before - after - 0.04).abs() < 1e-6, "{before} {after}");
-        assert!((0.6 - standing_after - 0.08).abs() < 1e-6, "{standing_after}");
+        assert!(
+            (0.6 - standing_after - 0.08).abs() < 1e-6,
+            "{standing_after}"
+        );
     }
 }

@@ -259,7 +259,11 @@ impl Fusion {
                     cell.last_seen_s = t_s;
                     if cell.has_spans() && t_out - t_in >= min_t {
                         let (za, zb) = ((z0 + t_in * dz) as f32, (z0 + t_out * dz) as f32);
-                        let z_end = if t_out >= graze_from_t { z_end } else { f32::NEG_INFINITY };
+                        let z_end = if t_out >= graze_from_t {
+                            z_end
+                        } else {
+                            f32::NEG_INFINITY
+                        };
                         contradictions += usize::from(cell.pass(za, zb, z_end, rules));
                     }
                 }

@@ -35,5 +35,5 @@ pub use pose::{Motion, Pose2, StampedPose, wrap_angle};
 pub use scan::{Beam, BeamTruth, HitTruth, Reading, Scan};
 pub use source::ScanSource;
 pub use variant::{
-    Fov, MIRROR_TURN_S, NO_ECHO_CODE, Resolution, UnknownUnits, UnknownVariant, Units, Variant,
+    Fov, MIRROR_TURN_S, NO_ECHO_CODE, Resolution, Units, UnknownUnits, UnknownVariant, Variant,
 };

@@ -39,7 +39,9 @@ pub enum MountError {
         tilt_deg: f64,
     },
     /// The height is not positive.
-    #[error("height {height_m} m is not a mount: the scanner must sit above the floor (height > 0)")]
+    #[error(
+        "height {height_m} m is not a mount: the scanner must sit above the floor (height > 0)"
+    )]
     Height {
         /// The height asked for, metres.
         height_m: f64,
@@ -80,14 +82,19 @@ impl Mount {
             ("yaw", self.yaw_rad),
         ];
         if let Some((field, value)) = fields.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(MountError::NotFinite { field, value: *value });
+            return Err(MountError::NotFinite {
+                field,
+                value: *value,
+            });
         }
         let tilt_deg = self.tilt_rad.to_degrees();
         if tilt_deg.abs() >= 90.0 - 1e-9 {
             return Err(MountError::Tilt { tilt_deg });
         }
         if self.height_m <= 0.0 {
-            return Err(MountError::Height { height_m: self.height_m });
+            return Err(MountError::Height {
+                height_m: self.height_m,
+            });
         }
         Ok(self)
     }
@@ -151,9 +158,18 @@ mod tests {
 
     #[test]
     fn nonsensical_mounts_are_refused() {
-        assert!(matches!(Mount::from_tilt_height_deg(90.0, 1.0), Err(MountError::Tilt { .. })));
-        assert!(matches!(Mount::from_tilt_height_deg(-95.0, 1.0), Err(MountError::Tilt { .. })));
-        assert!(matches!(Mount::from_tilt_height_deg(10.0, 0.0), Err(MountError::Height { .. })));
+        assert!(matches!(
+            Mount::from_tilt_height_deg(90.0, 1.0),
+            Err(MountError::Tilt { .. })
+        ));
+        assert!(matches!(
+            Mount::from_tilt_height_deg(-95.0, 1.0),
+            Err(MountError::Tilt { .. })
+        ));
+        assert!(matches!(
+            Mount::from_tilt_height_deg(10.0, 0.0),
+            Err(MountError::Height { .. })
+        ));
         assert!(matches!(
             Mount::from_tilt_height_deg(f64::NAN, 1.0),
             Err(MountError::NotFinite { .. })

@@ -137,7 +137,9 @@ mod tests {
     use std::f64::consts::{FRAC_PI_2, PI};
 
     fn close(a: Pose2, b: Pose2) -> bool {
-        (a.x - b.x).abs() < 1e-12 && (a.y - b.y).abs() < 1e-12 && wrap_angle(a.yaw - b.yaw).abs() < 1e-12
+        (a.x - b.x).abs() < 1e-12
+            && (a.y - b.y).abs() < 1e-12
+            && wrap_angle(a.yaw - b.yaw).abs() < 1e-12
     }
 
     #[test]
@@ -166,11 +168,22 @@ mod tests {
     #[test]
     fn motion_interpolates_by_time() {
         let m = Motion {
-            start: StampedPose { t_s: 1.0, pose: Pose2::new(0.0, 0.0, 0.0) },
-            end: StampedPose { t_s: 2.0, pose: Pose2::new(1.0, 0.0, 0.0) },
+            start: StampedPose {
+                t_s: 1.0,
+                pose: Pose2::new(0.0, 0.0, 0.0),
+            },
+            end: StampedPose {
+                t_s: 2.0,
+                pose: Pose2::new(1.0, 0.0, 0.0),
+            },
         };
         assert!((m.pose_at(1.25).x - 0.25).abs() < 1e-12);
         assert_eq!(m.pose_at(5.0).x, 1.0);
-        assert_eq!(Motion::stationary(Pose2::new(4.0, 0.0, 0.0), 3.0).pose_at(9.0).x, 4.0);
+        assert_eq!(
+            Motion::stationary(Pose2::new(4.0, 0.0, 0.0), 3.0)
+                .pose_at(9.0)
+                .x,
+            4.0
+        );
     }
 }

@@ -175,7 +175,8 @@ impl Variant {
 
     /// How many values a full scan holds: 181, 361, 101, 201 or 401.
     pub fn values(self) -> usize {
-        let steps = usize::from(self.fov.degrees()) * 100 / usize::from(self.resolution.centidegrees());
+        let steps =
+            usize::from(self.fov.degrees()) * 100 / usize::from(self.resolution.centidegrees());
         steps + 1
     }
 

@@ -198,12 +198,16 @@ pub fn drive(scenario: &Scenario) -> Result<Drive, RunError> {
 
 /// The map's configuration for a scenario.
 pub fn map_config(scenario: &Scenario) -> MapConfig {
-    let mut config = MapConfig::default();
-    config.resolution_m = scenario.map.resolution_m;
-    config.size_m = scenario.map.size_m;
-    config.robot.height_m = scenario.robot.height_m;
-    config.robot.step_height_m = scenario.robot.step_height_m;
-    config
+    let defaults = MapConfig::default();
+    MapConfig {
+        resolution_m: scenario.map.resolution_m,
+        size_m: scenario.map.size_m,
+        robot: map::Robot {
+            height_m: scenario.robot.height_m,
+            step_height_m: scenario.robot.step_height_m,
+        },
+        ..defaults
+    }
 }
 
 /// The simulated scan source of a scenario, over its world.

@@ -515,10 +515,10 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
             .map_or((0, 0), |v| doc.line_column(v.span().start));
         o.finish();
         if let (Some(id), Some(status)) = (id, status) {
-            if obstacles.iter().any(|e: &ObstacleExpectation| e.id == id) {
-                if let Some(v) = &id_value {
-                    v.error(format!("`{id}` already has an expectation"));
-                }
+            if obstacles.iter().any(|e: &ObstacleExpectation| e.id == id)
+                && let Some(v) = &id_value
+            {
+                v.error(format!("`{id}` already has an expectation"));
             }
             obstacles.push(ObstacleExpectation {
                 id: id.to_string(),
