@@ -63,6 +63,15 @@ pub enum FileError {
     },
 }
 
+/// True when the file at `path` starts with the MCAP magic (it may still be
+/// cut short or damaged); false when it does not, or cannot be read.
+pub fn is_mcap_file(path: &Path) -> bool {
+    let mut magic = [0u8; MAGIC.len()];
+    File::open(path)
+        .and_then(|mut f| f.read_exact(&mut magic))
+        .is_ok_and(|()| magic == MAGIC)
+}
+
 /// A forward walk over an MCAP file's data section.
 pub(crate) struct Walker {
     path: PathBuf,

@@ -154,6 +154,15 @@
 //! unless map frames were dropped (which depends on how fast the disk and
 //! the writer thread were).
 //!
+//! # Watching a run live
+//!
+//! A [`LiveView`] serves the Foxglove channels of a recording (`/scan`,
+//! `/tf`, `/points`, `/map`, `/world`, same schemas, same builders, same
+//! schedule) over Foxglove's WebSocket protocol on 127.0.0.1 while the run
+//! goes, paced at real time × a speed (see [`live`]). The run's thread
+//! builds and encodes the messages, only for channels a client subscribed
+//! to; the `foxglove` crate's server (no TLS) sends them.
+//!
 //! # Faults
 //!
 //! A recording cut short (killed, disk full) is read up to its last
@@ -182,22 +191,30 @@
 //!   (replay stops there with an error naming the message).
 //! - Map frames are the mapper's window only (cells outside it are gone);
 //!   elevations of unknown cells are NaN.
+//! - The live view sends nothing from before a client subscribed (the
+//!   world's full scene comes again every scene period); a slow client
+//!   loses the oldest messages of its queue (the `foxglove` crate's
+//!   backlog), never slows the run. It serves the Foxglove channels only,
+//!   not `/lms200/scan`, `/truth` or `/lms200/raw`.
 
 pub mod channels;
 pub mod convert;
 mod file;
 pub mod grid;
 mod info;
+pub mod live;
 mod recorder;
 mod records;
 mod replay;
+mod schedule;
 
 pub use channels::{ChannelSpec, Topic};
-pub use file::{FileError, MAX_CHUNK_BYTES, Truncation};
+pub use file::{FileError, MAX_CHUNK_BYTES, Truncation, is_mcap_file};
 pub use grid::{CELL_STRIDE, CLASS_CODES, MapSnapshot, class_code};
 pub use info::{
     FORMAT, REPORT_ATTACHMENT, RUN_METADATA, RunInfo, SCENARIO_ATTACHMENT, TOTALS_METADATA,
     TextFile, WORLD_ATTACHMENT,
 };
+pub use live::{LIVE_HOST, LIVE_TOPICS, LiveError, LiveOptions, LiveView, Pace};
 pub use recorder::{Frame, RecordError, RecordOptions, RecordTotals, Recorder};
 pub use replay::{RawReplay, RawTelegram, RecordingCounts, RecordingInfo, Replay, ReplayError};

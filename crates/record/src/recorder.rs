@@ -27,6 +27,7 @@ use crate::info::{
     WORLD_ATTACHMENT,
 };
 use crate::records::{RawRecord, ScanRecord, TruthRecord, to_hex};
+use crate::schedule::{SceneDue, Schedule};
 
 /// How a recording is written.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -193,11 +194,7 @@ pub struct Recorder {
     path: PathBuf,
     tx: Option<SyncSender<Event>>,
     thread: Option<JoinHandle<Result<RecordTotals, RecordError>>>,
-    options: RecordOptions,
-    next_map_s: f64,
-    next_scene_s: f64,
-    next_movers_s: f64,
-    world_sent: bool,
+    schedule: Schedule,
     map_frames_dropped: u64,
 }
 
@@ -234,11 +231,7 @@ impl Recorder {
             path: path.to_path_buf(),
             tx: Some(tx),
             thread: Some(thread),
-            options,
-            next_map_s: f64::NEG_INFINITY,
-            next_scene_s: f64::NEG_INFINITY,
-            next_movers_s: f64::NEG_INFINITY,
-            world_sent: false,
+            schedule: Schedule::new(options.map_period_s, options.scene_period_s),
             map_frames_dropped: 0,
         })
     }
@@ -262,9 +255,8 @@ impl Recorder {
             true_pose: frame.true_pose,
         })))?;
         if let Some(grid) = frame.grid
-            && end_s >= self.next_map_s
+            && self.schedule.map_due(end_s)
         {
-            self.next_map_s = next_due(self.next_map_s, end_s, self.options.map_period_s);
             self.offer_map(MapSnapshot::of(grid, end_s))?;
         }
         Ok(())
@@ -273,19 +265,14 @@ impl Recorder {
     /// Records the world's obstacles when due: all of them every scene
     /// period (the first call always), the moving ones every map period.
     pub fn world(&mut self, world: &World, t_s: f64) -> Result<(), RecordError> {
-        let ids =
-            (!self.world_sent).then(|| world.obstacles().iter().map(|o| o.id.clone()).collect());
-        let obstacles = if t_s >= self.next_scene_s || !self.world_sent {
-            self.next_scene_s = next_due(self.next_scene_s, t_s, self.options.scene_period_s);
-            self.next_movers_s = next_due(self.next_movers_s, t_s, self.options.map_period_s);
-            SceneObstacle::all(world, false)
-        } else if t_s >= self.next_movers_s {
-            self.next_movers_s = next_due(self.next_movers_s, t_s, self.options.map_period_s);
-            SceneObstacle::all(world, true)
-        } else {
+        let ids = self
+            .schedule
+            .first_scene()
+            .then(|| world.obstacles().iter().map(|o| o.id.clone()).collect());
+        let Some(due) = self.schedule.scene_due(t_s) else {
             return Ok(());
         };
-        self.world_sent = true;
+        let obstacles = SceneObstacle::all(world, due == SceneDue::Moving);
         if obstacles.is_empty() && ids.is_none() {
             return Ok(());
         }
@@ -386,20 +373,6 @@ impl Drop for Recorder {
             }
             let _ = self.join();
         }
-    }
-}
-
-/// The next time a periodic record is due after one at `now`.
-fn next_due(previous_due: f64, now: f64, period_s: f64) -> f64 {
-    let period = if period_s.is_finite() && period_s > 0.0 {
-        period_s
-    } else {
-        0.0
-    };
-    if previous_due.is_finite() && now - previous_due < period {
-        previous_due + period
-    } else {
-        now + period
     }
 }
 
