@@ -253,6 +253,13 @@ pub struct DriverStats {
     pub retries: u64,
 }
 
+/// Receives every telegram the driver takes off the line, as it came (STX
+/// to CRC, the CRC good), with the time its last read returned: seconds
+/// since the port was opened, the clock of the scans. Called on the
+/// driver's thread, from the first probe on; keep it short (send the bytes
+/// to a channel, say).
+pub type TelegramTap = Box<dyn FnMut(f64, &[u8]) + Send>;
+
 /// An LMS 200 on a serial port.
 ///
 /// ```no_run
@@ -291,6 +298,7 @@ pub struct Lms200 {
     numbering: Numbering,
     stats: DriverStats,
     recent_errors: VecDeque<StreamError>,
+    tap: Option<TelegramTap>,
 }
 
 /// How many located stream errors the driver keeps.
@@ -299,6 +307,16 @@ const RECENT_ERRORS: usize = 32;
 impl Lms200 {
     /// Opens `path`, finds the device, and sets it up as `options` say.
     pub fn open(path: &str, options: DriverOptions) -> Result<Lms200, DriverError> {
+        Lms200::open_tapped(path, options, None)
+    }
+
+    /// [`Lms200::open`], handing every telegram received (from the first
+    /// probe on) to `tap` as well.
+    pub fn open_tapped(
+        path: &str,
+        options: DriverOptions,
+        tap: Option<TelegramTap>,
+    ) -> Result<Lms200, DriverError> {
         let first = match options.baud {
             BaudChoice::Auto => Baud::B9600,
             BaudChoice::Fixed(b) => b,
@@ -310,7 +328,7 @@ impl Lms200 {
                 path: path.to_string(),
                 source,
             })?;
-        Lms200::from_port(port, path, options)
+        Lms200::from_port_tapped(port, path, options, tap)
     }
 
     /// Uses an open port (a pseudo-terminal in tests, say).
@@ -318,6 +336,16 @@ impl Lms200 {
         port: Box<dyn SerialPort>,
         path: &str,
         options: DriverOptions,
+    ) -> Result<Lms200, DriverError> {
+        Lms200::from_port_tapped(port, path, options, None)
+    }
+
+    /// [`Lms200::from_port`] with a [`TelegramTap`].
+    pub fn from_port_tapped(
+        port: Box<dyn SerialPort>,
+        path: &str,
+        options: DriverOptions,
+        tap: Option<TelegramTap>,
     ) -> Result<Lms200, DriverError> {
         let mut lms = Lms200 {
             port,
@@ -339,6 +367,7 @@ impl Lms200 {
             numbering: Numbering::default(),
             stats: DriverStats::default(),
             recent_errors: VecDeque::new(),
+            tap,
             options,
         };
         lms.find_device()?;
@@ -731,6 +760,12 @@ impl Lms200 {
             match event {
                 Event::Telegram(telegram) => {
                     self.activity += 1;
+                    if let Some(tap) = &mut self.tap {
+                        // A telegram that decoded frames again byte for byte.
+                        if let Ok(bytes) = telegram.to_bytes() {
+                            tap(t, &bytes);
+                        }
+                    }
                     self.inbox.push_back((t, telegram));
                 }
                 Event::Ack => self.acks += 1,

@@ -61,6 +61,7 @@ mod virtual_device;
 
 pub use driver::{
     BaudChoice, DriverError, DriverOptions, DriverStats, HostTiming, Lms200, StreamKind,
+    TelegramTap,
 };
 pub use room::RoomSource;
 pub use virtual_device::{
