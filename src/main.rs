@@ -29,6 +29,8 @@ enum Command {
     /// The LMS 200 on a serial line: serve a virtual one, dump scans, print status.
     #[command(subcommand)]
     Lms200(cmd::lms200::Command),
+    /// Render a figure of a scenario: the map from above, in 3D, or the last scan.
+    Render(cmd::render::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Some(Command::Scan(args)) => cmd::scan::run(args),
         Some(Command::World(command)) => cmd::world::run(command),
         Some(Command::Lms200(command)) => cmd::lms200::run(command),
+        Some(Command::Render(args)) => cmd::render::run(args),
         None => cmd::run::run(cmd::run::Args::default()),
     };
     match result {

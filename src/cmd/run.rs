@@ -24,6 +24,9 @@ pub struct Args {
     /// Print only the verdicts.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Write each scenario's figures (top, 3d, scan) into DIR at the end of its run.
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<PathBuf>,
 }
 
 /// The folder of bundled scenarios: `scenarios/` in the working directory,
@@ -184,8 +187,12 @@ pub fn print_report(report: &Report, quiet: bool, to_stderr: bool) {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let scenarios = load_scenarios(&args.scenarios)?;
     let no_extra = |_| None;
-    let nothing = |_, _: &Outcome| Ok(());
-    let reports = run_all(&scenarios, args.jobs, RunOptions::default(), &no_extra, &nothing)?;
+    let figures = args.figures.as_deref().map(super::render::FigureWriter::new).transpose()?;
+    let finish = |i: usize, outcome: &Outcome| match &figures {
+        Some(writer) => writer.write(&scenarios[i], outcome),
+        None => Ok(()),
+    };
+    let reports = run_all(&scenarios, args.jobs, RunOptions::default(), &no_extra, &finish)?;
     let report = Report { scenarios: reports };
     let json_to_stdout = args.json.as_deref() == Some(Path::new("-"));
     print_report(&report, args.quiet, json_to_stdout);

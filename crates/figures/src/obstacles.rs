@@ -5,7 +5,7 @@ use std::f64::consts::TAU;
 
 use nalgebra::Point3;
 use render::{ObstacleMesh, Outline};
-use world::{Obstacle, ObstacleIndex, Part, PartShape, World};
+use world::{ObstacleIndex, Part, PartShape, World};
 
 use crate::FigureError;
 
@@ -133,26 +133,32 @@ fn parse_obj(text: &str) -> Result<Vec<ObjObject>, FigureError> {
 /// How many corners a round part's plan outline has.
 const ROUND_SEGMENTS: usize = 24;
 
-/// The true obstacles' plan outlines: for each obstacle whose footprint
-/// meets `window` (`(min_x, min_y, max_x, max_y)`, metres), the convex
-/// hull of each of its parts seen from above, where it is now; a drop-off's
-/// outline is its hole. A part whose outline lies inside another part's of
-/// the same obstacle (a table's legs under its top) is left out, and only
-/// the largest outline of each obstacle carries its id as the label.
+/// The true obstacles' plan outlines: [`outlines_of`] every obstacle whose
+/// footprint meets `window` (`(min_x, min_y, max_x, max_y)`, metres).
 pub fn obstacle_outlines(world: &World, window: (f64, f64, f64, f64)) -> Vec<Outline> {
     (0..world.obstacles().len() as ObstacleIndex)
-        .filter(|&o| footprint_meets(world.footprint_aabb(o), window))
+        .filter(|&o| footprint_meets(world, o, window))
         .flat_map(|o| outlines_of(world, o))
         .collect()
 }
 
-fn footprint_meets((min, max): ([f64; 2], [f64; 2]), window: (f64, f64, f64, f64)) -> bool {
+/// Whether obstacle `o`'s footprint where it is now meets `window`
+/// (`(min_x, min_y, max_x, max_y)`, metres).
+pub fn footprint_meets(world: &World, o: ObstacleIndex, window: (f64, f64, f64, f64)) -> bool {
+    let (min, max) = world.footprint_aabb(o);
     let (x0, y0, x1, y1) = window;
     min[0] <= x1 && max[0] >= x0 && min[1] <= y1 && max[1] >= y0
 }
 
-fn outlines_of(world: &World, o: ObstacleIndex) -> Vec<Outline> {
-    let obstacle: &Obstacle = &world.obstacles()[o as usize];
+/// Obstacle `o`'s plan outlines where it is now: the convex hull of each
+/// of its parts seen from above ([`plan_hull`]); a drop-off's outline is
+/// its hole. A part whose outline lies inside another part's (a table's
+/// legs under its top) is left out, and only the largest outline carries
+/// the obstacle's id as its label. An unknown index has none.
+pub fn outlines_of(world: &World, o: ObstacleIndex) -> Vec<Outline> {
+    let Some(obstacle) = world.obstacles().get(o as usize) else {
+        return Vec::new();
+    };
     let polygons: Vec<Vec<[f64; 2]>> = match &obstacle.hole {
         Some(hole) => vec![vec![
             [hole.min[0], hole.min[1]],

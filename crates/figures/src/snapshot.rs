@@ -4,14 +4,16 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use render::{Footprint, Pose, Renderer, RgbaImage, Robot, ScanPlot, Scene3d, Style, TopScene};
+use render::{
+    Camera, Footprint, Pose, Renderer, RgbaImage, Robot, ScanPlot, Scene3d, Style, TopScene,
+};
 use scan::{Mount, Pose2, Scan};
 use scenario::{Outcome, RobotSpec, Scenario};
-use world::World;
+use world::{Kind, Obstacle, ObstacleIndex, World};
 
 use crate::FigureError;
 use crate::cells::render_grid;
-use crate::obstacles::{obstacle_meshes, obstacle_outlines};
+use crate::obstacles::{footprint_meets, obstacle_meshes, outlines_of};
 use crate::scans::{scan_plot, scan_points_world};
 
 /// What a figure shows: the map at one moment, the robot that made it, the
@@ -62,12 +64,19 @@ impl<'a> Snapshot<'a> {
     }
 
     /// The top view: the map window with the robot at its centre, the
-    /// last scan's returns and, with a world, the true obstacles' outlines.
+    /// last scan's returns and, with a world, the true outlines of the
+    /// obstacles in the window (but the building's, [`BUILDING_KINDS`]).
     pub fn top_scene(&self) -> TopScene {
         let grid = render_grid(self.grid);
+        let window = grid.bounds();
         let outlines = self
             .world
-            .map(|w| obstacle_outlines(w, grid.bounds()))
+            .map(|w| {
+                overlaid(w)
+                    .filter(|&o| footprint_meets(w, o, window))
+                    .flat_map(|o| outlines_of(w, o))
+                    .collect()
+            })
             .unwrap_or_default();
         TopScene {
             outlines,
@@ -79,11 +88,17 @@ impl<'a> Snapshot<'a> {
     }
 
     /// The 3D view: the map's columns, the last scan's returns, the robot,
-    /// and, with a world, its obstacles; the renderer's default camera
-    /// behind and above the robot.
+    /// and, with a world, its obstacles (but the building's,
+    /// [`BUILDING_KINDS`]), seen from [`camera_3d`].
     pub fn scene_3d(&self) -> Result<Scene3d, FigureError> {
         let obstacles = match self.world {
-            Some(w) => obstacle_meshes(w)?,
+            Some(w) => {
+                let mut meshes = obstacle_meshes(w)?;
+                let keep: Vec<bool> = w.obstacles().iter().map(|o| !is_building(o)).collect();
+                let mut keep = keep.into_iter();
+                meshes.retain(|_| keep.next().unwrap_or(false));
+                meshes
+            }
             None => Vec::new(),
         };
         Ok(Scene3d {
@@ -92,7 +107,7 @@ impl<'a> Snapshot<'a> {
             robot_height_m: self.robot_height_m,
             scan_points: self.scan_points(),
             obstacles,
-            camera: None,
+            camera: Some(camera_3d(&self.robot.pose)),
             title: Some(format!("{} — 3D map at {:.1} s", self.label, self.t_s())),
         })
     }
@@ -154,6 +169,34 @@ impl<'a> Snapshot<'a> {
                 Ok(path)
             })
             .collect()
+    }
+}
+
+/// Kinds the figures do not overlay as truth: the building's walls and
+/// doors. The map shows them, and their outlines would cover its cells
+/// along every wall; the things in the building are what a reader looks
+/// for (glass walls are overlaid: the map often misses them).
+pub const BUILDING_KINDS: [Kind; 2] = [Kind::Wall, Kind::Door];
+
+fn is_building(obstacle: &Obstacle) -> bool {
+    BUILDING_KINDS.contains(&obstacle.kind)
+}
+
+/// The obstacles the figures overlay: all but the building's.
+fn overlaid(world: &World) -> impl Iterator<Item = ObstacleIndex> + '_ {
+    (0..world.obstacles().len() as ObstacleIndex)
+        .filter(|&o| !is_building(&world.obstacles()[o as usize]))
+}
+
+/// The 3D view's camera: behind and well above the robot, looking down
+/// the way ahead, so that the robot's box hides little of the map.
+pub fn camera_3d(pose: &Pose) -> Camera {
+    let (ex, ey) = pose.to_world(-8.0, 3.0);
+    let (tx, ty) = pose.to_world(1.5, 0.0);
+    Camera {
+        eye: [ex, ey, 6.5],
+        target: [tx, ty, 0.0],
+        fov_y_rad: 55f64.to_radians(),
     }
 }
 

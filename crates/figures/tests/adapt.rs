@@ -6,8 +6,8 @@ use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 
 use figures::{
-    Snapshot, View, convex_hull, figure_path, obstacle_meshes, obstacle_outlines, render_cell,
-    render_grid, scan_plot, scan_points_world,
+    BUILDING_KINDS, Snapshot, View, convex_hull, figure_path, obstacle_meshes, obstacle_outlines,
+    render_cell, render_grid, scan_plot, scan_points_world,
 };
 use map::{Class, MapConfig, Mapper, synth::Scene, synth::SceneBox};
 use render::{Cell, CellClass};
@@ -359,10 +359,21 @@ fn a_run_snapshot_has_the_robot_where_the_map_put_it() {
     assert!(title.starts_with("nist_hallway"), "{title}");
     // The robot's cell is the map window's centre cell.
     assert_eq!(top.grid.cell_at(end.pose.x, end.pose.y), Some((160, 160)));
-    // The hallway's walls run past the window: their outlines are drawn.
-    assert!(top.outlines.iter().any(|o| o.label == "north_wall"));
+    // The wastebasket 5 m ahead is in the window and outlined; the walls
+    // are the building, shown by the map alone.
+    assert!(top.outlines.iter().any(|o| o.label == "wastebasket"));
+    assert!(!top.outlines.iter().any(|o| o.label.ends_with("_wall")));
     let scene = snapshot.scene_3d().unwrap();
-    assert_eq!(scene.obstacles.len(), outcome.world.obstacles().len());
-    assert!(scene.obstacles.iter().any(|m| m.id == "wastebasket"));
+    let things: Vec<&str> = outcome
+        .world
+        .obstacles()
+        .iter()
+        .filter(|o| !BUILDING_KINDS.contains(&o.kind))
+        .map(|o| o.id.as_str())
+        .collect();
+    let drawn: Vec<&str> = scene.obstacles.iter().map(|m| m.id.as_str()).collect();
+    assert_eq!(drawn, things);
+    assert!(drawn.contains(&"wastebasket") && drawn.contains(&"wall_cabinet"));
+    assert!(!drawn.contains(&"north_wall"));
     assert_eq!(scene.scan_points.len(), top.scan_points_xy.len());
 }
