@@ -13,15 +13,17 @@
 //!   their ids and kinds, [`obstacle_outlines`] their plan outlines.
 //! - [`scan_points_world`] puts a scan's returns in the world, beam by beam
 //!   from the pose of its own time; [`scan_plot`] draws the scan in its plane.
-//! - A [`Snapshot`] gathers one moment (from a finished run with
-//!   [`Snapshot::of_run`], or by hand from a replay) and renders the three
-//!   [`View`]s, or writes them all with [`Snapshot::write_figures`].
+//! - A [`Snapshot`] gathers one moment — from a finished run with
+//!   [`Snapshot::of_run`], from a mapper and its last scan (a replay) with
+//!   [`Snapshot::of_mapper`], or field by field — and renders the three
+//!   [`View`]s, or writes them all with [`Snapshot::write_figures`]
+//!   (`DIR/<stem>-top.png`, `-3d.png`, `-scan.png`).
 //!
 //! # Example
 //! ```
 //! use figures::{Snapshot, View};
 //! use map::{MapConfig, Mapper, synth::Scene};
-//! use render::{Cell, Footprint, Pose, RenderError, Renderer, Robot, Style};
+//! use render::{Cell, Footprint, Pose, RenderError, Renderer, Style};
 //! use scan::{Motion, Mount, Pose2, Units, Variant};
 //!
 //! // Three scans of a hallway with a table, from a 12° mount at 1.1 m.
@@ -37,15 +39,10 @@
 //!     last = Some(scan);
 //! }
 //! let scan = last.unwrap();
-//! let snapshot = Snapshot {
-//!     label: "hallway",
-//!     grid: mapper.grid(),
-//!     mount,
-//!     scan: &scan,
-//!     robot: Robot { pose: Pose::default(), footprint: Footprint::default() },
-//!     robot_height_m: 1.6,
-//!     world: None,
-//! };
+//! // No scenario, no world: the renderer's default footprint, the map's robot height.
+//! let snapshot = Snapshot::of_mapper("hallway", &mapper, &scan, None, None);
+//! assert_eq!(snapshot.robot.pose, Pose::default());
+//! assert_eq!(snapshot.robot.footprint, Footprint::default());
 //!
 //! let top = snapshot.top_scene();
 //! // The default map is 16 m at 5 cm: 320 × 320 cells, the robot's cell at (160, 160).
@@ -83,6 +80,12 @@
 //!   as they do in the map.
 //! - A cell beams only passed over (never a return) is "seen, not
 //!   classified", not unknown: the scanner looked through it.
+//! - The building's walls and doors ([`BUILDING_KINDS`]) are not overlaid
+//!   as truth: a wall the map missed shows only as missing obstacle cells.
+//! - The 3D camera ([`camera_3d`]) is fixed to the robot (8 m behind, 3 m
+//!   to its left, 6.5 m up); set [`render::Scene3d::camera`] for another.
+//!   The top view shows the whole map window, so at 1200 px a 16 m window
+//!   draws a 5 cm cell about 2 px wide.
 
 mod cells;
 mod error;

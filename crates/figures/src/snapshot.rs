@@ -46,15 +46,41 @@ impl<'a> Snapshot<'a> {
     /// The end of a scenario run: its map, last scan and world, the robot
     /// of the scenario at the last scan's odometry pose.
     pub fn of_run(scenario: &'a Scenario, outcome: &'a Outcome) -> Snapshot<'a> {
-        let scan = &outcome.last_scan;
+        Snapshot::of_mapper(
+            &scenario.name,
+            &outcome.mapper,
+            &outcome.last_scan,
+            Some(&scenario.robot),
+            Some(&outcome.world),
+        )
+    }
+
+    /// A mapper's state after `last_scan`, as a replay ends: the mapper's
+    /// grid and mount, the robot at the scan's odometry pose (its end) with
+    /// the footprint of `robot` when known, else the renderer's default
+    /// footprint (0.6 m × 0.5 m) and the height the mapper judges by.
+    pub fn of_mapper(
+        label: &'a str,
+        mapper: &'a map::Mapper,
+        last_scan: &'a Scan,
+        robot: Option<&RobotSpec>,
+        world: Option<&'a World>,
+    ) -> Snapshot<'a> {
+        let pose = last_scan.motion.end.pose;
         Snapshot {
-            label: &scenario.name,
-            grid: outcome.mapper.grid(),
-            mount: scenario.mount,
-            scan,
-            robot: robot(&scenario.robot, &scan.motion.end.pose),
-            robot_height_m: scenario.robot.height_m,
-            world: Some(&outcome.world),
+            label,
+            grid: mapper.grid(),
+            mount: *mapper.mount(),
+            scan: last_scan,
+            robot: match robot {
+                Some(spec) => self::robot(spec, &pose),
+                None => Robot {
+                    pose: render_pose(&pose),
+                    footprint: Footprint::default(),
+                },
+            },
+            robot_height_m: robot.map_or(mapper.config().robot.height_m, |r| r.height_m),
+            world,
         }
     }
 
@@ -188,8 +214,10 @@ fn overlaid(world: &World) -> impl Iterator<Item = ObstacleIndex> + '_ {
         .filter(|&o| !is_building(&world.obstacles()[o as usize]))
 }
 
-/// The 3D view's camera: behind and well above the robot, looking down
-/// the way ahead, so that the robot's box hides little of the map.
+/// The 3D view's camera: 8 m behind the robot, 3 m to its left and 6.5 m
+/// up, looking at the floor 1.5 m ahead of it with a 55° field of view, so
+/// that the trail it mapped and the way ahead are both in view and the
+/// robot's box hides little (the paper's "3D map after ten metres").
 pub fn camera_3d(pose: &Pose) -> Camera {
     let (ex, ey) = pose.to_world(-8.0, 3.0);
     let (tx, ty) = pose.to_world(1.5, 0.0);
@@ -203,16 +231,20 @@ pub fn camera_3d(pose: &Pose) -> Camera {
 /// The renderer's robot for a scenario's robot at a pose.
 pub fn robot(spec: &RobotSpec, pose: &Pose2) -> Robot {
     Robot {
-        pose: Pose {
-            x_m: pose.x,
-            y_m: pose.y,
-            yaw_rad: pose.yaw,
-        },
+        pose: render_pose(pose),
         footprint: Footprint {
             length_m: spec.length_m,
             width_m: spec.width_m,
             offset_m: spec.footprint_offset_m,
         },
+    }
+}
+
+fn render_pose(pose: &Pose2) -> Pose {
+    Pose {
+        x_m: pose.x,
+        y_m: pose.y,
+        yaw_rad: pose.yaw,
     }
 }
 

@@ -377,3 +377,36 @@ fn a_run_snapshot_has_the_robot_where_the_map_put_it() {
     assert!(!drawn.contains(&"north_wall"));
     assert_eq!(scene.scan_points.len(), top.scan_points_xy.len());
 }
+
+#[test]
+fn a_mapper_snapshot_puts_the_robot_at_the_last_scans_end_pose() {
+    let mut mapper = Mapper::new(MapConfig::default(), mount()).unwrap();
+    let motion = Motion {
+        start: StampedPose {
+            t_s: 0.0,
+            pose: Pose2::new(0.0, 0.0, 0.0),
+        },
+        end: StampedPose {
+            t_s: 0.0266,
+            pose: Pose2::new(0.02, 0.01, 0.1),
+        },
+    };
+    let scan = Scene::default().scan(Variant::FOV180_RES05, Units::Mm, &mount(), motion, 0, 0.0);
+    mapper.integrate(&scan);
+    let snapshot = Snapshot::of_mapper("device", &mapper, &scan, None, None);
+    assert_eq!(
+        (
+            snapshot.robot.pose.x_m,
+            snapshot.robot.pose.y_m,
+            snapshot.robot.pose.yaw_rad
+        ),
+        (0.02, 0.01, 0.1)
+    );
+    assert_eq!(snapshot.robot.footprint, render::Footprint::default());
+    // The map's own robot (1.2 m by default) when no scenario says.
+    assert_eq!(snapshot.robot_height_m, 1.2);
+    assert_eq!(snapshot.mount, mount());
+    assert!(snapshot.top_scene().outlines.is_empty());
+    assert!(snapshot.scene_3d().unwrap().obstacles.is_empty());
+    assert_eq!(snapshot.t_s(), 0.0266);
+}
