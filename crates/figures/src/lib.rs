@@ -96,7 +96,8 @@ mod snapshot;
 pub use cells::{render_cell, render_class, render_grid};
 pub use error::FigureError;
 pub use obstacles::{
-    convex_hull, footprint_meets, obstacle_meshes, obstacle_outlines, outlines_of, plan_hull,
+    clip_outline, convex_hull, footprint_meets, obstacle_meshes, obstacle_outlines, outlines_of,
+    plan_hull,
 };
 pub use scans::{scan_plot, scan_points_world};
 pub use snapshot::{BUILDING_KINDS, Snapshot, View, camera_3d, figure_path, robot};

@@ -201,6 +201,42 @@ pub fn outlines_of(world: &World, o: ObstacleIndex) -> Vec<Outline> {
         .collect()
 }
 
+/// The part of a convex outline inside `window` (`(min_x, min_y, max_x,
+/// max_y)`, metres), keeping its label; `None` when nothing of it is.
+pub fn clip_outline(outline: Outline, window: (f64, f64, f64, f64)) -> Option<Outline> {
+    let (x0, y0, x1, y1) = window;
+    // Sutherland–Hodgman against each edge: (axis, bound, keep when above).
+    let edges = [(0, x0, true), (0, x1, false), (1, y0, true), (1, y1, false)];
+    let points = edges
+        .iter()
+        .fold(outline.points_xy, |polygon, &(axis, bound, above)| {
+            let inside = |p: &[f64; 2]| {
+                if above {
+                    p[axis] >= bound
+                } else {
+                    p[axis] <= bound
+                }
+            };
+            let n = polygon.len();
+            let mut kept = Vec::with_capacity(n + 2);
+            for i in 0..n {
+                let (a, b) = (polygon[i], polygon[(i + 1) % n]);
+                if inside(&a) {
+                    kept.push(a);
+                }
+                if inside(&a) != inside(&b) {
+                    let f = (bound - a[axis]) / (b[axis] - a[axis]);
+                    kept.push([a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f]);
+                }
+            }
+            kept
+        });
+    (points.len() >= 3).then(|| Outline {
+        label: outline.label,
+        points_xy: points,
+    })
+}
+
 /// The hulls that do not lie inside another one (of two equal hulls, the first).
 fn outermost(hulls: Vec<Vec<[f64; 2]>>) -> Vec<Vec<[f64; 2]>> {
     let inside_other = |i: usize| {
@@ -351,6 +387,27 @@ mod tests {
                 other => panic!("{text:?} gave {:?}", other.map(|o| o.len())),
             }
         }
+    }
+
+    #[test]
+    fn an_outline_is_cut_at_the_window_edge() {
+        let square = |x0: f64, y0: f64, x1: f64, y1: f64| Outline {
+            label: "s".into(),
+            points_xy: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
+        };
+        let window = (0.0, 0.0, 10.0, 10.0);
+        // Half across the right edge: the inner half is left.
+        let cut = clip_outline(square(8.0, 2.0, 12.0, 4.0), window).unwrap();
+        assert_eq!(cut.label, "s");
+        assert!((area(&cut.points_xy) - 4.0).abs() < 1e-12, "{cut:?}");
+        assert!(cut.points_xy.iter().all(|p| p[0] <= 10.0));
+        // Over a corner: a 1 × 1 square is left.
+        let cut = clip_outline(square(9.0, 9.0, 11.0, 11.0), window).unwrap();
+        assert!((area(&cut.points_xy) - 1.0).abs() < 1e-12, "{cut:?}");
+        // Inside: untouched; outside: nothing.
+        let inside = square(1.0, 1.0, 2.0, 2.0);
+        assert_eq!(clip_outline(inside.clone(), window), Some(inside));
+        assert_eq!(clip_outline(square(11.0, 1.0, 12.0, 2.0), window), None);
     }
 
     #[test]

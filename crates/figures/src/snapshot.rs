@@ -13,7 +13,7 @@ use world::{Kind, Obstacle, ObstacleIndex, World};
 
 use crate::FigureError;
 use crate::cells::render_grid;
-use crate::obstacles::{footprint_meets, obstacle_meshes, outlines_of};
+use crate::obstacles::{clip_outline, footprint_meets, obstacle_meshes, outlines_of};
 use crate::scans::{scan_plot, scan_points_world};
 
 /// What a figure shows: the map at one moment, the robot that made it, the
@@ -91,7 +91,8 @@ impl<'a> Snapshot<'a> {
 
     /// The top view: the map window with the robot at its centre, the
     /// last scan's returns and, with a world, the true outlines of the
-    /// obstacles in the window (but the building's, [`BUILDING_KINDS`]).
+    /// obstacles in the window (but the building's, [`BUILDING_KINDS`]),
+    /// cut at the window's edge.
     pub fn top_scene(&self) -> TopScene {
         let grid = render_grid(self.grid);
         let window = grid.bounds();
@@ -101,6 +102,7 @@ impl<'a> Snapshot<'a> {
                 overlaid(w)
                     .filter(|&o| footprint_meets(w, o, window))
                     .flat_map(|o| outlines_of(w, o))
+                    .filter_map(|outline| clip_outline(outline, window))
                     .collect()
             })
             .unwrap_or_default();
