@@ -86,6 +86,7 @@
 mod canvas;
 mod error;
 mod gpu;
+mod heatmap;
 mod overlay;
 mod scanplot;
 mod scene;
@@ -100,6 +101,10 @@ use std::path::Path;
 pub use image::RgbaImage;
 
 pub use error::RenderError;
+pub use heatmap::{
+    HEATMAP_HATCH, HEATMAP_MISSING, HEATMAP_RAMP, Heatmap, HeatmapMark, PixelBox, heatmap,
+    heatmap_cell_box, ramp_colour,
+};
 pub use scene::{
     Camera, Cell, CellClass, Footprint, Grid, ObstacleMesh, Outline, Pose, Robot, ScanPlot,
     Scene3d, TopScene,
