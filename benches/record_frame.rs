@@ -62,7 +62,8 @@ fn recording(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("scan_frame_with_map_4hz", |b| {
         b.iter(|| {
-            let mut recorder = Recorder::create(&path, &info, RecordOptions::default()).expect("a temporary file");
+            let mut recorder =
+                Recorder::create(&path, &info, RecordOptions::default()).expect("a temporary file");
             for scan in &scans {
                 let frame = Frame {
                     grid: Some(grid),

@@ -32,7 +32,9 @@ fn frames(c: &mut Criterion) {
         return;
     }
     let mut group = c.benchmark_group("render");
-    group.sample_size(20).measurement_time(Duration::from_secs(20));
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(20));
     group.bench_function("3d 1600x900, 320x320 cells, 150 obstacles", |b| {
         b.iter(|| black_box(renderer.view_3d(&scene_3d, size, &style)))
     });

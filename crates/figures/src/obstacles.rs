@@ -231,7 +231,7 @@ pub fn clip_outline(outline: Outline, window: (f64, f64, f64, f64)) -> Option<Ou
             }
             kept
         });
-    (points.len() >= 3).then(|| Outline {
+    (points.len() >= 3).then_some(Outline {
         label: outline.label,
         points_xy: points,
     })
