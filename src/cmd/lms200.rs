@@ -36,6 +36,9 @@ pub enum Command {
     Serve(ServeArgs),
     /// Read scans from an LMS 200 and print them.
     Dump(DumpArgs),
+    /// Record scans from an LMS 200, with its raw telegrams, to an MCAP file
+    /// (`--record OUT.mcap`; replay it with `cowcatcher replay`).
+    Record(DumpArgs),
     /// Print what an LMS 200 says of itself: type, version, variant, units,
     /// rate, operating mode and errors.
     Status(StatusArgs),
@@ -117,6 +120,8 @@ pub struct DumpArgs {
     /// One JSON object per line instead of a summary.
     #[arg(long)]
     pub jsonl: bool,
+    #[command(flatten)]
+    pub recording: super::recording::DeviceRecordArgs,
 }
 
 /// Arguments of `cowcatcher lms200 status`.
@@ -140,7 +145,14 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
             let source = serve_source(&args)?;
             serve_with(source, &args)
         }
-        Command::Dump(args) => dump(&args),
+        Command::Dump(args) => dump(&args, true),
+        Command::Record(args) => {
+            anyhow::ensure!(
+                args.recording.record.is_some(),
+                "lms200 record needs --record OUT.mcap"
+            );
+            dump(&args, false)
+        }
         Command::Status(args) => status(&args),
     }
 }
@@ -219,7 +231,9 @@ fn make_link(target: &Path, link: &Path) -> anyhow::Result<()> {
         .with_context(|| format!("linking {} to {}", link.display(), target.display()))
 }
 
-fn dump(args: &DumpArgs) -> anyhow::Result<ExitCode> {
+/// Reads the scans, printing them when `print` says so, and records them
+/// with --record.
+fn dump(args: &DumpArgs, print: bool) -> anyhow::Result<ExitCode> {
     let options = DriverOptions {
         baud: args.baud.0,
         session_baud: args.session_baud,
@@ -232,13 +246,21 @@ fn dump(args: &DumpArgs) -> anyhow::Result<ExitCode> {
         },
         ..DriverOptions::default()
     };
-    let mut lms = Lms200::open(&args.port, options)
+    let (pending, tap) = super::recording::DeviceTap::new(&args.recording)?;
+    let mut lms = Lms200::open_tapped(&args.port, options, tap)
         .with_context(|| format!("opening the LMS 200 on {}", args.port))?;
+    let mut recording = pending.map(|p| p.start(&lms)).transpose()?;
     let (variant, units) = lms.format();
     let mut scan = Scan::with_variant(variant, units);
     let mut out = std::io::stdout().lock();
     for _ in 0..args.scans {
         lms.next_scan(&mut scan).context("reading a scan")?;
+        if let Some(recording) = &mut recording {
+            recording.scan(&scan)?;
+        }
+        if !print {
+            continue;
+        }
         if args.jsonl {
             writeln!(out, "{}", serde_json::to_string(&scan_json(&scan))?)?;
         } else {
@@ -260,6 +282,9 @@ fn dump(args: &DumpArgs) -> anyhow::Result<ExitCode> {
     );
     for error in lms.recent_errors() {
         eprintln!("  {error}");
+    }
+    if let Some(recording) = recording {
+        recording.finish(&lms)?;
     }
     Ok(ExitCode::SUCCESS)
 }

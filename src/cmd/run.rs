@@ -24,6 +24,12 @@ pub struct Args {
     /// Print only the verdicts.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Record the run to OUT.mcap (one scenario) or into the folder DIR
+    /// (one NAME.mcap per scenario), to replay with `cowcatcher replay`.
+    #[arg(long, value_name = "OUT.mcap|DIR")]
+    pub record: Option<PathBuf>,
+    #[command(flatten)]
+    pub live: super::recording::LiveArgs,
     /// Write each scenario's figures (top, 3d, scan) into DIR at the end of its run.
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
@@ -84,9 +90,11 @@ impl Observer for Progress {
 
 fn progress_bar(multi: &MultiProgress, name: &str) -> ProgressBar {
     let bar = multi.add(ProgressBar::new(1000));
-    let style = ProgressStyle::with_template("{prefix:>24} [{bar:30}] {percent:>3}% {elapsed_precise} eta {eta}")
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> ");
+    let style = ProgressStyle::with_template(
+        "{prefix:>24} [{bar:30}] {percent:>3}% {elapsed_precise} eta {eta}",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar())
+    .progress_chars("=> ");
     bar.set_style(style);
     bar.set_prefix(name.to_string());
     bar
@@ -146,13 +154,14 @@ impl Observer for Both<'_> {
 }
 
 /// Writes the report as JSON to a file or, for `-`, standard output.
-pub fn write_json(report: &Report, path: &Path) -> anyhow::Result<()> {
+pub fn write_json(report: &impl serde::Serialize, path: &Path) -> anyhow::Result<()> {
     let text = serde_json::to_string_pretty(report)?;
     if path == Path::new("-") {
         let mut out = std::io::stdout().lock();
         writeln!(out, "{text}")?;
     } else {
-        std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(path, text + "\n")
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
 }
@@ -162,7 +171,11 @@ pub fn print_report(report: &Report, quiet: bool, to_stderr: bool) {
     let mut text = String::new();
     for s in &report.scenarios {
         if quiet {
-            text.push_str(&format!("{}: {}\n", s.name, if s.passed { "PASS" } else { "FAIL" }));
+            text.push_str(&format!(
+                "{}: {}\n",
+                s.name,
+                if s.passed { "PASS" } else { "FAIL" }
+            ));
         } else {
             text.push_str(&s.table());
             text.push('\n');
@@ -186,19 +199,32 @@ pub fn print_report(report: &Report, quiet: bool, to_stderr: bool) {
 /// Runs `cowcatcher run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let scenarios = load_scenarios(&args.scenarios)?;
-    let no_extra = |_| None;
-    let figures = args.figures.as_deref().map(super::render::FigureWriter::new).transpose()?;
+    let extras =
+        super::recording::RunExtras::start(args.record.as_deref(), &args.live, &scenarios)?;
+    let extra = |i: usize| extras.observer(i, &scenarios[i]);
+    let figures = args
+        .figures
+        .as_deref()
+        .map(super::render::FigureWriter::new)
+        .transpose()?;
     let finish = |i: usize, outcome: &Outcome| match &figures {
         Some(writer) => writer.write(&scenarios[i], outcome),
         None => Ok(()),
     };
-    let reports = run_all(&scenarios, args.jobs, RunOptions::default(), &no_extra, &finish)?;
+    let reports = run_all(
+        &scenarios,
+        args.jobs,
+        RunOptions::default(),
+        &extra,
+        &finish,
+    )?;
     let report = Report { scenarios: reports };
     let json_to_stdout = args.json.as_deref() == Some(Path::new("-"));
     print_report(&report, args.quiet, json_to_stdout);
     if let Some(path) = &args.json {
         write_json(&report, path)?;
     }
+    extras.finish()?;
     Ok(if report.passed() {
         ExitCode::SUCCESS
     } else {
