@@ -31,6 +31,8 @@ enum Command {
     Lms200(cmd::lms200::Command),
     /// Render a figure of a scenario: the map from above, in 3D, or the last scan.
     Render(cmd::render::Args),
+    /// Sweep the mount (tilt × height × speed) over scenarios, or merge shards of a sweep.
+    Sweep(cmd::sweep::Args),
     /// Replay a recording (MCAP) through the mapper, and the judge when it holds ground truth.
     Replay(cmd::replay::Args),
 }
@@ -43,6 +45,7 @@ fn main() -> ExitCode {
         Some(Command::World(command)) => cmd::world::run(command),
         Some(Command::Lms200(command)) => cmd::lms200::run(command),
         Some(Command::Render(args)) => cmd::render::run(args),
+        Some(Command::Sweep(args)) => cmd::sweep::run(args),
         Some(Command::Replay(args)) => cmd::replay::run(args),
         None => cmd::run::run(cmd::run::Args::default()),
     };

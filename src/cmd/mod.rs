@@ -6,4 +6,5 @@ pub mod render;
 pub mod replay;
 pub mod run;
 pub mod scan;
+pub mod sweep;
 pub mod world;

@@ -1,0 +1,212 @@
+//! Mount sweeps: where to put the scanner. Every tilt × height (× speed)
+//! of a grid is run over every scenario, in parallel, each run judged as
+//! `cowcatcher run` judges it, and the results written as a CSV, heatmaps
+//! and a Markdown summary. A large grid splits into shards (`K/N`) that run
+//! anywhere and merge into exactly what the whole sweep writes.
+//!
+//! ```
+//! use scan::{Mount, Units, Variant};
+//! use sweep::{Axis, Shard, blind_zone_m, lookahead_m};
+//!
+//! // Inclusive ends, robust to float steps.
+//! let tilts: Axis = "0:20:10".parse()?;
+//! assert_eq!(tilts.values(), [0.0, 10.0, 20.0]);
+//! let heights: Axis = "0.5:1.1:0.3".parse()?;
+//! assert_eq!(heights.values(), [0.5, 0.8, 1.1]);
+//!
+//! // Point i of the grid belongs to shard i mod N + 1.
+//! let shard: Shard = "2/3".parse()?;
+//! assert!(shard.holds(1) && shard.holds(4) && !shard.holds(2));
+//!
+//! // The seed paper's mount: the centre beam meets the floor 1.1 / tan 12° ahead.
+//! let mount = Mount::from_tilt_height_deg(12.0, 1.1)?;
+//! let ahead = lookahead_m(&mount, Units::Mm.max_range_m()).unwrap();
+//! assert!((ahead - 5.175).abs() < 1e-3);
+//! // A level scanner never meets the floor: no lookahead, no blind zone.
+//! let level = Mount::from_tilt_height_deg(0.0, 0.25)?;
+//! assert_eq!(lookahead_m(&level, Units::Mm.max_range_m()), None);
+//! # let robot = scenario::RobotSpec { length_m: 0.6, width_m: 0.5, footprint_offset_m: 0.0,
+//! #     height_m: 1.6, step_height_m: 0.03, reaction_time_s: 0.5, braking_mps2: 0.5 };
+//! assert_eq!(blind_zone_m(&level, Variant::FOV180_RES05, 8.183, &robot), None);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! A whole sweep, as `cowcatcher sweep` runs it:
+//!
+//! ```no_run
+//! use scenario::Scenario;
+//! use sweep::{NoProgress, Plan, Shard};
+//!
+//! let scenarios = vec![Scenario::load("scenarios/nist_hallway.toml".as_ref())?];
+//! let plan = Plan::new(scenarios, "0:20:10".parse()?, "0.5:1.1:0.6".parse()?, None)?;
+//! let rows = sweep::run_shard(&plan, Shard::WHOLE, None, &NoProgress)?;
+//! sweep::write("out".as_ref(), Shard::WHOLE, &plan.grid(), &rows)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # The grid
+//! Scenarios are sorted by name; the canonical order of points is scenario,
+//! tilt, height, speed (each ascending). Without speeds every scenario runs
+//! at its own `[path] speed_mps`. Each run is the scenario with only its
+//! mount's tilt and height and its path's speed replaced (forward offset,
+//! roll, yaw, robot, seed, noise all as in the file); a run is
+//! deterministic (the scenario's seed keys every random draw), so the rows
+//! do not depend on the number of threads or on sharding. Shard `K/N` runs
+//! the points whose index `i` has `i mod N = K − 1`.
+//!
+//! # `sweep.csv`
+//! One header line, then one row per scenario × tilt × height × speed in
+//! the canonical order; lengths, angles and speeds with three decimals,
+//! an empty field for a value that does not exist, `true`/`false`, lists of
+//! obstacle ids joined by `;`. Fields holding a comma, a quote or
+//! surrounding space are quoted (RFC 4180).
+//!
+//! | column | meaning |
+//! |---|---|
+//! | `scenario` | the scenario's name |
+//! | `tilt_deg`, `height_m` | the mount: downward tilt, height of the scan centre |
+//! | `obstacles` | obstacles the judge follows (those with a hazard footprint for the robot) |
+//! | `detected`, `missed`, `unobservable` | their statuses at the end of the run (see the `scenario` crate's judge) |
+//! | `min_warning_distance_m` | the least warning distance (robot footprint to obstacle when first detected) over the *targets* that were detected; empty when none was. Targets not detected gave no warning and are listed in `undetected_targets` |
+//! | `false_positive_cells` | distinct cells ever lethal away from every hazard footprint |
+//! | `blind_zone_m` | floor ahead of the robot's front edge that the scan plane does not reach ([`blind_zone_m`]); empty when no beam meets the floor within range |
+//! | `lookahead_m` | floor distance from the sensor to the centre beam's floor hit, `H / tan θ` ([`lookahead_m`]); empty when it meets no floor within range (a level mount) |
+//! | `speed_mps` | the robot's speed |
+//! | `stopping_distance_m` | reaction plus braking at that speed ([`scenario::RobotSpec::stopping_distance_m`]) |
+//! | `targets`, `targets_detected` | the scenario's targets (see [`Row`]) and how many were detected |
+//! | `in_time` | every target detected at least its required warning away: the stopping distance, or the scenario's `min_warning_m` when larger |
+//! | `passed` | the scenario's own expectations held at this mount and speed |
+//! | `observed_cells`, `ghost_cells` | cells the map ever knew; lethal cells where a moving obstacle had been |
+//! | `nearest_target` | the detected target that sets `min_warning_distance_m` |
+//! | `undetected_targets` | targets missed or unobservable |
+//! | `late_targets` | targets detected with less than their required warning |
+//!
+//! # Figures and summary
+//! Per scenario and speed, two heatmaps over tilt (columns) × height (rows):
+//! `heatmap-detected_fraction-SCENARIO-SPEEDmps.png` (the share of
+//! obstacles detected, each cell reading `detected/obstacles`) and
+//! `heatmap-min_warning-SCENARIO-SPEEDmps.png` (`min_warning_distance_m`,
+//! the stopping distance marked on the colour bar; a cell where a target
+//! was not detected is hatched and reads `detected/targets` after its
+//! warning, one where a target came too late reads `late`). `summary.md`
+//! names, per scenario and speed, the mounts that detect every target
+//! (or, when none does, the most targets) with the most warning, the
+//! target that sets their warning, and which targets the other mounts
+//! fail to detect or detect too late.
+//!
+//! # Shards and merging
+//! Every output folder holds `shard.json`: its `K/N`, the whole grid
+//! (scenario names, a fingerprint of each scenario and world file, the
+//! axes, the program version) and its row count. [`merge`] refuses folders
+//! of different grids, different N, a shard given twice or missing, and a
+//! CSV that lacks a row of its slice or holds one of another's, saying
+//! which. The figures and the summary are made from the CSV text alone, so
+//! merged shards write the same bytes as the whole sweep.
+//!
+//! # Limitations
+//! - The analytic columns follow the beams' centre lines over a flat floor
+//!   with the robot standing; the beam's divergence, the robot's pitch when
+//!   braking and the floor's material are left out.
+//! - A scenario that expects nothing of named obstacles makes every
+//!   obstacle (walls included) a target; name the obstacles that matter.
+//! - Runs are whole scenarios: a sweep costs as many scenario runs as
+//!   points. There is no early stop for a mount that already failed.
+//! - Heatmaps are drawn only over tilt × height; speeds get one figure each.
+
+mod analytic;
+mod axis;
+mod csv;
+mod figures;
+mod output;
+mod plan;
+mod row;
+mod run;
+mod shard;
+mod summary;
+
+use std::path::PathBuf;
+
+pub use analytic::{blind_zone_m, floor_hit, lookahead_m};
+pub use axis::{Axis, AxisError, DECIMALS, MAX_VALUES, format_value, short_value};
+pub use csv::{CsvError, header as csv_header, read as read_csv, write as write_csv};
+pub use figures::{Figure, Metric, draw, figures, file_name as figure_file_name};
+pub use output::{
+    CSV_FILE, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, SUMMARY_FILE, Written, merge,
+    read_manifest, write,
+};
+pub use plan::{GridSpec, Plan, Point, ScenarioEntry, file_name_part};
+pub use row::{COLUMNS, FieldError, Geometry, Row, required_warning_m, target_ids};
+pub use run::{NoProgress, Progress, UNITS_PER_POINT, run_point, run_shard};
+pub use shard::{Shard, ShardError};
+pub use summary::{BEST_LISTED, summary};
+
+/// The version written into manifests: shards of different versions do not merge.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Why a sweep or a merge failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The grid cannot be run (a bad tilt, height or speed, clashing names).
+    #[error("{0}")]
+    Plan(String),
+    /// A scenario or its world could not be loaded.
+    #[error(transparent)]
+    Scenario(Box<scenario::ScenarioError>),
+    /// One run failed.
+    #[error("scenario `{scenario}` at {tilt_deg}° tilt, {height_m} m, {speed_mps} m/s")]
+    Run {
+        /// The scenario.
+        scenario: String,
+        /// The tilt, degrees.
+        tilt_deg: f64,
+        /// The height, metres.
+        height_m: f64,
+        /// The speed, m/s.
+        speed_mps: f64,
+        /// Why.
+        #[source]
+        source: Box<scenario::RunError>,
+    },
+    /// The worker threads could not start.
+    #[error("cannot start the worker threads: {0}")]
+    Threads(String),
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A CSV does not hold sweep rows.
+    #[error("{}:{line}: {reason}", path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The 1-based line.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A manifest is unreadable.
+    #[error("{}: {reason}", path.display())]
+    Manifest {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Shards that do not make up one sweep.
+    #[error("{0}")]
+    Merge(String),
+    /// A figure could not be drawn or saved.
+    #[error("{}: {source}", path.display())]
+    Render {
+        /// The figure's file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: render::RenderError,
+    },
+}

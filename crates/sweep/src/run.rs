@@ -1,0 +1,99 @@
+//! Running the points of a sweep, in parallel.
+
+use rayon::prelude::*;
+use scenario::{Observer, RunOptions, RunState};
+
+use crate::SweepError;
+use crate::analytic::{blind_zone_m, lookahead_m};
+use crate::plan::{Plan, Point};
+use crate::row::{Geometry, Row};
+use crate::shard::Shard;
+
+/// Progress units one point is worth.
+pub const UNITS_PER_POINT: u64 = 1000;
+
+/// Something that shows how far a sweep has got (a progress bar). Called
+/// from the worker threads.
+pub trait Progress: Sync {
+    /// `units` more of the `points × UNITS_PER_POINT` are done.
+    fn advance(&self, units: u64);
+    /// One more point is finished.
+    fn point_done(&self, _point: &Point) {}
+}
+
+/// A progress that shows nothing.
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn advance(&self, _units: u64) {}
+}
+
+/// Reports a run's simulated time as progress units.
+struct RunProgress<'a> {
+    progress: &'a dyn Progress,
+    reported: u64,
+}
+
+impl Observer for RunProgress<'_> {
+    fn scan(&mut self, state: &RunState<'_>) {
+        let now = ((state.progress * UNITS_PER_POINT as f64) as u64).min(UNITS_PER_POINT);
+        if now > self.reported {
+            self.progress.advance(now - self.reported);
+            self.reported = now;
+        }
+    }
+}
+
+/// Runs one point and reduces it to its row.
+pub fn run_point(plan: &Plan, point: &Point, progress: &dyn Progress) -> Result<Row, SweepError> {
+    let scenario = plan.scenario_at(point)?;
+    let mut observer = RunProgress {
+        progress,
+        reported: 0,
+    };
+    let outcome =
+        scenario::run(&scenario, RunOptions::default(), &mut observer).map_err(|source| {
+            SweepError::Run {
+                scenario: scenario.name.clone(),
+                tilt_deg: point.tilt_deg,
+                height_m: point.height_m,
+                speed_mps: point.speed_mps,
+                source: Box::new(source),
+            }
+        })?;
+    progress.advance(UNITS_PER_POINT - observer.reported);
+    progress.point_done(point);
+    let max_range = scenario.units.max_range_m();
+    let geometry = Geometry {
+        lookahead_m: lookahead_m(&scenario.mount, max_range),
+        blind_zone_m: blind_zone_m(
+            &scenario.mount,
+            scenario.variant,
+            max_range,
+            &scenario.robot,
+        ),
+    };
+    Ok(Row::from_run(&scenario, &outcome.report, geometry))
+}
+
+/// Runs the points of `shard` on `jobs` threads (None: one per core) and
+/// returns their rows in the canonical order. Each run depends only on its
+/// scenario and point, so the rows do not depend on `jobs`.
+pub fn run_shard(
+    plan: &Plan,
+    shard: Shard,
+    jobs: Option<usize>,
+    progress: &dyn Progress,
+) -> Result<Vec<Row>, SweepError> {
+    let points = plan.shard_points(shard);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| SweepError::Threads(e.to_string()))?;
+    pool.install(|| {
+        points
+            .par_iter()
+            .map(|p| run_point(plan, p, progress))
+            .collect()
+    })
+}

@@ -1,0 +1,395 @@
+//! `cowcatcher sweep` and `cowcatcher sweep merge` end to end: the known
+//! trends of tilt and height, shards merged equal to the whole byte for
+//! byte, the same rows whatever `--jobs`, and the errors people will make.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// A fresh, empty folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("sweep-cli")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn cowcatcher(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cowcatcher"))
+        .args(args)
+        .output()
+        .expect("cowcatcher runs")
+}
+
+fn succeed(args: &[&str]) -> Output {
+    let out = cowcatcher(args);
+    assert!(
+        out.status.success(),
+        "cowcatcher {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn fail(args: &[&str]) -> String {
+    let out = cowcatcher(args);
+    assert!(!out.status.success(), "cowcatcher {args:?} should fail");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// The CSV's rows as maps from column name to field (the sweep writes no
+/// quoted fields for these scenarios).
+fn rows(dir: &Path) -> Vec<HashMap<String, String>> {
+    let text = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(str::to_string))
+                .collect()
+        })
+        .collect()
+}
+
+fn row<'a>(
+    rows: &'a [HashMap<String, String>],
+    tilt: &str,
+    height: &str,
+) -> &'a HashMap<String, String> {
+    rows.iter()
+        .find(|r| r["tilt_deg"] == tilt && r["height_m"] == height)
+        .unwrap_or_else(|| panic!("no row for {tilt}° at {height} m"))
+}
+
+fn ids(field: &str) -> Vec<&str> {
+    field.split(';').filter(|s| !s.is_empty()).collect()
+}
+
+fn number(field: &str) -> f64 {
+    field
+        .parse()
+        .unwrap_or_else(|_| panic!("`{field}` is not a number"))
+}
+
+/// Every file of a folder with its bytes, sorted by name.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn sweep_args<'a>(
+    scenario: &'a str,
+    tilt: &'a str,
+    height: &'a str,
+    out: &'a str,
+    extra: &[&'a str],
+) -> Vec<&'a str> {
+    let mut args = vec![
+        "sweep",
+        scenario,
+        "--tilt-deg",
+        tilt,
+        "--height-m",
+        height,
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
+#[test]
+fn hallway_three_tilts_by_two_heights_whole_equals_its_two_shards_merged_and_level_mounts_miss_what_tilted_ones_catch()
+ {
+    let hallway = repo("scenarios/nist_hallway.toml");
+    let hallway = hallway.to_str().unwrap();
+    let whole = scratch("hallway-whole");
+    let (one, two, merged) = (
+        scratch("hallway-1of2"),
+        scratch("hallway-2of2"),
+        scratch("hallway-merged"),
+    );
+    let path = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let (whole_s, one_s, two_s, merged_s) = (path(&whole), path(&one), path(&two), path(&merged));
+    succeed(&sweep_args(
+        hallway,
+        "0:20:10",
+        "0.5:1.1:0.6",
+        &whole_s,
+        &["--jobs", "2"],
+    ));
+    succeed(&sweep_args(
+        hallway,
+        "0:20:10",
+        "0.5:1.1:0.6",
+        &one_s,
+        &["--shard", "1/2", "--jobs", "1"],
+    ));
+    succeed(&sweep_args(
+        hallway,
+        "0:20:10",
+        "0.5:1.1:0.6",
+        &two_s,
+        &["--shard", "2/2", "--jobs", "2"],
+    ));
+    succeed(&["sweep", "merge", &two_s, &one_s, "--out", &merged_s]);
+
+    // The merge writes exactly the whole sweep's files.
+    let (whole_files, merged_files) = (files(&whole), files(&merged));
+    let names: Vec<&str> = whole_files.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "heatmap-detected_fraction-nist_hallway-0.500mps.png",
+            "heatmap-min_warning-nist_hallway-0.500mps.png",
+            "shard.json",
+            "summary.md",
+            "sweep.csv",
+        ]
+    );
+    for ((name, a), (_, b)) in whole_files.iter().zip(&merged_files) {
+        assert!(
+            a == b,
+            "{name} of the merged shards differs from the whole sweep's"
+        );
+    }
+    assert_eq!(whole_files.len(), merged_files.len());
+    // Each shard holds its half of the rows.
+    assert_eq!(rows(&one).len() + rows(&two).len(), 6);
+
+    let rows = rows(&whole);
+    assert_eq!(rows.len(), 6);
+    let order: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| (r["tilt_deg"].as_str(), r["height_m"].as_str()))
+        .collect();
+    assert_eq!(
+        order,
+        [
+            ("0.000", "0.500"),
+            ("0.000", "1.100"),
+            ("10.000", "0.500"),
+            ("10.000", "1.100"),
+            ("20.000", "0.500"),
+            ("20.000", "1.100")
+        ]
+    );
+    // The fountain (0.68 to 0.9 m up) is above a scanner at 0.5 m and below
+    // a level one at 1.1 m: only the tilted 1.1 m mounts can catch it.
+    for height in ["0.500", "1.100"] {
+        assert!(
+            ids(&row(&rows, "0.000", height)["undetected_targets"]).contains(&"water_fountain")
+        );
+    }
+    let caught_tilted = ["10.000", "20.000"]
+        .iter()
+        .filter(|t| !ids(&row(&rows, t, "1.100")["undetected_targets"]).contains(&"water_fountain"))
+        .count();
+    assert!(
+        caught_tilted >= 1,
+        "no tilted 1.1 m mount caught the fountain"
+    );
+    // The wastebasket (0.4 m high) is below a level scanner at 0.5 m; tilted down at 0.5 m, it is caught.
+    assert!(ids(&row(&rows, "0.000", "0.500")["undetected_targets"]).contains(&"wastebasket"));
+    for tilt in ["10.000", "20.000"] {
+        assert!(!ids(&row(&rows, tilt, "0.500")["undetected_targets"]).contains(&"wastebasket"));
+    }
+    // Level mounts have no lookahead; 10° at 1.1 m looks 1.1 / tan 10° = 6.238 m ahead.
+    assert_eq!(row(&rows, "0.000", "1.100")["lookahead_m"], "");
+    assert_eq!(row(&rows, "10.000", "1.100")["lookahead_m"], "6.238");
+    // 20° at 0.5 m: 0.5 / tan 20° = 1.374 m; the sensor sits at the front edge.
+    assert_eq!(row(&rows, "20.000", "0.500")["blind_zone_m"], "1.374");
+
+    // The heatmaps are drawn: a cell's colour for the level mount at 0.5 m
+    // (fewer obstacles detected) differs from 10° at 0.5 m.
+    let png = image::open(whole.join("heatmap-detected_fraction-nist_hallway-0.500mps.png"))
+        .unwrap()
+        .to_rgba8();
+    assert!(png.width() >= 640 && png.height() >= 400);
+    let fraction = |r: &HashMap<String, String>| number(&r["detected"]) / number(&r["obstacles"]);
+    let level = render::ramp_colour(fraction(row(&rows, "0.000", "0.500")));
+    let tilted = render::ramp_colour(fraction(row(&rows, "10.000", "0.500")));
+    assert_ne!(level, tilted);
+    for colour in [level, tilted] {
+        let n = png.pixels().filter(|p| p.0 == colour).count();
+        assert!(n > 1000, "{n} pixels of {colour:?}");
+    }
+    let summary = std::fs::read_to_string(whole.join("summary.md")).unwrap();
+    assert!(summary.contains("## nist_hallway at 0.5 m/s"), "{summary}");
+    assert!(
+        summary.contains("- `water_fountain` is not detected at"),
+        "{summary}"
+    );
+}
+
+#[test]
+fn a_steep_tilt_sees_too_close_to_stop_at_speed_and_rows_do_not_depend_on_jobs() {
+    let short = repo("tests/data/sweep_hallway_short.toml");
+    let short = short.to_str().unwrap();
+    let (a, b) = (scratch("steep-jobs1"), scratch("steep-jobs2"));
+    let (a_s, b_s) = (a.to_str().unwrap(), b.to_str().unwrap());
+    // 1.5 m/s: stopping takes 1.5 · 0.5 s + 1.5² / (2 · 0.5 m/s²) = 3.0 m.
+    let speed = ["--speed-mps", "1.5"];
+    succeed(&sweep_args(
+        short,
+        "12:60:24",
+        "1.1",
+        a_s,
+        &[&speed[..], &["--jobs", "1"]].concat(),
+    ));
+    succeed(&sweep_args(
+        short,
+        "12:60:24",
+        "1.1",
+        b_s,
+        &[&speed[..], &["--jobs", "2"]].concat(),
+    ));
+    assert!(
+        std::fs::read(a.join("sweep.csv")).unwrap() == std::fs::read(b.join("sweep.csv")).unwrap(),
+        "--jobs 1 and --jobs 2 wrote different rows"
+    );
+    let rows = rows(&a);
+    let warning = |tilt: &str| number(&row(&rows, tilt, "1.100")["min_warning_distance_m"]);
+    // Tilting more looks less far ahead: 1.1 / tan θ = 5.175, 1.514 and 0.635 m.
+    for (tilt, lookahead) in [
+        ("12.000", "5.175"),
+        ("36.000", "1.514"),
+        ("60.000", "0.635"),
+    ] {
+        let r = row(&rows, tilt, "1.100");
+        assert_eq!(r["lookahead_m"], lookahead);
+        assert_eq!(
+            (r["speed_mps"].as_str(), r["stopping_distance_m"].as_str()),
+            ("1.500", "3.000")
+        );
+        // The wastebasket's near side is 0.38 m beside the robot's lane, and
+        // the scan plane reaches no farther than the lookahead ahead of the
+        // sensor (which sits at the robot's front edge): no warning can be
+        // longer than that, give or take a cell.
+        let bound = number(lookahead).hypot(0.38) + 0.05;
+        assert!(
+            warning(tilt) <= bound,
+            "{tilt}°: warning {} beyond {bound}",
+            warning(tilt)
+        );
+    }
+    assert!(warning("12.000") > warning("36.000") && warning("36.000") > warning("60.000"));
+    // At 12° the wastebasket is caught in time, at 60° too late to stop.
+    assert!(warning("12.000") >= 3.0, "{}", warning("12.000"));
+    assert_eq!(row(&rows, "12.000", "1.100")["in_time"], "true");
+    let steep = row(&rows, "60.000", "1.100");
+    assert!(warning("60.000") < 3.0);
+    assert_eq!(steep["in_time"], "false");
+    assert_eq!(steep["late_targets"], "wastebasket");
+}
+
+#[test]
+fn merging_an_incomplete_set_of_shards_says_which_is_missing() {
+    let short = repo("tests/data/sweep_hallway_short.toml");
+    let one = scratch("incomplete-1of2");
+    let one_s = one.to_str().unwrap();
+    succeed(&sweep_args(
+        short.to_str().unwrap(),
+        "0:20:20",
+        "1.1",
+        one_s,
+        &["--shard", "1/2"],
+    ));
+    assert_eq!(rows(&one).len(), 1);
+    let merged = scratch("incomplete-merged");
+    let e = fail(&["sweep", "merge", one_s, "--out", merged.to_str().unwrap()]);
+    assert!(e.contains("shard 2/2 missing; given: 1/2"), "{e}");
+    let e = fail(&[
+        "sweep",
+        "merge",
+        one_s,
+        one_s,
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(e.contains("shard 1/2 is given twice"), "{e}");
+    let e = fail(&["sweep", "merge", one_s, "--out", one_s]);
+    assert!(e.contains("is one of the shards being merged"), "{e}");
+}
+
+#[test]
+fn bad_grids_and_shards_are_refused_before_anything_runs() {
+    let short = repo("tests/data/sweep_hallway_short.toml");
+    let short = short.to_str().unwrap();
+    let out = scratch("refused");
+    let out = out.to_str().unwrap();
+    let e = fail(&sweep_args(short, "0:20", "1.1", out, &[]));
+    assert!(e.contains("`0:20` is not FROM:TO:STEP"), "{e}");
+    let e = fail(&sweep_args(short, "0:20:10", "0", out, &[]));
+    assert!(
+        e.contains("--height-m") && e.contains("above the floor"),
+        "{e}"
+    );
+    let e = fail(&sweep_args(short, "0:95:5", "1.1", out, &[]));
+    assert!(e.contains("--tilt-deg") && e.contains("tilt 90"), "{e}");
+    let e = fail(&sweep_args(
+        short,
+        "0:20:10",
+        "1.1",
+        out,
+        &["--shard", "3/2"],
+    ));
+    assert!(e.contains("`3/2` is not a shard"), "{e}");
+    let e = fail(&sweep_args(
+        short,
+        "0:20:10",
+        "1.1",
+        out,
+        &["--speed-mps", "0"],
+    ));
+    assert!(e.contains("--speed-mps"), "{e}");
+    let e = fail(&["sweep", short, "--tilt-deg", "0", "--height-m", "1"]);
+    assert!(e.contains("--out"), "{e}");
+    let e = fail(&sweep_args("no/such/scenario.toml", "0", "1", out, &[]));
+    assert!(e.contains("no/such/scenario.toml"), "{e}");
+    // Nothing was written.
+    assert!(std::fs::read_dir(out).unwrap().next().is_none());
+}
+
+#[test]
+fn negative_tilts_parse_as_values_not_flags() {
+    // An upward tilt is a mount (if a useless one); the axis must not be
+    // taken for a flag. Checked without running: the height is refused.
+    let short = repo("tests/data/sweep_hallway_short.toml");
+    let out = scratch("negative");
+    let e = fail(&sweep_args(
+        short.to_str().unwrap(),
+        "-10:0:10",
+        "-1",
+        out.to_str().unwrap(),
+        &[],
+    ));
+    assert!(
+        e.contains("--height-m") && e.contains("above the floor"),
+        "{e}"
+    );
+}
