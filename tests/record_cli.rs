@@ -126,23 +126,7 @@ fn a_recorded_run_replays_to_the_verdicts_of_the_live_run() {
 fn a_replayed_run_draws_its_three_figures() {
     let (path, _) = recorded_ward();
     let dir = scratch("ward-figures");
-    let out = cowcatcher()
-        .args(["replay", "--quiet", "--render"])
-        .arg(&dir)
-        .arg(path)
-        .output()
-        .unwrap();
-    if !figures_rendered(&out) {
-        return;
-    }
-    for view in ["top", "3d", "scan"] {
-        let png = dir.join(format!("ward-{view}.png"));
-        let image = image::open(&png)
-            .unwrap_or_else(|e| panic!("{}: {e}", png.display()))
-            .to_rgba8();
-        assert_eq!(image.dimensions(), (1600, 900), "{view}");
-        assert!(is_a_picture(&image), "{view} is one colour");
-    }
+    replay_renders(path, &dir, "ward");
 }
 
 #[test]
@@ -435,35 +419,35 @@ fn a_device_recording_keeps_the_scans_it_printed_and_the_raw_telegrams() {
 
     // Without truth the map still gets its figures.
     let dir = scratch("device-figures");
-    let out = cowcatcher()
-        .args(["replay", "--render"])
-        .arg(&dir)
-        .arg(&path)
-        .output()
-        .unwrap();
-    if figures_rendered(&out) {
-        for view in ["top", "3d", "scan"] {
-            let png = dir.join(format!("device-{view}.png"));
-            let image = image::open(&png)
-                .unwrap_or_else(|e| panic!("{}: {e}", png.display()))
-                .to_rgba8();
-            assert_eq!(image.dimensions(), (1600, 900), "{view}");
-            assert!(is_a_picture(&image), "{view} is one colour");
-        }
-    }
+    replay_renders(&path, &dir, "device");
 }
 
-/// True when the program drew; false when it found no wgpu adapter
-/// outside CI (after saying so). Panics on any other failure.
-fn figures_rendered(out: &Output) -> bool {
-    let says = stderr(out);
+/// `replay --render DIR` of a recording writes its three figures as
+/// `DIR/<stem>-top.png`, `-3d.png` and `-scan.png`: pictures of the
+/// default size. Without a wgpu adapter outside CI it says so and checks
+/// nothing more.
+fn replay_renders(recording: &Path, dir: &Path, stem: &str) {
+    let out = cowcatcher()
+        .args(["replay", "--quiet", "--render"])
+        .arg(dir)
+        .arg(recording)
+        .output()
+        .unwrap();
+    let says = stderr(&out);
     if !out.status.success() && says.contains("no wgpu adapter") {
         assert!(std::env::var_os("CI").is_none(), "CI is set: {says}");
         eprintln!("SKIPPED the replay figures: no wgpu adapter ({says})");
-        return false;
+        return;
     }
     assert!(out.status.success(), "{says}");
-    true
+    for view in ["top", "3d", "scan"] {
+        let png = dir.join(format!("{stem}-{view}.png"));
+        let image = image::open(&png)
+            .unwrap_or_else(|e| panic!("{}: {e}", png.display()))
+            .to_rgba8();
+        assert_eq!(image.dimensions(), (1600, 900), "{view}");
+        assert!(is_a_picture(&image), "{view} is one colour");
+    }
 }
 
 /// Several colours, none filling more than 80 % of the frame.

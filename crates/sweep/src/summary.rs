@@ -146,12 +146,12 @@ fn best_mounts(out: &mut String, rows: &[&Row]) {
     }
     let sets: Vec<String> = nearest
         .iter()
-        .map(|(t, n)| format!("`{t}` at {n}"))
+        .map(|(t, n)| format!("`{t}` (at {n} of {} mounts)", best.len()))
         .collect();
     if !sets.is_empty() {
         let _ = writeln!(
             out,
-            "\nThe target that sets the least warning among these: {}.",
+            "\nThe targets that set the least warning among these: {}.",
             sets.join(", ")
         );
     }
