@@ -185,3 +185,53 @@ fn bad_views_and_sizes_are_refused_by_name() {
             .exists()
     );
 }
+
+#[test]
+fn the_3d_camera_can_be_placed_and_a_camera_under_the_floor_is_refused() {
+    let dir = scratch("camera");
+    let render = |name: &str, camera: &[&str]| {
+        let path = dir.join(name);
+        let out = cowcatcher()
+            .args(["render", "tests/data/short_hallway.toml", "--view", "3d"])
+            .args(["--size", "400x300", "--out"])
+            .arg(&path)
+            .args(camera)
+            .output()
+            .unwrap();
+        (path, out)
+    };
+    let (default, out) = render("default.png", &[]);
+    if !rendered(&out) {
+        return;
+    }
+    let (beside, out) = render(
+        "beside.png",
+        &[
+            "--camera-back-m",
+            "-1",
+            "--camera-left-m",
+            "-4",
+            "--camera-up-m",
+            "2",
+        ],
+    );
+    assert!(rendered(&out));
+    let (a, b) = (
+        assert_picture(&default, (400, 300)),
+        assert_picture(&beside, (400, 300)),
+    );
+    let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(
+        differing > 400 * 300 / 4,
+        "only {differing} pixels moved with the camera"
+    );
+
+    let (never, out) = render("never.png", &["--camera-up-m", "-1"]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--camera") && stderr.contains("above the floor"),
+        "{stderr}"
+    );
+    assert!(!never.exists());
+}

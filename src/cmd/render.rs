@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::sync::Mutex;
 
 use anyhow::Context as _;
-use figures::{Snapshot, View};
+use figures::{CameraPlacement, Snapshot, View};
 use render::{Renderer, Style};
 use scenario::{NoObserver, Outcome, RunOptions, Scenario};
 
@@ -28,6 +28,49 @@ pub struct Args {
     /// The PNG file to write.
     #[arg(long, value_name = "FILE.png")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+}
+
+/// Where the `3d` view's camera stands, relative to the robot (each
+/// defaults to [`CameraPlacement::default`]: 8 m behind, 3 m left, 6.5 m
+/// up, looking at the floor 1.5 m ahead, 55° field of view).
+#[derive(clap::Args)]
+pub struct CameraArgs {
+    /// The 3d camera's distance behind the robot, metres (negative: in front).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub camera_back_m: Option<f64>,
+    /// The 3d camera's offset to the robot's left, metres (negative: right).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub camera_left_m: Option<f64>,
+    /// The 3d camera's height above the floor, metres.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub camera_up_m: Option<f64>,
+    /// The floor point the 3d camera looks at, this far ahead of the robot, metres.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub camera_ahead_m: Option<f64>,
+    /// The 3d camera's vertical field of view, degrees.
+    #[arg(long, value_name = "DEG")]
+    pub camera_fov_deg: Option<f64>,
+}
+
+impl CameraArgs {
+    /// The placement: the default's, with what was given replaced; refused
+    /// when it cannot see anything.
+    pub fn placement(&self) -> anyhow::Result<CameraPlacement> {
+        let d = CameraPlacement::default();
+        let placement = CameraPlacement {
+            back_m: self.camera_back_m.unwrap_or(d.back_m),
+            left_m: self.camera_left_m.unwrap_or(d.left_m),
+            up_m: self.camera_up_m.unwrap_or(d.up_m),
+            ahead_m: self.camera_ahead_m.unwrap_or(d.ahead_m),
+            fov_deg: self.camera_fov_deg.unwrap_or(d.fov_deg),
+        };
+        placement
+            .check()
+            .map_err(|why| anyhow::anyhow!("--camera-*: {why}"))?;
+        Ok(placement)
+    }
 }
 
 fn parse_view(text: &str) -> Result<View, String> {
@@ -54,6 +97,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "--at-s {t}: needs a time of 0 s or more"
         );
     }
+    let camera = args.camera.placement()?;
     let scenario = Scenario::load(&args.scenario)?;
     let outcome = scenario::run(
         &scenario,
@@ -61,7 +105,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &mut NoObserver,
     )
     .with_context(|| format!("scenario {}", scenario.file.display()))?;
-    let snapshot = Snapshot::of_run(&scenario, &outcome);
+    let snapshot = Snapshot {
+        camera,
+        ..Snapshot::of_run(&scenario, &outcome)
+    };
     let mut renderer = Renderer::new()?;
     let image = snapshot.render(&mut renderer, args.view, args.size, &Style::default())?;
     render::save_png(&image, &args.out)?;

@@ -82,8 +82,9 @@
 //!   classified", not unknown: the scanner looked through it.
 //! - The building's walls and doors ([`BUILDING_KINDS`]) are not overlaid
 //!   as truth: a wall the map missed shows only as missing obstacle cells.
-//! - The 3D camera ([`camera_3d`]) is fixed to the robot (8 m behind, 3 m
-//!   to its left, 6.5 m up); set [`render::Scene3d::camera`] for another.
+//! - The 3D camera ([`camera_3d`]) moves with the robot (by default 8 m
+//!   behind, 3 m to its left, 6.5 m up); [`CameraPlacement`] places it
+//!   elsewhere relative to the robot (`cowcatcher render --camera ...`).
 //!   The top view shows the whole map window, so at 1200 px a 16 m window
 //!   draws a 5 cm cell about 2 px wide.
 
@@ -100,4 +101,6 @@ pub use obstacles::{
     plan_hull,
 };
 pub use scans::{scan_plot, scan_points_world};
-pub use snapshot::{BUILDING_KINDS, Snapshot, View, camera_3d, figure_path, robot};
+pub use snapshot::{
+    BUILDING_KINDS, CameraPlacement, Snapshot, View, camera_3d, figure_path, robot,
+};

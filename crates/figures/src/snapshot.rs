@@ -40,6 +40,8 @@ pub struct Snapshot<'a> {
     /// The world, when the map was made in one: true obstacle outlines in
     /// the top view, translucent obstacles in the 3D view.
     pub world: Option<&'a World>,
+    /// Where the 3D view's camera stands relative to the robot.
+    pub camera: CameraPlacement,
 }
 
 impl<'a> Snapshot<'a> {
@@ -81,6 +83,7 @@ impl<'a> Snapshot<'a> {
             },
             robot_height_m: robot.map_or(mapper.config().robot.height_m, |r| r.height_m),
             world,
+            camera: CameraPlacement::default(),
         }
     }
 
@@ -117,7 +120,7 @@ impl<'a> Snapshot<'a> {
 
     /// The 3D view: the map's columns, the last scan's returns, the robot,
     /// and, with a world, its obstacles (but the building's,
-    /// [`BUILDING_KINDS`]), seen from [`camera_3d`].
+    /// [`BUILDING_KINDS`]), seen from [`camera_3d`] placed by [`Snapshot::camera`].
     pub fn scene_3d(&self) -> Result<Scene3d, FigureError> {
         let obstacles = match self.world {
             Some(w) => {
@@ -135,7 +138,7 @@ impl<'a> Snapshot<'a> {
             robot_height_m: self.robot_height_m,
             scan_points: self.scan_points(),
             obstacles,
-            camera: Some(camera_3d(&self.robot.pose)),
+            camera: Some(camera_3d(&self.robot.pose, &self.camera)),
             title: Some(format!("{} — 3D map at {:.1} s", self.label, self.t_s())),
         })
     }
@@ -216,17 +219,79 @@ fn overlaid(world: &World) -> impl Iterator<Item = ObstacleIndex> + '_ {
         .filter(|&o| !is_building(&world.obstacles()[o as usize]))
 }
 
-/// The 3D view's camera: 8 m behind the robot, 3 m to its left and 6.5 m
-/// up, looking at the floor 1.5 m ahead of it with a 55° field of view, so
-/// that the trail it mapped and the way ahead are both in view and the
-/// robot's box hides little (the paper's "3D map after ten metres").
-pub fn camera_3d(pose: &Pose) -> Camera {
-    let (ex, ey) = pose.to_world(-8.0, 3.0);
-    let (tx, ty) = pose.to_world(1.5, 0.0);
+/// Where the 3D view's camera stands, relative to the robot: `back_m`
+/// behind it, `left_m` to its left and `up_m` above the floor, looking at
+/// the floor `ahead_m` in front of it, with a vertical field of view of
+/// `fov_deg`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraPlacement {
+    /// Behind the robot, metres (negative: in front of it).
+    pub back_m: f64,
+    /// To the robot's left, metres (negative: to its right).
+    pub left_m: f64,
+    /// Above the floor, metres.
+    pub up_m: f64,
+    /// The floor point looked at, this far ahead of the robot, metres.
+    pub ahead_m: f64,
+    /// Vertical field of view, degrees.
+    pub fov_deg: f64,
+}
+
+impl Default for CameraPlacement {
+    /// 8 m behind the robot, 3 m to its left and 6.5 m up, looking at the
+    /// floor 1.5 m ahead of it with a 55° field of view, so that the trail
+    /// it mapped and the way ahead are both in view and the robot's box
+    /// hides little (the paper's "3D map after ten metres").
+    fn default() -> CameraPlacement {
+        CameraPlacement {
+            back_m: 8.0,
+            left_m: 3.0,
+            up_m: 6.5,
+            ahead_m: 1.5,
+            fov_deg: 55.0,
+        }
+    }
+}
+
+impl CameraPlacement {
+    /// Checks that the camera can see something: finite numbers, an eye
+    /// above the floor (the point it looks at is on the floor, so never
+    /// the eye) and a field of view between 1° and 170°.
+    pub fn check(&self) -> Result<(), String> {
+        let all = [
+            self.back_m,
+            self.left_m,
+            self.up_m,
+            self.ahead_m,
+            self.fov_deg,
+        ];
+        if all.iter().any(|v| !v.is_finite()) {
+            return Err(format!("{self:?}: every number must be finite"));
+        }
+        if self.up_m <= 0.0 {
+            return Err(format!(
+                "the camera must be above the floor (up {} m)",
+                self.up_m
+            ));
+        }
+        if !(1.0..=170.0).contains(&self.fov_deg) {
+            return Err(format!(
+                "a field of view of {}° is not between 1° and 170°",
+                self.fov_deg
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The 3D view's camera for a robot at `pose`, placed as `placement` says.
+pub fn camera_3d(pose: &Pose, placement: &CameraPlacement) -> Camera {
+    let (ex, ey) = pose.to_world(-placement.back_m, placement.left_m);
+    let (tx, ty) = pose.to_world(placement.ahead_m, 0.0);
     Camera {
-        eye: [ex, ey, 6.5],
+        eye: [ex, ey, placement.up_m],
         target: [tx, ty, 0.0],
-        fov_y_rad: 55f64.to_radians(),
+        fov_y_rad: placement.fov_deg.to_radians(),
     }
 }
 
@@ -295,5 +360,51 @@ impl FromStr for View {
             .into_iter()
             .find(|v| v.name() == s)
             .ok_or_else(|| FigureError::UnknownView(s.to_owned()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_camera_stands_behind_and_left_of_the_robot_whichever_way_it_faces() {
+        // Facing +y from (2, 1): behind is −y, left is −x.
+        let pose = Pose {
+            x_m: 2.0,
+            y_m: 1.0,
+            yaw_rad: std::f64::consts::FRAC_PI_2,
+        };
+        let camera = camera_3d(&pose, &CameraPlacement::default());
+        let expect_eye = [2.0 - 3.0, 1.0 - 8.0, 6.5];
+        let expect_target = [2.0, 1.0 + 1.5, 0.0];
+        for k in 0..3 {
+            assert!((camera.eye[k] - expect_eye[k]).abs() < 1e-12, "{camera:?}");
+            assert!(
+                (camera.target[k] - expect_target[k]).abs() < 1e-12,
+                "{camera:?}"
+            );
+        }
+        assert!((camera.fov_y_rad - 55f64.to_radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_camera_below_the_floor_or_with_no_field_of_view_is_refused() {
+        let ok = CameraPlacement::default();
+        assert!(ok.check().is_ok());
+        for bad in [
+            CameraPlacement { up_m: 0.0, ..ok },
+            CameraPlacement { fov_deg: 0.5, ..ok },
+            CameraPlacement {
+                fov_deg: 180.0,
+                ..ok
+            },
+            CameraPlacement {
+                back_m: f64::NAN,
+                ..ok
+            },
+        ] {
+            assert!(bad.check().is_err(), "{bad:?}");
+        }
     }
 }
