@@ -103,8 +103,9 @@ pub struct ScenarioReport {
     /// Where the first false-positive cells were (world x, y of their centres; at most 20).
     pub false_positive_sample_xy: Vec<[f64; 2]>,
     /// RMS error of the final map's elevation (the highest return in each
-    /// known cell) against the true height field clipped at the sensor's
-    /// height (a scanner looking down sees nothing above itself), metres.
+    /// known cell) against the truth's same statistic, the highest true
+    /// surface over the cell's square, clipped at the sensor's height (a
+    /// scanner looking down sees nothing above itself), metres.
     pub elevation_rmse_m: f64,
     /// Every expectation that failed, in words.
     pub failures: Vec<String>,

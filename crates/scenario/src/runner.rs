@@ -385,15 +385,20 @@ fn round6(x: f64) -> f64 {
 
 /// RMS error of the map's elevation (the highest return in a cell, or the
 /// floor's height where only floor was seen) against the world's true
-/// height field clipped at `visible_up_to_m`, over the known cells of the
-/// final window.
+/// height field, over the known cells of the final window. A cell's truth
+/// is the same statistic of the world: the highest true surface over the
+/// cell's square ([`World::surface_height_over`]), clipped at
+/// `visible_up_to_m` (a scanner looking down sees nothing above itself).
 pub fn elevation_rmse(mapper: &Mapper, world: &World, visible_up_to_m: f64) -> f64 {
     let grid = mapper.grid();
+    let half = grid.resolution_m() / 2.0;
     let (sum, n) = grid.cells().filter(|(_, cell)| cell.is_known()).fold(
         (0.0, 0u64),
         |(sum, n), (index, cell)| {
             let (x, y) = grid.cell_center(index);
-            let truth = world.surface_height_at(x, y).min(visible_up_to_m);
+            let truth = world
+                .surface_height_over([x - half, y - half], [x + half, y + half])
+                .min(visible_up_to_m);
             let sensed = if cell.elevation_max_m.is_finite() {
                 cell.elevation_max_m
             } else {

@@ -2,7 +2,7 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d::math::{Pose, Vector};
-use rapier3d::parry::query::intersection_test;
+use rapier3d::parry::query::{ShapeCastOptions, intersection_test};
 use rapier3d::parry::shape::Cuboid;
 use rapier3d::prelude::{ColliderHandle, QueryFilter, Ray};
 
@@ -242,6 +242,53 @@ impl World {
         let down = Vector3::new(0.0, 0.0, -1.0);
         self.cast_ray(&origin, &down, self.top_z - self.bottom_z, None)
             .map_or(f64::NEG_INFINITY, |hit| hit.point.z)
+    }
+
+    /// The highest surface over the rectangle `[x0, x1] × [y0, y1]` at the
+    /// current time: what [`World::surface_height_at`] gives at the
+    /// rectangle's highest point (an obstacle's top that covers any part
+    /// of it, the floor, or a drop-off's bottom where the pit covers all
+    /// of it). A thin box of the rectangle's footprint is cast straight
+    /// down (parry's shape cast: exact, even for things thinner than the
+    /// rectangle). Touching an edge does not count. An empty or
+    /// non-finite rectangle, or one off the floor with nothing there,
+    /// gives `f64::NEG_INFINITY`.
+    pub fn surface_height_over(&self, xy_min: [f64; 2], xy_max: [f64; 2]) -> f64 {
+        const SKIN_M: f64 = 1e-4;
+        let finite = xy_min.iter().chain(&xy_max).all(|v| v.is_finite());
+        let (hx, hy) = (
+            (xy_max[0] - xy_min[0]) / 2.0 - SKIN_M,
+            (xy_max[1] - xy_min[1]) / 2.0 - SKIN_M,
+        );
+        if !(finite && hx > 0.0 && hy > 0.0) {
+            return f64::NEG_INFINITY;
+        }
+        let physics = &self.physics;
+        let query = physics.broad_phase.as_query_pipeline(
+            physics.narrow_phase.query_dispatcher(),
+            &physics.bodies,
+            &physics.colliders,
+            QueryFilter::default(),
+        );
+        let slab = Cuboid::new(Vector::new(hx as f32, hy as f32, SKIN_M as f32));
+        let start_z = self.top_z + 2.0 * SKIN_M;
+        let centre = Isometry3::translation(
+            (xy_min[0] + xy_max[0]) / 2.0,
+            (xy_min[1] + xy_max[1]) / 2.0,
+            start_z,
+        );
+        let fall = (start_z - self.bottom_z) as f32;
+        let options = ShapeCastOptions::with_max_time_of_impact(fall);
+        query
+            .cast_shape(
+                &to_pose(&centre),
+                Vector::new(0.0, 0.0, -1.0),
+                &slab,
+                options,
+            )
+            .map_or(f64::NEG_INFINITY, |(_, hit)| {
+                start_z - f64::from(hit.time_of_impact) - SKIN_M
+            })
     }
 
     /// Axis-aligned bounds of an obstacle's parts where they are now.

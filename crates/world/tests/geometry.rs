@@ -452,3 +452,31 @@ height_m = 3
     assert_eq!(beyond.target, Target::Obstacle(w.find("tree").unwrap()));
     assert!((beyond.point.x - 5.7).abs() < 2e-5);
 }
+
+#[test]
+fn the_highest_surface_over_a_cell_counts_whatever_covers_part_of_it() {
+    let w = world(TABLE);
+    let over = |x0: f64, y0: f64| w.surface_height_over([x0, y0], [x0 + 0.05, y0 + 0.05]);
+    // The top spans x = 1.4 to 2.6: a cell reaching 2 cm onto it has the
+    // top's height, one 5 cm short of it the floor's, one touching its
+    // edge too.
+    assert!((over(1.37, 2.9) - 0.75).abs() < 1e-5, "{}", over(1.37, 2.9));
+    assert!(over(1.30, 2.9).abs() < 1e-5, "{}", over(1.30, 2.9));
+    assert!(over(1.35, 2.9).abs() < 1e-5, "{}", over(1.35, 2.9));
+    // Nothing over an empty or non-finite rectangle, or off the floor.
+    assert_eq!(
+        w.surface_height_over([2.0, 3.0], [2.0, 3.1]),
+        f64::NEG_INFINITY
+    );
+    assert_eq!(
+        w.surface_height_over([f64::NAN, 3.0], [2.0, 3.1]),
+        f64::NEG_INFINITY
+    );
+    assert_eq!(over(30.0, 0.0), f64::NEG_INFINITY);
+
+    // A drop-off (x = 2 to 4): a cell wholly over the pit has its bottom,
+    // one straddling the edge the floor beside it.
+    let w = world(DROP_OFF);
+    assert!((w.surface_height_over([2.9, 0.0], [3.0, 0.1]) + 3.0).abs() < 1e-5);
+    assert!(w.surface_height_over([1.95, 0.0], [2.05, 0.1]).abs() < 1e-5);
+}
