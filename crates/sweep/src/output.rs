@@ -48,7 +48,7 @@ impl Manifest {
     }
 }
 
-/// What [`write`] wrote.
+/// What [`write()`] wrote.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Written {
     /// Every file, in the order written.
