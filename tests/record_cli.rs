@@ -151,6 +151,18 @@ fn a_recording_cut_at_60_percent_replays_and_says_where_it_was_cut() {
     let all = live["scenarios"][0]["scans"].as_u64().unwrap();
     assert!(scans > 0 && scans < all, "{scans} of {all} scans");
     assert_eq!(report["recording"]["matches_recorded_report"], Value::Null);
+    // It says how much of the run the verdicts cover.
+    let (to, of) = (
+        report["recording"]["replayed_to_s"].as_f64().unwrap(),
+        report["recording"]["path_duration_s"].as_f64().unwrap(),
+    );
+    assert!(to > 0.0 && to < of, "replayed to {to} s of {of} s");
+    assert!(
+        says.contains(&format!(
+            "the replay ends {to:.1} s into the run's {of:.1} s path"
+        )),
+        "{says}"
+    );
 }
 
 #[test]

@@ -78,6 +78,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             };
             super::run::print_report(&text, args.quiet, json_to_stdout);
             let passed = judged.outcome.report.passed;
+            if truncation.is_some() {
+                eprintln!(
+                    "note: the replay ends {:.1} s into the run's {:.1} s path: \
+                     the verdicts judge only the part recorded",
+                    judged.replayed_to_s(),
+                    judged.path_duration_s
+                );
+            }
             if let Some(dir) = &args.render {
                 let snapshot = Snapshot::of_run(&judged.scenario, &judged.outcome);
                 write_figures(&snapshot, dir, &args.file)?;
@@ -233,6 +241,8 @@ struct Judged {
     scenario: Scenario,
     /// The replayed run's end: its map, last scan and world.
     outcome: Outcome,
+    /// How long the scenario's path takes to drive, seconds.
+    path_duration_s: f64,
     scans: u64,
     pose_disagreement_m: f64,
     /// Whether the verdicts equal those of the report the run recorded
@@ -261,6 +271,7 @@ fn replay_judged(
     let world = World::parse(&world_file.text, Path::new(&world_file.path))
         .with_context(|| format!("the recording's world ({}) does not parse", world_file.path))?;
     let drive = scenario::drive(&scenario)?;
+    let path_duration_s = drive.duration_s();
     let pose_disagreement_m = Rc::new(Cell::new(0.0));
     let source = ReplaySource {
         replay,
@@ -290,6 +301,7 @@ fn replay_judged(
     Ok(Judged {
         scenario,
         outcome,
+        path_duration_s,
         scans,
         pose_disagreement_m: disagreement,
         matches_recording,
@@ -334,6 +346,11 @@ fn compare_verdicts(recorded: &Value, replayed: &ScenarioReport) -> bool {
 }
 
 impl Judged {
+    /// Where the replay ended: the end of its last scan, seconds into the run.
+    fn replayed_to_s(&self) -> f64 {
+        self.outcome.last_scan.motion.end.t_s
+    }
+
     fn into_json(self, file: &Path, truncation: Option<&Truncation>) -> Value {
         json!({
             "scenarios": [self.outcome.report],
@@ -341,6 +358,8 @@ impl Judged {
                 "file": file.display().to_string(),
                 "scans": self.scans,
                 "judged": true,
+                "replayed_to_s": self.replayed_to_s(),
+                "path_duration_s": self.path_duration_s,
                 "matches_recorded_report": self.matches_recording,
                 "true_pose_disagreement_m": self.pose_disagreement_m,
             },
