@@ -211,10 +211,10 @@ pub struct RunRecorder {
 impl Observer for RunRecorder {
     fn scan(&mut self, state: &RunState<'_>) {
         if let Some(recorder) = &mut self.recorder
-            && let Err(e) = recorder.scan(&run_frame(state))
+            && let Err(stopped) = recorder.scan(&run_frame(state))
         {
-            self.recorder = None;
-            store(&self.results, self.index, Err(e));
+            let cause = self.recorder.take().map_or(stopped, cause_of_stop);
+            store(&self.results, self.index, Err(cause));
         }
     }
 
@@ -223,6 +223,16 @@ impl Observer for RunRecorder {
             store(&self.results, self.index, recorder.finish(Some(report)));
         }
     }
+}
+
+/// Why a recorder stopped. After a write error its calls say only that it
+/// stopped; finishing it gives the error itself (a full disk, say).
+fn cause_of_stop(recorder: Recorder) -> RecordError {
+    let path = recorder.path().to_path_buf();
+    recorder
+        .finish::<()>(None)
+        .err()
+        .unwrap_or(RecordError::Stopped { path })
 }
 
 /// What a scenario run hands a recorder or a live view after each scan.
@@ -426,7 +436,7 @@ impl DeviceTap {
         let mapper = Mapper::new(config, self.mount).context("the map for the recording")?;
         let recorder = Recorder::create(&self.path, &info, RecordOptions::default())?;
         let mut recording = DeviceRecording {
-            recorder,
+            recorder: Some(recorder),
             mapper,
             telegrams: self.telegrams,
         };
@@ -437,7 +447,8 @@ impl DeviceTap {
 
 /// A device's scans, their map and the raw telegrams, being recorded.
 pub struct DeviceRecording {
-    recorder: Recorder,
+    /// `None` once a write failed (its cause was returned then).
+    recorder: Option<Recorder>,
     mapper: Mapper,
     telegrams: Telegrams,
 }
@@ -451,15 +462,38 @@ impl DeviceRecording {
             grid: Some(self.mapper.grid()),
             ..Frame::scan(scan)
         };
-        self.recorder.scan(&frame)?;
-        self.drain_telegrams()
+        let telegrams = &self.telegrams;
+        Self::record(&mut self.recorder, |r| r.scan(&frame))?;
+        Self::drain(&mut self.recorder, telegrams)
     }
 
     fn drain_telegrams(&mut self) -> anyhow::Result<()> {
-        for (t, bytes) in self.telegrams.try_iter() {
-            self.recorder.raw_telegram(t, &bytes)?;
+        Self::drain(&mut self.recorder, &self.telegrams)
+    }
+
+    fn drain(recorder: &mut Option<Recorder>, telegrams: &Telegrams) -> anyhow::Result<()> {
+        for (t, bytes) in telegrams.try_iter() {
+            Self::record(recorder, |r| r.raw_telegram(t, &bytes))?;
         }
         Ok(())
+    }
+
+    /// One call on the recorder; on failure the recorder is finished and
+    /// the error that stopped it returned.
+    fn record(
+        recorder: &mut Option<Recorder>,
+        call: impl FnOnce(&mut Recorder) -> Result<(), RecordError>,
+    ) -> anyhow::Result<()> {
+        let Some(r) = recorder else {
+            anyhow::bail!("the recording stopped after an earlier error");
+        };
+        if call(r).is_ok() {
+            return Ok(());
+        }
+        match recorder.take() {
+            Some(r) => Err(cause_of_stop(r).into()),
+            None => Ok(()),
+        }
     }
 
     /// Writes the last telegrams, the device's counts as the report, and
@@ -480,8 +514,12 @@ impl DeviceRecording {
             "truncated": d.truncated,
             "rejected": stats.rejected,
         });
-        let path = self.recorder.path().display().to_string();
-        let totals = self.recorder.finish(Some(&report))?;
+        let recorder = self
+            .recorder
+            .take()
+            .context("the recording stopped earlier")?;
+        let path = recorder.path().display().to_string();
+        let totals = recorder.finish(Some(&report))?;
         eprintln!("recorded {}", describe_totals(&totals, &path));
         Ok(totals)
     }

@@ -111,10 +111,11 @@
 //!             true_pose: Some(state.true_pose),
 //!         };
 //!         if let Some(recorder) = &mut self.recorder
-//!             && let Err(e) = recorder.scan(&frame)
+//!             && recorder.scan(&frame).is_err()
 //!         {
-//!             self.recorder = None;
-//!             self.result = Some(Err(e));
+//!             // The call says only that the recorder stopped; finishing
+//!             // it gives the write error itself (a full disk, say).
+//!             self.result = self.recorder.take().map(|r| r.finish::<()>(None));
 //!         }
 //!     }
 //!
