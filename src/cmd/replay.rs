@@ -17,7 +17,7 @@ use figures::Snapshot;
 use map::{Class, Mapper};
 use record::{RecordingInfo, Replay, TextFile, Truncation};
 use render::{Renderer, Style};
-use scan::{MIRROR_TURN_S, Mount, Pose2, Scan, ScanSource};
+use scan::{Mount, Pose2, Scan, ScanSource};
 use scenario::{
     JudgedSource, NoObserver, Outcome, Report, RunError, RunOptions, Scenario, ScenarioReport,
 };
@@ -197,9 +197,8 @@ impl JudgedSource for ReplaySource {
         if more {
             // The simulator moves people at the start of each mirror turn;
             // the world it judged against stood at the last turn's start.
-            let turns = scan.variant.resolution().turns();
             self.world
-                .set_time(scan.t_s + (turns - 1) as f64 * MIRROR_TURN_S);
+                .set_time(scan.t_s + scan.variant.last_turn_start_offset_s());
             if let Some(recorded) = self.replay.true_pose() {
                 let rebuilt = self.drive.pose_at(scan.motion.end.t_s);
                 let d = pose_distance(&recorded, &rebuilt);
@@ -380,6 +379,8 @@ struct Mapped {
     mapper: Mapper,
     /// The last scan mapped (none in a recording without scans).
     last_scan: Option<Scan>,
+    /// What the final map holds.
+    census: MapCensus,
     scans: u64,
     first_s: f64,
     last_s: f64,
@@ -403,6 +404,7 @@ fn replay_mapped(mut replay: Replay, info: &RecordingInfo, mount: Mount) -> anyh
         scans += 1;
     }
     Ok(Mapped {
+        census: MapCensus::of(&mapper),
         mapper,
         last_scan: (scans > 0).then_some(scan),
         scans,
@@ -459,7 +461,7 @@ impl Mapped {
     }
 
     fn summary(&self, file: &Path, info: &RecordingInfo, mount: &Mount) -> String {
-        let census = MapCensus::of(&self.mapper);
+        let census = &self.census;
         let format = match (info.variant, info.units) {
             (Some(v), Some(u)) => format!(", {v} {u}"),
             _ => String::new(),
@@ -495,7 +497,7 @@ impl Mapped {
         info: &RecordingInfo,
         truncation: Option<&Truncation>,
     ) -> Value {
-        let census = MapCensus::of(&self.mapper);
+        let census = &self.census;
         let extent = census
             .extent_m
             .map(|e| json!({ "min_x_m": e[0], "min_y_m": e[1], "max_x_m": e[2], "max_y_m": e[3] }));

@@ -208,8 +208,19 @@ impl Variant {
     /// start plus the mirror's travel to its angle (a whole turn is 360°, the
     /// 0°–180° frame its first half).
     pub fn beam_time_offset_s(self, i: usize) -> f64 {
-        let turn = self.turn_of(i) as f64;
-        (turn + self.angle_deg(i) / 360.0) * MIRROR_TURN_S
+        self.turn_start_offset_s(self.turn_of(i)) + self.angle_deg(i) / 360.0 * MIRROR_TURN_S
+    }
+
+    /// When mirror turn `turn` of a scan starts, in seconds after the scan
+    /// starts. The simulator sets its world (people walking) to each turn's
+    /// start; a replay judges against the world at the last turn's.
+    pub fn turn_start_offset_s(self, turn: usize) -> f64 {
+        turn as f64 * MIRROR_TURN_S
+    }
+
+    /// When the scan's last mirror turn starts, in seconds after the scan starts.
+    pub fn last_turn_start_offset_s(self) -> f64 {
+        self.turn_start_offset_s(self.resolution.turns() - 1)
     }
 
     /// How long one full scan (all its interlaced turns) takes.

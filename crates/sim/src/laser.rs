@@ -213,7 +213,7 @@ impl Lms200Sim {
         scan.truth.resize(n, BeamTruth::default());
         let turns = variant.resolution().turns();
         for turn in 0..turns {
-            caster.set_time(t_start_s + turn as f64 * scan::MIRROR_TURN_S);
+            caster.set_time(t_start_s + variant.turn_start_offset_s(turn));
             for i in (turn..n).step_by(turns) {
                 let t_s = t_start_s + variant.beam_time_offset_s(i);
                 let sensor = self.sensor_pose(&pose_at(t_s));
