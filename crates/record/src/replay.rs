@@ -461,7 +461,7 @@ impl ScanSource for Replay {
     fn next_scan(&mut self, scan: &mut Scan) -> Result<bool, ReplayError> {
         loop {
             if let Some((next, pose)) = self.decoder.ready.pop_front() {
-                scan.clone_from(&next);
+                *scan = next;
                 self.last_true_pose = pose;
                 return Ok(true);
             }
