@@ -7,6 +7,7 @@ use std::path::Path;
 use scan::Mount;
 use scenario::{Judge, JudgeConfig, Scenario};
 use serde::{Deserialize, Serialize};
+use world::World;
 
 use crate::SweepError;
 use crate::axis::{Axis, format_value};
@@ -17,6 +18,8 @@ use crate::shard::Shard;
 #[derive(Clone, Debug)]
 pub struct Plan {
     scenarios: Vec<Scenario>,
+    /// Each scenario's world, loaded once: every point runs in a clone.
+    worlds: Vec<World>,
     fingerprints: Vec<String>,
     targets: Vec<Vec<String>>,
     tilts_deg: Axis,
@@ -168,12 +171,18 @@ impl Plan {
             .iter()
             .map(fingerprint)
             .collect::<Result<_, _>>()?;
+        let worlds: Vec<World> = scenarios
+            .iter()
+            .map(|s| scenario::load_world(s).map_err(|e| SweepError::Scenario(Box::new(e))))
+            .collect::<Result<_, _>>()?;
         let targets = scenarios
             .iter()
-            .map(judged_targets)
-            .collect::<Result<_, _>>()?;
+            .zip(&worlds)
+            .map(|(s, w)| judged_targets(s, w.clone()))
+            .collect();
         Ok(Plan {
             scenarios,
+            worlds,
             fingerprints,
             targets,
             tilts_deg,
@@ -232,6 +241,11 @@ impl Plan {
             .into_iter()
             .filter(|p| shard.holds(p.index))
             .collect()
+    }
+
+    /// The world of the point's scenario, as loaded.
+    pub fn world_at(&self, point: &Point) -> &World {
+        &self.worlds[point.scenario]
     }
 
     /// The scenario as run at `point`: its mount's tilt and height and the
@@ -347,12 +361,10 @@ pub fn file_name_part(name: &str) -> String {
     }
 }
 
-/// The targets of a scenario: its world loaded, the obstacles the judge
-/// follows for its robot (those with a hazard footprint), filtered by its
+/// The targets of a scenario in its world: the obstacles the judge follows
+/// for its robot (those with a hazard footprint), filtered by its
 /// expectations. They do not depend on the mount.
-fn judged_targets(scenario: &Scenario) -> Result<Vec<String>, SweepError> {
-    let mut world =
-        scenario::load_world(scenario).map_err(|e| SweepError::Scenario(Box::new(e)))?;
+fn judged_targets(scenario: &Scenario, mut world: World) -> Vec<String> {
     world.set_time(0.0);
     let config = JudgeConfig {
         resolution_m: scenario.map.resolution_m,
@@ -362,7 +374,7 @@ fn judged_targets(scenario: &Scenario) -> Result<Vec<String>, SweepError> {
         grace_s: scenario.judge.grace_s,
     };
     let verdicts = Judge::new(&world, config).verdicts(&world);
-    Ok(target_ids(scenario, verdicts.iter().map(|v| v.id.as_str())))
+    target_ids(scenario, verdicts.iter().map(|v| v.id.as_str()))
 }
 
 fn fingerprint(scenario: &Scenario) -> Result<String, SweepError> {

@@ -51,16 +51,16 @@ pub fn run_point(plan: &Plan, point: &Point, progress: &dyn Progress) -> Result<
         progress,
         reported: 0,
     };
-    let outcome =
-        scenario::run(&scenario, RunOptions::default(), &mut observer).map_err(|source| {
-            SweepError::Run {
-                scenario: scenario.name.clone(),
-                tilt_deg: point.tilt_deg,
-                height_m: point.height_m,
-                speed_mps: point.speed_mps,
-                source: Box::new(source),
-            }
-        })?;
+    let failed = |source| SweepError::Run {
+        scenario: scenario.name.clone(),
+        tilt_deg: point.tilt_deg,
+        height_m: point.height_m,
+        speed_mps: point.speed_mps,
+        source: Box::new(source),
+    };
+    let source = scenario::sim_source(&scenario, plan.world_at(point).clone()).map_err(failed)?;
+    let outcome = scenario::run_with(&scenario, source, RunOptions::default(), &mut observer)
+        .map_err(failed)?;
     progress.advance(UNITS_PER_POINT - observer.reported);
     progress.point_done(point);
     let max_range = scenario.units.max_range_m();
