@@ -60,7 +60,7 @@ fn hospital_ward(
     style: &Style,
 ) {
     let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/hospital_ward.toml");
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/hospital_ward.toml");
     let scenario = Scenario::load(&path).expect("the bundled hospital scenario loads");
     let outcome = scenario::run(
         &scenario,

@@ -13,7 +13,7 @@ use scenario::{NoObserver, RunOptions, Scenario, run};
 const SIMULATED_S: f64 = 10.0;
 
 fn scenario_loop(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/hospital_ward.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/hospital_ward.toml");
     let scenario = Scenario::load(&path).expect("the bundled hospital scenario loads");
     let options = RunOptions {
         until_s: Some(SIMULATED_S),

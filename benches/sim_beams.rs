@@ -11,7 +11,7 @@ use sim::{LaserConfig, Lms200Sim};
 use world::World;
 
 fn hospital() -> World {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/hospital_ward.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../worlds/hospital_ward.toml");
     World::load(&path).expect("the bundled hospital world loads")
 }
 

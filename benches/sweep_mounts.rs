@@ -14,7 +14,7 @@ use scenario::Scenario;
 use sweep::{Axis, NoProgress, Plan};
 
 fn hallway() -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/nist_hallway.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/nist_hallway.toml");
     Scenario::load(&path).expect("the bundled hallway scenario loads")
 }
 

@@ -1,10 +1,9 @@
 //! The world's obstacles as `foxglove.SceneUpdate`, and the truth naming them.
 
-mod common;
-
+use crate::common;
 use std::path::Path;
 
-use common::{VARIANT, scratch};
+use crate::common::{VARIANT, scratch};
 use foxglove::Decode;
 use foxglove::messages::SceneUpdate;
 use record::{Frame, RecordOptions, Recorder, RunInfo};

@@ -1,6 +1,7 @@
 //! `cowcatcher sweep` and `cowcatcher sweep merge` end to end: the known
 //! trends of tilt and height, shards merged equal to the whole byte for
-//! byte, the same rows whatever `--jobs`, and the errors people will make.
+//! byte (run with other `--jobs`, so also the same rows whatever `--jobs`),
+//! and the errors people will make.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -123,39 +124,40 @@ fn sweep_args<'a>(
 }
 
 #[test]
-fn hallway_three_tilts_by_two_heights_whole_equals_its_two_shards_merged_and_level_mounts_miss_what_tilted_ones_catch()
- {
-    let hallway = repo("scenarios/nist_hallway.toml");
-    let hallway = hallway.to_str().unwrap();
-    let whole = scratch("hallway-whole");
+fn the_short_hallways_three_tilts_by_two_heights_whole_equals_its_two_shards_merged() {
+    // The short hallway (7.5 m at 1 m/s) keeps this test quick: merging is
+    // the same whatever the scenario.
+    let short = repo("tests/data/sweep_hallway_short.toml");
+    let short = short.to_str().unwrap();
+    let whole = scratch("short-whole");
     let (one, two, merged) = (
-        scratch("hallway-1of2"),
-        scratch("hallway-2of2"),
-        scratch("hallway-merged"),
+        scratch("short-1of2"),
+        scratch("short-2of2"),
+        scratch("short-merged"),
     );
     let path = |p: &PathBuf| p.to_str().unwrap().to_string();
     let (whole_s, one_s, two_s, merged_s) = (path(&whole), path(&one), path(&two), path(&merged));
+    // The whole with two jobs, the first shard with one: equal bytes below
+    // also say that rows do not depend on `--jobs`.
+    let (tilts, heights) = ("0:20:10", "0.5:1.1:0.6");
     succeed(&sweep_args(
-        hallway,
-        "0:20:10",
-        "0.5:1.1:0.6",
+        short,
+        tilts,
+        heights,
         &whole_s,
         &["--jobs", "2"],
     ));
-    succeed(&sweep_args(
-        hallway,
-        "0:20:10",
-        "0.5:1.1:0.6",
-        &one_s,
-        &["--shard", "1/2", "--jobs", "1"],
-    ));
-    succeed(&sweep_args(
-        hallway,
-        "0:20:10",
-        "0.5:1.1:0.6",
-        &two_s,
-        &["--shard", "2/2", "--jobs", "2"],
-    ));
+    let shard = |n: &str, out: &str, jobs: &str| {
+        succeed(&sweep_args(
+            short,
+            tilts,
+            heights,
+            out,
+            &["--shard", n, "--jobs", jobs],
+        ));
+    };
+    shard("1/2", &one_s, "1");
+    shard("2/2", &two_s, "2");
     succeed(&["sweep", "merge", &two_s, &one_s, "--out", &merged_s]);
 
     // The merge writes exactly the whole sweep's files.
@@ -164,8 +166,8 @@ fn hallway_three_tilts_by_two_heights_whole_equals_its_two_shards_merged_and_lev
     assert_eq!(
         names,
         [
-            "heatmap-detected_fraction-nist_hallway-0.500mps.png",
-            "heatmap-min_warning-nist_hallway-0.500mps.png",
+            "heatmap-detected_fraction-hallway_short-1.000mps.png",
+            "heatmap-min_warning-hallway_short-1.000mps.png",
             "shard.json",
             "summary.md",
             "sweep.csv",
@@ -179,8 +181,21 @@ fn hallway_three_tilts_by_two_heights_whole_equals_its_two_shards_merged_and_lev
     }
     assert_eq!(whole_files.len(), merged_files.len());
     // Each shard holds its half of the rows.
-    assert_eq!(rows(&one).len() + rows(&two).len(), 6);
+    assert_eq!((rows(&one).len(), rows(&two).len()), (3, 3));
+    assert_eq!(rows(&whole).len(), 6);
+}
 
+#[test]
+fn hallway_three_tilts_by_two_heights_level_mounts_miss_what_tilted_ones_catch() {
+    let hallway = repo("scenarios/nist_hallway.toml");
+    let whole = scratch("hallway-whole");
+    succeed(&sweep_args(
+        hallway.to_str().unwrap(),
+        "0:20:10",
+        "0.5:1.1:0.6",
+        whole.to_str().unwrap(),
+        &["--jobs", "2"],
+    ));
     let rows = rows(&whole);
     assert_eq!(rows.len(), 6);
     let order: Vec<(&str, &str)> = rows
@@ -247,31 +262,18 @@ fn hallway_three_tilts_by_two_heights_whole_equals_its_two_shards_merged_and_lev
 }
 
 #[test]
-fn a_steep_tilt_sees_too_close_to_stop_at_speed_and_rows_do_not_depend_on_jobs() {
+fn a_steep_tilt_sees_too_close_to_stop_at_speed() {
     let short = repo("tests/data/sweep_hallway_short.toml");
     let short = short.to_str().unwrap();
-    let (a, b) = (scratch("steep-jobs1"), scratch("steep-jobs2"));
-    let (a_s, b_s) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let a = scratch("steep");
     // 1.5 m/s: stopping takes 1.5 · 0.5 s + 1.5² / (2 · 0.5 m/s²) = 3.0 m.
-    let speed = ["--speed-mps", "1.5"];
     succeed(&sweep_args(
         short,
         "12:60:24",
         "1.1",
-        a_s,
-        &[&speed[..], &["--jobs", "1"]].concat(),
+        a.to_str().unwrap(),
+        &["--speed-mps", "1.5"],
     ));
-    succeed(&sweep_args(
-        short,
-        "12:60:24",
-        "1.1",
-        b_s,
-        &[&speed[..], &["--jobs", "2"]].concat(),
-    ));
-    assert!(
-        std::fs::read(a.join("sweep.csv")).unwrap() == std::fs::read(b.join("sweep.csv")).unwrap(),
-        "--jobs 1 and --jobs 2 wrote different rows"
-    );
     let rows = rows(&a);
     let warning = |tilt: &str| number(&row(&rows, tilt, "1.100")["min_warning_distance_m"]);
     // Tilting more looks less far ahead: 1.1 / tan θ = 5.175, 1.514 and 0.635 m.

@@ -1,13 +1,13 @@
 //! Once warm, fusing a scan allocates nothing: counted by a global
-//! allocator that wraps the system's.
+//! allocator that wraps the system's. It counts per thread, so the other
+//! tests of this binary, running at the same time, are not counted.
 // A global allocator is an `unsafe impl`; this test binary is the only
 // place the crate family needs one.
 #![allow(unsafe_code)]
 
-mod common;
-
+use crate::common;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use map::synth::{Hole, RangeNoise, Scene};
 use map::{MapConfig, Mapper};
@@ -15,11 +15,24 @@ use scan::{Motion, Pose2, StampedPose, Units};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Allocations made by this thread (a const-initialised cell: reading
+    /// or bumping it never allocates).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count_one() {
+    // `try_with`: a thread being torn down may still allocate.
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count_one();
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.alloc(layout) }
     }
@@ -28,7 +41,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count_one();
         // SAFETY: as for `alloc` and `dealloc`.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -77,12 +90,12 @@ fn fusing_scans_allocates_nothing_once_warm() {
         .collect();
     let mut mapper = Mapper::new(MapConfig::default(), mount).unwrap();
     mapper.integrate(&scans[0]);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     let mut fused = 0;
     for scan in &scans[1..] {
         fused += mapper.integrate(scan).fused();
     }
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations();
     assert!(fused > 50_000, "{fused}");
     assert!(mapper.grid().cells().any(|(_, c)| c.is_lethal()));
     assert_eq!(

@@ -1,11 +1,10 @@
 //! Recordings read back with the `mcap` crate and Foxglove's own message
 //! types, and through replay, compared with what was recorded.
 
-mod common;
-
+use crate::common;
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use common::{VARIANT, mount, record_drive, scratch};
+use crate::common::{VARIANT, mount, record_drive, scratch};
 use foxglove::Decode;
 use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{FrameTransforms, Grid, LaserScan, PointCloud};

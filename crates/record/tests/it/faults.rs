@@ -1,12 +1,11 @@
 //! Damaged, foreign and hostile files; a full disk; a full queue.
 
-mod common;
-
+use crate::common;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use common::{VARIANT, record_drive, scratch};
+use crate::common::{VARIANT, record_drive, scratch};
 use record::{
     FileError, Frame, RawReplay, RecordError, RecordOptions, Recorder, Replay, ReplayError, RunInfo,
 };

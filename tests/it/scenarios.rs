@@ -35,8 +35,9 @@ fn warning(report: &ScenarioReport, id: &str) -> f64 {
 }
 
 /// The tilted and the horizontal run of one world, and the obstacles the
-/// tilted one catches in time that the horizontal one does not.
-fn compare(world: &str, caught_only_tilted: &[&str]) {
+/// tilted one catches in time that the horizontal one does not; the two
+/// reports, for further checks without running again.
+fn compare(world: &str, caught_only_tilted: &[&str]) -> (ScenarioReport, ScenarioReport) {
     let tilted = report(world);
     let flat = report(&format!("{world}_horizontal"));
     for id in caught_only_tilted {
@@ -48,16 +49,14 @@ fn compare(world: &str, caught_only_tilted: &[&str]) {
         assert!(r.false_positive_fraction < 0.02, "{}", r.table());
         assert!(r.observed_cells > 0);
     }
+    (tilted, flat)
 }
 
 #[test]
 fn nist_hallway_the_tilted_scanner_catches_the_fountain_and_the_bench_top() {
-    compare("nist_hallway", &["water_fountain", "lab_bench"]);
+    let (tilted, _) = compare("nist_hallway", &["water_fountain", "lab_bench"]);
     // The wall cabinet above the sensor is the paper's stated limit.
-    assert_eq!(
-        status(&report("nist_hallway"), "wall_cabinet"),
-        "unobservable"
-    );
+    assert_eq!(status(&tilted, "wall_cabinet"), "unobservable");
 }
 
 #[test]
@@ -83,7 +82,6 @@ fn glass_bridge_the_tilted_scanner_sees_the_glass_the_horizontal_one_runs_under(
 
 #[test]
 fn stairwell_only_the_tilted_scanner_sees_the_floor_end() {
-    compare("stairwell", &["side_opening", "stairwell"]);
-    let flat = report("stairwell_horizontal");
+    let (_, flat) = compare("stairwell", &["side_opening", "stairwell"]);
     assert_eq!(status(&flat, "stairwell"), "unobservable");
 }

@@ -1,8 +1,7 @@
 //! Whatever a broken source sends, the mapper neither panics nor grows,
 //! and its layers stay consistent.
 
-mod common;
-
+use crate::common;
 use map::synth::{Scene, SceneBox};
 use map::{COST_LETHAL, COST_UNKNOWN, Class, MapConfig, Mapper};
 use proptest::prelude::*;

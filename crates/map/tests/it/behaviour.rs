@@ -1,9 +1,8 @@
 //! What the rest of the product relies on the map for, in analytic scenes
 //! whose geometry is worked out by hand.
 
-mod common;
-
-use common::{Drive, cells_in, fraction, seed_mount};
+use crate::common;
+use crate::common::{Drive, cells_in, fraction, seed_mount};
 use map::synth::{Hole, RangeNoise, Scene, SceneBox, table};
 use map::{COST_FREE, Class, EvidenceKind, MapConfig, Robot};
 use scan::{Mount, Pose2};

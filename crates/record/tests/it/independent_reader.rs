@@ -4,11 +4,9 @@
 //! a failure under CI (`CI` set), where they must be
 //! (`python3 -m pip install mcap mcap-protobuf-support`).
 
-mod common;
-
 use std::process::Command;
 
-use common::{record_drive, scratch};
+use crate::common::{record_drive, scratch};
 use record::RecordOptions;
 
 fn python_with_mcap() -> Option<&'static str> {

@@ -1,0 +1,3 @@
+//! The `figures` integration tests, in one binary (one link instead of one per file).
+
+mod adapt;

@@ -1,0 +1,5 @@
+//! The `lms200-serial` integration tests, in one binary (one link instead of one per file).
+
+mod corrupting_line;
+mod pty;
+mod telegram_tap;

@@ -1,0 +1,6 @@
+//! The `lms200` integration tests, in one binary (one link instead of one per file).
+
+mod device;
+mod roundtrip;
+mod soak;
+mod vectors;

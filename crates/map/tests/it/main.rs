@@ -1,0 +1,6 @@
+//! The `map` integration tests, in one binary (one link instead of one per file).
+
+mod allocation;
+mod behaviour;
+mod common;
+mod robustness;

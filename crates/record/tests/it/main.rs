@@ -1,0 +1,9 @@
+//! The `record` integration tests, in one binary (one link instead of one per file).
+
+mod common;
+mod faults;
+mod independent_reader;
+mod live;
+mod replay_equals_live;
+mod round_trip;
+mod world_scene;

@@ -1,0 +1,4 @@
+//! The `scenario` integration tests, in one binary (one link instead of one per file).
+
+mod judge;
+mod spec;

@@ -1,0 +1,4 @@
+//! The `sweep` integration tests, in one binary (one link instead of one per file).
+
+mod analytic_vs_sim;
+mod output_and_merge;

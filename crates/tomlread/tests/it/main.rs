@@ -1,0 +1,3 @@
+//! The `tomlread` integration tests, in one binary (one link instead of one per file).
+
+mod reader;

@@ -1,0 +1,11 @@
+//! The `cowcatcher` integration tests, in one binary (one link instead of one per file).
+
+mod lms200_cli;
+mod lms200_sim;
+mod record_cli;
+mod render_cli;
+mod run_cli;
+mod scan_cli;
+mod scenarios;
+mod sweep_cli;
+mod world_cli;
