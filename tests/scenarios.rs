@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use scenario::{NoObserver, RunOptions, Scenario, ScenarioReport, run};
+use scenario::{NoObserver, RunOptions, Scenario, ScenarioReport, Status, run};
 
 fn report(name: &str) -> ScenarioReport {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -18,11 +18,12 @@ fn report(name: &str) -> ScenarioReport {
     report
 }
 
-fn status<'a>(report: &'a ScenarioReport, id: &str) -> &'a str {
-    report.obstacles.iter().find(|o| o.id == id).map_or_else(
-        || panic!("{id} not in {}", report.name),
-        |o| o.status.as_str(),
-    )
+fn status(report: &ScenarioReport, id: &str) -> Status {
+    report
+        .obstacles
+        .iter()
+        .find(|o| o.id == id)
+        .map_or_else(|| panic!("{id} not in {}", report.name), |o| o.status)
 }
 
 fn warning(report: &ScenarioReport, id: &str) -> f64 {
@@ -40,9 +41,19 @@ fn compare(world: &str, caught_only_tilted: &[&str]) {
     let tilted = report(world);
     let flat = report(&format!("{world}_horizontal"));
     for id in caught_only_tilted {
-        assert_eq!(status(&tilted, id), "detected", "{id}\n{}", tilted.table());
+        assert_eq!(
+            status(&tilted, id),
+            Status::Detected,
+            "{id}\n{}",
+            tilted.table()
+        );
         assert!(warning(&tilted, id) >= 1.0, "{id}\n{}", tilted.table());
-        assert_ne!(status(&flat, id), "detected", "{id}\n{}", flat.table());
+        assert_ne!(
+            status(&flat, id),
+            Status::Detected,
+            "{id}\n{}",
+            flat.table()
+        );
     }
     for r in [&tilted, &flat] {
         assert!(r.false_positive_fraction < 0.02, "{}", r.table());
@@ -56,7 +67,7 @@ fn nist_hallway_the_tilted_scanner_catches_the_fountain_and_the_bench_top() {
     // The wall cabinet above the sensor is the paper's stated limit.
     assert_eq!(
         status(&report("nist_hallway"), "wall_cabinet"),
-        "unobservable"
+        Status::Unobservable
     );
 }
 
@@ -85,5 +96,5 @@ fn glass_bridge_the_tilted_scanner_sees_the_glass_the_horizontal_one_runs_under(
 fn stairwell_only_the_tilted_scanner_sees_the_floor_end() {
     compare("stairwell", &["side_opening", "stairwell"]);
     let flat = report("stairwell_horizontal");
-    assert_eq!(status(&flat, "stairwell"), "unobservable");
+    assert_eq!(status(&flat, "stairwell"), Status::Unobservable);
 }

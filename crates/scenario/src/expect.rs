@@ -54,11 +54,11 @@ pub fn check_expectations(
         }
         report.obstacles.push(ObstacleReport {
             id: v.id.clone(),
-            kind: v.kind.as_str().to_string(),
-            status: v.status.name().to_string(),
+            kind: v.kind,
+            status: v.status,
             first_detected_s: v.first_detected_s.map(round3),
             warning_distance_m: v.warning_distance_m.map(round3),
-            expected: expected.name().to_string(),
+            expected,
             min_warning_m: if expected == Expected::Detected {
                 min_warning
             } else {

@@ -61,7 +61,9 @@ impl MapView for Grid {
 }
 
 /// An obstacle's status at the end of a run.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize)]
+///
+/// Serialised as its [`Status::name`].
+#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// Enough of its swept hazard footprint was marked lethal.

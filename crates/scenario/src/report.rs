@@ -4,6 +4,10 @@
 use std::fmt::Write as _;
 
 use serde::Serialize;
+use world::Kind;
+
+use crate::judge::Status;
+use crate::spec::Expected;
 
 /// The report of several scenarios.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -38,15 +42,15 @@ pub struct ObstacleReport {
     /// Its id in the world.
     pub id: String,
     /// Its kind.
-    pub kind: String,
+    pub kind: Kind,
     /// `detected`, `missed` or `unobservable`.
-    pub status: String,
+    pub status: Status,
     /// When it was first detected, seconds into the run.
     pub first_detected_s: Option<f64>,
     /// How far the robot's footprint was from it then, metres.
     pub warning_distance_m: Option<f64>,
     /// What the scenario expected (`detected`, `missed`, `unobservable`, `not_detected`, `any`).
-    pub expected: String,
+    pub expected: Expected,
     /// The least warning distance expected, metres.
     pub min_warning_m: Option<f64>,
     /// Whether the expectation held.
@@ -143,15 +147,15 @@ impl ScenarioReport {
                 .warning_distance_m
                 .map_or_else(|| "-".to_string(), |w| format!("{w:.2} m"));
             let expected = match o.min_warning_m {
-                Some(w) if o.expected == "detected" => format!("det ≥{w:.1} m"),
-                _ => o.expected.clone(),
+                Some(w) if o.expected == Expected::Detected => format!("det ≥{w:.1} m"),
+                _ => o.expected.name().to_string(),
             };
             let _ = writeln!(
                 out,
                 "  {:<id_width$}  {:<15}  {:<12}  {:>9}  {:<12}  {}",
                 o.id,
-                o.kind,
-                o.status,
+                o.kind.as_str(),
+                o.status.name(),
                 warning,
                 expected,
                 if o.ok { "✓" } else { "✗" }

@@ -6,8 +6,13 @@ use scan::{Mount, Units, Variant};
 use sim::OdometryModel;
 use tomlread::{Check, Document, Errors, Table};
 
+use crate::judge::JudgeConfig;
+
 /// What an expectation says of one obstacle's status.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+///
+/// Serialised as its [`Expected::name`].
+#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Expected {
     /// It must be detected (in time, when a warning distance is given).
     Detected,

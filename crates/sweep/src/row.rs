@@ -3,7 +3,7 @@
 
 use std::cmp::Ordering;
 
-use scenario::{Expected, ObstacleReport, Scenario, ScenarioReport};
+use scenario::{Expected, ObstacleReport, Scenario, ScenarioReport, Status};
 
 use crate::axis::format_value;
 
@@ -159,7 +159,7 @@ impl Row {
     /// mount and speed set to the grid point's).
     pub fn from_run(scenario: &Scenario, report: &ScenarioReport, geometry: Geometry) -> Row {
         let speed = scenario.path.speed_mps;
-        let count = |status: &str| {
+        let count = |status: Status| {
             report
                 .obstacles
                 .iter()
@@ -172,7 +172,7 @@ impl Row {
             .iter()
             .filter(|o| ids.contains(&o.id))
             .collect();
-        let is_detected = |o: &&&ObstacleReport| o.status == "detected";
+        let is_detected = |o: &&&ObstacleReport| o.status == Status::Detected;
         let mut undetected: Vec<String> = targets
             .iter()
             .filter(|o| !is_detected(o))
@@ -199,9 +199,9 @@ impl Row {
             tilt_deg: round3(scenario.mount.tilt_deg()),
             height_m: round3(scenario.mount.height_m),
             obstacles: report.obstacles.len() as u32,
-            detected: count("detected"),
-            missed: count("missed"),
-            unobservable: count("unobservable"),
+            detected: count(Status::Detected),
+            missed: count(Status::Missed),
+            unobservable: count(Status::Unobservable),
             min_warning_distance_m: nearest.map(|(w, _)| w),
             false_positive_cells: report.false_positive_cells,
             blind_zone_m: geometry.blind_zone_m.map(round3),

@@ -4,8 +4,12 @@ use std::fmt;
 
 /// What an obstacle is: the `kind` of an `[[obstacle]]` in a world file.
 ///
-/// [`Kind::as_str`] gives the name used in files, reports and OBJ exports.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+/// [`Kind::as_str`] gives the name used in files, reports and OBJ exports;
+/// serde writes and reads the same name.
+#[derive(
+    Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(into = "&'static str", try_from = "String")]
 pub enum Kind {
     /// A polyline wall with a height and thickness, possibly with doorways.
     Wall,
@@ -98,6 +102,19 @@ impl Kind {
     }
 }
 
+impl From<Kind> for &'static str {
+    fn from(kind: Kind) -> &'static str {
+        kind.as_str()
+    }
+}
+
+impl TryFrom<String> for Kind {
+    type Error = String;
+    fn try_from(name: String) -> Result<Kind, String> {
+        Kind::from_name(&name).ok_or_else(|| format!("`{name}` is not a kind of obstacle"))
+    }
+}
+
 impl fmt::Display for Kind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.as_str())
@@ -115,5 +132,19 @@ mod tests {
         }
         assert_eq!(Kind::from_name("glass_wall"), Some(Kind::GlassWall));
         assert_eq!(Kind::from_name("Wall"), None);
+    }
+
+    #[test]
+    fn serde_uses_the_file_names() {
+        for kind in Kind::ALL {
+            let json = serde_json::to_string(&kind).unwrap();
+            assert_eq!(json, format!("\"{}\"", kind.as_str()));
+            assert_eq!(serde_json::from_str::<Kind>(&json).unwrap(), kind);
+        }
+        assert_eq!(
+            serde_json::to_string(&Kind::WaterFountain).unwrap(),
+            "\"water_fountain\""
+        );
+        assert!(serde_json::from_str::<Kind>("\"Wall\"").is_err());
     }
 }
