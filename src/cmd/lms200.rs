@@ -9,11 +9,11 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
-use lms200::{Baud, ConfigurableSource, DeviceSettings, OperatingMode};
+use lms200::{Baud, DeviceSettings, OperatingMode};
 use lms200_serial::{
     BaudChoice, DriverOptions, Lms200, RoomSource, StreamKind, VirtualLms200, VirtualOptions,
 };
-use scan::{Reading, Scan, ScanSource, Units, Variant};
+use scan::{ConfigurableSource, Reading, Scan, ScanSource, Units, Variant};
 use scenario::{Scenario, ScenarioStream};
 use serde_json::json;
 

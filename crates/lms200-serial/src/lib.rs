@@ -10,7 +10,7 @@
 //!   [`scan::ScanSource`]; a pulled cable, a silent device or a device at a
 //!   rate it cannot find is a typed [`DriverError`], never a hang.
 //! - [`VirtualLms200`] and [`spawn`], a virtual LMS 200 on a
-//!   pseudo-terminal that serves any [`lms200::ConfigurableSource`] with the
+//!   pseudo-terminal that serves any [`scan::ConfigurableSource`] with the
 //!   device model of `lms200`, pacing its bytes at the line rate and its
 //!   scans at the mirror's rate.
 //! - [`RoomSource`], a deterministic synthetic room to serve until a

@@ -5,8 +5,10 @@
 use std::convert::Infallible;
 use std::f64::consts::TAU;
 
-use lms200::ConfigurableSource;
-use scan::{Beam, BeamTruth, HitTruth, Motion, Pose2, Reading, Scan, ScanSource, Units, Variant};
+use scan::{
+    Beam, BeamTruth, ConfigurableSource, HitTruth, Motion, Pose2, Reading, Scan, ScanSource, Units,
+    Variant,
+};
 
 /// How far the doorway in the front wall lets beams through: to a far wall
 /// at this distance (beyond the 8.183 m of mm units, within the 81.83 m of cm).

@@ -21,10 +21,8 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use lms200::{
-    Baud, ConfigurableSource, Device, DeviceCounters, DeviceSettings, DeviceTiming, OperatingMode,
-};
-use scan::{MIRROR_TURN_S, Scan, Units, Variant};
+use lms200::{Baud, Device, DeviceCounters, DeviceSettings, DeviceTiming, OperatingMode};
+use scan::{ConfigurableSource, MIRROR_TURN_S, Scan, Units, Variant};
 use serialport::{SerialPort, TTYPort};
 
 /// How the virtual device runs.

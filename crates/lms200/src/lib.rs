@@ -53,7 +53,6 @@ mod device;
 mod frame;
 mod reply;
 mod request;
-mod source;
 mod values;
 
 pub use crc::crc16;
@@ -71,7 +70,6 @@ pub use request::{
     Baud, DEFAULT_PASSWORD, ModeCommand, OperatingMode, Request, RequestError, UnknownBaud,
     ValuesRequest,
 };
-pub use source::{ConfigurableSource, FixedFormat};
 pub use values::{
     MeasuredValues, MeasuringMode, Reassembler, ScanHeader, ValuesError, beam_indices, fill_scan,
     turn_len, turn_of_partial, variant_for_count,

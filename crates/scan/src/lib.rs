@@ -1,7 +1,9 @@
 //! Scans as a SICK LMS 200 sends them, and the vocabulary every other crate
 //! of the bench shares: the device's variants and units, the scanner's mount
-//! on the vehicle, planar poses, and the [`ScanSource`] trait that the
-//! simulator, the serial driver and recordings implement.
+//! on the vehicle, planar poses, the [`ScanSource`] trait that the
+//! simulator, the serial driver and recordings implement, and
+//! [`ConfigurableSource`], a source a virtual device can ask for another
+//! variant or units.
 //!
 //! Angles follow the device: 0° is to the right, 90° straight ahead, 180° to
 //! the left, values in ascending order. Units inside are SI (metres,
@@ -33,7 +35,7 @@ mod variant;
 pub use mount::{Mount, MountError, beam_direction_sensor};
 pub use pose::{Motion, Pose2, StampedPose, wrap_angle};
 pub use scan::{Beam, BeamTruth, HitTruth, Reading, Scan};
-pub use source::ScanSource;
+pub use source::{ConfigurableSource, FixedFormat, ScanSource};
 pub use variant::{
     Fov, MIRROR_TURN_S, NO_ECHO_CODE, Resolution, Units, UnknownUnits, UnknownVariant, Variant,
 };

@@ -1,4 +1,5 @@
-//! The one interface every producer of scans implements.
+//! The one interface every producer of scans implements, and the one a
+//! virtual device asks of the scans it serves.
 
 use crate::scan::Scan;
 use crate::variant::{Units, Variant};
@@ -40,3 +41,52 @@ impl<S: ScanSource + ?Sized> ScanSource for Box<S> {
         (**self).format()
     }
 }
+
+/// A scan source that can be asked for another variant or units, as a
+/// virtual LMS 200 does when its host commands a variant (0x3B) or units
+/// (0x77).
+///
+/// The default `set_format` declines; the device then serves what the
+/// source delivers in its own format (see `lms200::Device::mirror_turn`):
+/// ranges are always quantised to the device's units, and beams the source
+/// lacks at the device's angles are sent as invalid. A source that can
+/// measure any variant (the simulator) implements `set_format` and returns
+/// `true`. No trait objects are involved: the device is generic over its
+/// source.
+///
+/// ```
+/// use scan::{ConfigurableSource, FixedFormat, Scan, ScanSource, Units, Variant};
+///
+/// struct Empty;
+/// impl ScanSource for Empty {
+///     type Error = std::convert::Infallible;
+///     fn next_scan(&mut self, _: &mut Scan) -> Result<bool, Self::Error> { Ok(false) }
+///     fn format(&self) -> (Variant, Units) { (Variant::FOV180_RES1, Units::Mm) }
+/// }
+/// let mut fixed = FixedFormat(Empty);
+/// assert!(!fixed.set_format(Variant::FOV100_RES025, Units::Cm));
+/// ```
+pub trait ConfigurableSource: ScanSource {
+    /// Asks the source to deliver `variant` in `units` from its next scan
+    /// on. Returns `true` when it will.
+    fn set_format(&mut self, variant: Variant, units: Units) -> bool {
+        let _ = (variant, units);
+        false
+    }
+}
+
+/// Wraps any scan source as a [`ConfigurableSource`] that keeps its format.
+#[derive(Clone, Debug)]
+pub struct FixedFormat<S>(pub S);
+
+impl<S: ScanSource> ScanSource for FixedFormat<S> {
+    type Error = S::Error;
+    fn next_scan(&mut self, scan: &mut Scan) -> Result<bool, S::Error> {
+        self.0.next_scan(scan)
+    }
+    fn format(&self) -> (Variant, Units) {
+        self.0.format()
+    }
+}
+
+impl<S: ScanSource> ConfigurableSource for FixedFormat<S> {}

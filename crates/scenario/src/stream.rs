@@ -3,8 +3,7 @@
 
 use std::convert::Infallible;
 
-use lms200::ConfigurableSource;
-use scan::{Scan, ScanSource, Units, Variant};
+use scan::{ConfigurableSource, Scan, ScanSource, Units, Variant};
 use sim::SimSource;
 use world::World;
 
