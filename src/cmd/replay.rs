@@ -256,8 +256,8 @@ fn replay_judged(
     world_file: &TextFile,
 ) -> anyhow::Result<Judged> {
     let scans = replay.counts().scans;
-    let doc = tomlread::Document::new(&scenario_file.path, scenario_file.text.as_str());
-    let mut scenario = Scenario::parse(&doc).with_context(|| {
+    let scenario_path = Path::new(&scenario_file.path);
+    let mut scenario = Scenario::parse(&scenario_file.text, scenario_path).with_context(|| {
         format!(
             "the recording's scenario ({}) does not parse",
             scenario_file.path

@@ -23,12 +23,8 @@ pub fn check_expectations(
 ) {
     let expect = &scenario.expect;
     for v in verdicts {
-        let listed = expect.obstacles.iter().find(|e| e.id == v.id);
-        let (expected, listed_warning) = listed
-            .map_or((expect.others, expect.others_min_warning_m), |e| {
-                (e.status, e.min_warning_m)
-            });
-        let min_warning = required_warning(scenario, listed_warning);
+        let expected = expect.for_obstacle(&v.id).status;
+        let min_warning = scenario.required_warning_m(&v.id);
         let mut ok = status_meets(v.status, expected);
         if !ok {
             report.failures.push(format!(
@@ -84,20 +80,6 @@ pub fn check_expectations(
     }
     check_false_positives(scenario, report);
     report.passed = report.failures.is_empty();
-}
-
-/// The least warning distance an expected detection needs: the listed one,
-/// or the stopping distance when the scenario asks to stop in time,
-/// whichever is larger.
-fn required_warning(scenario: &Scenario, listed: Option<f64>) -> Option<f64> {
-    let stopping = scenario
-        .expect
-        .stop_in_time
-        .then(|| scenario.robot.stopping_distance_m(scenario.path.speed_mps));
-    match (listed, stopping) {
-        (Some(a), Some(b)) => Some(a.max(b)),
-        (a, b) => a.or(b),
-    }
 }
 
 fn check_false_positives(scenario: &Scenario, report: &mut ScenarioReport) {

@@ -47,7 +47,7 @@ pub use runner::{
     elevation_rmse, laser_config, load_world, map_config, run, run_with, sim_source,
 };
 pub use spec::{
-    Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation, PathSpec,
-    RobotSpec, Scenario, ScenarioError, SunSpec,
+    Expectation, Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation,
+    PathSpec, RobotSpec, Scenario, ScenarioError, SunSpec,
 };
 pub use stream::ScenarioStream;

@@ -8,7 +8,7 @@ use sim::{Drive, LaserConfig, NoiseModel, SimSource, Sun};
 use world::World;
 
 use crate::expect::check_expectations;
-use crate::judge::{Judge, JudgeConfig};
+use crate::judge::Judge;
 use crate::report::{MountReport, ScenarioReport};
 use crate::spec::{Scenario, ScenarioError};
 
@@ -262,14 +262,7 @@ pub fn run_with<S: JudgedSource>(
     observer: &mut dyn Observer,
 ) -> Result<Outcome, RunError> {
     check_ids(scenario, source.world())?;
-    let judge_config = JudgeConfig {
-        resolution_m: scenario.map.resolution_m,
-        robot: scenario.robot,
-        detect_fraction: scenario.judge.detect_fraction,
-        min_swept_share: scenario.judge.min_swept_share,
-        grace_s: scenario.judge.grace_s,
-    };
-    let mut judge = Judge::new(source.world(), judge_config);
+    let mut judge = Judge::new(source.world(), scenario.judge_config());
     let mut mapper =
         Mapper::new(map_config(scenario), scenario.mount).map_err(|source| RunError::Map {
             at: scenario.locate((1, 1)),

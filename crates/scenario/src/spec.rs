@@ -66,6 +66,30 @@ pub struct ObstacleExpectation {
     pub at: (usize, usize),
 }
 
+/// What is expected of one obstacle: its own `[[expect.obstacle]]`, or
+/// the scenario's `others` ([`Expectations::for_obstacle`]).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Expectation {
+    /// Its expected status.
+    pub status: Expected,
+    /// The least warning distance asked of its detection: its own
+    /// `min_warning_m`, or `others_min_warning_m`.
+    pub min_warning_m: Option<f64>,
+}
+
+impl Expectation {
+    /// The least warning distance a detection needs: the one asked for
+    /// ([`Expectation::min_warning_m`]) or `stopping_m`, the robot's
+    /// stopping distance when it must stop in time, whichever is larger;
+    /// `None` when neither is asked for.
+    pub fn required_warning_m(&self, stopping_m: Option<f64>) -> Option<f64> {
+        match (self.min_warning_m, stopping_m) {
+            (Some(asked), Some(stopping)) => Some(asked.max(stopping)),
+            (asked, stopping) => asked.or(stopping),
+        }
+    }
+}
+
 /// What the run must show.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Expectations {
@@ -82,6 +106,23 @@ pub struct Expectations {
     /// Every obstacle expected detected must be detected at least the
     /// robot's stopping distance away (reaction plus braking at its speed).
     pub stop_in_time: bool,
+}
+
+impl Expectations {
+    /// What is expected of obstacle `id`: its own expectation when the
+    /// file lists it, else `others` and `others_min_warning_m`.
+    pub fn for_obstacle(&self, id: &str) -> Expectation {
+        match self.obstacles.iter().find(|e| e.id == id) {
+            Some(listed) => Expectation {
+                status: listed.status,
+                min_warning_m: listed.min_warning_m,
+            },
+            None => Expectation {
+                status: self.others,
+                min_warning_m: self.others_min_warning_m,
+            },
+        }
+    }
 }
 
 /// The robot that carries the scanner.
@@ -237,12 +278,17 @@ impl Scenario {
     /// Reads and checks a scenario file (not yet its world).
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let doc = Document::read(path).map_err(Errors::from)?;
-        Scenario::parse(&doc)
+        Scenario::from_document(&doc)
     }
 
-    /// Parses a scenario held in memory; its world is resolved against the
-    /// document's folder.
-    pub fn parse(doc: &Document) -> Result<Scenario, ScenarioError> {
+    /// Parses and checks a scenario from text; `path` names it in error
+    /// messages (and its file stem is the scenario's name when the file
+    /// gives none), and its world is resolved against `path`'s folder.
+    pub fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        Scenario::from_document(&Document::new(path, text))
+    }
+
+    fn from_document(doc: &Document) -> Result<Scenario, ScenarioError> {
         let reader = doc.reader()?;
         let top = reader.root();
         let scenario = read_scenario(doc, &top);
@@ -257,6 +303,36 @@ impl Scenario {
     /// `file:line:column` of a position in the scenario file.
     pub fn locate(&self, at: (usize, usize)) -> String {
         format!("{}:{}:{}", self.file.display(), at.0, at.1)
+    }
+
+    /// The judge this scenario asks for: its map's cells, its robot and
+    /// its `[judge]` parameters.
+    pub fn judge_config(&self) -> JudgeConfig {
+        JudgeConfig {
+            resolution_m: self.map.resolution_m,
+            robot: self.robot,
+            detect_fraction: self.judge.detect_fraction,
+            min_swept_share: self.judge.min_swept_share,
+            grace_s: self.judge.grace_s,
+        }
+    }
+
+    /// The stopping distance detections are held to: the robot's at the
+    /// path's speed when the expectations ask it to stop in time
+    /// (`stop_in_time`), else `None`.
+    pub fn stopping_requirement_m(&self) -> Option<f64> {
+        self.expect
+            .stop_in_time
+            .then(|| self.robot.stopping_distance_m(self.path.speed_mps))
+    }
+
+    /// The least warning distance a detection of obstacle `id` needs:
+    /// [`Expectation::required_warning_m`] of its expectation, with the
+    /// [stopping requirement](Scenario::stopping_requirement_m).
+    pub fn required_warning_m(&self, id: &str) -> Option<f64> {
+        self.expect
+            .for_obstacle(id)
+            .required_warning_m(self.stopping_requirement_m())
     }
 }
 

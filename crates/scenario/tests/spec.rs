@@ -3,7 +3,6 @@
 use std::path::{Path, PathBuf};
 
 use scenario::{Expected, NoObserver, RunError, RunOptions, Scenario, ScenarioError, run};
-use tomlread::Document;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -11,8 +10,7 @@ fn repo() -> PathBuf {
 
 /// A scenario file placed in `scenarios/` (so `../worlds/...` resolves).
 fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-    let doc = Document::new(repo().join("scenarios/test.toml"), text);
-    Scenario::parse(&doc)
+    Scenario::parse(text, &repo().join("scenarios/test.toml"))
 }
 
 fn errors(text: &str) -> Vec<String> {
@@ -134,4 +132,90 @@ fn a_missing_world_and_an_unknown_obstacle_are_named() {
         Err(other) => panic!("{other}"),
         Ok(_) => panic!("ran with an unknown obstacle"),
     }
+}
+
+#[test]
+fn statuses_and_expectations_serialise_as_the_words_of_files_and_reports() {
+    use scenario::Status;
+    let expected = [
+        (Expected::Detected, "detected"),
+        (Expected::Missed, "missed"),
+        (Expected::Unobservable, "unobservable"),
+        (Expected::NotDetected, "not_detected"),
+        (Expected::Any, "any"),
+    ];
+    for (e, word) in expected {
+        assert_eq!(e.name(), word);
+        assert_eq!(serde_json::to_string(&e).unwrap(), format!("\"{word}\""));
+        assert_eq!(
+            serde_json::from_str::<Expected>(&format!("\"{word}\"")).unwrap(),
+            e
+        );
+    }
+    assert_eq!(Expected::NAMES, expected.map(|(_, word)| word));
+    for (s, word) in [
+        (Status::Detected, "detected"),
+        (Status::Missed, "missed"),
+        (Status::Unobservable, "unobservable"),
+    ] {
+        assert_eq!(s.name(), word);
+        assert_eq!(serde_json::to_string(&s).unwrap(), format!("\"{word}\""));
+    }
+}
+
+#[test]
+fn an_obstacle_is_held_to_its_own_expectation_or_the_others_and_to_the_stopping_distance() {
+    let text = GOOD.replace(
+        "[[expect.obstacle]]",
+        "[expect]\nothers = \"not_detected\"\nothers_min_warning_m = 0.2\n\n[[expect.obstacle]]",
+    );
+    let s = parse(&text).unwrap();
+    let listed = s.expect.for_obstacle("nothing");
+    assert_eq!(listed.status, Expected::Detected);
+    assert_eq!(listed.min_warning_m, Some(1.0));
+    let other = s.expect.for_obstacle("anything else");
+    assert_eq!(other.status, Expected::NotDetected);
+    assert_eq!(other.min_warning_m, Some(0.2));
+    // Without `stop_in_time` only what the file asks for counts.
+    assert_eq!(s.stopping_requirement_m(), None);
+    assert_eq!(s.required_warning_m("nothing"), Some(1.0));
+    assert_eq!(s.required_warning_m("anything else"), Some(0.2));
+    // With it, the 0.5 m stopping distance at 0.5 m/s when that is larger.
+    let stopping = parse(&text.replace("[expect]", "[expect]\nstop_in_time = true")).unwrap();
+    assert_eq!(stopping.stopping_requirement_m(), Some(0.5));
+    assert_eq!(stopping.required_warning_m("nothing"), Some(1.0));
+    assert_eq!(stopping.required_warning_m("anything else"), Some(0.5));
+    let none = scenario::Expectation {
+        status: Expected::Detected,
+        min_warning_m: None,
+    };
+    assert_eq!(none.required_warning_m(None), None);
+    assert_eq!(none.required_warning_m(Some(0.7)), Some(0.7));
+}
+
+#[test]
+fn the_judge_is_configured_from_the_map_the_robot_and_the_judge_tables() {
+    let text = GOOD.replace(
+        "[[expect.obstacle]]",
+        "[map]\nresolution_m = 0.1\n\n[robot]\nheight_m = 0.9\n\n[judge]\ndetect_fraction = 0.4\nmin_swept_share = 0.3\ngrace_s = 2.0\n\n[[expect.obstacle]]",
+    );
+    let s = parse(&text).unwrap();
+    let config = s.judge_config();
+    assert_eq!(config.resolution_m, 0.1);
+    assert_eq!(config.robot, s.robot);
+    assert_eq!(config.robot.height_m, 0.9);
+    assert_eq!(config.detect_fraction, 0.4);
+    assert_eq!(config.min_swept_share, 0.3);
+    assert_eq!(config.grace_s, 2.0);
+}
+
+#[test]
+fn a_scenario_parsed_from_text_is_named_after_its_path_and_finds_its_world_beside_it() {
+    let s = Scenario::parse(GOOD, Path::new("/somewhere/suite/corridor.toml")).unwrap();
+    assert_eq!(s.name, "corridor");
+    assert_eq!(s.file, Path::new("/somewhere/suite/corridor.toml"));
+    assert_eq!(s.world, Path::new("/somewhere/suite/../worlds/empty.toml"));
+    let loaded = Scenario::load(&repo().join("scenarios/nist_hallway.toml")).unwrap();
+    let text = std::fs::read_to_string(&loaded.file).unwrap();
+    assert_eq!(Scenario::parse(&text, &loaded.file).unwrap(), loaded);
 }

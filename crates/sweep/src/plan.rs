@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use scan::Mount;
-use scenario::{Judge, JudgeConfig, Scenario};
+use scenario::{Judge, Scenario};
 use serde::{Deserialize, Serialize};
 use world::World;
 
@@ -366,14 +366,7 @@ pub fn file_name_part(name: &str) -> String {
 /// expectations. They do not depend on the mount.
 fn judged_targets(scenario: &Scenario, mut world: World) -> Vec<String> {
     world.set_time(0.0);
-    let config = JudgeConfig {
-        resolution_m: scenario.map.resolution_m,
-        robot: scenario.robot,
-        detect_fraction: scenario.judge.detect_fraction,
-        min_swept_share: scenario.judge.min_swept_share,
-        grace_s: scenario.judge.grace_s,
-    };
-    let verdicts = Judge::new(&world, config).verdicts(&world);
+    let verdicts = Judge::new(&world, scenario.judge_config()).verdicts(&world);
     target_ids(scenario, verdicts.iter().map(|v| v.id.as_str()))
 }
 

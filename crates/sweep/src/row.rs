@@ -145,13 +145,12 @@ pub fn target_ids<'a>(
 /// The least warning a target needs at `speed_mps`: the robot's stopping
 /// distance, or the scenario's own minimum for it when that is larger.
 pub fn required_warning_m(scenario: &Scenario, id: &str, speed_mps: f64) -> f64 {
-    let expect = &scenario.expect;
-    let listed = match expect.obstacles.iter().find(|e| e.id == id) {
-        Some(e) => e.min_warning_m,
-        None => expect.others_min_warning_m,
-    };
     let stopping = scenario.robot.stopping_distance_m(speed_mps);
-    listed.map_or(stopping, |w| w.max(stopping))
+    scenario
+        .expect
+        .for_obstacle(id)
+        .required_warning_m(Some(stopping))
+        .unwrap_or(stopping)
 }
 
 impl Row {
