@@ -17,6 +17,17 @@ impl CellIndex {
     pub const fn new(x: i64, y: i64) -> CellIndex {
         CellIndex { x, y }
     }
+
+    /// The cell of side `res` that holds world point (x, y):
+    /// `(floor(x / res), floor(y / res))`.
+    pub fn containing(x: f64, y: f64, res: f64) -> CellIndex {
+        CellIndex::new((x / res).floor() as i64, (y / res).floor() as i64)
+    }
+
+    /// The world (x, y) of the centre of this cell of side `res`.
+    pub fn centre(self, res: f64) -> (f64, f64) {
+        ((self.x as f64 + 0.5) * res, (self.y as f64 + 0.5) * res)
+    }
 }
 
 /// A rectangle of world cells: `min` inclusive, `width` × `height` cells.
@@ -124,15 +135,12 @@ impl Grid {
     /// The world cell holding the point (x, y): `floor(x / res)`, `floor(y / res)`.
     /// Non-finite coordinates saturate (NaN gives 0).
     pub fn cell_of(&self, x: f64, y: f64) -> CellIndex {
-        cell_of(self.resolution_m, x, y)
+        CellIndex::containing(x, y, self.resolution_m)
     }
 
     /// The world coordinates of a cell's centre.
     pub fn cell_center(&self, c: CellIndex) -> (f64, f64) {
-        (
-            (c.x as f64 + 0.5) * self.resolution_m,
-            (c.y as f64 + 0.5) * self.resolution_m,
-        )
+        c.centre(self.resolution_m)
     }
 
     /// The cell at `c`; `None` outside the window.
@@ -261,9 +269,4 @@ impl CellStore for Grid {
         }
         reset
     }
-}
-
-/// `floor(x / res)`, `floor(y / res)` as world cell indices.
-pub(crate) fn cell_of(res: f64, x: f64, y: f64) -> CellIndex {
-    CellIndex::new((x / res).floor() as i64, (y / res).floor() as i64)
 }

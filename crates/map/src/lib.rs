@@ -179,9 +179,8 @@ pub use config::{
 };
 pub use grid::{CellIndex, CellRect, Grid};
 pub use mapper::{GRAZE_DISTANCE_M, IntegrateStats, MAX_POSITION_M, Mapper};
-pub use transform::{
-    BeamRay, SensorRig, beam_endpoint_world, beam_ray_world, sensor_pose_in_world,
-};
+pub use transform::{SensorRig, beam_endpoint_world, sensor_pose_in_world};
+pub use traverse::{MAX_SEGMENT_CELLS, for_each_cell_on_segment};
 
 #[cfg(test)]
 mod scroll_tests;

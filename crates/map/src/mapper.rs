@@ -1,11 +1,11 @@
 //! The mapper: scans in, evidence into the scrolling grid.
 
-use scan::{Beam, Motion, Mount, Pose2, Reading, Scan};
+use scan::{Beam, BeamRay, Motion, Mount, Pose2, Reading, Scan};
 
 use crate::cell::{Cell, EvidenceKind, Observation, Provenance, Rules};
 use crate::config::{MapConfig, MapConfigError};
-use crate::grid::{CellStore, Grid, cell_of};
-use crate::transform::{BeamRay, SensorRig};
+use crate::grid::{CellIndex, CellStore, Grid};
+use crate::transform::SensorRig;
 use crate::traverse::traverse;
 
 /// Vehicle positions further than this from the origin (metres) are taken
@@ -128,7 +128,8 @@ impl Fusion {
             ..IntegrateStats::default()
         };
         if let Some(pose) = scroll_pose(&scan.motion) {
-            stats.cells_reset = store.scroll_to(cell_of(store.resolution_m(), pose.x, pose.y));
+            stats.cells_reset =
+                store.scroll_to(CellIndex::containing(pose.x, pose.y, store.resolution_m()));
         }
         let range_limit = self.range_limit_m.min(scan.units.max_range_m());
         for (i, beam) in scan.beams.iter().enumerate() {
@@ -168,7 +169,7 @@ impl Fusion {
         let floor_range = ray.floor_range_m();
         match beam.reading {
             Reading::Range(r) if r.is_finite() && r > 0.0 => {
-                let end = ray.at(r);
+                let end = ray.point_at(r);
                 if !(end.x.is_finite() && end.y.is_finite() && end.z.is_finite()) {
                     stats.rejected += 1;
                     return;
@@ -177,7 +178,7 @@ impl Fusion {
                 match floor_range {
                     // Below the floor: it was missing where the beam crossed it.
                     Some(fr) if end.z < -self.drop_tolerance_m && fr < r => {
-                        let crossing = ray.at(fr);
+                        let crossing = ray.point_at(fr);
                         let what =
                             Observation::FloorMissing(EvidenceKind::BelowFloor, end.z as f32);
                         self.pass_then_observe(
@@ -216,7 +217,7 @@ impl Fusion {
                 self.pass_then_observe(
                     store,
                     ray,
-                    ray.at(reach),
+                    ray.point_at(reach),
                     what,
                     beam.t_s,
                     provenance,
@@ -270,7 +271,7 @@ impl Fusion {
             });
         stats.contradictions += contradictions;
         let Some(what) = what else { return };
-        if let Some(cell) = store.cell_mut(cell_of(res, end.x, end.y)) {
+        if let Some(cell) = store.cell_mut(CellIndex::containing(end.x, end.y, res)) {
             observe(cell, what, rules, t_s, provenance, stats);
         }
     }

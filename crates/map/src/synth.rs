@@ -5,7 +5,7 @@
 //! worked out by hand.
 
 use nalgebra::{Point3, Vector3};
-use scan::{Beam, Motion, Mount, Reading, Scan, Units, Variant};
+use scan::{Beam, BeamRay, Motion, Mount, Reading, Scan, Units, Variant};
 
 use crate::transform::SensorRig;
 
@@ -107,7 +107,7 @@ impl Scene {
                     .is_multiple_of(u64::from(b.returns_one_in));
             returns.then(|| hit_box(origin, direction, b)).flatten()
         });
-        let floor = self.hit_floor(origin, direction);
+        let floor = self.hit_floor(&BeamRay { origin, direction });
         boxes.chain(floor).min_by(f64::total_cmp)
     }
 
@@ -149,15 +149,14 @@ impl Scene {
         scan
     }
 
-    fn hit_floor(&self, origin: Point3<f64>, d: Vector3<f64>) -> Option<f64> {
-        if d.z >= -1e-12 {
-            return None;
-        }
-        let r0 = origin.z / -d.z;
-        let at = origin + d * r0;
+    /// Where the ray meets the floor, or the lower floor of the hole it
+    /// crosses the floor's level in.
+    fn hit_floor(&self, ray: &BeamRay) -> Option<f64> {
+        let r0 = ray.floor_range_m()?;
+        let at = ray.point_at(r0);
         match self.holes.iter().find(|h| inside(h, at.x, at.y)) {
             None => Some(r0),
-            Some(h) => Some((origin.z + h.depth_m) / -d.z),
+            Some(h) => ray.range_to_height_m(-h.depth_m),
         }
     }
 

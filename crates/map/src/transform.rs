@@ -2,12 +2,12 @@
 //!
 //! The vehicle pose is planar ([`Pose2`], z = 0 on the floor); the mount
 //! ([`Mount::sensor_to_vehicle`]) lifts and tilts the sensor frame; a beam at
-//! angle α runs along [`beam_direction_sensor`]`(α)` in the sensor frame.
+//! angle α runs along [`scan::beam_direction_sensor`]`(α)` in the sensor frame.
 //! Each beam has its own time, so its own vehicle pose
 //! (`scan.motion.pose_at(beam.t_s)`), and so its own sensor pose.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use scan::{Mount, Pose2, beam_direction_sensor};
+use scan::{BeamRay, Mount, Pose2};
 
 /// The sensor's pose in the world when the vehicle stands at `vehicle`:
 /// vehicle→world composed with sensor→vehicle.
@@ -23,45 +23,13 @@ pub fn beam_endpoint_world(
     angle_rad: f64,
     range_m: f64,
 ) -> Point3<f64> {
-    let ray = beam_ray_world(&sensor_pose_in_world(vehicle, mount), angle_rad);
-    ray.at(range_m)
-}
-
-/// The world ray of the beam at `angle_rad` from a sensor at `sensor_pose`.
-pub fn beam_ray_world(sensor_pose: &Isometry3<f64>, angle_rad: f64) -> BeamRay {
-    BeamRay {
-        origin: sensor_pose * Point3::origin(),
-        direction: sensor_pose * beam_direction_sensor(angle_rad),
-    }
-}
-
-/// A beam in the world: where it starts and which way it runs (unit length).
-#[derive(Copy, Clone, Debug, PartialEq)]
-pub struct BeamRay {
-    /// The sensor's origin.
-    pub origin: Point3<f64>,
-    /// The beam's unit direction.
-    pub direction: Vector3<f64>,
-}
-
-impl BeamRay {
-    /// The point `range_m` along the beam.
-    pub fn at(&self, range_m: f64) -> Point3<f64> {
-        self.origin + self.direction * range_m
-    }
-
-    /// The range at which the beam meets the floor plane z = 0, when it runs
-    /// down toward it from above.
-    pub fn floor_range_m(&self) -> Option<f64> {
-        let down = -self.direction.z;
-        (self.origin.z > 0.0 && down > 1e-9).then(|| self.origin.z / down)
-    }
+    BeamRay::from_sensor(&sensor_pose_in_world(vehicle, mount), angle_rad).point_at(range_m)
 }
 
 /// A mount prepared for many beams: the sensor→vehicle rotation and
 /// translation taken apart once, so that a beam's world ray costs two
 /// `sin_cos` and a handful of multiplications. Agrees with
-/// [`sensor_pose_in_world`] + [`beam_ray_world`] to rounding.
+/// [`sensor_pose_in_world`] + [`BeamRay::from_sensor`] to rounding.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct SensorRig {
     /// Sensor x axis (the 90° beam) in the vehicle frame.
@@ -102,7 +70,7 @@ impl SensorRig {
 mod tests {
     use super::*;
     use nalgebra::{Matrix4, Rotation3};
-    use scan::{Motion, StampedPose};
+    use scan::{Motion, StampedPose, beam_direction_sensor};
     use std::f64::consts::{FRAC_PI_2, PI};
 
     /// The seed paper's sensor-to-vehicle matrix, written out by hand in
@@ -221,7 +189,7 @@ mod tests {
             let vehicle = Pose2::new(i as f64 - 1.5, 0.5 * i as f64, yaw);
             for alpha in [0.0, 0.7, FRAC_PI_2, 2.9] {
                 let fast = rig.ray(&vehicle, alpha);
-                let slow = beam_ray_world(&sensor_pose_in_world(&vehicle, &mount), alpha);
+                let slow = BeamRay::from_sensor(&sensor_pose_in_world(&vehicle, &mount), alpha);
                 assert!((fast.origin - slow.origin).norm() < 1e-12);
                 assert!((fast.direction - slow.direction).norm() < 1e-12);
             }

@@ -1,6 +1,13 @@
-//! The hot path: a 2D DDA (Amanatides–Woo) over a beam's xy trace.
+//! Line traversal over cells: a 2D DDA (Amanatides–Woo) over a segment's
+//! xy trace. The mapper's hot path clips it to the grid's window
+//! ([`traverse`]); [`for_each_cell_on_segment`] follows a whole segment,
+//! end cell included.
 
-use crate::grid::{CellIndex, CellRect, cell_of};
+use crate::grid::{CellIndex, CellRect};
+
+/// The most cells [`for_each_cell_on_segment`] visits: a segment longer
+/// than this many cells is cut.
+pub const MAX_SEGMENT_CELLS: usize = 100_000;
 
 /// Visits, in order, every cell of `window` that the segment `a → b`
 /// crosses, from the cell of `a` up to but not including the cell of `b`,
@@ -19,51 +26,132 @@ pub(crate) fn traverse(
     let Some((t0, t1)) = clip(a, (dx, dy), bounds) else {
         return 0;
     };
-    let end = cell_of(res, b.0, b.1);
+    let end = CellIndex::containing(b.0, b.1, res);
     let start = (a.0 + t0 * dx, a.1 + t0 * dy);
     let max = window.max_exclusive();
-    let mut c = cell_of(res, start.0, start.1);
+    let mut c = CellIndex::containing(start.0, start.1, res);
     c.x = c.x.clamp(window.min.x, max.x - 1);
     c.y = c.y.clamp(window.min.y, max.y - 1);
-    let axis = |p: f64, d: f64, i: i64| -> (i64, f64, f64) {
-        if d > 0.0 {
-            (1, ((i + 1) as f64 * res - p) / d, res / d)
-        } else if d < 0.0 {
-            (-1, (i as f64 * res - p) / d, -res / d)
-        } else {
-            (0, f64::INFINITY, f64::INFINITY)
-        }
-    };
-    let (step_x, mut next_x, delta_x) = axis(a.0, dx, c.x);
-    let (step_y, mut next_y, delta_y) = axis(a.1, dy, c.y);
+    let mut walk = Walk::new(res, a, (dx, dy), c);
     // A segment crosses at most |Δx| + |Δy| + 1 cells of the window.
     let limit = window.width + window.height + 2;
     let mut t_in = t0;
     let mut visited = 0;
-    while visited < limit && c != end {
-        // Plain comparisons: the parameters are never NaN here, and f64::min's
-        // NaN handling costs a third of this loop.
-        let next = if next_x < next_y { next_x } else { next_y };
+    while visited < limit && walk.cell != end {
+        let next = walk.exit();
         let t_out = if next < t1 { next } else { t1 };
-        visit(c, t_in, t_out);
+        visit(walk.cell, t_in, t_out);
         visited += 1;
         if t_out >= t1 {
             break;
         }
-        if next_x < next_y {
-            c.x += step_x;
-            t_in = next_x;
-            next_x += delta_x;
-        } else {
-            c.y += step_y;
-            t_in = next_y;
-            next_y += delta_y;
-        }
+        t_in = walk.advance();
+        let c = walk.cell;
         if c.x < window.min.x || c.y < window.min.y || c.x >= max.x || c.y >= max.y {
             break;
         }
     }
     visited
+}
+
+/// Calls `visit` for every cell (of side `res`) the segment from `a` to `b`
+/// passes through, in order from the cell of `a` to the cell of `b`, both
+/// included: exact cell crossings, no gaps at diagonal steps. Non-finite
+/// input, or a cell size that is not positive, visits nothing; a segment
+/// longer than [`MAX_SEGMENT_CELLS`] cells is cut there.
+///
+/// ```
+/// use map::for_each_cell_on_segment;
+///
+/// // y = 0.05 + (x − 0.05)·0.13/0.3 meets y = 0.1 at x = 0.165, and x = 0.2 at y = 0.115.
+/// let mut cells = Vec::new();
+/// for_each_cell_on_segment(0.1, (0.05, 0.05), (0.35, 0.18), |c| cells.push((c.x, c.y)));
+/// assert_eq!(cells, [(0, 0), (1, 0), (1, 1), (2, 1), (3, 1)]);
+/// ```
+pub fn for_each_cell_on_segment(
+    res: f64,
+    a: (f64, f64),
+    b: (f64, f64),
+    mut visit: impl FnMut(CellIndex),
+) {
+    if !([a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) && res > 0.0) {
+        return;
+    }
+    let end = CellIndex::containing(b.0, b.1, res);
+    let mut walk = Walk::new(
+        res,
+        a,
+        (b.0 - a.0, b.1 - a.1),
+        CellIndex::containing(a.0, a.1, res),
+    );
+    for _ in 0..MAX_SEGMENT_CELLS {
+        visit(walk.cell);
+        // Past the end (when rounding put `b` in a neighbour of `end`) or at it.
+        if walk.cell == end || walk.exit() > 1.0 {
+            return;
+        }
+        walk.advance();
+    }
+}
+
+/// The DDA's state: the cell it is in, and the segment parameters (0 at
+/// the start, 1 at the end) at which the segment crosses the next cell
+/// boundary on each axis.
+struct Walk {
+    cell: CellIndex,
+    step: (i64, i64),
+    next: (f64, f64),
+    delta: (f64, f64),
+}
+
+impl Walk {
+    /// The walk of the segment from `a` along `d` (the whole segment is
+    /// `t` in 0..1), starting in `cell`.
+    fn new(res: f64, a: (f64, f64), d: (f64, f64), cell: CellIndex) -> Walk {
+        let axis = |p: f64, d: f64, i: i64| -> (i64, f64, f64) {
+            if d > 0.0 {
+                (1, ((i + 1) as f64 * res - p) / d, res / d)
+            } else if d < 0.0 {
+                (-1, (i as f64 * res - p) / d, -res / d)
+            } else {
+                (0, f64::INFINITY, f64::INFINITY)
+            }
+        };
+        let (step_x, next_x, delta_x) = axis(a.0, d.0, cell.x);
+        let (step_y, next_y, delta_y) = axis(a.1, d.1, cell.y);
+        Walk {
+            cell,
+            step: (step_x, step_y),
+            next: (next_x, next_y),
+            delta: (delta_x, delta_y),
+        }
+    }
+
+    /// The parameter at which the segment leaves the current cell.
+    fn exit(&self) -> f64 {
+        // Plain comparisons: the parameters are never NaN here, and f64::min's
+        // NaN handling costs a third of the mapper's loop.
+        if self.next.0 < self.next.1 {
+            self.next.0
+        } else {
+            self.next.1
+        }
+    }
+
+    /// Steps into the next cell; returns the parameter at which it enters it.
+    fn advance(&mut self) -> f64 {
+        if self.next.0 < self.next.1 {
+            self.cell.x += self.step.0;
+            let t = self.next.0;
+            self.next.0 += self.delta.0;
+            t
+        } else {
+            self.cell.y += self.step.1;
+            let t = self.next.1;
+            self.next.1 += self.delta.1;
+            t
+        }
+    }
 }
 
 /// The window's extent in world coordinates: (x0, y0, x1, y1).
@@ -170,5 +258,42 @@ mod tests {
     #[test]
     fn a_segment_within_one_cell_visits_nothing() {
         assert!(cells((0.2, 0.2), (0.8, 0.9), window((-2, -2), 4)).is_empty());
+    }
+
+    fn whole(res: f64, a: (f64, f64), b: (f64, f64)) -> Vec<(i64, i64)> {
+        let mut out = Vec::new();
+        for_each_cell_on_segment(res, a, b, |c| out.push((c.x, c.y)));
+        out
+    }
+
+    #[test]
+    fn a_whole_segment_visits_the_cells_it_crosses_both_ends_included() {
+        // y = 0.05 + (x − 0.05)·0.13/0.3 meets y = 0.1 at x = 0.165 and x = 0.2 at y = 0.115.
+        let cells = whole(0.1, (0.05, 0.05), (0.35, 0.18));
+        assert_eq!(cells, [(0, 0), (1, 0), (1, 1), (2, 1), (3, 1)]);
+        let back = whole(0.1, (0.35, 0.18), (0.05, 0.05));
+        assert_eq!(back.first(), Some(&(3, 1)));
+        assert_eq!(back.last(), Some(&(0, 0)));
+        // The windowed traversal of the same segment stops before the end cell.
+        let windowed = cells((0.5, 0.5), (3.5, 1.8), window((-10, -10), 20));
+        assert_eq!(
+            windowed,
+            &whole(1.0, (0.5, 0.5), (3.5, 1.8))[..windowed.len()]
+        );
+        assert_eq!(windowed.len() + 1, whole(1.0, (0.5, 0.5), (3.5, 1.8)).len());
+        // A point is its own cell.
+        assert_eq!(whole(0.5, (-0.2, 0.7), (-0.2, 0.7)), [(-1, 1)]);
+    }
+
+    #[test]
+    fn nonsense_segments_visit_nothing_and_endless_ones_are_cut() {
+        assert!(whole(0.1, (f64::NAN, 0.0), (1.0, 1.0)).is_empty());
+        assert!(whole(0.1, (0.0, 0.0), (f64::INFINITY, 1.0)).is_empty());
+        assert!(whole(0.0, (0.0, 0.0), (1.0, 1.0)).is_empty());
+        assert!(whole(-0.1, (0.0, 0.0), (1.0, 1.0)).is_empty());
+        assert_eq!(
+            whole(1e-3, (0.0, 0.5e-3), (1e3, 0.5e-3)).len(),
+            MAX_SEGMENT_CELLS
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! Scans as a SICK LMS 200 sends them, and the vocabulary every other crate
 //! of the bench shares: the device's variants and units, the scanner's mount
-//! on the vehicle, planar poses, the [`ScanSource`] trait that the
+//! on the vehicle and a beam's ray ([`BeamRay`]: where it meets the floor),
+//! planar poses, the [`ScanSource`] trait that the
 //! simulator, the serial driver and recordings implement, and
 //! [`ConfigurableSource`], a source a virtual device can ask for another
 //! variant or units.
@@ -28,12 +29,14 @@
 
 mod mount;
 mod pose;
+mod ray;
 mod scan;
 mod source;
 mod variant;
 
 pub use mount::{Mount, MountError, beam_direction_sensor};
 pub use pose::{Motion, Pose2, StampedPose, wrap_angle};
+pub use ray::BeamRay;
 pub use scan::{Beam, BeamTruth, HitTruth, Reading, Scan};
 pub use source::{ConfigurableSource, FixedFormat, ScanSource};
 pub use variant::{

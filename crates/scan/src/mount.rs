@@ -132,16 +132,14 @@ pub fn beam_direction_sensor(angle_rad: f64) -> Vector3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Point3;
+    use crate::BeamRay;
     use std::f64::consts::FRAC_PI_2;
 
     #[test]
     fn the_centre_beam_of_a_12_degree_mount_at_1_1_m_meets_the_floor_at_5_291_m() {
         let mount = Mount::from_tilt_height_deg(12.0, 1.1).unwrap();
-        let t = mount.sensor_to_vehicle();
-        let origin = t * Point3::origin();
-        let dir = t * beam_direction_sensor(FRAC_PI_2);
-        let range = -origin.z / dir.z;
+        let ray = BeamRay::from_sensor(&mount.sensor_to_vehicle(), FRAC_PI_2);
+        let range = ray.floor_range_m().unwrap();
         assert!((range - 5.291).abs() < 5e-4, "{range}");
         assert!((mount.centre_beam_floor_distance_m().unwrap() - 5.175).abs() < 5e-4);
     }

@@ -30,7 +30,7 @@ use nalgebra::{Isometry3, Point3};
 use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
 use world::{Kind, ObstacleIndex, World};
 
-use crate::cells::{Cell, CellSet, cell_of, centre_of};
+use crate::cells::CellSet;
 use crate::spec::RobotSpec;
 
 /// How many false-positive cells a report lists by position.
@@ -39,22 +39,21 @@ const FALSE_POSITIVE_SAMPLE: usize = 20;
 /// What the judge needs of a map: which cells are known and which lethal.
 pub trait MapView {
     /// Whether the cell is held and lethal.
-    fn is_lethal(&self, c: Cell) -> bool;
+    fn is_lethal(&self, c: CellIndex) -> bool;
     /// Calls `f` with every known cell, whether it is lethal, and when a
     /// beam last reached it.
-    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool, f64));
+    fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64));
 }
 
 impl MapView for Grid {
-    fn is_lethal(&self, c: Cell) -> bool {
-        self.get(CellIndex { x: c.0, y: c.1 })
-            .is_some_and(|cell| cell.is_lethal())
+    fn is_lethal(&self, c: CellIndex) -> bool {
+        self.get(c).is_some_and(|cell| cell.is_lethal())
     }
 
-    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool, f64)) {
+    fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64)) {
         for (index, cell) in self.cells() {
             if cell.is_known() {
-                f((index.x, index.y), cell.is_lethal(), cell.last_seen_s);
+                f(index, cell.is_lethal(), cell.last_seen_s);
             }
         }
     }
@@ -143,7 +142,7 @@ struct Sample {
 struct Track {
     index: ObstacleIndex,
     moving: bool,
-    hazard: Vec<Cell>,
+    hazard: Vec<CellIndex>,
     echoes: u64,
     samples: Vec<Sample>,
 }
@@ -178,9 +177,9 @@ pub struct Judge {
     swept: CellSet,
     observed: CellSet,
     false_positive: CellSet,
-    false_positive_sample: Vec<Cell>,
+    false_positive_sample: Vec<CellIndex>,
     /// Where moving obstacles were at recent evaluations.
-    recent_moving: std::collections::VecDeque<(f64, Vec<Cell>)>,
+    recent_moving: std::collections::VecDeque<(f64, Vec<CellIndex>)>,
     /// Every cell (grown by one) a moving obstacle ever covered.
     ever_moving: CellSet,
     /// Lethal cells where a moving obstacle had been but no longer was.
@@ -319,11 +318,7 @@ impl Judge {
         let mut moving = std::collections::HashSet::new();
         for (_, cells) in &self.recent_moving {
             for &c in cells {
-                for dx in -1..=1 {
-                    for dy in -1..=1 {
-                        moving.insert((c.0 + dx, c.1 + dy));
-                    }
-                }
+                moving.extend(around(c));
             }
         }
         let fresh_since = t_s - self.config.grace_s;
@@ -398,14 +393,17 @@ impl Judge {
         let res = self.config.resolution_m;
         self.false_positive_sample
             .iter()
-            .map(|&c| centre_of(c, res))
+            .map(|&c| {
+                let (x, y) = c.centre(res);
+                [x, y]
+            })
             .collect()
     }
 }
 
 /// The cells of an obstacle's hazard footprint for this robot, at the
 /// world's current time.
-pub fn hazard_cells(world: &World, index: ObstacleIndex, config: &JudgeConfig) -> Vec<Cell> {
+pub fn hazard_cells(world: &World, index: ObstacleIndex, config: &JudgeConfig) -> Vec<CellIndex> {
     let res = config.resolution_m;
     let obstacle = &world.obstacles()[index as usize];
     let (z_lo, z_hi) = if obstacle.kind == Kind::DropOff {
@@ -414,33 +412,37 @@ pub fn hazard_cells(world: &World, index: ObstacleIndex, config: &JudgeConfig) -
         (config.robot.step_height_m, config.robot.height_m)
     };
     let (lo, hi) = world.footprint_aabb(index);
-    let (c0, c1) = (cell_of(lo[0], lo[1], res), cell_of(hi[0], hi[1], res));
+    let c0 = CellIndex::containing(lo[0], lo[1], res);
+    let c1 = CellIndex::containing(hi[0], hi[1], res);
     let mut cells = Vec::new();
-    for x in c0.0..=c1.0 {
-        for y in c0.1..=c1.1 {
+    for x in c0.x..=c1.x {
+        for y in c0.y..=c1.y {
             let min = [x as f64 * res, y as f64 * res];
             let max = [min[0] + res, min[1] + res];
             if world.occupies(index, min, max, z_lo, z_hi) {
-                cells.push((x, y));
+                cells.push(CellIndex::new(x, y));
             }
         }
     }
     cells
 }
 
-fn insert_grown(set: &mut CellSet, c: Cell) {
-    for dx in -1..=1 {
-        for dy in -1..=1 {
-            set.insert((c.0 + dx, c.1 + dy));
-        }
+/// The 3 × 3 cells around `c`, `c` among them (x outer, y inner).
+fn around(c: CellIndex) -> impl Iterator<Item = CellIndex> {
+    (-1..=1).flat_map(move |dx| (-1..=1).map(move |dy| CellIndex::new(c.x + dx, c.y + dy)))
+}
+
+fn insert_grown(set: &mut CellSet, c: CellIndex) {
+    for n in around(c) {
+        set.insert(n);
     }
 }
 
-fn lethal_near(grid: &dyn MapView, c: Cell) -> bool {
-    (-1..=1).any(|dx| (-1..=1).any(|dy| grid.is_lethal((c.0 + dx, c.1 + dy))))
+fn lethal_near(grid: &dyn MapView, c: CellIndex) -> bool {
+    around(c).any(|n| grid.is_lethal(n))
 }
 
-fn swept_and_marked(hazard: &[Cell], swept: &CellSet, grid: &dyn MapView) -> (usize, usize) {
+fn swept_and_marked(hazard: &[CellIndex], swept: &CellSet, grid: &dyn MapView) -> (usize, usize) {
     hazard
         .iter()
         .filter(|&&c| swept.contains(c))
@@ -450,12 +452,12 @@ fn swept_and_marked(hazard: &[Cell], swept: &CellSet, grid: &dyn MapView) -> (us
 }
 
 /// The distance from the robot's footprint to the nearest of `cells`.
-pub fn distance_to_cells(robot: &Pose2, spec: &RobotSpec, cells: &[Cell], res: f64) -> f64 {
+pub fn distance_to_cells(robot: &Pose2, spec: &RobotSpec, cells: &[CellIndex], res: f64) -> f64 {
     let inverse = robot.inverse();
     cells
         .iter()
         .map(|&c| {
-            let [x, y] = centre_of(c, res);
+            let (x, y) = c.centre(res);
             let (px, py) = inverse.transform_point(x, y);
             let dx = ((px - spec.footprint_offset_m).abs() - spec.length_m / 2.0).max(0.0);
             let dy = (py.abs() - spec.width_m / 2.0).max(0.0);

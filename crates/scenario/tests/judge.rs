@@ -4,8 +4,8 @@
 use std::collections::HashSet;
 use std::path::Path;
 
+use map::CellIndex;
 use scan::Pose2;
-use scenario::cells::{Cell, cell_of};
 use scenario::judge::{MapView, hazard_cells};
 use scenario::{Judge, JudgeConfig, RobotSpec, Status};
 use world::World;
@@ -54,13 +54,13 @@ fn config() -> JudgeConfig {
 /// A map that knows and marks exactly the cells it is given.
 #[derive(Default)]
 struct FakeMap {
-    known: HashSet<Cell>,
-    lethal: HashSet<Cell>,
+    known: HashSet<CellIndex>,
+    lethal: HashSet<CellIndex>,
     seen_s: f64,
 }
 
 impl FakeMap {
-    fn mark(&mut self, cells: impl IntoIterator<Item = Cell>) {
+    fn mark(&mut self, cells: impl IntoIterator<Item = CellIndex>) {
         for c in cells {
             self.known.insert(c);
             self.lethal.insert(c);
@@ -69,20 +69,25 @@ impl FakeMap {
 }
 
 impl MapView for FakeMap {
-    fn is_lethal(&self, c: Cell) -> bool {
+    fn is_lethal(&self, c: CellIndex) -> bool {
         self.lethal.contains(&c)
     }
-    fn for_each_known(&self, f: &mut dyn FnMut(Cell, bool, f64)) {
+    fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64)) {
         for &c in &self.known {
             f(c, self.lethal.contains(&c), self.seen_s);
         }
     }
 }
 
-fn crate_cells() -> Vec<Cell> {
+fn crate_cells() -> Vec<CellIndex> {
     (45..=54)
-        .flat_map(|x| (-5..=4).map(move |y| (x, y)))
+        .flat_map(|x| (-5..=4).map(move |y| CellIndex::new(x, y)))
         .collect()
+}
+
+/// The cell holding world point (x, y).
+fn cell_of(x: f64, y: f64) -> CellIndex {
+    CellIndex::containing(x, y, RES)
 }
 
 /// Sweeps the whole box: beams in plan from the robot across it.
@@ -113,7 +118,7 @@ fn a_box_half_marked_is_detected_and_a_third_marked_is_missed() {
     let robot_at = Pose2::new(2.0, 0.0, 0.0);
     // Half the box's columns lethal (x 45..=49): exactly the threshold.
     let mut half = FakeMap::default();
-    half.mark(crate_cells().into_iter().filter(|c| c.0 <= 48));
+    half.mark(crate_cells().into_iter().filter(|c| c.x <= 48));
     let mut judge = Judge::new(&w, config());
     sweep_all(&mut judge);
     judge.record_echo(0);
@@ -131,7 +136,7 @@ fn a_box_half_marked_is_detected_and_a_third_marked_is_missed() {
     );
 
     let mut third = FakeMap::default();
-    third.mark(crate_cells().into_iter().filter(|c| c.0 <= 46));
+    third.mark(crate_cells().into_iter().filter(|c| c.x <= 46));
     let mut judge = Judge::new(&w, config());
     sweep_all(&mut judge);
     judge.record_echo(0);
@@ -184,7 +189,7 @@ fn a_few_lucky_cells_seen_first_do_not_count_for_the_whole() {
     judge.sweep([0.0, -0.45], [4.55, -0.45]);
     judge.record_echo(0);
     let mut corner = FakeMap::default();
-    corner.mark([(45, -5)]);
+    corner.mark([CellIndex::new(45, -5)]);
     judge.evaluate(&corner, &w, &Pose2::default(), 1.0);
     // Then beams pass over the rest of it and find nothing there.
     sweep_all(&mut judge);
@@ -201,10 +206,10 @@ fn a_lethal_cell_away_from_every_hazard_is_a_false_positive_and_one_beside_it_is
         seen_s: 1.0,
         ..FakeMap::default()
     };
-    let far = cell_of(2.0, 2.0, RES);
-    let beside = (55, 0); // one cell past the box's last column
+    let far = cell_of(2.0, 2.0);
+    let beside = CellIndex::new(55, 0); // one cell past the box's last column
     map.mark([far, beside]);
-    map.known.insert(cell_of(1.0, 1.0, RES));
+    map.known.insert(cell_of(1.0, 1.0));
     judge.evaluate(&map, &w, &Pose2::default(), 1.0);
     assert_eq!(judge.false_positive_cells(), 1);
     assert_eq!(judge.observed_cells(), 3);
@@ -214,7 +219,7 @@ fn a_lethal_cell_away_from_every_hazard_is_a_false_positive_and_one_beside_it_is
     // A lethal cell no beam has reached for longer than the grace period is
     // stale memory, not a fresh mistake.
     let mut stale = FakeMap::default();
-    stale.mark([cell_of(-2.0, -2.0, RES)]);
+    stale.mark([cell_of(-2.0, -2.0)]);
     stale.seen_s = -5.0;
     judge.evaluate(&stale, &w, &Pose2::default(), 1.2);
     assert_eq!(judge.false_positive_cells(), 1);

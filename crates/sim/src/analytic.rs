@@ -4,7 +4,7 @@
 //! faster casters.
 
 use nalgebra::{Point3, Vector3};
-use scan::HitTruth;
+use scan::{BeamRay, HitTruth};
 
 use crate::caster::{CastHit, Caster, Optics};
 
@@ -87,16 +87,14 @@ impl Caster for AnalyticScene {
                     });
                 }
             };
+        let ray = BeamRay {
+            origin: *origin,
+            direction: *dir,
+        };
         if let Some(optics) = self.floor
-            && dir.z < 0.0
+            && let Some(range) = ray.floor_range_m()
         {
-            consider(
-                -origin.z / dir.z,
-                Vector3::z(),
-                HitTruth::Floor,
-                optics,
-                FLOOR_KEY,
-            );
+            consider(range, Vector3::z(), HitTruth::Floor, optics, FLOOR_KEY);
         }
         for (key, body) in self.bodies.iter().enumerate() {
             if let Some((range, normal)) = intersect(&body.shape, origin, dir) {

@@ -26,21 +26,16 @@
 //!   got this close.
 
 use nalgebra::Point3;
-use scan::{Mount, Variant, beam_direction_sensor};
+use scan::{BeamRay, Mount, Variant};
 use scenario::RobotSpec;
 
 /// Where the beam at `angle_rad` meets the floor, in the vehicle frame, and
 /// the range to it; None when it points level or up, or the floor lies
 /// beyond `max_range_m`.
 pub fn floor_hit(mount: &Mount, angle_rad: f64, max_range_m: f64) -> Option<(Point3<f64>, f64)> {
-    let sensor = mount.sensor_to_vehicle();
-    let origin = sensor * Point3::origin();
-    let direction = sensor * beam_direction_sensor(angle_rad);
-    if direction.z >= -1e-12 || origin.z <= 0.0 {
-        return None;
-    }
-    let range = -origin.z / direction.z;
-    (range <= max_range_m).then(|| (origin + direction * range, range))
+    let ray = BeamRay::from_sensor(&mount.sensor_to_vehicle(), angle_rad);
+    let range = ray.floor_range_m().filter(|&range| range <= max_range_m)?;
+    Some((ray.point_at(range), range))
 }
 
 /// The floor distance from the sensor to where the centre (90°) beam meets
