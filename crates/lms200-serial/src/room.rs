@@ -5,6 +5,7 @@
 use std::convert::Infallible;
 use std::f64::consts::TAU;
 
+use draw::Key;
 use scan::{
     Beam, BeamTruth, ConfigurableSource, HitTruth, Motion, Pose2, Reading, Scan, ScanSource, Units,
     Variant,
@@ -17,6 +18,10 @@ const FAR_WALL_M: f64 = 12.0;
 const DOOR_HALF_WIDTH_M: f64 = 0.45;
 /// Peak-to-peak noise added to every range.
 const NOISE_M: f64 = 0.004;
+/// The purpose of the draw of a beam's noise.
+const NOISE: u64 = 1;
+/// The purpose of the draw that makes a beam invalid.
+const INVALID: u64 = 2;
 
 /// A room: the sensor at the origin looking along +x (90° in the scan
 /// plane), walls ahead, to the right and to the left.
@@ -70,10 +75,11 @@ impl RoomSource {
         for i in 0..variant.values() {
             let angle = variant.angle_rad(i);
             let (hit, range) = cast(angle, front, left, right);
-            let noise = (unit(self.seed, index, i as u64, 1) - 0.5) * NOISE_M;
+            let draw = |purpose| Key::new(self.seed, (index, i as u64), purpose).uniform(0);
+            let noise = (draw(NOISE) - 0.5) * NOISE_M;
             let reading = if index.is_multiple_of(50) && (10..14).contains(&i) {
                 Reading::Dazzled
-            } else if unit(self.seed, index, i as u64, 2) < 0.002 {
+            } else if draw(INVALID) < 0.002 {
                 Reading::Invalid
             } else {
                 match units.quantise(range + noise) {
@@ -120,18 +126,6 @@ fn cast(angle: f64, front: f64, left: f64, right: f64) -> (HitTruth, f64) {
         consider(2, right / -dy);
     }
     best
-}
-
-/// A uniform draw in [0, 1) keyed by (seed, scan, beam, purpose): splitmix64.
-fn unit(seed: u64, scan: u64, beam: u64, purpose: u64) -> f64 {
-    let mut z = seed
-        ^ scan.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ beam.wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
-        ^ purpose.wrapping_mul(0xD1B5_4A32_D192_ED03);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 impl ScanSource for RoomSource {

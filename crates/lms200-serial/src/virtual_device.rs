@@ -21,6 +21,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use draw::Key;
 use lms200::{Baud, Device, DeviceCounters, DeviceSettings, DeviceTiming, OperatingMode};
 use scan::{ConfigurableSource, MIRROR_TURN_S, Scan, Units, Variant};
 use serialport::{SerialPort, TTYPort};
@@ -299,13 +300,7 @@ fn garble(bytes: &[u8], device_bps: u32, host_bps: u32, salt: u64) -> Vec<u8> {
     let ratio = (f64::from(host_bps) / f64::from(device_bps)).min(1.0);
     let count = ((bytes.len() as f64 * ratio).round() as usize).max(1);
     (0..count)
-        .map(|i| {
-            let mut z = salt
-                .wrapping_add(i as u64)
-                .wrapping_mul(0x9E37_79B9_7F4A_7C15);
-            z = (z ^ (z >> 29)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            (z >> 32) as u8 ^ bytes[i * bytes.len() / count]
-        })
+        .map(|i| Key::new(salt, (i as u64, 0), 0).bits(0) as u8 ^ bytes[i * bytes.len() / count])
         .collect()
 }
 

@@ -5,23 +5,19 @@
 //! bits on one diagonal, see `crc_blind_spot`, or a 1-in-65 536 collision):
 //! such frames are valid for any receiver. They are counted and bounded.
 
+use draw::Key;
 use lms200::{
     Decoder, ErrorEntry, Event, MeasuredValues, Reply, Response, STATUS_LEN, StatusReport, Telegram,
 };
 use scan::Units;
 
-/// Counter-based draws: splitmix64 of (seed, item, purpose).
+/// A counter-based draw of (seed, item, purpose).
 fn draw(seed: u64, item: u64, purpose: u64) -> u64 {
-    let mut z = seed
-        ^ item.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ purpose.wrapping_mul(0xD1B5_4A32_D192_ED03);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    Key::new(seed, (item, 0), purpose).bits(0)
 }
 
 fn below(seed: u64, item: u64, purpose: u64, n: usize) -> usize {
-    (draw(seed, item, purpose) % n as u64) as usize
+    Key::new(seed, (item, 0), purpose).below(0, n as u64) as usize
 }
 
 /// A telegram a streaming LMS 200 would send: mostly scans, some replies.

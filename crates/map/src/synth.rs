@@ -4,6 +4,7 @@
 //! smallest world that lets the mapper be exercised against geometry
 //! worked out by hand.
 
+use draw::Key;
 use nalgebra::{Point3, Vector3};
 use scan::{Beam, BeamRay, Motion, Mount, Reading, Scan, Units, Variant};
 
@@ -66,13 +67,12 @@ pub struct Scene {
     pub noise: RangeNoise,
 }
 
-/// What the purpose of a random draw is: keeps the streams apart.
+/// What a random draw is for: keeps the streams apart.
 #[derive(Copy, Clone)]
 #[repr(u64)]
 enum Purpose {
-    NoiseA = 1,
-    NoiseB = 2,
-    Pane = 3,
+    Noise = 1,
+    Pane = 2,
 }
 
 impl Scene {
@@ -104,7 +104,8 @@ impl Scene {
             let returns = b.returns_one_in <= 1
                 || self
                     .draw(key, Purpose::Pane)
-                    .is_multiple_of(u64::from(b.returns_one_in));
+                    .below(0, u64::from(b.returns_one_in))
+                    == 0;
             returns.then(|| hit_box(origin, direction, b)).flatten()
         });
         let floor = self.hit_floor(&BeamRay { origin, direction });
@@ -165,19 +166,12 @@ impl Scene {
         if n.sigma_m == 0.0 {
             return n.bias_m;
         }
-        // Box–Muller from two counter-based uniforms in (0, 1].
-        let u = |p| (self.draw(key, p) >> 11) as f64 / (1u64 << 53) as f64 + f64::EPSILON;
-        let g = (-2.0 * u(Purpose::NoiseA).ln()).sqrt()
-            * (std::f64::consts::TAU * u(Purpose::NoiseB)).cos();
-        n.bias_m + n.sigma_m * g
+        n.bias_m + n.sigma_m * self.draw(key, Purpose::Noise).gaussian()
     }
 
-    fn draw(&self, (scan, beam): (u64, u64), purpose: Purpose) -> u64 {
-        let mut h = splitmix(self.seed ^ 0x6d61_7073);
-        for word in [scan, beam, purpose as u64] {
-            h = splitmix(h ^ word);
-        }
-        h
+    /// The key of the draws for beam `key.1` of scan `key.0`.
+    fn draw(&self, key: (u64, u64), purpose: Purpose) -> Key {
+        Key::new(self.seed, key, purpose as u64)
     }
 }
 
@@ -214,13 +208,6 @@ fn hit_box(o: Point3<f64>, d: Vector3<f64>, b: &SceneBox) -> Option<f64> {
         far = far.min(ta.max(tb));
     }
     (near <= far && near > 0.0).then_some(near)
-}
-
-fn splitmix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
 }
 
 #[cfg(test)]

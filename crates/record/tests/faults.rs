@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use common::{VARIANT, record_drive, scratch};
+use draw::Key;
 use record::{
     FileError, Frame, RawReplay, RecordError, RecordOptions, Recorder, Replay, ReplayError, RunInfo,
 };
@@ -23,15 +24,10 @@ fn replay_all(path: &Path) -> Result<(Vec<Scan>, Replay), ReplayError> {
     Ok((scans, replay))
 }
 
-/// A counter-based byte stream (splitmix64 of the position).
+/// A counter-based byte stream: a draw per position.
 fn noise(seed: u64, len: usize) -> Vec<u8> {
     (0..len as u64)
-        .map(|i| {
-            let mut z = seed.wrapping_add(i.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            (z ^ (z >> 31)) as u8
-        })
+        .map(|i| Key::new(seed, (i, 0), 0).bits(0) as u8)
         .collect()
 }
 

@@ -24,18 +24,6 @@ pub struct Room {
     pub scan_points: Vec<[f64; 3]>,
 }
 
-/// A counter-based hash in [0, 1): the same (seed, index, purpose) always
-/// gives the same number.
-fn unit(seed: u64, index: u64, purpose: u64) -> f64 {
-    let mut z = seed
-        ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ purpose.wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
-}
-
 struct Placed {
     min: [f64; 2],
     max: [f64; 2],
@@ -108,7 +96,7 @@ impl Room {
 }
 
 fn place(i: u64, seed: u64, half: f64) -> Option<Placed> {
-    let r = |purpose| unit(seed, i, purpose);
+    let r = |purpose| draw::Key::new(seed, (i, 0), purpose).uniform(0);
     // One in five a table, three in twenty a pole or a wall, half crates.
     let (kind, class, size, z) = match (r(0) * 20.0) as u32 {
         0..4 => (

@@ -3,7 +3,7 @@
 
 use scan::{Pose2, wrap_angle};
 
-use crate::rng::{self, Purpose};
+use crate::rng::Purpose;
 
 /// A path the vehicle cannot drive.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -238,7 +238,7 @@ impl Odometry {
         }
         let delta = self.last_true.inverse().compose(&true_pose);
         let dist = delta.x.hypot(delta.y);
-        let noise = rng::normal(self.seed, self.step, 0, Purpose::Odometry);
+        let noise = Purpose::Odometry.key(self.seed, self.step, 0).gaussian();
         let scale = 1.0 + self.model.scale_error;
         let yaw_error = self.model.yaw_drift_rad_per_m * dist
             + self.model.yaw_noise_rad_per_sqrt_m * dist.sqrt() * noise;

@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use scan::{Beam, BeamTruth, HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
 
 use crate::caster::{CastHit, Caster, GlassOutcome, schlick_reflectance};
-use crate::rng::{self, Purpose};
+use crate::rng::Purpose;
 
 /// The range at which a surface of 10 % remission still returns an echo
 /// (SICK: about 10 m). Weaker echoes reach shorter: the received power
@@ -121,7 +121,7 @@ const BIAS_RIPPLE_PERIOD_M: f64 = 2.7;
 
 impl DeviceBias {
     fn draw(seed: u64, bound_m: f64) -> DeviceBias {
-        let u = |sub| rng::uniform(seed, 0, 0, Purpose::Bias, sub);
+        let u = |sub| Purpose::Bias.key(seed, 0, 0).uniform(sub);
         DeviceBias {
             offset_m: (2.0 * u(0) - 1.0) * 0.75 * bound_m,
             ripple_m: u(1) * 0.2 * bound_m,
@@ -283,13 +283,9 @@ impl Lms200Sim {
             let incidence = (-dir.dot(&hit.normal)).clamp(-1.0, 1.0).acos();
             let outcome = match hit.optics.glass {
                 Some(glass) if self.config.glass && event < MAX_GLASS_EVENTS => {
-                    let u = rng::uniform(
-                        self.config.seed,
-                        index,
-                        beam as u64,
-                        Purpose::Glass,
-                        u64::from(event),
-                    );
+                    let u = Purpose::Glass
+                        .key(self.config.seed, index, beam as u64)
+                        .uniform(u64::from(event));
                     glass.outcome(incidence, u)
                 }
                 _ => GlassOutcome::Return,
@@ -332,7 +328,9 @@ impl Lms200Sim {
         };
         let cos = dir.dot(&sun.direction) / sun.direction.norm().max(1e-12);
         cos >= sun.half_width_rad.cos()
-            && rng::uniform(self.config.seed, index, beam as u64, Purpose::Dazzle, 0)
+            && Purpose::Dazzle
+                .key(self.config.seed, index, beam as u64)
+                .uniform(0)
                 < sun.probability
     }
 
@@ -341,8 +339,10 @@ impl Lms200Sim {
         if !noise.enabled {
             return 0.0;
         }
-        let shot =
-            noise.sigma_m * rng::normal(self.config.seed, index, beam as u64, Purpose::RangeNoise);
+        let shot = noise.sigma_m
+            * Purpose::RangeNoise
+                .key(self.config.seed, index, beam as u64)
+                .gaussian();
         self.bias.at(range_m) + shot
     }
 }
