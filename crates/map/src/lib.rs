@@ -42,7 +42,9 @@
 //! vehicle pose with [`scan::Mount::sensor_to_vehicle`] (the seed paper's
 //! homogeneous matrix, rotation −θ about the lateral axis and H up, with
 //! its y-forward axes renamed), and [`beam_endpoint_world`] puts a range in
-//! the world. [`SensorRig`] is the same computation prepared for many beams.
+//! the world. [`SensorRig`] is the same computation prepared for many beams;
+//! it gives each beam's [`scan::BeamRay`], which says where the beam meets
+//! the floor.
 //!
 //! # The grid
 //!
@@ -54,6 +56,11 @@
 //! only the slots of the columns and rows that enter are reset. Nothing is
 //! copied and memory does not depend on the distance travelled. A jump of a
 //! whole window or more resets every slot exactly once.
+//!
+//! A beam passes over the cells its plan trace crosses, found by a 2D DDA
+//! (Amanatides–Woo) clipped to the window; [`for_each_cell_on_segment`] is
+//! the same walk over a whole segment, for anyone who marks cells along
+//! lines (the scenario judge marks what beams swept with it).
 //!
 //! # The evidence model
 //!
