@@ -269,8 +269,8 @@ mod tests {
     #[test]
     fn a_whole_segment_visits_the_cells_it_crosses_both_ends_included() {
         // y = 0.05 + (x − 0.05)·0.13/0.3 meets y = 0.1 at x = 0.165 and x = 0.2 at y = 0.115.
-        let cells = whole(0.1, (0.05, 0.05), (0.35, 0.18));
-        assert_eq!(cells, [(0, 0), (1, 0), (1, 1), (2, 1), (3, 1)]);
+        let forward = whole(0.1, (0.05, 0.05), (0.35, 0.18));
+        assert_eq!(forward, [(0, 0), (1, 0), (1, 1), (2, 1), (3, 1)]);
         let back = whole(0.1, (0.35, 0.18), (0.05, 0.05));
         assert_eq!(back.first(), Some(&(3, 1)));
         assert_eq!(back.last(), Some(&(0, 0)));
