@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use scenario::{NoObserver, RunOptions, Scenario, ScenarioReport, run};
+use scenario::{NoObserver, RunOptions, Scenario, ScenarioReport, Status, run};
 
 fn report(name: &str) -> ScenarioReport {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -18,11 +18,12 @@ fn report(name: &str) -> ScenarioReport {
     report
 }
 
-fn status<'a>(report: &'a ScenarioReport, id: &str) -> &'a str {
-    report.obstacles.iter().find(|o| o.id == id).map_or_else(
-        || panic!("{id} not in {}", report.name),
-        |o| o.status.as_str(),
-    )
+fn status(report: &ScenarioReport, id: &str) -> Status {
+    report
+        .obstacles
+        .iter()
+        .find(|o| o.id == id)
+        .map_or_else(|| panic!("{id} not in {}", report.name), |o| o.status)
 }
 
 fn warning(report: &ScenarioReport, id: &str) -> f64 {
@@ -41,9 +42,19 @@ fn compare(world: &str, caught_only_tilted: &[&str]) -> (ScenarioReport, Scenari
     let tilted = report(world);
     let flat = report(&format!("{world}_horizontal"));
     for id in caught_only_tilted {
-        assert_eq!(status(&tilted, id), "detected", "{id}\n{}", tilted.table());
+        assert_eq!(
+            status(&tilted, id),
+            Status::Detected,
+            "{id}\n{}",
+            tilted.table()
+        );
         assert!(warning(&tilted, id) >= 1.0, "{id}\n{}", tilted.table());
-        assert_ne!(status(&flat, id), "detected", "{id}\n{}", flat.table());
+        assert_ne!(
+            status(&flat, id),
+            Status::Detected,
+            "{id}\n{}",
+            flat.table()
+        );
     }
     for r in [&tilted, &flat] {
         assert!(r.false_positive_fraction < 0.02, "{}", r.table());
@@ -56,7 +67,7 @@ fn compare(world: &str, caught_only_tilted: &[&str]) -> (ScenarioReport, Scenari
 fn nist_hallway_the_tilted_scanner_catches_the_fountain_and_the_bench_top() {
     let (tilted, _) = compare("nist_hallway", &["water_fountain", "lab_bench"]);
     // The wall cabinet above the sensor is the paper's stated limit.
-    assert_eq!(status(&tilted, "wall_cabinet"), "unobservable");
+    assert_eq!(status(&tilted, "wall_cabinet"), Status::Unobservable);
 }
 
 #[test]
@@ -83,5 +94,5 @@ fn glass_bridge_the_tilted_scanner_sees_the_glass_the_horizontal_one_runs_under(
 #[test]
 fn stairwell_only_the_tilted_scanner_sees_the_floor_end() {
     let (_, flat) = compare("stairwell", &["side_opening", "stairwell"]);
-    assert_eq!(status(&flat, "stairwell"), "unobservable");
+    assert_eq!(status(&flat, "stairwell"), Status::Unobservable);
 }

@@ -3,7 +3,7 @@
 
 use std::cmp::Ordering;
 
-use scenario::{Expected, ObstacleReport, Scenario, ScenarioReport};
+use scenario::{Expected, ObstacleReport, Scenario, ScenarioReport, Status};
 
 use crate::axis::format_value;
 
@@ -145,13 +145,12 @@ pub fn target_ids<'a>(
 /// The least warning a target needs at `speed_mps`: the robot's stopping
 /// distance, or the scenario's own minimum for it when that is larger.
 pub fn required_warning_m(scenario: &Scenario, id: &str, speed_mps: f64) -> f64 {
-    let expect = &scenario.expect;
-    let listed = match expect.obstacles.iter().find(|e| e.id == id) {
-        Some(e) => e.min_warning_m,
-        None => expect.others_min_warning_m,
-    };
     let stopping = scenario.robot.stopping_distance_m(speed_mps);
-    listed.map_or(stopping, |w| w.max(stopping))
+    scenario
+        .expect
+        .for_obstacle(id)
+        .required_warning_m(Some(stopping))
+        .unwrap_or(stopping)
 }
 
 impl Row {
@@ -159,7 +158,7 @@ impl Row {
     /// mount and speed set to the grid point's).
     pub fn from_run(scenario: &Scenario, report: &ScenarioReport, geometry: Geometry) -> Row {
         let speed = scenario.path.speed_mps;
-        let count = |status: &str| {
+        let count = |status: Status| {
             report
                 .obstacles
                 .iter()
@@ -172,7 +171,7 @@ impl Row {
             .iter()
             .filter(|o| ids.contains(&o.id))
             .collect();
-        let is_detected = |o: &&&ObstacleReport| o.status == "detected";
+        let is_detected = |o: &&&ObstacleReport| o.status == Status::Detected;
         let mut undetected: Vec<String> = targets
             .iter()
             .filter(|o| !is_detected(o))
@@ -199,9 +198,9 @@ impl Row {
             tilt_deg: round3(scenario.mount.tilt_deg()),
             height_m: round3(scenario.mount.height_m),
             obstacles: report.obstacles.len() as u32,
-            detected: count("detected"),
-            missed: count("missed"),
-            unobservable: count("unobservable"),
+            detected: count(Status::Detected),
+            missed: count(Status::Missed),
+            unobservable: count(Status::Unobservable),
             min_warning_distance_m: nearest.map(|(w, _)| w),
             false_positive_cells: report.false_positive_cells,
             blind_zone_m: geometry.blind_zone_m.map(round3),
