@@ -14,6 +14,17 @@
 //!   back together.
 //! - [`Device`]: what a real LMS 200 answers in each state, and when each
 //!   of its bytes leaves the UART.
+//! - [`Host`]: the host's side as a state machine driven by `(now, bytes
+//!   in)`, returning bytes out, line-rate changes and its next deadline: it
+//!   probes the four rates, retries on NAK and silence, switches the rate,
+//!   sets the variant and units only where they differ, starts and stops
+//!   the stream, numbers and times the scans, answers status, type, error
+//!   and configuration queries, and counts what it saw. `lms200-serial`'s
+//!   driver is a thin I/O loop around it.
+//! - [`SimLine`] and [`Mirror`]: a host and a device on an in-memory line
+//!   paced at the line rate on a simulated clock, so that the host is
+//!   tested against the device model in milliseconds; the mirror that feeds
+//!   a device the scans of a source, shared with the virtual device.
 //!
 //! ```
 //! use lms200::{Decoder, Event, Reply, Request, Response};
@@ -51,8 +62,11 @@ mod crc;
 mod decoder;
 mod device;
 mod frame;
+mod host;
+mod mirror;
 mod reply;
 mod request;
+mod sim_line;
 mod source;
 mod values;
 
@@ -63,6 +77,11 @@ pub use frame::{
     ACK, DEFAULT_ADDRESS, FrameError, MAX_LENGTH, NAK, OVERHEAD, REPLY_ADDRESS_BIT, STX, Telegram,
     encode_frame,
 };
+pub use host::{
+    Answer, BaudChoice, Command, Host, HostError, HostEvent, HostOptions, HostStats, HostTiming,
+    MAX_QUEUED_SCANS, StreamKind, Transmit,
+};
+pub use mirror::Mirror;
 pub use reply::{
     CONFIG_LEN, Config, ErrorEntry, Reply, ReplyError, Response, STATUS_LEN, STATUS_OK,
     StatusFields, StatusReport, plausible_reply, units_code, units_from_code, variant_of,
@@ -71,6 +90,7 @@ pub use request::{
     Baud, DEFAULT_PASSWORD, ModeCommand, OperatingMode, Request, RequestError, UnknownBaud,
     ValuesRequest,
 };
+pub use sim_line::{LineCounters, SimLine, Tamper, garble};
 pub use source::{ConfigurableSource, FixedFormat};
 pub use values::{
     MeasuredValues, MeasuringMode, Reassembler, ScanHeader, ValuesError, beam_indices, fill_scan,
