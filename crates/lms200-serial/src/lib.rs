@@ -1,18 +1,22 @@
 //! The SICK LMS 200 on a serial line, on top of the sans-IO [`lms200`]
 //! crate:
 //!
-//! - [`Lms200`], the host driver on the `serialport` crate: it finds a
-//!   device left at any rate (probing 9600, 19200, 38400 and 500000 Bd with
-//!   `20 25` and a status request), stops a running stream, sets the variant
-//!   and units only where they differ (a configuration write costs the
-//!   device an EEPROM cycle), optionally switches to a faster rate, and
-//!   streams scans with receive-time stamps. It implements
+//! - [`Lms200`], the host driver on the `serialport` crate: a thin I/O loop
+//!   around the sans-IO [`lms200::Host`], which finds a device left at any
+//!   rate (probing 9600, 19200, 38400 and 500000 Bd with `20 25` and a
+//!   status request), stops a running stream, sets the variant and units
+//!   only where they differ (a configuration write costs the device an
+//!   EEPROM cycle), optionally switches to a faster rate, and streams scans
+//!   with receive-time stamps. The loop reads the port with timeouts up to
+//!   the host's next deadline, feeds it bytes and the clock, writes what it
+//!   returns and sets the port's rate when told. It implements
 //!   [`scan::ScanSource`]; a pulled cable, a silent device or a device at a
 //!   rate it cannot find is a typed [`DriverError`], never a hang.
 //! - [`VirtualLms200`] and [`spawn`], a virtual LMS 200 on a
 //!   pseudo-terminal that serves any [`lms200::ConfigurableSource`] with the
-//!   device model of `lms200`, pacing its bytes at the line rate and its
-//!   scans at the mirror's rate.
+//!   device model of `lms200` (and its [`lms200::Mirror`]), pacing its bytes
+//!   at the line rate and its scans at the mirror's rate. To run a host and
+//!   a device without a terminal, in simulated time, see [`lms200::SimLine`].
 //! - [`RoomSource`], a deterministic synthetic room to serve until a
 //!   scenario does.
 //!
@@ -39,8 +43,8 @@
 //!
 //! # Limitations
 //!
-//! - The scan times are estimates from the receive time (see the
-//!   [`driver`](Lms200) documentation): any latency between the line and
+//! - The scan times are estimates from the receive time (see
+//!   [`lms200::Host`]): any latency between the line and
 //!   the read adds to them unless [`HostTiming::latency_s`] says how much.
 //! - The virtual device's pacing is as good as the operating system's
 //!   sleeps: bytes never arrive faster than the line rate (give or take

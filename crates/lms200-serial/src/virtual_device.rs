@@ -22,9 +22,10 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use lms200::{
-    Baud, ConfigurableSource, Device, DeviceCounters, DeviceSettings, DeviceTiming, OperatingMode,
+    Baud, ConfigurableSource, Device, DeviceCounters, DeviceSettings, DeviceTiming, Mirror,
+    OperatingMode, garble,
 };
-use scan::{MIRROR_TURN_S, Scan, Units, Variant};
+use scan::{Units, Variant};
 use serialport::{SerialPort, TTYPort};
 
 /// How the virtual device runs.
@@ -150,7 +151,12 @@ impl<S: ConfigurableSource> VirtualLms200<S> {
         let mut outbox: Vec<(Baud, Vec<u8>)> = Vec::new();
         while !stop.load(Ordering::Relaxed) {
             let now = clock();
-            self.turn_mirror(&mut mirror, now);
+            mirror.turn(&mut self.device, &mut self.source, now);
+            if let Some(why) = mirror.source_stopped() {
+                self.snapshot
+                    .source_stopped
+                    .get_or_insert_with(|| why.to_string());
+            }
             outbox.clear();
             self.device
                 .transmit_runs(now, |baud, bytes| outbox.push((baud, bytes.to_vec())));
@@ -164,7 +170,7 @@ impl<S: ConfigurableSource> VirtualLms200<S> {
                 .next_wakeup_s()
                 .unwrap_or(f64::INFINITY)
                 .max(now + self.options.quantum_s);
-            let until = wake.min(mirror.next_end_s).min(now + 0.01);
+            let until = wake.min(mirror.next_end_s()).min(now + 0.01);
             let wait = Duration::from_secs_f64((until - clock()).max(0.0));
             if let Some(n) = self.listen(&mut inbox, wait)? {
                 let at = clock();
@@ -177,38 +183,6 @@ impl<S: ConfigurableSource> VirtualLms200<S> {
         }
         self.refresh_snapshot();
         Ok(self.snapshot.clone())
-    }
-
-    /// Ends every mirror turn due by `now`, fetching a scan from the source
-    /// at the start of each.
-    fn turn_mirror(&mut self, mirror: &mut Mirror, now: f64) {
-        while mirror.next_end_s <= now {
-            let (variant, units) = self.device.format();
-            if mirror.turn == 0 || mirror.variant != variant {
-                mirror.turn = 0;
-                mirror.variant = variant;
-                if self.snapshot.source_stopped.is_none() {
-                    self.fetch(variant, units, &mut mirror.scan);
-                }
-            }
-            if self.snapshot.source_stopped.is_none() {
-                self.device
-                    .mirror_turn(mirror.next_end_s, &mirror.scan, mirror.turn);
-            }
-            mirror.turn = (mirror.turn + 1) % variant.resolution().turns();
-            mirror.next_end_s += MIRROR_TURN_S;
-        }
-    }
-
-    fn fetch(&mut self, variant: Variant, units: Units, scan: &mut Scan) {
-        if self.source.format() != (variant, units) {
-            self.source.set_format(variant, units);
-        }
-        match self.source.next_scan(scan) {
-            Ok(true) => {}
-            Ok(false) => self.snapshot.source_stopped = Some("the source ended".to_string()),
-            Err(e) => self.snapshot.source_stopped = Some(e.to_string()),
-        }
     }
 
     /// Waits up to `wait` for host bytes.
@@ -268,47 +242,11 @@ impl<S: ConfigurableSource> VirtualLms200<S> {
     }
 }
 
-/// Where the mirror is.
-struct Mirror {
-    next_end_s: f64,
-    turn: usize,
-    variant: Variant,
-    scan: Scan,
-}
-
-impl Mirror {
-    fn new(variant: Variant) -> Mirror {
-        Mirror {
-            next_end_s: MIRROR_TURN_S,
-            turn: 0,
-            variant,
-            scan: Scan::with_variant(variant, Units::Mm),
-        }
-    }
-}
-
 fn is_quiet(e: &io::Error) -> bool {
     matches!(
         e.kind(),
         io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted
     )
-}
-
-/// What a host at `host_bps` makes of bytes sent at `device_bps`: garbage,
-/// about one byte per device byte when it is faster, proportionally fewer
-/// when it is slower. Deterministic in the stream position `salt`.
-fn garble(bytes: &[u8], device_bps: u32, host_bps: u32, salt: u64) -> Vec<u8> {
-    let ratio = (f64::from(host_bps) / f64::from(device_bps)).min(1.0);
-    let count = ((bytes.len() as f64 * ratio).round() as usize).max(1);
-    (0..count)
-        .map(|i| {
-            let mut z = salt
-                .wrapping_add(i as u64)
-                .wrapping_mul(0x9E37_79B9_7F4A_7C15);
-            z = (z ^ (z >> 29)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            (z >> 32) as u8 ^ bytes[i * bytes.len() / count]
-        })
-        .collect()
 }
 
 /// A virtual device running on its own thread.
@@ -394,18 +332,5 @@ impl Drop for RunningDevice {
         if self.thread.is_some() {
             let _ = self.finish();
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn garbage_at_a_slower_host_is_fewer_bytes() {
-        let bytes = [0x02u8; 400];
-        assert_eq!(garble(&bytes, 38_400, 9600, 0).len(), 100);
-        assert_eq!(garble(&bytes, 9600, 500_000, 0).len(), 400);
-        assert_ne!(garble(&bytes, 9600, 38_400, 0), bytes);
     }
 }

@@ -1,19 +1,21 @@
-//! The driver and the virtual device end to end over pseudo-terminals.
+//! The driver and the virtual device end to end over pseudo-terminals: what
+//! needs a real terminal (opening it, switching its rate through termios,
+//! the virtual device's pacing, a line that goes away). The host's logic
+//! (probing, set-up, retries, timeouts, corruption, numbering, queries) is
+//! tested in simulated time in `lms200`'s `tests/host.rs`.
 //!
-//! Every test checks what arrives against the room the device serves,
-//! computed independently here: the scans the driver delivers must equal
-//! the room's scans quantised to the configured units.
+//! Scans are checked against the room the device serves, computed
+//! independently here: the scans the driver delivers must equal the room's
+//! scans quantised to the configured units.
 
 use std::io::Read;
 use std::time::{Duration, Instant};
 
 use lms200::{Baud, DeviceSettings, MeasuringMode, OperatingMode, Request};
 use lms200_serial::{
-    BaudChoice, DriverError, DriverOptions, HostTiming, Lms200, RoomSource, StreamKind,
-    VirtualOptions, spawn,
+    BaudChoice, DriverError, DriverOptions, HostTiming, Lms200, RoomSource, VirtualOptions, spawn,
 };
 use scan::{Reading, Scan, ScanSource, Units, Variant};
-use serialport::TTYPort;
 
 const SEED: u64 = 42;
 
@@ -69,12 +71,6 @@ fn matches_room(scan: &Scan, near: u64) -> Option<u64> {
         .find(|&k| expected(k, v, scan.units) == readings)
 }
 
-/// Finds a delivered scan's room index by content alone.
-fn find_in_room(scan: &Scan, up_to: u64) -> Option<u64> {
-    let readings: Vec<Reading> = scan.beams.iter().map(|b| b.reading).collect();
-    (0..up_to).find(|&k| expected(k, scan.variant, scan.units) == readings)
-}
-
 fn quick_timing() -> HostTiming {
     HostTiming {
         probe_window_s: 0.3,
@@ -84,72 +80,7 @@ fn quick_timing() -> HostTiming {
 }
 
 #[test]
-fn probing_finds_a_streaming_device_left_at_38400() {
-    let device = device_at(Baud::B38400, OperatingMode::StreamAll);
-    let mut lms = open(
-        &device,
-        DriverOptions {
-            timing: quick_timing(),
-            ..DriverOptions::default()
-        },
-    );
-    assert_eq!(lms.baud(), Baud::B38400);
-    let snapshot = device.snapshot().unwrap();
-    assert_eq!(
-        snapshot.mode,
-        OperatingMode::OnRequest,
-        "the probe stopped the stream"
-    );
-    assert!(
-        snapshot.host_bytes_lost > 0,
-        "9600 and 19200 were tried first"
-    );
-    let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
-    let mut last = None;
-    for _ in 0..2 {
-        assert!(lms.next_scan(&mut scan).unwrap());
-        assert_eq!(scan.beams.len(), 361);
-        let k = find_in_room(&scan, 4000).expect("a scan of the room");
-        if let Some(prev) = last {
-            assert!(k > prev);
-        }
-        last = Some(k);
-    }
-}
-
-#[test]
-fn configuration_is_written_only_when_it_differs() {
-    let device = device_at(Baud::B500000, OperatingMode::OnRequest);
-    let wanted = DriverOptions {
-        baud: BaudChoice::Fixed(Baud::B500000),
-        variant: Some(Variant::FOV100_RES1),
-        units: Some(Units::Cm),
-        timing: quick_timing(),
-        ..DriverOptions::default()
-    };
-    let mut scan = Scan::with_variant(Variant::FOV100_RES1, Units::Cm);
-    {
-        let mut lms = open(&device, wanted.clone());
-        assert_eq!(lms.format(), (Variant::FOV100_RES1, Units::Cm));
-        lms.next_scan(&mut scan).unwrap();
-        assert_eq!(scan.beams.len(), 101);
-        assert!(find_in_room(&scan, 4000).is_some());
-    }
-    let first = device.snapshot().unwrap().counters;
-    assert_eq!(first.eeprom_writes, 1);
-    assert_eq!(first.variant_commands, 1);
-    {
-        let mut lms = open(&device, wanted);
-        lms.next_scan(&mut scan).unwrap();
-        assert_eq!(scan.units, Units::Cm);
-    }
-    let second = device.snapshot().unwrap().counters;
-    assert_eq!(second.eeprom_writes, 1, "nothing differed");
-    assert_eq!(second.variant_commands, 1, "nothing differed");
-}
-
-#[test]
-fn at_500_kbd_the_driver_delivers_the_rooms_scans() {
+fn the_driver_switches_the_terminal_to_500_kbd_and_delivers_the_rooms_scans() {
     let device = device_at(Baud::B9600, OperatingMode::OnRequest);
     let mut lms = open(
         &device,
@@ -162,6 +93,11 @@ fn at_500_kbd_the_driver_delivers_the_rooms_scans() {
     );
     assert_eq!(lms.baud(), Baud::B500000);
     assert_eq!(device.snapshot().unwrap().baud, Baud::B500000);
+    // The queries go through the terminal at the new rate.
+    assert_eq!(lms.status().unwrap().baud(), Some(Baud::B500000));
+    assert_eq!(lms.device_type().unwrap(), "LMS200;30106");
+    assert!(lms.errors().unwrap().is_empty());
+    assert!(lms.read_config().unwrap().real_time_indices());
     let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
     let mut previous: Option<Scan> = None;
     for _ in 0..15 {
@@ -180,39 +116,6 @@ fn at_500_kbd_the_driver_delivers_the_rooms_scans() {
     let stats = lms.stats();
     assert_eq!(stats.scans, 15);
     assert_eq!(stats.rejected, 0);
-}
-
-#[test]
-fn interlaced_quarter_degree_scans_are_reassembled() {
-    let device = device_at(Baud::B500000, OperatingMode::OnRequest);
-    let mut lms = open(
-        &device,
-        DriverOptions {
-            baud: BaudChoice::Fixed(Baud::B500000),
-            variant: Some(Variant::FOV100_RES025),
-            real_time_indices: Some(true),
-            stream: StreamKind::Partial,
-            timing: quick_timing(),
-            ..DriverOptions::default()
-        },
-    );
-    assert_eq!(device.snapshot().unwrap().mode, OperatingMode::OnRequest);
-    let mut scan = Scan::with_variant(Variant::FOV100_RES025, Units::Mm);
-    for _ in 0..5 {
-        lms.next_scan(&mut scan).unwrap();
-        assert_eq!(scan.variant, Variant::FOV100_RES025);
-        assert_eq!(scan.beams.len(), 401);
-        assert!(
-            matches_room(&scan, scan.index).is_some(),
-            "scan {}",
-            scan.index
-        );
-    }
-    assert_eq!(
-        device.snapshot().unwrap().mode,
-        OperatingMode::StreamPartial
-    );
-    assert!(device.snapshot().unwrap().counters.scan_telegrams >= 20);
 }
 
 #[test]
@@ -248,33 +151,6 @@ fn the_stream_does_not_outrun_the_line() {
 }
 
 #[test]
-fn a_silent_line_is_a_typed_error_not_a_hang() {
-    let (_master, slave) = TTYPort::pair().unwrap();
-    let timing = HostTiming {
-        probe_window_s: 0.05,
-        ack_timeout_s: 0.05,
-        ..HostTiming::default()
-    };
-    let started = Instant::now();
-    let result = Lms200::from_port(
-        Box::new(slave),
-        "silent",
-        DriverOptions {
-            timing,
-            ..DriverOptions::default()
-        },
-    );
-    match result {
-        Err(DriverError::NoDevice { tried, .. }) => {
-            assert_eq!(tried, "9600, 19200, 38400, 500000");
-        }
-        Err(other) => panic!("wrong error: {other}"),
-        Ok(_) => panic!("found a device on a silent line"),
-    }
-    assert!(started.elapsed() < Duration::from_secs(30));
-}
-
-#[test]
 fn a_vanished_device_is_a_typed_error() {
     let device = device_at(Baud::B500000, OperatingMode::OnRequest);
     let mut lms = open(
@@ -299,24 +175,4 @@ fn a_vanished_device_is_a_typed_error() {
         Some(DriverError::Disconnected { .. } | DriverError::Timeout { .. }) => {}
         other => panic!("expected the line to be gone, got {other:?}"),
     }
-}
-
-#[test]
-fn status_and_type_say_what_the_device_is() {
-    let device = device_at(Baud::B19200, OperatingMode::OnRequest);
-    let mut lms = open(
-        &device,
-        DriverOptions {
-            timing: quick_timing(),
-            ..DriverOptions::default()
-        },
-    );
-    assert_eq!(lms.baud(), Baud::B19200);
-    assert_eq!(lms.device_type().unwrap(), "LMS200;30106");
-    let status = lms.status().unwrap();
-    assert_eq!(status.baud(), Some(Baud::B19200));
-    assert_eq!(status.variant(), Some(Variant::FOV180_RES05));
-    assert_eq!(status.units(), Some(Units::Mm));
-    assert_eq!(status.operating_mode(), Some(OperatingMode::OnRequest));
-    assert!(lms.errors().unwrap().is_empty());
 }
