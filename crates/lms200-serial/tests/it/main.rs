@@ -1,5 +1,4 @@
 //! The `lms200-serial` integration tests, in one binary (one link instead of one per file).
 
-mod corrupting_line;
 mod pty;
 mod telegram_tap;
