@@ -330,31 +330,17 @@ impl<'a> Table<'a> {
     }
 }
 
-/// The known key closest to a misspelt one, if any is close.
+/// The known key closest to a misspelt one, if any is close: the fewest
+/// character edits (Levenshtein), at most a third of the name's length
+/// (but 2 for short names); the first known key on a tie.
 fn nearest<'q>(name: &str, known: &'q [String]) -> Option<&'q str> {
     let limit = (name.chars().count() / 3).max(2);
     known
         .iter()
-        .map(|k| (edit_distance(name, k), k))
+        .map(|k| (strsim::levenshtein(name, k), k))
         .filter(|(d, _)| *d <= limit)
         .min_by_key(|(d, _)| *d)
         .map(|(_, k)| k.as_str())
-}
-
-/// Levenshtein distance in characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let substitution = diagonal + usize::from(ca != cb);
-            diagonal = row[j + 1];
-            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
-        }
-    }
-    row[b.len()]
 }
 
 /// One value of the document, with its position and its name in messages
@@ -598,11 +584,26 @@ mod tests {
     use super::*;
 
     #[test]
-    fn edit_distance_counts_insertions_deletions_and_substitutions() {
-        assert_eq!(edit_distance("heigth_m", "height_m"), 2);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("same", "same"), 0);
+    fn a_suggestion_is_at_most_a_third_of_the_name_away_in_characters() {
+        // Nine characters allow three edits, not four.
+        let known = vec!["abcdefghi".to_string()];
+        assert_eq!(nearest("xyzdefghi", &known), Some("abcdefghi"));
+        assert_eq!(nearest("wxyzefghi", &known), None);
+        // Short names still allow two edits (a swap of two letters).
+        let known = vec!["id".to_string()];
+        assert_eq!(nearest("di", &known), Some("id"));
+        // Edits count characters, not bytes: `é` for `e` is one edit.
+        let known = vec!["hohe_m".to_string()];
+        assert_eq!(nearest("höhé_m", &known), Some("hohe_m"));
+        assert_eq!(nearest("ööéé_m", &known), None);
+    }
+
+    #[test]
+    fn the_closest_known_key_wins_and_the_first_on_a_tie() {
+        let known = vec!["width_m".to_string(), "height_m".to_string()];
+        assert_eq!(nearest("heigth_m", &known), Some("height_m"));
+        let known = vec!["ab_x".to_string(), "ab_y".to_string()];
+        assert_eq!(nearest("ab_z", &known), Some("ab_x"));
     }
 
     #[test]
