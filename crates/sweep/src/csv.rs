@@ -1,5 +1,7 @@
 //! `sweep.csv`: RFC 4180 text, one header line and one line per row in the
-//! canonical order, `\n` line ends.
+//! canonical order, `\n` line ends, written and read with the `csv` crate.
+//! A field is quoted (its quotes doubled) when it holds a comma, a quote or
+//! a line break.
 
 use crate::row::{COLUMNS, Row};
 
@@ -20,30 +22,22 @@ pub fn header() -> String {
 
 /// The CSV text of `rows`, sorted into the canonical order.
 pub fn write(rows: &[Row]) -> String {
+    // Into memory, with every record as long as the header: nothing can fail.
+    const IN_MEMORY: &str = "writing equal-length CSV records into memory cannot fail";
     let mut sorted: Vec<&Row> = rows.iter().collect();
     sorted.sort_by(|a, b| a.canonical_cmp(b));
-    let mut out = header();
-    out.push('\n');
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer.write_record(COLUMNS).expect(IN_MEMORY);
     for row in sorted {
-        let fields: Vec<String> = row.fields().iter().map(|f| quote(f)).collect();
-        out.push_str(&fields.join(","));
-        out.push('\n');
+        writer.write_record(row.fields()).expect(IN_MEMORY);
     }
-    out
+    let bytes = writer.into_inner().expect(IN_MEMORY);
+    String::from_utf8(bytes).expect("CSV written from text fields is text")
 }
 
-/// A field as written: quoted (with quotes doubled) when it holds a comma,
-/// a quote, a line break or surrounding space.
-fn quote(field: &str) -> String {
-    let needs = field.contains([',', '"', '\n', '\r']) || field.trim() != field;
-    if needs {
-        format!("\"{}\"", field.replace('"', "\"\""))
-    } else {
-        field.to_string()
-    }
-}
-
-/// Reads rows from CSV text with the sweep's header.
+/// Reads rows from CSV text with the sweep's header. Blank lines are
+/// skipped, `\r\n` line ends read as `\n`, and a missing final line end
+/// is accepted; an unclosed quote is not.
 pub fn read(text: &str) -> Result<Vec<Row>, CsvError> {
     let records = records(text)?;
     let Some((header_line, header)) = records.first() else {
@@ -78,49 +72,40 @@ pub fn read(text: &str) -> Result<Vec<Row>, CsvError> {
         .collect()
 }
 
-/// Splits CSV text into records, each with the line it starts on. A
-/// missing final line end is accepted; an unclosed quote is not.
+/// Splits CSV text into records, each with the line it starts on.
 fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, CsvError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes());
     let mut records = Vec::new();
-    let mut fields = Vec::new();
-    let mut field = String::new();
-    let (mut line, mut start_line) = (1, 1);
-    let mut quoted = false;
-    let mut chars = text.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (quoted, c) {
-            (true, '"') if chars.peek() == Some(&'"') => {
-                chars.next();
-                field.push('"');
-            }
-            (true, '"') => quoted = false,
-            (true, c) => {
-                line += usize::from(c == '\n');
-                field.push(c);
-            }
-            (false, '"') if field.is_empty() => quoted = true,
-            (false, ',') => fields.push(std::mem::take(&mut field)),
-            (false, '\r') if chars.peek() == Some(&'\n') => {}
-            (false, '\n') => {
-                fields.push(std::mem::take(&mut field));
-                records.push((start_line, std::mem::take(&mut fields)));
-                line += 1;
-                start_line = line;
-            }
-            (false, c) => field.push(c),
-        }
+    let mut last_start = 0;
+    for record in reader.records() {
+        let record = record.map_err(|e| CsvError {
+            line: e.position().map_or(1, |p| line_number(p.line())),
+            reason: e.to_string(),
+        })?;
+        let position = record.position();
+        last_start = position.map_or(0, |p| p.byte() as usize);
+        let line = position.map_or(1, |p| line_number(p.line()));
+        records.push((line, record.iter().map(str::to_string).collect()));
     }
-    if quoted {
+    // The reader ends a quoted field left open at the end of the text as if
+    // it were closed; such a field swallows the rest of the text, so it is in
+    // the last record, which then holds an odd number of quotes.
+    if let Some((line, _)) = records.last()
+        && text.get(last_start..).unwrap_or("").matches('"').count() % 2 == 1
+    {
         return Err(CsvError {
-            line: start_line,
+            line: *line,
             reason: "a quoted field is not closed".to_string(),
         });
     }
-    if !field.is_empty() || !fields.is_empty() {
-        fields.push(field);
-        records.push((start_line, fields));
-    }
     Ok(records)
+}
+
+fn line_number(line: u64) -> usize {
+    usize::try_from(line).unwrap_or(usize::MAX)
 }
 
 #[cfg(test)]
@@ -215,5 +200,36 @@ mod tests {
             read(&good.replace('\n', "\r\n")).unwrap(),
             read(&good).unwrap()
         );
+    }
+
+    #[test]
+    fn errors_name_the_line_across_windows_line_ends_and_blank_lines() {
+        let good = write(&[row("a", 0.0, 0.5), row("a", 10.0, 0.5)]);
+        let lines: Vec<&str> = good.lines().collect();
+        let bad_last = lines[2].replace(",1000,", ",lots,");
+        // Header, a blank line, a good row, then the bad one on line 4.
+        let text = format!("{}\r\n\r\n{}\r\n{bad_last}\r\n", lines[0], lines[1]);
+        let e = read(&text).unwrap_err();
+        assert_eq!(e.line, 4, "{e}");
+        assert!(e.reason.contains("observed_cells"), "{e}");
+        // Blank lines alone are skipped.
+        assert_eq!(
+            read(&format!("\n{good}\n\n")).unwrap(),
+            read(&good).unwrap()
+        );
+    }
+
+    #[test]
+    fn a_quote_left_open_in_the_last_field_is_an_error() {
+        let good = write(&[row("a", 0.0, 0.5)]);
+        // The row's last field (late_targets) is empty: open a quote in it.
+        let open = format!("{}\"late", good.trim_end());
+        let e = read(&open).unwrap_err();
+        assert_eq!(
+            (e.line, e.reason.as_str()),
+            (2, "a quoted field is not closed")
+        );
+        let closed = format!("{}\"late\"\n", good.trim_end());
+        assert_eq!(read(&closed).unwrap()[0].late_targets, ["late"]);
     }
 }
