@@ -231,8 +231,8 @@ fn hallway_three_tilts_by_two_heights_whole_equals_its_two_shards_merged_and_lev
         .to_rgba8();
     assert!(png.width() >= 640 && png.height() >= 400);
     let fraction = |r: &HashMap<String, String>| number(&r["detected"]) / number(&r["obstacles"]);
-    let level = render::ramp_colour(fraction(row(&rows, "0.000", "0.500")));
-    let tilted = render::ramp_colour(fraction(row(&rows, "10.000", "0.500")));
+    let level = raster::ramp_colour(fraction(row(&rows, "0.000", "0.500")));
+    let tilted = raster::ramp_colour(fraction(row(&rows, "10.000", "0.500")));
     assert_ne!(level, tilted);
     for colour in [level, tilted] {
         let n = png.pixels().filter(|p| p.0 == colour).count();

@@ -5,8 +5,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::style::Rgba8;
-use crate::text::{ATLAS_SIZE, FontAtlas};
+use raster::{ATLAS_SIZE, FontAtlas, Rgba8};
 
 /// A 2D vertex: pixel position, atlas texture coordinate, straight RGBA.
 #[repr(C)]

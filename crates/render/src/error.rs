@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use raster::RasterError;
+
 /// Everything that can go wrong while rendering or saving a figure.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
@@ -44,4 +46,26 @@ pub enum RenderError {
         #[source]
         source: image::ImageError,
     },
+}
+
+impl From<RasterError> for RenderError {
+    /// The same failure in the renderer's terms (a heatmap the raster
+    /// refuses is an invalid scene).
+    fn from(e: RasterError) -> RenderError {
+        match e {
+            RasterError::InvalidSize {
+                width,
+                height,
+                reason,
+            } => RenderError::InvalidSize {
+                width,
+                height,
+                reason,
+            },
+            RasterError::InvalidHeatmap(why) => {
+                RenderError::InvalidScene(format!("heatmap: {why}"))
+            }
+            RasterError::Save { path, source } => RenderError::Save { path, source },
+        }
+    }
 }

@@ -15,8 +15,8 @@ use wgpu::util::DeviceExt;
 
 use crate::canvas::Vertex2;
 use crate::error::RenderError;
-use crate::style::{Rgba8, to_f32};
-use crate::text::{ATLAS_SIZE, FontAtlas};
+use crate::style::to_f32;
+use raster::{ATLAS_SIZE, FontAtlas, Rgba8};
 
 const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;

@@ -29,8 +29,13 @@
 //!   and 0°/90°/180° labels.
 //!
 //! Images are anti-aliased with 4× MSAA where the device supports it, and
-//! text (DejaVu Sans, embedded) is rasterised at the size it is drawn.
-//! Opaque palette colours come out in the image byte for byte.
+//! text (DejaVu Sans, embedded) is rasterised at the size it is drawn, by
+//! the `raster` crate's font atlas. Opaque palette colours come out in the
+//! image byte for byte.
+//!
+//! What needs no GPU lives in the `raster` crate: the font atlas, colour
+//! arithmetic and the heatmaps of the mount sweeps, which are drawn on the
+//! CPU so that sweeps do not link wgpu.
 //!
 //! # Example
 //! ```
@@ -86,13 +91,11 @@
 mod canvas;
 mod error;
 mod gpu;
-mod heatmap;
 mod overlay;
 mod scanplot;
 mod scene;
 mod style;
 pub mod synthetic;
-mod text;
 mod top;
 mod view3d;
 
@@ -101,10 +104,6 @@ use std::path::Path;
 pub use image::RgbaImage;
 
 pub use error::RenderError;
-pub use heatmap::{
-    HEATMAP_HATCH, HEATMAP_MISSING, HEATMAP_RAMP, Heatmap, HeatmapMark, PixelBox, heatmap,
-    heatmap_cell_box, ramp_colour,
-};
 pub use scene::{
     Camera, Cell, CellClass, Footprint, Grid, ObstacleMesh, Outline, Pose, Robot, ScanPlot,
     Scene3d, TopScene,
@@ -112,7 +111,7 @@ pub use scene::{
 pub use style::{Colouring, ObstacleDraw, Palette, Rgba8, Style};
 
 use gpu::{Frame, Gpu, ImageLayer};
-use text::FontAtlas;
+use raster::FontAtlas;
 
 /// Owns the wgpu device, the pipelines and the glyph cache; reuse one for
 /// many frames (creating it takes a while, a frame does not).
@@ -237,11 +236,8 @@ impl Renderer {
     }
 }
 
-/// Writes an image as PNG.
+/// Writes an image as PNG ([`raster::save_png`], failing with
+/// [`RenderError::Save`]).
 pub fn save_png(img: &RgbaImage, path: &Path) -> Result<(), RenderError> {
-    img.save_with_format(path, image::ImageFormat::Png)
-        .map_err(|source| RenderError::Save {
-            path: path.to_owned(),
-            source,
-        })
+    raster::save_png(img, path).map_err(RenderError::from)
 }

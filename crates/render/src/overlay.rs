@@ -1,8 +1,7 @@
 //! Furniture shared by the views: legend, scale bar, title.
 
 use crate::canvas::{Anchor, Canvas};
-use crate::style::{Rgba8, mix};
-use crate::text::FontAtlas;
+use raster::{FontAtlas, Rgba8, mix, nice_length};
 
 /// What a legend row shows beside its label.
 #[derive(Clone, Debug, PartialEq)]
@@ -110,19 +109,6 @@ fn draw_swatch(canvas: &mut Canvas, swatch: &Swatch, [x, mid]: [f32; 2], [w, h]:
     }
 }
 
-/// The longest "nice" length (1, 2 or 5 × 10ⁿ metres) not above `at_most_m`.
-pub(crate) fn nice_length(at_most_m: f64) -> f64 {
-    if !(at_most_m.is_finite() && at_most_m > 0.0) {
-        return 1.0;
-    }
-    let decade = 10f64.powf(at_most_m.log10().floor());
-    [5.0, 2.0, 1.0]
-        .iter()
-        .map(|m| m * decade)
-        .find(|&l| l <= at_most_m * (1.0 + 1e-9))
-        .unwrap_or(decade)
-}
-
 /// A length for a label: "2 m", "1.5 m", "50 cm", "5 mm".
 pub(crate) fn length_label(m: f64) -> String {
     let trim = |v: f64| {
@@ -204,20 +190,6 @@ pub(crate) fn title(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn nice_lengths_are_one_two_five_steps() {
-        assert_eq!(nice_length(1.0), 1.0);
-        assert_eq!(nice_length(1.99), 1.0);
-        assert_eq!(nice_length(2.0), 2.0);
-        assert_eq!(nice_length(4.9), 2.0);
-        assert_eq!(nice_length(7.0), 5.0);
-        assert_eq!(nice_length(0.3), 0.2);
-        assert_eq!(nice_length(0.07), 0.05);
-        assert!((nice_length(37.0) - 20.0).abs() < 1e-9);
-        assert_eq!(nice_length(f64::NAN), 1.0);
-        assert_eq!(nice_length(-3.0), 1.0);
-    }
 
     #[test]
     fn length_labels_pick_a_unit() {

@@ -9,8 +9,8 @@ use crate::canvas::{Anchor, Canvas};
 use crate::error::RenderError;
 use crate::overlay::{self, Entry, Ink, Swatch};
 use crate::scene::ScanPlot;
-use crate::style::{Style, fade};
-use crate::text::FontAtlas;
+use crate::style::Style;
+use raster::{FontAtlas, fade, nice_length};
 
 /// Where plane points land in the image.
 struct PlotLayout {
@@ -126,7 +126,7 @@ fn layout(
 /// A nice ring spacing giving two to five rings inside the outer one.
 fn ring_step(outer_m: f64) -> f64 {
     // A 1-2-5 step is at least 2/5 of its bound, so floor(outer / step) ≤ 5.
-    overlay::nice_length(outer_m / 2.0)
+    nice_length(outer_m / 2.0)
 }
 
 /// The rings inside the outer one, leaving out one closer to it than half

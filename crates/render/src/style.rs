@@ -1,10 +1,9 @@
 //! How figures look: the palette and the drawing options.
 
-use crate::scene::{Cell, CellClass};
+pub use raster::Rgba8;
+use raster::mix;
 
-/// A colour: red, green, blue, alpha (straight, not premultiplied), 0–255.
-/// Opaque palette colours come out in the PNG byte for byte.
-pub type Rgba8 = [u8; 4];
+use crate::scene::{Cell, CellClass};
 
 /// Every colour the figures use.
 #[derive(Clone, Debug, PartialEq)]
@@ -217,29 +216,8 @@ impl Style {
 
     /// The text height for an image of this size, pixels.
     pub fn text_px_for(&self, size: (u32, u32)) -> f32 {
-        match self.text_px {
-            Some(px) if px.is_finite() && px >= 4.0 => px.min(200.0),
-            _ => (size.0.min(size.1) as f32 / 50.0).clamp(11.0, 30.0),
-        }
+        raster::text_px_for(self.text_px, size)
     }
-}
-
-/// Linear mix of two colours, `f` in 0–1.
-pub(crate) fn mix(a: Rgba8, b: Rgba8, f: f32) -> Rgba8 {
-    let f = f.clamp(0.0, 1.0);
-    std::array::from_fn(|i| {
-        (f32::from(a[i]) + (f32::from(b[i]) - f32::from(a[i])) * f).round() as u8
-    })
-}
-
-/// The same colour with its alpha scaled by `f` (0–1).
-pub(crate) fn fade(c: Rgba8, f: f32) -> Rgba8 {
-    [
-        c[0],
-        c[1],
-        c[2],
-        (f32::from(c[3]) * f.clamp(0.0, 1.0)).round() as u8,
-    ]
 }
 
 /// A colour as four floats in 0–1.

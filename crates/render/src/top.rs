@@ -12,8 +12,8 @@ use crate::canvas::{Anchor, Canvas, Vertex2};
 use crate::error::RenderError;
 use crate::overlay::{self, Entry, Ink, Swatch};
 use crate::scene::{CellClass, Grid, TopScene};
-use crate::style::{Colouring, Rgba8, Style, fade};
-use crate::text::FontAtlas;
+use crate::style::{Colouring, Style};
+use raster::{FontAtlas, Rgba8, fade};
 
 /// Where world points land in the image.
 #[derive(Clone, Copy, Debug, PartialEq)]

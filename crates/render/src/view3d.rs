@@ -13,8 +13,8 @@ use crate::error::RenderError;
 use crate::gpu::{Mesh, Vertex3, WorldLayer};
 use crate::overlay::{self, Entry, Ink, Swatch};
 use crate::scene::{Camera, CellClass, Grid, ObstacleMesh, Scene3d};
-use crate::style::{ObstacleDraw, Rgba8, Style, fade};
-use crate::text::FontAtlas;
+use crate::style::{ObstacleDraw, Style};
+use raster::{FontAtlas, Rgba8, fade};
 
 /// Scan points are drawn this many pixels in radius at any distance.
 const POINT_RADIUS_PX: f32 = 3.0;

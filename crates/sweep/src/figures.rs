@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 
-use render::{Heatmap, HeatmapMark, RgbaImage, Style};
+use raster::{Heatmap, HeatmapMark, HeatmapStyle, RasterError, RgbaImage};
 
 use crate::axis::short_value;
 use crate::plan::{GridSpec, file_name_part};
@@ -195,14 +195,14 @@ pub fn image_size(map: &Heatmap) -> (u32, u32) {
 }
 
 /// The style heatmaps are drawn with: 14 px text.
-pub fn style() -> Style {
-    Style {
+pub fn style() -> HeatmapStyle {
+    HeatmapStyle {
         text_px: Some(14.0),
-        ..Style::default()
+        ..HeatmapStyle::default()
     }
 }
 
 /// Draws one figure.
-pub fn draw(figure: &Figure) -> Result<RgbaImage, render::RenderError> {
-    render::heatmap(&figure.heatmap, image_size(&figure.heatmap), &style())
+pub fn draw(figure: &Figure) -> Result<RgbaImage, RasterError> {
+    raster::heatmap(&figure.heatmap, image_size(&figure.heatmap), &style())
 }

@@ -207,6 +207,6 @@ pub enum SweepError {
         path: PathBuf,
         /// Why.
         #[source]
-        source: render::RenderError,
+        source: raster::RasterError,
     },
 }

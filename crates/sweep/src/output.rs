@@ -92,7 +92,7 @@ pub fn write(
             source,
         };
         let image = draw(&figure).map_err(rendered)?;
-        render::save_png(&image, &path).map_err(rendered)?;
+        raster::save_png(&image, &path).map_err(rendered)?;
         files.push(path);
     }
     put(

@@ -230,7 +230,7 @@ fn a_shard_s_heatmaps_leave_the_other_shards_points_empty() {
         .to_rgba8();
     let grey = png
         .pixels()
-        .filter(|p| p.0 == render::HEATMAP_MISSING)
+        .filter(|p| p.0 == raster::HEATMAP_MISSING)
         .count();
     assert!(grey > 1000, "{grey} missing-colour pixels");
 }

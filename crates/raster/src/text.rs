@@ -1,4 +1,6 @@
-//! Text: DejaVu Sans rasterised by ab_glyph into a texture atlas.
+//! Text: DejaVu Sans rasterised by ab_glyph into an atlas, an RGBA image
+//! that CPU drawing reads glyph coverage from and a GPU renderer uploads as
+//! a texture.
 //!
 //! Glyphs are rasterised once per (character, pixel size) at the exact size
 //! they are drawn and placed on whole pixels, so text is as crisp as the
@@ -9,7 +11,7 @@ use std::collections::HashMap;
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
 
 /// Edge length of the square atlas texture, pixels.
-pub(crate) const ATLAS_SIZE: u32 = 1024;
+pub const ATLAS_SIZE: u32 = 1024;
 /// The atlas keeps a solid white block here for untextured geometry.
 const WHITE_BLOCK: u32 = 4;
 /// Empty space around every glyph so linear filtering never bleeds.
@@ -17,7 +19,7 @@ const PAD: u32 = 1;
 
 /// Where a rasterised glyph sits in the atlas and how it is placed.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct GlyphSlot {
+pub struct GlyphSlot {
     /// Top-left texel in the atlas.
     pub atlas_xy: [u32; 2],
     /// Size in pixels.
@@ -28,7 +30,7 @@ pub(crate) struct GlyphSlot {
 
 /// Horizontal metrics of a laid-out line of text.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct LineMetrics {
+pub struct LineMetrics {
     /// Advance width, pixels.
     pub width: f32,
     /// Height above the baseline, pixels.
@@ -37,8 +39,8 @@ pub(crate) struct LineMetrics {
     pub descent: f32,
 }
 
-/// The glyph cache and its CPU-side RGBA texture.
-pub(crate) struct FontAtlas {
+/// The glyph cache and its RGBA texels, [`ATLAS_SIZE`] on a side.
+pub struct FontAtlas {
     font: FontRef<'static>,
     /// RGBA texels: white, with the glyph coverage in alpha.
     pub pixels: Vec<u8>,
@@ -47,6 +49,12 @@ pub(crate) struct FontAtlas {
     row_height: u32,
     /// Whether `pixels` changed since the last upload.
     pub dirty: bool,
+}
+
+impl Default for FontAtlas {
+    fn default() -> FontAtlas {
+        FontAtlas::new()
+    }
 }
 
 impl FontAtlas {
@@ -202,6 +210,16 @@ impl FontAtlas {
     }
 }
 
+/// The text height for an image of `size` pixels: `px` when it is given
+/// as a finite height of at least 4 pixels (at most 200), otherwise
+/// `min(width, height) / 50`, between 11 and 30.
+pub fn text_px_for(px: Option<f32>, size: (u32, u32)) -> f32 {
+    match px {
+        Some(px) if px.is_finite() && px >= 4.0 => px.min(200.0),
+        _ => (size.0.min(size.1) as f32 / 50.0).clamp(11.0, 30.0),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -235,6 +253,16 @@ mod tests {
         // An M at 20 px covers a good part of its box, not all of it.
         let area = (first.size[0] * first.size[1]) as usize;
         assert!(covered > area / 5 && covered < area, "{covered} of {area}");
+    }
+
+    #[test]
+    fn a_text_height_is_taken_when_sensible_and_else_follows_the_image() {
+        assert_eq!(text_px_for(Some(14.0), (640, 400)), 14.0);
+        assert_eq!(text_px_for(Some(900.0), (640, 400)), 200.0);
+        // 400 / 50 = 8, below the floor of 11; 1000 / 50 = 20.
+        assert_eq!(text_px_for(None, (640, 400)), 11.0);
+        assert_eq!(text_px_for(Some(f32::NAN), (1600, 1000)), 20.0);
+        assert_eq!(text_px_for(Some(3.0), (4000, 4000)), 30.0);
     }
 
     #[test]

@@ -1,11 +1,11 @@
 //! Heatmaps: one metric over a grid of two parameters (a mount sweep's tilt
 //! × height), with labelled axes, a value in every cell and a colour bar.
 //!
-//! Unlike the map views this figure is rasterised on the CPU: everything in
-//! it is an axis-aligned rectangle or a line of text, so it needs no GPU
-//! and no Vulkan driver (a sweep may run on cluster nodes that have
-//! neither), and the same input gives the same pixels on every machine.
-//! Text comes from the same DejaVu Sans atlas as the other views.
+//! Unlike the renderer's map views this figure is rasterised on the CPU:
+//! everything in it is an axis-aligned rectangle or a line of text, so it
+//! needs no GPU and no Vulkan driver (a sweep may run on cluster nodes that
+//! have neither), and the same input gives the same pixels on every
+//! machine. Text comes from the same DejaVu Sans atlas as the map views.
 //!
 //! Layout, top to bottom: the title; a line with the y axis label (above
 //! the row labels) and the colour bar's label (above the bar); the cells,
@@ -17,10 +17,10 @@
 
 use image::{Rgba, RgbaImage};
 
-use crate::error::RenderError;
-use crate::overlay::nice_length;
-use crate::style::{Rgba8, Style, mix};
-use crate::text::FontAtlas;
+use crate::colour::{Rgba8, mix};
+use crate::error::RasterError;
+use crate::scale::nice_length;
+use crate::text::{ATLAS_SIZE, FontAtlas, text_px_for};
 
 /// The colour ramp from the low to the high end of the value range: nine
 /// stops of matplotlib's *viridis* (dark purple, blue, green, yellow), which
@@ -55,6 +55,32 @@ pub struct HeatmapMark {
     pub value: f64,
     /// What it is, drawn beside the line.
     pub label: String,
+}
+
+/// How a heatmap looks: its text size, its margin and its two colours.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeatmapStyle {
+    /// Text height in pixels; `None` picks one from the image size (see
+    /// [`text_px_for`]).
+    pub text_px: Option<f32>,
+    /// Free space kept between the figure and the image border, pixels.
+    pub margin_px: f32,
+    /// The image's background, also the lines between cells.
+    pub background: Rgba8,
+    /// Text, ticks and frames.
+    pub ink: Rgba8,
+}
+
+impl Default for HeatmapStyle {
+    /// White, dark grey ink, a 16-pixel margin, text sized to the image.
+    fn default() -> HeatmapStyle {
+        HeatmapStyle {
+            text_px: None,
+            margin_px: 16.0,
+            background: [255, 255, 255, 255],
+            ink: [30, 32, 36, 255],
+        }
+    }
 }
 
 /// One heatmap: `columns × rows` cells, each with an optional value.
@@ -119,8 +145,8 @@ impl Heatmap {
     /// Checks the heatmap is drawable: at least one column and row, one
     /// value per cell, cell text and hatching for every cell or none, finite values and
     /// range with `low ≤ high`, finite marks.
-    pub fn validate(&self) -> Result<(), RenderError> {
-        let bad = |why: String| Err(RenderError::InvalidScene(format!("heatmap: {why}")));
+    pub fn validate(&self) -> Result<(), RasterError> {
+        let bad = |why: String| Err(RasterError::InvalidHeatmap(why));
         let (cols, rows) = (self.columns(), self.rows());
         if cols == 0 || rows == 0 {
             return bad(format!("{cols} × {rows} cells is empty"));
@@ -251,10 +277,10 @@ impl Layout {
 fn layout(
     map: &Heatmap,
     size: (u32, u32),
-    style: &Style,
+    style: &HeatmapStyle,
     atlas: &FontAtlas,
-) -> Result<Layout, RenderError> {
-    let px = style.text_px_for(size);
+) -> Result<Layout, RasterError> {
+    let px = text_px_for(style.text_px, size);
     let margin = style.margin_px.max(0.0);
     let line = (px * 1.6).round();
     let gap = (px * 0.6).round();
@@ -293,7 +319,7 @@ fn layout(
     let (cols, rows) = (map.columns() as f32, map.rows() as f32);
     let (plot_w, plot_h) = (plot_right - plot_left, plot_bottom - plot_top);
     if plot_w < 3.0 * cols || plot_h < 3.0 * rows || plot_h < legend_h + 2.0 * px {
-        return Err(RenderError::InvalidSize {
+        return Err(RasterError::InvalidSize {
             width: size.0,
             height: size.1,
             reason: format!(
@@ -352,12 +378,15 @@ fn bar_ticks(map: &Heatmap) -> Vec<(f64, String)> {
         .collect()
 }
 
-/// Draws a heatmap into an image of `size` pixels. Uses the style's text
-/// size and margin and the palette's plot colours (background, ink).
-pub fn heatmap(map: &Heatmap, size: (u32, u32), style: &Style) -> Result<RgbaImage, RenderError> {
+/// Draws a heatmap into an image of `size` pixels in `style`.
+pub fn heatmap(
+    map: &Heatmap,
+    size: (u32, u32),
+    style: &HeatmapStyle,
+) -> Result<RgbaImage, RasterError> {
     map.validate()?;
     if size.0 == 0 || size.1 == 0 || size.0 > 16384 || size.1 > 16384 {
-        return Err(RenderError::InvalidSize {
+        return Err(RasterError::InvalidSize {
             width: size.0,
             height: size.1,
             reason: "a heatmap is 1 to 16384 pixels on each side".to_string(),
@@ -365,7 +394,7 @@ pub fn heatmap(map: &Heatmap, size: (u32, u32), style: &Style) -> Result<RgbaIma
     }
     let mut atlas = FontAtlas::new();
     let layout = layout(map, size, style, &atlas)?;
-    let background = style.palette.plot_background;
+    let background = style.background;
     let mut raster = Raster {
         image: RgbaImage::from_pixel(size.0, size.1, Rgba(background)),
         atlas: &mut atlas,
@@ -382,14 +411,14 @@ pub fn heatmap(map: &Heatmap, size: (u32, u32), style: &Style) -> Result<RgbaIma
 pub fn heatmap_cell_box(
     map: &Heatmap,
     size: (u32, u32),
-    style: &Style,
+    style: &HeatmapStyle,
     col: usize,
     row: usize,
-) -> Result<PixelBox, RenderError> {
+) -> Result<PixelBox, RasterError> {
     map.validate()?;
     if col >= map.columns() || row >= map.rows() {
-        return Err(RenderError::InvalidScene(format!(
-            "heatmap: no cell ({col}, {row}) in {} × {}",
+        return Err(RasterError::InvalidHeatmap(format!(
+            "no cell ({col}, {row}) in {} × {}",
             map.columns(),
             map.rows()
         )));
@@ -436,8 +465,8 @@ fn draw_cells(raster: &mut Raster<'_>, map: &Heatmap, layout: &Layout, backgroun
     }
 }
 
-fn draw_axes(raster: &mut Raster<'_>, map: &Heatmap, layout: &Layout, style: &Style) {
-    let ink = style.palette.plot_ink;
+fn draw_axes(raster: &mut Raster<'_>, map: &Heatmap, layout: &Layout, style: &HeatmapStyle) {
+    let ink = style.ink;
     let px = layout.px;
     if !map.title.is_empty() {
         let centre = raster.image.width() as f32 / 2.0;
@@ -487,8 +516,8 @@ fn draw_axes(raster: &mut Raster<'_>, map: &Heatmap, layout: &Layout, style: &St
     );
 }
 
-fn draw_bar(raster: &mut Raster<'_>, map: &Heatmap, layout: &Layout, style: &Style) {
-    let ink = style.palette.plot_ink;
+fn draw_bar(raster: &mut Raster<'_>, map: &Heatmap, layout: &Layout, style: &HeatmapStyle) {
+    let ink = style.ink;
     let px = layout.px;
     let [l, t, r, b] = layout.bar;
     raster.text(
@@ -667,7 +696,7 @@ impl Raster<'_> {
                 for gx in 0..slot.size[0] {
                     let ax = slot.atlas_xy[0] + gx;
                     let ay = slot.atlas_xy[1] + gy;
-                    let i = ((ay * crate::text::ATLAS_SIZE + ax) * 4 + 3) as usize;
+                    let i = ((ay * ATLAS_SIZE + ax) * 4 + 3) as usize;
                     let coverage = self.atlas.pixels[i];
                     if coverage > 0 {
                         self.blend(x0 + i64::from(gx), y0 + i64::from(gy), colour, coverage);
@@ -736,7 +765,7 @@ mod tests {
     #[test]
     fn each_cell_is_filled_with_its_value_s_colour_bottom_row_first() {
         let map = two_by_three();
-        let style = Style::default();
+        let style = HeatmapStyle::default();
         let size = (640, 400);
         let img = heatmap(&map, size, &style).unwrap();
         assert_eq!(img.dimensions(), size);
@@ -754,7 +783,7 @@ mod tests {
             assert_eq!(pixel(&img, x0 + 2, y0 + 2), colour, "cell ({col}, {row})");
             assert_eq!(pixel(&img, x1 - 3, y1 - 3), colour, "cell ({col}, {row})");
             // The separator to the right is background.
-            assert_eq!(pixel(&img, x1 - 1, y0 + 2), style.palette.plot_background);
+            assert_eq!(pixel(&img, x1 - 1, y0 + 2), style.background);
         }
         // Row 1 is above row 0.
         let bottom = heatmap_cell_box(&map, size, &style, 0, 0).unwrap();
@@ -765,7 +794,7 @@ mod tests {
     #[test]
     fn cell_text_is_drawn_in_the_cell_and_labels_outside_it() {
         let map = two_by_three();
-        let style = Style::default();
+        let style = HeatmapStyle::default();
         let size = (640, 400);
         let img = heatmap(&map, size, &style).unwrap();
         let [x0, y0, x1, y1] = heatmap_cell_box(&map, size, &style, 0, 0).unwrap();
@@ -800,7 +829,7 @@ mod tests {
     #[test]
     fn the_colour_bar_runs_from_low_at_the_bottom_to_high_at_the_top() {
         let map = two_by_three();
-        let style = Style::default();
+        let style = HeatmapStyle::default();
         let atlas = FontAtlas::new();
         let layout = layout(&map, (640, 400), &style, &atlas).unwrap();
         let img = heatmap(&map, (640, 400), &style).unwrap();
@@ -832,7 +861,7 @@ mod tests {
     #[test]
     fn bad_heatmaps_and_sizes_are_refused_with_the_reason() {
         let good = two_by_three();
-        let style = Style::default();
+        let style = HeatmapStyle::default();
         let short = Heatmap {
             values: vec![Some(1.0)],
             ..good.clone()
@@ -863,7 +892,7 @@ mod tests {
             hatch_label: "with a caveat".into(),
             ..two_by_three()
         };
-        let style = Style::default();
+        let style = HeatmapStyle::default();
         let size = (640, 400);
         let img = heatmap(&map, size, &style).unwrap();
         let count = |col: usize, colour: Rgba8| {
@@ -893,8 +922,8 @@ mod tests {
     #[test]
     fn the_same_heatmap_gives_the_same_pixels() {
         let map = two_by_three();
-        let a = heatmap(&map, (500, 320), &Style::default()).unwrap();
-        let b = heatmap(&map, (500, 320), &Style::default()).unwrap();
+        let a = heatmap(&map, (500, 320), &HeatmapStyle::default()).unwrap();
+        let b = heatmap(&map, (500, 320), &HeatmapStyle::default()).unwrap();
         assert!(a.as_raw() == b.as_raw());
     }
 }
