@@ -87,7 +87,7 @@ fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, CsvError> {
         })?;
         let position = record.position();
         last_start = position.map_or(0, |p| p.byte() as usize);
-        let line = position.map_or(1, |p| line_number(p.line()));
+        let line = line_at(text, last_start);
         records.push((line, record.iter().map(str::to_string).collect()));
     }
     // The reader ends a quoted field left open at the end of the text as if
@@ -102,6 +102,14 @@ fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, CsvError> {
         });
     }
     Ok(records)
+}
+
+/// The 1-based line of the first record that starts at or after `byte`
+/// (the reader's own line count skips blank lines and `\r\n` pairs).
+fn line_at(text: &str, byte: usize) -> usize {
+    let rest = text.get(byte..).unwrap_or("");
+    let start = byte + rest.len() - rest.trim_start_matches(['\r', '\n']).len();
+    1 + text.get(..start).unwrap_or("").matches('\n').count()
 }
 
 fn line_number(line: u64) -> usize {
