@@ -246,8 +246,8 @@ fn hallway_three_tilts_by_two_heights_level_mounts_miss_what_tilted_ones_catch()
         .to_rgba8();
     assert!(png.width() >= 640 && png.height() >= 400);
     let fraction = |r: &HashMap<String, String>| number(&r["detected"]) / number(&r["obstacles"]);
-    let level = render::ramp_colour(fraction(row(&rows, "0.000", "0.500")));
-    let tilted = render::ramp_colour(fraction(row(&rows, "10.000", "0.500")));
+    let level = raster::ramp_colour(fraction(row(&rows, "0.000", "0.500")));
+    let tilted = raster::ramp_colour(fraction(row(&rows, "10.000", "0.500")));
     assert_ne!(level, tilted);
     for colour in [level, tilted] {
         let n = png.pixels().filter(|p| p.0 == colour).count();
