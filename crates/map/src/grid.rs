@@ -1,7 +1,7 @@
 //! The scrolling, vehicle-centred grid: a ring buffer of cells indexed by
 //! world cell modulo the window size.
 
-use crate::cell::Cell;
+use crate::cell::{Cell, Class};
 
 /// A world cell index: `floor(x / resolution)`, `floor(y / resolution)`.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -53,6 +53,56 @@ impl CellRect {
             (0..r.width as i64).map(move |dx| CellIndex::new(r.min.x + dx, r.min.y + dy))
         })
     }
+}
+
+/// A rectangle of the world, axis-aligned, metres.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Extent {
+    /// The lowest x.
+    pub min_x_m: f64,
+    /// The lowest y.
+    pub min_y_m: f64,
+    /// The highest x.
+    pub max_x_m: f64,
+    /// The highest y.
+    pub max_y_m: f64,
+}
+
+impl Extent {
+    /// The smallest extent holding this one and the square of side
+    /// `2 * half_m` centred on (x, y).
+    fn with_square(self, (x, y): (f64, f64), half_m: f64) -> Extent {
+        Extent {
+            min_x_m: self.min_x_m.min(x - half_m),
+            min_y_m: self.min_y_m.min(y - half_m),
+            max_x_m: self.max_x_m.max(x + half_m),
+            max_y_m: self.max_y_m.max(y + half_m),
+        }
+    }
+
+    /// The square of side `2 * half_m` centred on (x, y).
+    fn square((x, y): (f64, f64), half_m: f64) -> Extent {
+        Extent {
+            min_x_m: x - half_m,
+            min_y_m: y - half_m,
+            max_x_m: x + half_m,
+            max_y_m: y + half_m,
+        }
+    }
+}
+
+/// What a grid's known cells hold: how many there are, how many are
+/// obstacles and lethal, and where they lie ([`Grid::census`]).
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct Census {
+    /// Cells whose class is known.
+    pub known: u64,
+    /// Known cells of class [`Class::Obstacle`].
+    pub obstacle: u64,
+    /// Known cells the configured robot must not enter.
+    pub lethal: u64,
+    /// The outer edges of the known cells; `None` when none is known.
+    pub extent: Option<Extent>,
 }
 
 /// What the fusion code needs from a store of cells: the scrolling grid is
@@ -145,6 +195,24 @@ impl Grid {
         self.window()
             .iter()
             .map(|c| (c, &self.cells[self.slot(c).unwrap_or(0)]))
+    }
+
+    /// What the window's known cells hold: how many, how many are
+    /// obstacles and lethal, and the extent of their outer edges.
+    pub fn census(&self) -> Census {
+        let half = self.resolution_m / 2.0;
+        let mut census = Census::default();
+        for (index, cell) in self.cells().filter(|(_, c)| c.is_known()) {
+            census.known += 1;
+            census.obstacle += u64::from(cell.class == Class::Obstacle);
+            census.lethal += u64::from(cell.is_lethal());
+            let centre = self.cell_center(index);
+            census.extent = Some(match census.extent {
+                None => Extent::square(centre, half),
+                Some(e) => e.with_square(centre, half),
+            });
+        }
+        census
     }
 
     /// The window's centre cell: the vehicle's cell at the last scroll.
@@ -266,4 +334,89 @@ impl CellStore for Grid {
 /// `floor(x / res)`, `floor(y / res)` as world cell indices.
 pub(crate) fn cell_of(res: f64, x: f64, y: f64) -> CellIndex {
     CellIndex::new((x / res).floor() as i64, (y / res).floor() as i64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cell::{COST_FREE, COST_LETHAL};
+
+    /// Sets the cell at `c` (inside the window) to `class` at `cost`.
+    fn set(grid: &mut Grid, c: CellIndex, class: Class, cost: u8) {
+        let cell = grid.cell_mut(c).expect("inside the window");
+        cell.class = class;
+        cell.cost = cost;
+    }
+
+    #[test]
+    fn an_unknown_grid_has_an_empty_census() {
+        let grid = Grid::new(0.1, 8);
+        assert_eq!(grid.census(), Census::default());
+    }
+
+    #[test]
+    fn the_census_counts_known_obstacle_and_lethal_cells_and_their_outer_edges() {
+        // 0.5 m cells, a window of 8 × 8 centred on cell (0, 0): cells
+        // -4..=3 on each axis.
+        let mut grid = Grid::new(0.5, 8);
+        set(&mut grid, CellIndex::new(-2, 1), Class::Floor, COST_FREE);
+        set(
+            &mut grid,
+            CellIndex::new(3, -4),
+            Class::Obstacle,
+            COST_LETHAL,
+        );
+        set(&mut grid, CellIndex::new(0, 0), Class::Obstacle, 100);
+        set(
+            &mut grid,
+            CellIndex::new(1, 2),
+            Class::Overhang,
+            COST_LETHAL,
+        );
+        // Lethal but unknown: not counted.
+        set(
+            &mut grid,
+            CellIndex::new(-4, 3),
+            Class::Unknown,
+            COST_LETHAL,
+        );
+        let census = grid.census();
+        assert_eq!(census.known, 4);
+        assert_eq!(census.obstacle, 2);
+        assert_eq!(census.lethal, 2);
+        // Cell (i, j) spans [0.5 i, 0.5 (i + 1)) on each axis: x from
+        // cell -2's left edge (-1.0) to cell 3's right edge (2.0), y from
+        // cell -4's (-2.0) to cell 2's upper edge (1.5).
+        assert_eq!(
+            census.extent,
+            Some(Extent {
+                min_x_m: -1.0,
+                min_y_m: -2.0,
+                max_x_m: 2.0,
+                max_y_m: 1.5,
+            })
+        );
+    }
+
+    #[test]
+    fn one_known_cell_spans_its_own_square() {
+        let mut grid = Grid::new(0.25, 4);
+        set(
+            &mut grid,
+            CellIndex::new(1, -1),
+            Class::DropOff,
+            COST_LETHAL,
+        );
+        let census = grid.census();
+        assert_eq!((census.known, census.obstacle, census.lethal), (1, 0, 1));
+        assert_eq!(
+            census.extent,
+            Some(Extent {
+                min_x_m: 0.25,
+                min_y_m: -0.25,
+                max_x_m: 0.5,
+                max_y_m: 0.0,
+            })
+        );
+    }
 }

@@ -177,7 +177,7 @@ pub use cell::{
 pub use config::{
     MAX_CELLS_PER_SIDE, MIN_CELLS_PER_SIDE, MapConfig, MapConfigError, Robot, SensorModel,
 };
-pub use grid::{CellIndex, CellRect, Grid};
+pub use grid::{CellIndex, CellRect, Census, Extent, Grid};
 pub use mapper::{GRAZE_DISTANCE_M, IntegrateStats, MAX_POSITION_M, Mapper};
 pub use transform::{
     BeamRay, SensorRig, beam_endpoint_world, beam_ray_world, sensor_pose_in_world,
