@@ -72,11 +72,71 @@ pub struct RunState<'a> {
 }
 
 /// Something that watches a run: a progress bar, a recorder, a live view.
+///
+/// Observers combine: a pair `(A, B)` tells both (A first), a `Vec` tells
+/// each in order, an `Option` tells its observer if it has one, and `&mut`
+/// and `Box` tell the observer they point to; so one run can be watched
+/// by `(&mut progress, (recorder, live_view))`.
 pub trait Observer {
     /// Called after every scan.
     fn scan(&mut self, state: &RunState<'_>);
     /// Called once with the final report.
     fn finish(&mut self, _report: &ScenarioReport) {}
+}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    fn scan(&mut self, state: &RunState<'_>) {
+        (**self).scan(state);
+    }
+    fn finish(&mut self, report: &ScenarioReport) {
+        (**self).finish(report);
+    }
+}
+
+impl<O: Observer + ?Sized> Observer for Box<O> {
+    fn scan(&mut self, state: &RunState<'_>) {
+        (**self).scan(state);
+    }
+    fn finish(&mut self, report: &ScenarioReport) {
+        (**self).finish(report);
+    }
+}
+
+impl<O: Observer> Observer for Option<O> {
+    fn scan(&mut self, state: &RunState<'_>) {
+        if let Some(o) = self {
+            o.scan(state);
+        }
+    }
+    fn finish(&mut self, report: &ScenarioReport) {
+        if let Some(o) = self {
+            o.finish(report);
+        }
+    }
+}
+
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn scan(&mut self, state: &RunState<'_>) {
+        self.0.scan(state);
+        self.1.scan(state);
+    }
+    fn finish(&mut self, report: &ScenarioReport) {
+        self.0.finish(report);
+        self.1.finish(report);
+    }
+}
+
+impl<O: Observer> Observer for Vec<O> {
+    fn scan(&mut self, state: &RunState<'_>) {
+        for o in self {
+            o.scan(state);
+        }
+    }
+    fn finish(&mut self, report: &ScenarioReport) {
+        for o in self {
+            o.finish(report);
+        }
+    }
 }
 
 /// An observer that does nothing.
@@ -413,4 +473,54 @@ pub fn elevation_rmse(mapper: &Mapper, world: &World, visible_up_to_m: f64) -> f
         },
     );
     if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::cell::RefCell;
+    use std::path::Path;
+    use std::rc::Rc;
+
+    use super::*;
+
+    /// What an observer was told, in order, by name.
+    type Log = Rc<RefCell<Vec<(char, &'static str)>>>;
+
+    struct Logger(char, Log);
+
+    impl Observer for Logger {
+        fn scan(&mut self, _state: &RunState<'_>) {
+            self.1.borrow_mut().push((self.0, "scan"));
+        }
+        fn finish(&mut self, _report: &ScenarioReport) {
+            self.1.borrow_mut().push((self.0, "finish"));
+        }
+    }
+
+    #[test]
+    fn combined_observers_are_each_told_every_scan_and_the_end_in_order() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/nist_hallway.toml");
+        let scenario = Scenario::load(&file).unwrap();
+        let log = Log::default();
+        let logger = |name| Logger(name, Rc::clone(&log));
+        let mut a = logger('a');
+        let mut boxed: Box<dyn Observer> = Box::new(logger('e'));
+        let mut observers = (
+            &mut a,
+            (
+                Some(logger('b')),
+                (None::<Logger>, (vec![logger('c'), logger('d')], &mut boxed)),
+            ),
+        );
+        let options = RunOptions { until_s: Some(0.1) };
+        let outcome = run(&scenario, options, &mut observers).unwrap();
+        let scans = outcome.report.scans as usize;
+        assert!(scans >= 2, "{scans} scans");
+        let log = log.borrow();
+        let mut expected = Vec::new();
+        for event in std::iter::repeat_n("scan", scans).chain(["finish"]) {
+            expected.extend(['a', 'b', 'c', 'd', 'e'].map(|name| (name, event)));
+        }
+        assert_eq!(*log, expected);
+    }
 }
