@@ -41,7 +41,9 @@ mod stream;
 
 pub use expect::status_meets;
 pub use judge::{Judge, JudgeConfig, ObstacleVerdict, Status};
-pub use report::{MountReport, ObstacleReport, Report, ScenarioReport};
+pub use report::{
+    MountReport, ObstacleDiff, ObstacleReport, Report, ReportDiff, ScenarioReport, VerdictField,
+};
 pub use runner::{
     JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive,
     elevation_rmse, laser_config, load_world, map_config, run, run_with, sim_source,

@@ -1,12 +1,13 @@
-//! What a run found, in the form `cowcatcher run --json` writes, and the
-//! table it prints.
+//! What a run found, in the form `cowcatcher run --json` writes (and a
+//! recording keeps), the table it prints, and how two reports' verdicts
+//! differ.
 
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The report of several scenarios.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     /// One entry per scenario, in the order they ran.
     pub scenarios: Vec<ScenarioReport>,
@@ -20,7 +21,7 @@ impl Report {
 }
 
 /// The mount, as reported.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MountReport {
     /// Downward tilt, degrees.
     pub tilt_deg: f64,
@@ -33,7 +34,7 @@ pub struct MountReport {
 }
 
 /// One obstacle's verdict, as reported.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleReport {
     /// Its id in the world.
     pub id: String,
@@ -62,7 +63,7 @@ pub struct ObstacleReport {
 }
 
 /// One scenario's report.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScenarioReport {
     /// The scenario's name.
     pub name: String,
@@ -175,5 +176,333 @@ impl ScenarioReport {
             if self.passed { "PASS" } else { "FAIL" }
         );
         out
+    }
+}
+
+impl ScenarioReport {
+    /// How the verdicts of `after` differ from this report's: the overall
+    /// pass, and obstacle by obstacle (matched by id) the status, the time
+    /// of the first detection and the warning distance, or the obstacle
+    /// itself when only one report has it. Obstacles come in this report's
+    /// order, then those only `after` has in its order.
+    pub fn diff<'a>(&'a self, after: &'a ScenarioReport) -> ReportDiff<'a> {
+        let find = |list: &'a [ObstacleReport], id: &str| list.iter().find(|o| o.id == id);
+        let mut obstacles = Vec::new();
+        for before in &self.obstacles {
+            match find(&after.obstacles, &before.id) {
+                None => obstacles.push(ObstacleDiff::OnlyBefore(before)),
+                Some(now) => {
+                    let fields = VerdictField::ALL
+                        .into_iter()
+                        .filter(|field| !field.same(before, now))
+                        .collect::<Vec<_>>();
+                    if !fields.is_empty() {
+                        obstacles.push(ObstacleDiff::Changed {
+                            before,
+                            after: now,
+                            fields,
+                        });
+                    }
+                }
+            }
+        }
+        for after in &after.obstacles {
+            if find(&self.obstacles, &after.id).is_none() {
+                obstacles.push(ObstacleDiff::OnlyAfter(after));
+            }
+        }
+        ReportDiff {
+            passed: (self.passed != after.passed).then_some((self.passed, after.passed)),
+            obstacles,
+        }
+    }
+}
+
+/// How the verdicts of two scenario reports differ ([`ScenarioReport::diff`]).
+/// Its display is one line per difference.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReportDiff<'a> {
+    /// The overall verdict (before, after), when it differs.
+    pub passed: Option<(bool, bool)>,
+    /// The obstacles whose verdicts differ.
+    pub obstacles: Vec<ObstacleDiff<'a>>,
+}
+
+impl ReportDiff<'_> {
+    /// True when the verdicts are the same.
+    pub fn is_empty(&self) -> bool {
+        self.passed.is_none() && self.obstacles.is_empty()
+    }
+}
+
+impl fmt::Display for ReportDiff<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some((before, after)) = self.passed {
+            writeln!(f, "passed: {before} before, {after} after")?;
+        }
+        for obstacle in &self.obstacles {
+            writeln!(f, "{obstacle}")?;
+        }
+        Ok(())
+    }
+}
+
+/// How one obstacle's verdict differs between two reports.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ObstacleDiff<'a> {
+    /// Only the first report has the obstacle.
+    OnlyBefore(&'a ObstacleReport),
+    /// Only the second report has the obstacle.
+    OnlyAfter(&'a ObstacleReport),
+    /// Both have it, with these fields of the verdict different.
+    Changed {
+        /// The obstacle in the first report.
+        before: &'a ObstacleReport,
+        /// The obstacle in the second report.
+        after: &'a ObstacleReport,
+        /// What differs, in [`VerdictField::ALL`] order.
+        fields: Vec<VerdictField>,
+    },
+}
+
+impl ObstacleDiff<'_> {
+    /// The obstacle's id.
+    pub fn id(&self) -> &str {
+        match self {
+            ObstacleDiff::OnlyBefore(o) | ObstacleDiff::OnlyAfter(o) => &o.id,
+            ObstacleDiff::Changed { before, .. } => &before.id,
+        }
+    }
+}
+
+impl fmt::Display for ObstacleDiff<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ObstacleDiff::OnlyBefore(o) => write!(f, "{}: {} before, absent after", o.id, o.status),
+            ObstacleDiff::OnlyAfter(o) => write!(f, "{}: absent before, {} after", o.id, o.status),
+            ObstacleDiff::Changed {
+                before,
+                after,
+                fields,
+            } => {
+                let changes = fields
+                    .iter()
+                    .map(|field| {
+                        format!(
+                            "{} {} before, {} after",
+                            field.name(),
+                            field.value(before),
+                            field.value(after)
+                        )
+                    })
+                    .collect::<Vec<_>>();
+                write!(f, "{}: {}", before.id, changes.join("; "))
+            }
+        }
+    }
+}
+
+/// A part of an obstacle's verdict that [`ScenarioReport::diff`] compares.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum VerdictField {
+    /// [`ObstacleReport::status`].
+    Status,
+    /// [`ObstacleReport::first_detected_s`].
+    FirstDetected,
+    /// [`ObstacleReport::warning_distance_m`].
+    WarningDistance,
+}
+
+impl VerdictField {
+    /// Every field compared, in the order differences are listed.
+    pub const ALL: [VerdictField; 3] = [
+        VerdictField::Status,
+        VerdictField::FirstDetected,
+        VerdictField::WarningDistance,
+    ];
+
+    /// The field's name in the report's JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            VerdictField::Status => "status",
+            VerdictField::FirstDetected => "first_detected_s",
+            VerdictField::WarningDistance => "warning_distance_m",
+        }
+    }
+
+    /// True when the field is the same in both verdicts.
+    fn same(self, a: &ObstacleReport, b: &ObstacleReport) -> bool {
+        match self {
+            VerdictField::Status => a.status == b.status,
+            VerdictField::FirstDetected => a.first_detected_s == b.first_detected_s,
+            VerdictField::WarningDistance => a.warning_distance_m == b.warning_distance_m,
+        }
+    }
+
+    /// The field's value in `o`, in words (`-` for none).
+    fn value(self, o: &ObstacleReport) -> String {
+        let or_dash = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |x| x.to_string());
+        match self {
+            VerdictField::Status => o.status.to_string(),
+            VerdictField::FirstDetected => or_dash(o.first_detected_s),
+            VerdictField::WarningDistance => or_dash(o.warning_distance_m),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::{Value, json};
+
+    use super::*;
+
+    /// One obstacle's verdict as a report's JSON holds it.
+    fn obstacle(id: &str, status: &str, warning_m: Option<f64>) -> Value {
+        let detected = status == "detected";
+        json!({
+            "id": id, "kind": "table", "status": status,
+            "first_detected_s": detected.then_some(4.5),
+            "warning_distance_m": warning_m,
+            "expected": "detected", "min_warning_m": 1.0, "ok": detected,
+            "hazard_cells": 40, "swept_cells": 30, "lethal_fraction": 0.5, "echoes": 200,
+        })
+    }
+
+    /// A report of `obstacles`, read from JSON as replay reads a recorded one.
+    fn report(passed: bool, obstacles: Vec<Value>) -> ScenarioReport {
+        serde_json::from_value(json!({
+            "name": "ward", "file": "ward.toml", "world": "ward_world.toml", "passed": passed,
+            "variant": "180/0.5", "units": "mm",
+            "mount": { "tilt_deg": 12.0, "height_m": 1.1, "forward_m": 0.0, "lateral_m": 0.0 },
+            "robot_height_m": 1.2, "speed_mps": 0.8, "seed": 7, "duration_s": 20.0, "scans": 750,
+            "obstacles": obstacles, "harmless": ["lamp"],
+            "observed_cells": 9000, "false_positive_cells": 3, "false_positive_fraction": 0.0003,
+            "ghost_cells": 0, "false_positive_sample_xy": [[1.0, 2.0]],
+            "elevation_rmse_m": 0.02, "failures": [],
+        }))
+        .expect("a report's JSON reads back")
+    }
+
+    fn ward() -> ScenarioReport {
+        report(
+            true,
+            vec![
+                obstacle("bed", "detected", Some(2.5)),
+                obstacle("cart", "detected", Some(3.0)),
+            ],
+        )
+    }
+
+    #[test]
+    fn a_report_does_not_differ_from_itself_nor_from_its_json() {
+        let a = ward();
+        assert!(a.diff(&a).is_empty());
+        let again: ScenarioReport =
+            serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        assert_eq!(again, a);
+        assert!(a.diff(&again).is_empty());
+        assert_eq!(a.diff(&again).to_string(), "");
+    }
+
+    #[test]
+    fn what_the_judge_does_not_decide_on_is_no_difference() {
+        let a = ward();
+        let mut b = ward();
+        b.obstacles[0].echoes = 1;
+        b.obstacles[1].lethal_fraction = 0.9;
+        b.false_positive_cells = 40;
+        b.scans = 10;
+        assert!(a.diff(&b).is_empty());
+    }
+
+    #[test]
+    fn a_status_that_differs_is_named_with_both_values() {
+        let before = ward();
+        let after = report(
+            false,
+            vec![
+                obstacle("bed", "detected", Some(2.5)),
+                obstacle("cart", "missed", None),
+            ],
+        );
+        let diff = before.diff(&after);
+        assert_eq!(diff.passed, Some((true, false)));
+        assert_eq!(diff.obstacles.len(), 1);
+        let ObstacleDiff::Changed {
+            before: b,
+            after: a,
+            fields,
+        } = &diff.obstacles[0]
+        else {
+            panic!("{diff:?}");
+        };
+        assert_eq!((b.id.as_str(), a.id.as_str()), ("cart", "cart"));
+        assert_eq!(
+            fields,
+            &[
+                VerdictField::Status,
+                VerdictField::FirstDetected,
+                VerdictField::WarningDistance
+            ]
+        );
+        assert_eq!(
+            diff.to_string(),
+            "passed: true before, false after\n\
+             cart: status detected before, missed after; \
+             first_detected_s 4.5 before, - after; warning_distance_m 3 before, - after\n"
+        );
+    }
+
+    #[test]
+    fn a_warning_distance_alone_is_a_difference() {
+        let before = ward();
+        let after = report(
+            true,
+            vec![
+                obstacle("bed", "detected", Some(2.25)),
+                obstacle("cart", "detected", Some(3.0)),
+            ],
+        );
+        let diff = before.diff(&after);
+        assert_eq!(diff.passed, None);
+        assert_eq!(diff.obstacles.len(), 1);
+        assert_eq!(diff.obstacles[0].id(), "bed");
+        assert!(matches!(
+            &diff.obstacles[0],
+            ObstacleDiff::Changed { fields, .. } if fields == &[VerdictField::WarningDistance]
+        ));
+        assert_eq!(
+            diff.to_string(),
+            "bed: warning_distance_m 2.5 before, 2.25 after\n"
+        );
+    }
+
+    #[test]
+    fn an_obstacle_in_one_report_only_is_a_difference_either_way() {
+        let before = ward();
+        let after = report(
+            true,
+            vec![
+                obstacle("cart", "detected", Some(3.0)),
+                obstacle("chair", "unobservable", None),
+            ],
+        );
+        let diff = before.diff(&after);
+        assert_eq!(diff.passed, None);
+        let ids: Vec<&str> = diff.obstacles.iter().map(ObstacleDiff::id).collect();
+        assert_eq!(
+            ids,
+            ["bed", "chair"],
+            "the first report's order, then the second's"
+        );
+        assert!(matches!(diff.obstacles[0], ObstacleDiff::OnlyBefore(o) if o.id == "bed"));
+        assert!(matches!(diff.obstacles[1], ObstacleDiff::OnlyAfter(o) if o.id == "chair"));
+        assert_eq!(
+            diff.to_string(),
+            "bed: detected before, absent after\nchair: absent before, unobservable after\n"
+        );
+        let back = after.diff(&before);
+        assert!(matches!(back.obstacles[0], ObstacleDiff::OnlyBefore(o) if o.id == "chair"));
+        assert!(matches!(back.obstacles[1], ObstacleDiff::OnlyAfter(o) if o.id == "bed"));
     }
 }
