@@ -246,10 +246,11 @@ fn dump(args: &DumpArgs, print: bool) -> anyhow::Result<ExitCode> {
         },
         ..DriverOptions::default()
     };
-    let (pending, tap) = super::recording::DeviceTap::new(&args.recording)?;
+    let (pending, tap) = args.recording.tap()?;
     let mut lms = Lms200::open_tapped(&args.port, options, tap)
         .with_context(|| format!("opening the LMS 200 on {}", args.port))?;
-    let mut recording = pending.map(|p| p.start(&lms)).transpose()?;
+    let program = super::recording::program();
+    let mut recording = pending.map(|p| p.start(&lms, &program)).transpose()?;
     let (variant, units) = lms.format();
     let mut scan = Scan::with_variant(variant, units);
     let mut out = std::io::stdout().lock();
@@ -284,7 +285,9 @@ fn dump(args: &DumpArgs, print: bool) -> anyhow::Result<ExitCode> {
         eprintln!("  {error}");
     }
     if let Some(recording) = recording {
-        recording.finish(&lms)?;
+        let path = recording.path().to_path_buf();
+        let totals = recording.finish(&lms)?;
+        eprintln!("recorded {}", totals.describe(&path));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,4 +1,6 @@
-//! One module per subcommand: its arguments and what it does.
+//! One module per subcommand: its arguments, the calls into the crates that
+//! do the work, and what it prints; `recording` holds the recording options
+//! that `run` and `lms200` share.
 
 pub mod lms200;
 pub mod recording;

@@ -1,247 +1,52 @@
-//! What `run --record`, `run --live` and `lms200 dump|record --record` add
-//! to a run: MCAP recorders and a Foxglove live view behind the runner's
-//! observer hook, and a recorder (with the raw telegrams) behind the
-//! serial driver.
+//! The options of `run --record`, `run --live` and `lms200 dump|record
+//! --record`, and what the program says as it records: where the
+//! recordings go, what they hold, where the live view is.
 
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{Receiver, channel};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
 use anyhow::Context as _;
-use lms200_serial::{Lms200, TelegramTap};
-use map::{MapConfig, Mapper};
+use lms200_serial::TelegramTap;
 use record::{
-    Frame, LiveOptions, LiveView, RecordError, RecordOptions, RecordTotals, Recorder, RunInfo,
-    TextFile,
+    DeviceTap, LiveObserver, LiveOptions, LiveView, RecordError, RecordTotals, RunTargets, Target,
 };
-use scan::{Mount, Scan};
-use scenario::{Observer, RunState, Scenario, ScenarioReport};
+use scan::Mount;
+use scenario::Scenario;
 
 /// The program and its version, as recordings name it.
 pub fn program() -> String {
     format!("cowcatcher {}", env!("CARGO_PKG_VERSION"))
 }
 
-/// Checks that a recording may be written at `path`: never over one of
-/// `inputs`, never over a file that is not an MCAP recording. Says so when
-/// it replaces an earlier recording.
-pub fn check_target(path: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
-    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => a == b,
-    };
-    if let Some(input) = inputs.iter().find(|i| same(path, i)) {
-        anyhow::bail!(
-            "refusing to record to {}: it is the input {}",
-            path.display(),
-            input.display()
-        );
+/// Says that the recording at `path` replaces an earlier one, when it does.
+fn say_target(path: &Path, target: Target) {
+    if target == Target::Replaces {
+        eprintln!("replacing the earlier recording {}", path.display());
     }
-    let Ok(meta) = std::fs::metadata(path) else {
-        return Ok(());
-    };
-    anyhow::ensure!(
-        meta.is_file(),
-        "refusing to record to {}: it exists and is not a file",
-        path.display()
-    );
-    anyhow::ensure!(
-        record::is_mcap_file(path),
-        "refusing to record to {}: it exists and is not an MCAP recording (not overwriting it)",
-        path.display()
-    );
-    eprintln!("replacing the earlier recording {}", path.display());
-    Ok(())
 }
 
-/// Where the recordings of `run --record OUT` go: `OUT` itself for one
-/// scenario (unless it is a folder), else one `NAME.mcap` per scenario in
-/// the folder `OUT` (made if missing).
-pub fn record_paths(out: &Path, scenarios: &[Scenario]) -> anyhow::Result<Vec<PathBuf>> {
-    let paths = if scenarios.len() == 1 && !out.is_dir() {
-        vec![out.to_path_buf()]
-    } else {
-        if !out.exists() {
-            std::fs::create_dir_all(out)
-                .with_context(|| format!("cannot create the folder {}", out.display()))?;
-            eprintln!("created the folder {} for the recordings", out.display());
+/// Where the recordings of `run --record OUT` go (see [`RunTargets::plan`]),
+/// checked before anything runs; says what it made and what it replaces.
+pub fn plan_recordings(out: &Path, scenarios: &[Scenario]) -> anyhow::Result<Vec<PathBuf>> {
+    let plan = RunTargets::plan(out, scenarios)?;
+    if let Some(folder) = &plan.created_folder {
+        eprintln!("created the folder {} for the recordings", folder.display());
+    }
+    for (path, target) in &plan.targets {
+        say_target(path, *target);
+    }
+    Ok(plan.targets.into_iter().map(|(path, _)| path).collect())
+}
+
+/// Says what a finished recording holds, or why it failed.
+pub fn say_recorded(path: &Path, result: Result<RecordTotals, RecordError>) -> anyhow::Result<()> {
+    match result {
+        Ok(totals) => {
+            eprintln!("recorded {}", totals.describe(path));
+            Ok(())
         }
-        anyhow::ensure!(
-            out.is_dir(),
-            "--record {}: several scenarios need a folder (one recording each), and this is a file",
-            out.display()
-        );
-        scenarios
-            .iter()
-            .map(|s| out.join(format!("{}.mcap", s.name)))
-            .collect()
-    };
-    for (i, path) in paths.iter().enumerate() {
-        if let Some(j) = paths[..i].iter().position(|p| p == path) {
-            anyhow::bail!(
-                "{} and {} are both named `{}`: their recordings would both be {}",
-                scenarios[j].file.display(),
-                scenarios[i].file.display(),
-                scenarios[i].name,
-                path.display()
-            );
-        }
-        let s = &scenarios[i];
-        check_target(path, &[s.file.as_path(), s.world.as_path()])?;
-    }
-    Ok(paths)
-}
-
-/// What a recording says about a scenario run: enough for replay to
-/// rebuild the world, the drive and the judge.
-pub fn scenario_run_info(scenario: &Scenario) -> anyhow::Result<RunInfo> {
-    let mut info = RunInfo::new(
-        "simulation",
-        scenario.variant,
-        scenario.units,
-        scenario.mount,
-    );
-    info.map = Some(scenario::map_config(scenario));
-    info.seed = Some(scenario.seed);
-    let read = |p: &Path| TextFile::read(p).with_context(|| format!("cannot read {}", p.display()));
-    info.scenario = Some(read(&scenario.file)?);
-    info.world = Some(read(&scenario.world)?);
-    info.program = program();
-    Ok(info)
-}
-
-type RecordResult = Mutex<Option<Result<RecordTotals, RecordError>>>;
-
-/// The recordings of `run --record`: one per scenario, each written by a
-/// recorder behind that scenario's observer.
-pub struct Recordings {
-    paths: Vec<PathBuf>,
-    results: Arc<Vec<RecordResult>>,
-}
-
-impl Recordings {
-    /// Checks the targets (see [`record_paths`]) before anything runs.
-    pub fn plan(out: &Path, scenarios: &[Scenario]) -> anyhow::Result<Recordings> {
-        let paths = record_paths(out, scenarios)?;
-        let results = Arc::new(paths.iter().map(|_| Mutex::new(None)).collect());
-        Ok(Recordings { paths, results })
-    }
-
-    /// The observer recording scenario `i`; `None` when its recorder could
-    /// not start (the reason comes from [`Recordings::finished`]).
-    pub fn observer(&self, i: usize, scenario: &Scenario) -> Option<RunRecorder> {
-        let started = scenario_run_info(scenario)
-            .map_err(|e| RecordError::Create {
-                path: self.paths[i].clone(),
-                source: std::io::Error::other(format!("{e:#}")),
-            })
-            .and_then(|info| Recorder::create(&self.paths[i], &info, RecordOptions::default()));
-        match started {
-            Ok(recorder) => Some(RunRecorder {
-                recorder: Some(recorder),
-                results: Arc::clone(&self.results),
-                index: i,
-            }),
-            Err(e) => {
-                self.store(i, Err(e));
-                None
-            }
-        }
-    }
-
-    /// Says what scenario `i`'s recording holds, or why it failed.
-    pub fn finished(&self, i: usize) -> anyhow::Result<()> {
-        let result = self.results[i]
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .take();
-        let path = self.paths[i].display();
-        match result {
-            Some(Ok(totals)) => {
-                eprintln!("recorded {}", describe_totals(&totals, &path.to_string()));
-                Ok(())
-            }
-            Some(Err(e)) => Err(anyhow::Error::new(e).context(format!("recording {path}"))),
-            None => anyhow::bail!("the recording {path} was not finished"),
-        }
-    }
-
-    fn store(&self, i: usize, result: Result<RecordTotals, RecordError>) {
-        store(&self.results, i, result);
-    }
-}
-
-fn store(results: &[RecordResult], i: usize, result: Result<RecordTotals, RecordError>) {
-    let mut slot = results[i].lock().unwrap_or_else(PoisonError::into_inner);
-    if slot.is_none() {
-        *slot = Some(result);
-    }
-}
-
-/// One line on what a recording holds.
-pub fn describe_totals(totals: &RecordTotals, path: &str) -> String {
-    let dropped = if totals.map_frames_dropped > 0 {
-        format!(
-            " ({} dropped: the writer fell behind)",
-            totals.map_frames_dropped
-        )
-    } else {
-        String::new()
-    };
-    let raw = if totals.raw_telegrams > 0 {
-        format!(", {} raw telegrams", totals.raw_telegrams)
-    } else {
-        String::new()
-    };
-    format!(
-        "{} scans, {} map frames{dropped}{raw} to {path}",
-        totals.scans, totals.map_frames
-    )
-}
-
-/// A recorder behind the runner's observer hook. The hook cannot fail, so
-/// the first error is kept for [`Recordings::finished`].
-pub struct RunRecorder {
-    recorder: Option<Recorder>,
-    results: Arc<Vec<RecordResult>>,
-    index: usize,
-}
-
-impl Observer for RunRecorder {
-    fn scan(&mut self, state: &RunState<'_>) {
-        if let Some(recorder) = &mut self.recorder
-            && let Err(stopped) = recorder.scan(&run_frame(state))
-        {
-            let cause = self.recorder.take().map_or(stopped, cause_of_stop);
-            store(&self.results, self.index, Err(cause));
-        }
-    }
-
-    fn finish(&mut self, report: &ScenarioReport) {
-        if let Some(recorder) = self.recorder.take() {
-            store(&self.results, self.index, recorder.finish(Some(report)));
-        }
-    }
-}
-
-/// Why a recorder stopped. After a write error its calls say only that it
-/// stopped; finishing it gives the error itself (a full disk, say).
-fn cause_of_stop(recorder: Recorder) -> RecordError {
-    let path = recorder.path().to_path_buf();
-    recorder
-        .finish::<()>(None)
-        .err()
-        .unwrap_or(RecordError::Stopped { path })
-}
-
-/// What a scenario run hands a recorder or a live view after each scan.
-fn run_frame<'a>(state: &'a RunState<'a>) -> Frame<'a> {
-    Frame {
-        scan: state.scan,
-        grid: Some(state.mapper.grid()),
-        world: Some(state.world),
-        true_pose: Some(state.true_pose),
+        Err(e) => Err(anyhow::Error::new(e).context(format!("recording {}", path.display()))),
     }
 }
 
@@ -311,9 +116,7 @@ impl Live {
 
     /// The observer that publishes the run.
     pub fn observer(&self) -> LiveObserver {
-        LiveObserver {
-            view: Arc::clone(&self.view),
-        }
+        LiveObserver::new(Arc::clone(&self.view))
     }
 
     /// After the run: keeps serving while a client is connected, then stops.
@@ -333,41 +136,6 @@ impl Live {
     }
 }
 
-/// Publishes each scan of a run to the live view.
-pub struct LiveObserver {
-    view: Arc<Mutex<LiveView>>,
-}
-
-impl Observer for LiveObserver {
-    fn scan(&mut self, state: &RunState<'_>) {
-        let mut view = self.view.lock().unwrap_or_else(PoisonError::into_inner);
-        view.scan(&run_frame(state));
-    }
-}
-
-/// Several observers in one.
-pub struct Observers(pub Vec<Box<dyn Observer + Send>>);
-
-impl Observers {
-    /// `None` when there is nothing to observe.
-    pub fn boxed(self) -> Option<Box<dyn Observer + Send>> {
-        (!self.0.is_empty()).then(|| Box::new(self) as Box<dyn Observer + Send>)
-    }
-}
-
-impl Observer for Observers {
-    fn scan(&mut self, state: &RunState<'_>) {
-        for o in &mut self.0 {
-            o.scan(state);
-        }
-    }
-    fn finish(&mut self, report: &ScenarioReport) {
-        for o in &mut self.0 {
-            o.finish(report);
-        }
-    }
-}
-
 /// The options of `lms200 dump|record` that record.
 #[derive(clap::Args, Clone, Debug)]
 pub struct DeviceRecordArgs {
@@ -382,204 +150,19 @@ pub struct DeviceRecordArgs {
     pub height_m: f64,
 }
 
-type Telegrams = Receiver<(f64, Vec<u8>)>;
-
-/// A device recording about to start: the tap the driver is opened with
-/// collects the telegrams until the recorder exists.
-pub struct DeviceTap {
-    path: PathBuf,
-    mount: Mount,
-    telegrams: Telegrams,
-}
-
-impl DeviceTap {
-    /// The tap for the driver (none without --record), after checking the
-    /// target and the mount.
-    pub fn new(
-        args: &DeviceRecordArgs,
-    ) -> anyhow::Result<(Option<DeviceTap>, Option<TelegramTap>)> {
-        let Some(path) = &args.record else {
+impl DeviceRecordArgs {
+    /// The device recording about to start and the tap to open the driver
+    /// with (none without --record), after checking the target and the mount.
+    pub fn tap(&self) -> anyhow::Result<(Option<DeviceTap>, Option<TelegramTap>)> {
+        let Some(path) = &self.record else {
             return Ok((None, None));
         };
-        check_target(path, &[])?;
+        say_target(path, record::check_target(path, &[])?);
         let mount =
-            Mount::from_tilt_height_deg(args.tilt_deg, args.height_m).with_context(|| {
-                format!("--tilt-deg {} --height-m {}", args.tilt_deg, args.height_m)
+            Mount::from_tilt_height_deg(self.tilt_deg, self.height_m).with_context(|| {
+                format!("--tilt-deg {} --height-m {}", self.tilt_deg, self.height_m)
             })?;
-        let (tx, telegrams) = channel();
-        let tap: TelegramTap = Box::new(move |t, bytes| {
-            let _ = tx.send((t, bytes.to_vec()));
-        });
-        let pending = DeviceTap {
-            path: path.clone(),
-            mount,
-            telegrams,
-        };
+        let (pending, tap) = DeviceTap::new(path, mount).context("the map for the recording")?;
         Ok((Some(pending), Some(tap)))
-    }
-
-    /// Starts the recording once the driver has found and set up the device.
-    pub fn start(self, lms: &Lms200) -> anyhow::Result<DeviceRecording> {
-        let (variant, units) = (lms.variant(), lms.units());
-        let mut info = RunInfo::new("lms200", variant, units, self.mount);
-        let config = MapConfig::default();
-        info.map = Some(config.clone());
-        info.program = program();
-        info.extra.insert("port".into(), lms.path().to_string());
-        info.extra.insert("baud".into(), lms.baud().to_string());
-        if let Ok(t0) = lms.opened_at().duration_since(std::time::UNIX_EPOCH) {
-            info.extra.insert(
-                "opened_at_unix_s".into(),
-                format!("{:.6}", t0.as_secs_f64()),
-            );
-        }
-        let mapper = Mapper::new(config, self.mount).context("the map for the recording")?;
-        let recorder = Recorder::create(&self.path, &info, RecordOptions::default())?;
-        let mut recording = DeviceRecording {
-            recorder: Some(recorder),
-            mapper,
-            telegrams: self.telegrams,
-        };
-        recording.drain_telegrams()?;
-        Ok(recording)
-    }
-}
-
-/// A device's scans, their map and the raw telegrams, being recorded.
-pub struct DeviceRecording {
-    /// `None` once a write failed (its cause was returned then).
-    recorder: Option<Recorder>,
-    mapper: Mapper,
-    telegrams: Telegrams,
-}
-
-impl DeviceRecording {
-    /// Records a scan (and its map when due), then the telegrams received
-    /// up to it.
-    pub fn scan(&mut self, scan: &Scan) -> anyhow::Result<()> {
-        self.mapper.integrate(scan);
-        let frame = Frame {
-            grid: Some(self.mapper.grid()),
-            ..Frame::scan(scan)
-        };
-        let telegrams = &self.telegrams;
-        Self::record(&mut self.recorder, |r| r.scan(&frame))?;
-        Self::drain(&mut self.recorder, telegrams)
-    }
-
-    fn drain_telegrams(&mut self) -> anyhow::Result<()> {
-        Self::drain(&mut self.recorder, &self.telegrams)
-    }
-
-    fn drain(recorder: &mut Option<Recorder>, telegrams: &Telegrams) -> anyhow::Result<()> {
-        for (t, bytes) in telegrams.try_iter() {
-            Self::record(recorder, |r| r.raw_telegram(t, &bytes))?;
-        }
-        Ok(())
-    }
-
-    /// One call on the recorder; on failure the recorder is finished and
-    /// the error that stopped it returned.
-    fn record(
-        recorder: &mut Option<Recorder>,
-        call: impl FnOnce(&mut Recorder) -> Result<(), RecordError>,
-    ) -> anyhow::Result<()> {
-        let Some(r) = recorder else {
-            anyhow::bail!("the recording stopped after an earlier error");
-        };
-        if call(r).is_ok() {
-            return Ok(());
-        }
-        match recorder.take() {
-            Some(r) => Err(cause_of_stop(r).into()),
-            None => Ok(()),
-        }
-    }
-
-    /// Writes the last telegrams, the device's counts as the report, and
-    /// closes the file; says what it holds.
-    pub fn finish(mut self, lms: &Lms200) -> anyhow::Result<RecordTotals> {
-        self.drain_telegrams()?;
-        let stats = lms.stats();
-        let d = stats.decoder;
-        let report = serde_json::json!({
-            "source": "lms200",
-            "port": lms.path(),
-            "baud": lms.baud().to_string(),
-            "scans": stats.scans,
-            "bytes": d.bytes,
-            "telegrams": d.telegrams,
-            "garbage_bytes": d.garbage_bytes,
-            "bad_crcs": d.bad_crcs,
-            "truncated": d.truncated,
-            "rejected": stats.rejected,
-        });
-        let recorder = self
-            .recorder
-            .take()
-            .context("the recording stopped earlier")?;
-        let path = recorder.path().display().to_string();
-        let totals = recorder.finish(Some(&report))?;
-        eprintln!("recorded {}", describe_totals(&totals, &path));
-        Ok(totals)
-    }
-}
-
-/// What `run --record` and `run --live` add to `cowcatcher run`.
-pub struct RunExtras {
-    recordings: Option<Recordings>,
-    live: Option<Live>,
-}
-
-impl RunExtras {
-    /// Checks the recordings' targets and starts the live view (waiting for
-    /// a client), before anything runs.
-    pub fn start(
-        record: Option<&Path>,
-        live: &LiveArgs,
-        scenarios: &[Scenario],
-    ) -> anyhow::Result<RunExtras> {
-        let recordings = record
-            .map(|out| Recordings::plan(out, scenarios))
-            .transpose()?;
-        let live = live
-            .live
-            .then(|| Live::start(live, scenarios))
-            .transpose()?;
-        Ok(RunExtras { recordings, live })
-    }
-
-    /// The observers of scenario `i`'s run, if any.
-    pub fn observer(&self, i: usize, scenario: &Scenario) -> Option<Box<dyn Observer + Send>> {
-        let mut observers = Observers(Vec::new());
-        if let Some(o) = self
-            .recordings
-            .as_ref()
-            .and_then(|r| r.observer(i, scenario))
-        {
-            observers.0.push(Box::new(o));
-        }
-        if let Some(live) = &self.live {
-            observers.0.push(Box::new(live.observer()));
-        }
-        observers.boxed()
-    }
-
-    /// After the runs: says what each recording holds (failing if one
-    /// failed), and keeps the live view up while a client watches.
-    pub fn finish(self) -> anyhow::Result<()> {
-        let mut first_error = None;
-        if let Some(recordings) = &self.recordings {
-            for i in 0..recordings.paths.len() {
-                if let Err(e) = recordings.finished(i) {
-                    eprintln!("error: {e:#}");
-                    first_error.get_or_insert(e);
-                }
-            }
-        }
-        if let Some(live) = self.live {
-            live.close();
-        }
-        first_error.map_or(Ok(()), Err)
     }
 }

@@ -8,7 +8,11 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use scenario::{Observer, Outcome, Report, RunOptions, RunState, Scenario, ScenarioReport};
+use record::{RecordError, RecordTotals, RunRecorder};
+use scenario::{Observer, Report, RunOptions, RunState, Scenario, ScenarioReport};
+
+use super::recording::{Live, plan_recordings, program, say_recorded};
+use super::render::FigureWriter;
 
 /// Arguments of `cowcatcher run`.
 #[derive(clap::Args, Default)]
@@ -78,6 +82,23 @@ struct Progress {
     last: u64,
 }
 
+impl Progress {
+    fn new(multi: &MultiProgress, name: &str) -> Progress {
+        let bar = multi.add(ProgressBar::new(1000));
+        let style = ProgressStyle::with_template(
+            "{prefix:>24} [{bar:30}] {percent:>3}% {elapsed_precise} eta {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ");
+        bar.set_style(style);
+        bar.set_prefix(name.to_string());
+        Progress {
+            bar,
+            last: u64::MAX,
+        }
+    }
+}
+
 impl Observer for Progress {
     fn scan(&mut self, state: &RunState<'_>) {
         let permille = (state.progress * 1000.0) as u64;
@@ -88,69 +109,75 @@ impl Observer for Progress {
     }
 }
 
-fn progress_bar(multi: &MultiProgress, name: &str) -> ProgressBar {
-    let bar = multi.add(ProgressBar::new(1000));
-    let style = ProgressStyle::with_template(
-        "{prefix:>24} [{bar:30}] {percent:>3}% {elapsed_precise} eta {eta}",
-    )
-    .unwrap_or_else(|_| ProgressStyle::default_bar())
-    .progress_chars("=> ");
-    bar.set_style(style);
-    bar.set_prefix(name.to_string());
-    bar
+/// What a run does besides its progress bar: `--record` (one recording
+/// per scenario, at these paths), `--live`, `--figures`.
+#[derive(Clone, Copy)]
+struct Extras<'a> {
+    recordings: Option<&'a [PathBuf]>,
+    live: Option<&'a Live>,
+    figures: Option<&'a FigureWriter>,
+}
+
+/// One scenario's finished run: its report and, with `--record`, what its
+/// recording holds or why it failed.
+struct Finished {
+    report: ScenarioReport,
+    recording: Option<Result<RecordTotals, RecordError>>,
 }
 
 /// Runs scenarios in parallel (results in the given order), each with a
-/// progress bar and `extra(i)` as a further observer.
-pub fn run_all(
+/// progress bar and the extras.
+fn run_all(
     scenarios: &[Scenario],
     jobs: Option<usize>,
-    options: RunOptions,
-    make_observer: &(dyn Fn(usize) -> Option<Box<dyn Observer + Send>> + Sync),
-    finish: &(dyn Fn(usize, &Outcome) -> anyhow::Result<()> + Sync),
-) -> anyhow::Result<Vec<ScenarioReport>> {
+    extras: Extras<'_>,
+) -> anyhow::Result<Vec<Finished>> {
     let multi = MultiProgress::new();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
         .build()
         .context("cannot start the worker threads")?;
-    let results: Vec<anyhow::Result<ScenarioReport>> = pool.install(|| {
+    let results: Vec<anyhow::Result<Finished>> = pool.install(|| {
         scenarios
             .par_iter()
             .enumerate()
-            .map(|(i, scenario)| {
-                let mut progress = Progress {
-                    bar: progress_bar(&multi, &scenario.name),
-                    last: u64::MAX,
-                };
-                let mut both = Both(&mut progress, make_observer(i));
-                let outcome = scenario::run(scenario, options, &mut both)
-                    .with_context(|| format!("scenario {}", scenario.file.display()))?;
-                drop(both);
-                progress.bar.finish_and_clear();
-                finish(i, &outcome)?;
-                Ok(outcome.report)
-            })
+            .map(|(i, scenario)| run_one(scenario, &multi, extras, i))
             .collect()
     });
+    // The first failure in the scenarios' order, whichever failed first.
     results.into_iter().collect()
 }
 
-/// Two observers in one.
-struct Both<'a>(&'a mut Progress, Option<Box<dyn Observer + Send>>);
-
-impl Observer for Both<'_> {
-    fn scan(&mut self, state: &RunState<'_>) {
-        self.0.scan(state);
-        if let Some(o) = self.1.as_mut() {
-            o.scan(state);
-        }
+/// Runs scenario `i` with its progress bar, recorder and live view, and
+/// writes its figures.
+fn run_one(
+    scenario: &Scenario,
+    multi: &MultiProgress,
+    extras: Extras<'_>,
+    i: usize,
+) -> anyhow::Result<Finished> {
+    let mut progress = Progress::new(multi, &scenario.name);
+    let mut recorder = extras
+        .recordings
+        .map(|paths| RunRecorder::start(&paths[i], scenario, &program()));
+    let mut observers = (
+        &mut progress,
+        (
+            recorder.as_mut().and_then(|r| r.as_mut().ok()),
+            extras.live.map(Live::observer),
+        ),
+    );
+    let outcome = scenario::run(scenario, RunOptions::default(), &mut observers)
+        .with_context(|| format!("scenario {}", scenario.file.display()))?;
+    drop(observers);
+    progress.bar.finish_and_clear();
+    if let Some(figures) = extras.figures {
+        figures.write(scenario, &outcome)?;
     }
-    fn finish(&mut self, report: &ScenarioReport) {
-        if let Some(o) = self.1.as_mut() {
-            o.finish(report);
-        }
-    }
+    Ok(Finished {
+        report: outcome.report,
+        recording: recorder.map(|r| r.and_then(RunRecorder::finished)),
+    })
 }
 
 /// Writes the report as JSON to a file or, for `-`, standard output.
@@ -199,32 +226,49 @@ pub fn print_report(report: &Report, quiet: bool, to_stderr: bool) {
 /// Runs `cowcatcher run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let scenarios = load_scenarios(&args.scenarios)?;
-    let extras =
-        super::recording::RunExtras::start(args.record.as_deref(), &args.live, &scenarios)?;
-    let extra = |i: usize| extras.observer(i, &scenarios[i]);
-    let figures = args
-        .figures
+    let recordings = args
+        .record
         .as_deref()
-        .map(super::render::FigureWriter::new)
+        .map(|out| plan_recordings(out, &scenarios))
         .transpose()?;
-    let finish = |i: usize, outcome: &Outcome| match &figures {
-        Some(writer) => writer.write(&scenarios[i], outcome),
-        None => Ok(()),
+    let live = args
+        .live
+        .live
+        .then(|| Live::start(&args.live, &scenarios))
+        .transpose()?;
+    let figures = args.figures.as_deref().map(FigureWriter::new).transpose()?;
+    let extras = Extras {
+        recordings: recordings.as_deref(),
+        live: live.as_ref(),
+        figures: figures.as_ref(),
     };
-    let reports = run_all(
-        &scenarios,
-        args.jobs,
-        RunOptions::default(),
-        &extra,
-        &finish,
-    )?;
+    let (reports, recorded): (Vec<_>, Vec<_>) = run_all(&scenarios, args.jobs, extras)?
+        .into_iter()
+        .map(|f| (f.report, f.recording))
+        .unzip();
     let report = Report { scenarios: reports };
     let json_to_stdout = args.json.as_deref() == Some(Path::new("-"));
     print_report(&report, args.quiet, json_to_stdout);
     if let Some(path) = &args.json {
         write_json(&report, path)?;
     }
-    extras.finish()?;
+    let mut first_error = None;
+    for (path, result) in recordings
+        .iter()
+        .flatten()
+        .zip(recorded.into_iter().flatten())
+    {
+        if let Err(e) = say_recorded(path, result) {
+            eprintln!("error: {e:#}");
+            first_error.get_or_insert(e);
+        }
+    }
+    if let Some(live) = live {
+        live.close();
+    }
+    if let Some(e) = first_error {
+        return Err(e);
+    }
     Ok(if report.passed() {
         ExitCode::SUCCESS
     } else {

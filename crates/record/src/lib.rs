@@ -90,55 +90,42 @@
 //!
 //! # Recording a scenario run
 //!
-//! The runner's observer hook is where a recorder plugs in; the observer
-//! cannot fail, so it keeps the first error for after the run:
+//! The runner's observer hook is where a recorder plugs in: a
+//! [`RunRecorder`] records each scan with the map, the world and the
+//! truth, and the final report; the observer cannot fail, so it keeps the
+//! first error for after the run. [`RunInfo::of_scenario`] is what it
+//! writes first, the scenario's and world's texts included, and
+//! [`RunTargets`] where the recordings of several scenarios go (never over
+//! an input, never over a file that is not a recording: [`check_target`]).
+//! A [`LiveObserver`] publishes the run to a [`LiveView`] instead.
 //!
 //! ```no_run
-//! use record::{Frame, RecordError, RecordOptions, RecordTotals, Recorder, RunInfo, TextFile};
-//! use scenario::{Observer, RunOptions, RunState, Scenario, ScenarioReport};
-//!
-//! struct RunRecorder {
-//!     recorder: Option<Recorder>,
-//!     result: Option<Result<RecordTotals, RecordError>>,
-//! }
-//!
-//! impl Observer for RunRecorder {
-//!     fn scan(&mut self, state: &RunState<'_>) {
-//!         let frame = Frame {
-//!             scan: state.scan,
-//!             grid: Some(state.mapper.grid()),
-//!             world: Some(state.world),
-//!             true_pose: Some(state.true_pose),
-//!         };
-//!         if let Some(recorder) = &mut self.recorder
-//!             && recorder.scan(&frame).is_err()
-//!         {
-//!             // The call says only that the recorder stopped; finishing
-//!             // it gives the write error itself (a full disk, say).
-//!             self.result = self.recorder.take().map(|r| r.finish::<()>(None));
-//!         }
-//!     }
-//!
-//!     fn finish(&mut self, report: &ScenarioReport) {
-//!         if let Some(recorder) = self.recorder.take() {
-//!             self.result = Some(recorder.finish(Some(report)));
-//!         }
-//!     }
-//! }
+//! use record::RunRecorder;
+//! use scenario::{RunOptions, Scenario};
 //!
 //! let scenario = Scenario::load("scenarios/nist_hallway.toml".as_ref())?;
-//! let mut info = RunInfo::new("simulation", scenario.variant, scenario.units, scenario.mount);
-//! info.map = Some(scenario::map_config(&scenario));
-//! info.seed = Some(scenario.seed);
-//! info.scenario = Some(TextFile::read(&scenario.file)?);
-//! info.world = Some(TextFile::read(&scenario.world)?);
-//! let recorder = Recorder::create("run.mcap".as_ref(), &info, RecordOptions::default())?;
-//! let mut observer = RunRecorder { recorder: Some(recorder), result: None };
-//! scenario::run(&scenario, RunOptions::default(), &mut observer)?;
-//! let totals = observer.result.expect("the run finished")?;
+//! let mut recorder = RunRecorder::start("run.mcap".as_ref(), &scenario, "example 0.1")?;
+//! scenario::run(&scenario, RunOptions::default(), &mut recorder)?;
+//! let totals = recorder.finished()?;
 //! println!("{} scans, {} map frames", totals.scans, totals.map_frames);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! # Recording a device
+//!
+//! A [`DeviceTap`] is what the LMS 200 driver is opened with: it collects
+//! the raw telegrams until the device is set up; its [`DeviceRecording`]
+//! then records each scan, its map and the telegrams, and the driver's
+//! counts as the report.
+//!
+//! # Replaying
+//!
+//! A simulated run's recording is judged again by [`JudgedReplay`]: its
+//! scans over the world rebuilt from the recording ([`ReplaySource`], a
+//! [`scenario::JudgedSource`]) give the live run's verdicts, and
+//! [`JudgedReplay::diff_from_recorded`] says where they differ from the
+//! report the run recorded. A recording without truth (a device's) is
+//! mapped by [`MappedReplay`], with a census of the final map.
 //!
 //! # Writing off the run's thread
 //!
@@ -200,22 +187,32 @@
 
 pub mod channels;
 pub mod convert;
+mod device;
 mod file;
 pub mod grid;
 mod info;
+mod judged_replay;
 pub mod live;
+mod mapped_replay;
 mod recorder;
 mod records;
 mod replay;
+mod run;
 mod schedule;
+mod target;
 
 pub use channels::{ChannelSpec, Topic};
+pub use device::{DeviceRecording, DeviceTap};
 pub use file::{FileError, MAX_CHUNK_BYTES, Truncation, is_mcap_file};
 pub use grid::{CELL_STRIDE, CLASS_CODES, MapSnapshot, class_code};
 pub use info::{
     FORMAT, REPORT_ATTACHMENT, RUN_METADATA, RunInfo, SCENARIO_ATTACHMENT, TOTALS_METADATA,
     TextFile, WORLD_ATTACHMENT,
 };
+pub use judged_replay::{JudgeReplayError, JudgedReplay, ReplaySource};
 pub use live::{LIVE_HOST, LIVE_TOPICS, LiveError, LiveOptions, LiveView, Pace};
+pub use mapped_replay::{MapReplayError, MappedReplay};
 pub use recorder::{Frame, RecordError, RecordOptions, RecordTotals, Recorder};
 pub use replay::{RawReplay, RawTelegram, RecordingCounts, RecordingInfo, Replay, ReplayError};
+pub use run::{LiveObserver, RunRecorder};
+pub use target::{RunTargets, Target, TargetError, check_target};

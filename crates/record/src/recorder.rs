@@ -113,6 +113,12 @@ pub enum RecordError {
         /// The file.
         path: PathBuf,
     },
+    /// The run ended without finishing its recording.
+    #[error("the recording {path} was not finished")]
+    Unfinished {
+        /// The file.
+        path: PathBuf,
+    },
 }
 
 /// What one call of [`Recorder::scan`] hands over: the scan, and what the
@@ -157,6 +163,32 @@ pub struct RecordTotals {
     pub raw_telegrams: u64,
     /// Messages written, all channels.
     pub messages: u64,
+}
+
+impl RecordTotals {
+    /// One line on what the recording at `path` holds: scans, map frames
+    /// (and how many were dropped), raw telegrams.
+    pub fn describe(&self, path: &Path) -> String {
+        let dropped = if self.map_frames_dropped > 0 {
+            format!(
+                " ({} dropped: the writer fell behind)",
+                self.map_frames_dropped
+            )
+        } else {
+            String::new()
+        };
+        let raw = if self.raw_telegrams > 0 {
+            format!(", {} raw telegrams", self.raw_telegrams)
+        } else {
+            String::new()
+        };
+        format!(
+            "{} scans, {} map frames{dropped}{raw} to {}",
+            self.scans,
+            self.map_frames,
+            path.display()
+        )
+    }
 }
 
 enum Event {
@@ -319,6 +351,16 @@ impl Recorder {
                 path: self.path.clone(),
             }),
         }
+    }
+
+    /// Why the recorder stopped. After a write error its calls say only
+    /// that it stopped; finishing it (without a report) gives the error
+    /// itself (a full disk, say).
+    pub fn into_stop_cause(self) -> RecordError {
+        let path = self.path.clone();
+        self.finish::<()>(None)
+            .err()
+            .unwrap_or(RecordError::Stopped { path })
     }
 
     fn offer_map(&mut self, snapshot: MapSnapshot) -> Result<(), RecordError> {

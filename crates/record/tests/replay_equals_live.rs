@@ -1,71 +1,22 @@
 //! A scenario run recorded through the runner's observer hook, replayed
-//! through a fresh mapper: the map comes out cell for cell the same.
+//! through a fresh mapper: the map comes out cell for cell the same; judged
+//! again, the verdicts are the live run's.
 
 use std::path::Path;
 
 use map::Mapper;
-use record::{
-    Frame, RecordError, RecordOptions, RecordTotals, Recorder, Replay, RunInfo, TextFile,
-};
+use record::{JudgedReplay, MappedReplay, Replay, RunRecorder};
 use scan::{Scan, ScanSource};
-use scenario::{Observer, RunOptions, RunState, Scenario, ScenarioReport};
-
-/// What the program's `run --record` does: a recorder behind the runner's
-/// observer, keeping the first error for after the run.
-struct RunRecorder {
-    recorder: Option<Recorder>,
-    result: Option<Result<RecordTotals, RecordError>>,
-}
-
-impl Observer for RunRecorder {
-    fn scan(&mut self, state: &RunState<'_>) {
-        let frame = Frame {
-            scan: state.scan,
-            grid: Some(state.mapper.grid()),
-            world: Some(state.world),
-            true_pose: Some(state.true_pose),
-        };
-        if let Some(recorder) = &mut self.recorder
-            && let Err(e) = recorder.scan(&frame)
-        {
-            self.recorder = None;
-            self.result = Some(Err(e));
-        }
-    }
-
-    fn finish(&mut self, report: &ScenarioReport) {
-        if let Some(recorder) = self.recorder.take() {
-            self.result = Some(recorder.finish(Some(report)));
-        }
-    }
-}
-
-fn run_info(scenario: &Scenario) -> RunInfo {
-    let mut info = RunInfo::new(
-        "simulation",
-        scenario.variant,
-        scenario.units,
-        scenario.mount,
-    );
-    info.map = Some(scenario::map_config(scenario));
-    info.seed = Some(scenario.seed);
-    info.scenario = Some(TextFile::read(&scenario.file).unwrap());
-    info.world = Some(TextFile::read(&scenario.world).unwrap());
-    info
-}
+use scenario::{RunOptions, Scenario};
 
 #[test]
 fn a_replayed_scenario_maps_exactly_as_the_live_run_did() {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/nist_hallway.toml");
     let scenario = Scenario::load(&file).unwrap();
     let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("record-live.mcap");
-    let recorder = Recorder::create(&path, &run_info(&scenario), RecordOptions::default()).unwrap();
-    let mut observer = RunRecorder {
-        recorder: Some(recorder),
-        result: None,
-    };
-    let live = scenario::run(&scenario, RunOptions { until_s: Some(6.0) }, &mut observer).unwrap();
-    let totals = observer.result.unwrap().unwrap();
+    let mut recorder = RunRecorder::start(&path, &scenario, "replay_equals_live").unwrap();
+    let live = scenario::run(&scenario, RunOptions { until_s: Some(6.0) }, &mut recorder).unwrap();
+    let totals = recorder.finished().unwrap();
     assert_eq!(totals.scans, live.report.scans);
 
     let mut replay = Replay::open(&path).unwrap();
@@ -73,6 +24,8 @@ fn a_replayed_scenario_maps_exactly_as_the_live_run_did() {
     assert!(replay.has_truth());
     let info = replay.info().clone();
     assert_eq!(info.mount, Some(scenario.mount));
+    assert_eq!(info.program.as_deref(), Some("replay_equals_live"));
+    assert_eq!(info.seed, Some(scenario.seed));
     assert!(info.world.unwrap().text.contains("nist_hallway"));
     let report: serde_json::Value =
         serde_json::from_str(info.report_json.as_deref().unwrap()).unwrap();
@@ -109,4 +62,24 @@ fn a_replayed_scenario_maps_exactly_as_the_live_run_did() {
         b.cells().any(|(_, c)| c.is_lethal()),
         "the run saw obstacles"
     );
+
+    let mapped = MappedReplay::run(Replay::open(&path).unwrap(), scenario.mount).unwrap();
+    assert_eq!(mapped.scans, live.report.scans);
+    assert!(mapped.last_scan.as_ref() == Some(&live.last_scan));
+    assert_eq!(mapped.census, b.census());
+    assert!(mapped.census.lethal > 0);
+
+    let replay = Replay::open(&path).unwrap();
+    assert!(JudgedReplay::can_judge(&replay));
+    let judged = JudgedReplay::run(replay).unwrap();
+    assert_eq!(judged.scans, live.report.scans);
+    assert!(
+        judged.pose_disagreement_m < 1e-9,
+        "{}",
+        judged.pose_disagreement_m
+    );
+    assert_eq!(judged.outcome.report, live.report, "the live run's report");
+    assert_eq!(judged.recorded_report.as_ref(), Some(&live.report));
+    let diff = judged.diff_from_recorded().unwrap();
+    assert!(diff.is_empty(), "{diff}");
 }

@@ -1,0 +1,217 @@
+//! A simulated run's recording judged again: its scans (with their
+//! per-beam truth) over the world rebuilt from the recording's world file,
+//! moved to each scan's time as the simulator moved it, with the vehicle's
+//! true motion rebuilt from the recording's scenario file. The verdicts
+//! are those of the live run; [`JudgedReplay::diff_from_recorded`] says
+//! where they are not.
+
+use std::cell::Cell;
+use std::path::Path;
+use std::rc::Rc;
+
+use scan::{Pose2, Scan, ScanSource};
+use scenario::{
+    JudgedSource, NoObserver, Outcome, ReportDiff, RunError, RunOptions, Scenario, ScenarioError,
+    ScenarioReport,
+};
+use sim::Drive;
+use world::{World, WorldError};
+
+use crate::replay::Replay;
+
+/// Why a recording could not be judged again.
+#[derive(Debug, thiserror::Error)]
+pub enum JudgeReplayError {
+    /// The recording lacks its truth, its scenario or its world.
+    #[error("{path} holds no ground truth, scenario and world to judge against")]
+    NotJudgeable {
+        /// The recording.
+        path: String,
+    },
+    /// The recording's scenario file does not parse (with this program).
+    #[error("the recording's scenario ({path}) does not parse")]
+    Scenario {
+        /// The scenario's path, as recorded.
+        path: String,
+        /// Why.
+        #[source]
+        source: ScenarioError,
+    },
+    /// The recording's world file does not parse.
+    #[error("the recording's world ({path}) does not parse")]
+    World {
+        /// The world's path, as recorded.
+        path: String,
+        /// Why.
+        #[source]
+        source: WorldError,
+    },
+    /// The scenario's path cannot be driven.
+    #[error(transparent)]
+    Path(RunError),
+    /// The replay stopped: the recording could not be read on, say.
+    #[error("replaying scenario {file}")]
+    Run {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        #[source]
+        source: RunError,
+    },
+}
+
+/// A recording of a simulated run as a judged source: its scans (with
+/// their truth) over the world rebuilt from the recording, moved to each
+/// scan's time as the simulator moved it, and the vehicle's true motion
+/// rebuilt from the scenario's path.
+pub struct ReplaySource {
+    replay: Replay,
+    world: World,
+    drive: Drive,
+    /// The largest distance between a recorded true pose and the rebuilt
+    /// drive's, metres: 0 unless the recording and this program disagree.
+    pose_disagreement_m: Rc<Cell<f64>>,
+}
+
+impl JudgedSource for ReplaySource {
+    fn next_scan(&mut self, scan: &mut Scan) -> Result<bool, RunError> {
+        let more = self
+            .replay
+            .next_scan(scan)
+            .map_err(|e| RunError::Source(Box::new(e)))?;
+        if more {
+            // The simulator moves people at the start of each mirror turn;
+            // the world it judged against stood at the last turn's start.
+            self.world
+                .set_time(scan.t_s + scan.variant.last_turn_start_offset_s());
+            if let Some(recorded) = self.replay.true_pose() {
+                let rebuilt = self.drive.pose_at(scan.motion.end.t_s);
+                let d = pose_distance(&recorded, &rebuilt);
+                if d > self.pose_disagreement_m.get() {
+                    self.pose_disagreement_m.set(d);
+                }
+            }
+        }
+        Ok(more)
+    }
+
+    fn world(&self) -> &World {
+        &self.world
+    }
+
+    fn true_pose_at(&self, t_s: f64) -> Pose2 {
+        self.drive.pose_at(t_s)
+    }
+
+    fn end_s(&self) -> f64 {
+        // The recording ends where it ends (cut short, or where the run stopped).
+        f64::INFINITY
+    }
+
+    fn into_world(self) -> World {
+        self.world
+    }
+}
+
+/// Distance between two poses: position, plus heading at a 1 m lever.
+fn pose_distance(a: &Pose2, b: &Pose2) -> f64 {
+    let heading = scan::wrap_angle(a.yaw - b.yaw).abs();
+    a.distance_to(b) + heading
+}
+
+/// A simulated run's recording, mapped and judged again.
+pub struct JudgedReplay {
+    /// The scenario as replayed: the recording's file, with the mount,
+    /// variant and units the scans were taken with.
+    pub scenario: Scenario,
+    /// The replayed run's end: its report, map, last scan and world.
+    pub outcome: Outcome,
+    /// How long the scenario's path takes to drive, seconds.
+    pub path_duration_s: f64,
+    /// Scans the recording holds.
+    pub scans: u64,
+    /// The largest distance between a recorded true pose and the one
+    /// rebuilt from the scenario's path, metres (position, plus heading at
+    /// a 1 m lever): 0 unless the path is no longer driven as it was.
+    pub pose_disagreement_m: f64,
+    /// The report the run recorded at its end; `None` when it recorded
+    /// none (cut short before the end) or one this program cannot read.
+    pub recorded_report: Option<ScenarioReport>,
+}
+
+impl JudgedReplay {
+    /// True when `replay` can be judged: it holds ground truth, and the
+    /// scenario and world it came from.
+    pub fn can_judge(replay: &Replay) -> bool {
+        let info = replay.info();
+        replay.has_truth() && info.scenario.is_some() && info.world.is_some()
+    }
+
+    /// Maps and judges the recording's scans as its scenario says.
+    pub fn run(replay: Replay) -> Result<JudgedReplay, JudgeReplayError> {
+        let info = replay.info().clone();
+        let (Some(scenario_file), Some(world_file), true) =
+            (&info.scenario, &info.world, replay.has_truth())
+        else {
+            return Err(JudgeReplayError::NotJudgeable {
+                path: replay.path().display().to_string(),
+            });
+        };
+        let scans = replay.counts().scans;
+        let doc = tomlread::Document::new(&scenario_file.path, scenario_file.text.as_str());
+        let mut scenario = Scenario::parse(&doc).map_err(|source| JudgeReplayError::Scenario {
+            path: scenario_file.path.clone(),
+            source,
+        })?;
+        // The scans were taken as the recording says, whatever the file says now.
+        scenario.mount = info.mount.unwrap_or(scenario.mount);
+        scenario.variant = info.variant.unwrap_or(scenario.variant);
+        scenario.units = info.units.unwrap_or(scenario.units);
+        let world =
+            World::parse(&world_file.text, Path::new(&world_file.path)).map_err(|source| {
+                JudgeReplayError::World {
+                    path: world_file.path.clone(),
+                    source,
+                }
+            })?;
+        let drive = scenario::drive(&scenario).map_err(JudgeReplayError::Path)?;
+        let path_duration_s = drive.duration_s();
+        let pose_disagreement_m = Rc::new(Cell::new(0.0));
+        let source = ReplaySource {
+            replay,
+            world,
+            drive,
+            pose_disagreement_m: Rc::clone(&pose_disagreement_m),
+        };
+        let outcome = scenario::run_with(&scenario, source, RunOptions::default(), &mut NoObserver)
+            .map_err(|source| JudgeReplayError::Run {
+                file: scenario.file.display().to_string(),
+                source,
+            })?;
+        let recorded_report = info
+            .report_json
+            .as_deref()
+            .and_then(|text| serde_json::from_str(text).ok());
+        Ok(JudgedReplay {
+            scenario,
+            outcome,
+            path_duration_s,
+            scans,
+            pose_disagreement_m: pose_disagreement_m.get(),
+            recorded_report,
+        })
+    }
+
+    /// Where the replay ended: the end of its last scan, seconds into the run.
+    pub fn replayed_to_s(&self) -> f64 {
+        self.outcome.last_scan.motion.end.t_s
+    }
+
+    /// How the replayed verdicts differ from those the run recorded;
+    /// `None` when it recorded none.
+    pub fn diff_from_recorded(&self) -> Option<ReportDiff<'_>> {
+        self.recorded_report
+            .as_ref()
+            .map(|recorded| recorded.diff(&self.outcome.report))
+    }
+}

@@ -1,0 +1,90 @@
+//! A recording without truth (a device's, or a foreign file) mapped again:
+//! its scans through a fresh mapper, and what the final map holds.
+
+use std::path::PathBuf;
+
+use map::{Census, MapConfigError, Mapper};
+use scan::{Mount, Scan, ScanSource};
+
+use crate::replay::{Replay, ReplayError};
+
+/// Why a recording could not be mapped.
+#[derive(Debug, thiserror::Error)]
+pub enum MapReplayError {
+    /// The recording's map configuration (or the mount) is unusable.
+    #[error("the recording's map configuration")]
+    Map(#[source] MapConfigError),
+    /// A scan could not be read.
+    #[error("reading scan {scan} of {path}")]
+    Read {
+        /// Its number, from 1.
+        scan: u64,
+        /// The recording.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: ReplayError,
+    },
+}
+
+/// What mapping a recording gave.
+pub struct MappedReplay {
+    /// The map after the last scan.
+    pub mapper: Mapper,
+    /// The last scan mapped (none in a recording without scans).
+    pub last_scan: Option<Scan>,
+    /// What the final map holds.
+    pub census: Census,
+    /// Scans mapped.
+    pub scans: u64,
+    first_s: f64,
+    last_s: f64,
+}
+
+impl MappedReplay {
+    /// Maps every scan of `replay` for a scanner on `mount`, with the map
+    /// configuration the recording names (or the default).
+    pub fn run(mut replay: Replay, mount: Mount) -> Result<MappedReplay, MapReplayError> {
+        let config = replay.info().map.clone().unwrap_or_default();
+        let mut mapper = Mapper::new(config, mount).map_err(MapReplayError::Map)?;
+        let (variant, units) = replay.format();
+        let mut scan = Scan::with_variant(variant, units);
+        let (mut scans, mut first_s, mut last_s) = (0u64, f64::NAN, f64::NAN);
+        loop {
+            let more = replay
+                .next_scan(&mut scan)
+                .map_err(|source| MapReplayError::Read {
+                    scan: scans + 1,
+                    path: replay.path().to_path_buf(),
+                    source,
+                })?;
+            if !more {
+                break;
+            }
+            mapper.integrate(&scan);
+            if scans == 0 {
+                first_s = scan.t_s;
+            }
+            last_s = scan.motion.end.t_s.max(scan.t_s);
+            scans += 1;
+        }
+        Ok(MappedReplay {
+            census: mapper.grid().census(),
+            mapper,
+            last_scan: (scans > 0).then_some(scan),
+            scans,
+            first_s,
+            last_s,
+        })
+    }
+
+    /// From the first scan's start to the last scan's end, seconds (0
+    /// without scans).
+    pub fn duration_s(&self) -> f64 {
+        if self.scans == 0 {
+            0.0
+        } else {
+            self.last_s - self.first_s
+        }
+    }
+}
