@@ -5,8 +5,8 @@
 
 use scan::{MIRROR_TURN_S, Scan, Units, Variant};
 
-use scan::ConfigurableSource;
 use crate::device::Device;
+use scan::ConfigurableSource;
 
 /// Where the mirror is, and the scan it is measuring.
 #[derive(Clone, Debug)]

@@ -50,11 +50,11 @@ use std::time::Duration;
 
 use scan::Scan;
 
-use scan::ConfigurableSource;
 use crate::device::{Device, DeviceSettings, DeviceTiming};
 use crate::host::{Answer, Command, Host, HostError, HostEvent, HostOptions, Transmit};
 use crate::mirror::Mirror;
 use crate::request::Baud;
+use scan::ConfigurableSource;
 
 /// The longest simulated time a helper waits for the host, seconds.
 const PATIENCE_S: u64 = 3600;

@@ -158,14 +158,11 @@ impl JudgedReplay {
             });
         };
         let scans = replay.counts().scans;
-        let mut scenario = Scenario::parse(
-            &scenario_file.text,
-            Path::new(&scenario_file.path),
-        )
-        .map_err(|source| JudgeReplayError::Scenario {
-            path: scenario_file.path.clone(),
-            source,
-        })?;
+        let mut scenario = Scenario::parse(&scenario_file.text, Path::new(&scenario_file.path))
+            .map_err(|source| JudgeReplayError::Scenario {
+                path: scenario_file.path.clone(),
+                source,
+            })?;
         // The scans were taken as the recording says, whatever the file says now.
         scenario.mount = info.mount.unwrap_or(scenario.mount);
         scenario.variant = info.variant.unwrap_or(scenario.variant);

@@ -48,7 +48,10 @@ impl MappedReplay {
         let config = replay.info().map.clone().unwrap_or_default();
         let mut mapper = Mapper::new(config, mount).map_err(MapReplayError::Map)?;
         let (variant, units) = replay.format();
+        // Read into one buffer and keep the last scan mapped in the other: a
+        // read that finds no more scans leaves its buffer undefined.
         let mut scan = Scan::with_variant(variant, units);
+        let mut last = Scan::with_variant(variant, units);
         let (mut scans, mut first_s, mut last_s) = (0u64, f64::NAN, f64::NAN);
         loop {
             let more = replay
@@ -67,11 +70,12 @@ impl MappedReplay {
             }
             last_s = scan.motion.end.t_s.max(scan.t_s);
             scans += 1;
+            std::mem::swap(&mut scan, &mut last);
         }
         Ok(MappedReplay {
             census: mapper.grid().census(),
             mapper,
-            last_scan: (scans > 0).then_some(scan),
+            last_scan: (scans > 0).then_some(last),
             scans,
             first_s,
             last_s,

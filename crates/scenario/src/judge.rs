@@ -84,6 +84,12 @@ impl Status {
     }
 }
 
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The judge's parameters.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct JudgeConfig {

@@ -12,9 +12,9 @@ use std::rc::Rc;
 use std::time::Duration;
 
 use lms200::{
-    Answer, Baud, BaudChoice, Command, DeviceSettings, DeviceTiming,
-    ErrorEntry, HostError, HostOptions, HostTiming, MeasuringMode, OperatingMode, Reply, Response,
-    SimLine, StreamKind, Telegram,
+    Answer, Baud, BaudChoice, Command, DeviceSettings, DeviceTiming, ErrorEntry, HostError,
+    HostOptions, HostTiming, MeasuringMode, OperatingMode, Reply, Response, SimLine, StreamKind,
+    Telegram,
 };
 use scan::{Beam, ConfigurableSource, MIRROR_TURN_S, Reading, Scan, ScanSource, Units, Variant};
 
