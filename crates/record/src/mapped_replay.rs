@@ -21,9 +21,9 @@ pub enum MapReplayError {
         scan: u64,
         /// The recording.
         path: PathBuf,
-        /// Why.
+        /// Why (boxed: a replay error is large, and rare).
         #[source]
-        source: ReplayError,
+        source: Box<ReplayError>,
     },
 }
 
@@ -59,7 +59,7 @@ impl MappedReplay {
                 .map_err(|source| MapReplayError::Read {
                     scan: scans + 1,
                     path: replay.path().to_path_buf(),
-                    source,
+                    source: Box::new(source),
                 })?;
             if !more {
                 break;
