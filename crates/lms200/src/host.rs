@@ -57,8 +57,11 @@
 //! t_start = t_received − bytes × 10 / baud − scan duration − latency
 //! ```
 //!
-//! where `t_received` is the time of the [`Host::handle_input`] that
-//! completed the telegram, `bytes × 10 / baud` the telegram's time on the
+//! where `t_received` is when the telegram's last byte arrived: the time of
+//! the [`Host::handle_input`] that brought it, less the time on the line of
+//! the bytes that came after it in the same read (counted in pieces of 64
+//! bytes), so that telegrams read together get times of their own;
+//! `bytes × 10 / baud` is the telegram's time on the
 //! line, the scan duration `turns × 13.32 ms`, and `latency` a configurable
 //! constant for the adapter and the operating system
 //! ([`HostTiming::latency_s`], 0 by default). A partial scan (mode 0x2A) is
@@ -67,7 +70,8 @@
 //! plus [`scan::Variant::beam_time_offset_s`].
 //!
 //! A late read (a loaded host) makes `t_received`, and so every time, late
-//! by as much; the estimate never runs early.
+//! by as much (the host cannot see the pauses between telegrams that a late
+//! read held back); the estimate never runs early.
 //!
 //! # Scan numbers
 //!
@@ -282,6 +286,11 @@ pub const MAX_QUEUED_SCANS: usize = 64;
 /// How many located stream errors the host keeps.
 const RECENT_ERRORS: usize = 32;
 
+/// Received bytes are fed to the decoder this many at a time, each piece
+/// stamped with its own arrival: at 500 kBd, 64 bytes take 1.3 ms, a tenth
+/// of a scan period, and the shortest scan telegram is longer.
+const ARRIVAL_PIECE: usize = 64;
+
 /// What the host asks of the line, in order.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Transmit {
@@ -362,6 +371,8 @@ pub struct Host {
     recent_errors: VecDeque<StreamError>,
     heard: Heard,
     now: Duration,
+    /// When the last byte fed to the decoder arrived (at most `now`).
+    arrived: Duration,
     /// Telegrams of the last input not yet dispatched.
     inbox: VecDeque<Telegram>,
     /// When bytes last came, while the decoder holds some undecided.
@@ -476,6 +487,7 @@ impl Host {
             recent_errors: VecDeque::new(),
             heard: Heard::default(),
             now,
+            arrived: now,
             inbox: VecDeque::new(),
             last_input: None,
             step: None,
@@ -643,9 +655,20 @@ impl Host {
         if bytes.is_empty() {
             return;
         }
-        self.decoder.push(bytes);
-        self.last_input = Some(self.now);
-        self.drain_decoder();
+        // Bytes come off the line one after another: of a read that brings
+        // several telegrams at once, the earlier ones were complete earlier.
+        // Each piece is stamped with the time its last byte arrived (`now`
+        // less the transmission time of the bytes behind it), so that scans
+        // read together still get their own times.
+        let byte_s = self.baud.byte_time_s();
+        let mut behind = bytes.len();
+        for piece in bytes.chunks(ARRIVAL_PIECE) {
+            behind -= piece.len();
+            self.arrived = self.now.saturating_sub(secs(behind as f64 * byte_s));
+            self.decoder.push(piece);
+            self.last_input = Some(self.now);
+            self.drain_decoder();
+        }
     }
 
     /// Time has moved on to `now`: acts on every deadline passed.
@@ -1212,7 +1235,7 @@ impl Host {
             }) if values.units == self.units => values,
             _ => return self.reject(),
         };
-        let t = self.now.as_secs_f64();
+        let t = self.arrived.as_secs_f64();
         let on_line = telegram.wire_len() as f64 * self.baud.byte_time_s();
         let latency = self.options.timing.latency_s;
         let variant = self.variant;

@@ -284,6 +284,51 @@ fn at_500_kbd_every_scan_arrives_numbered_and_timed() {
     assert_eq!(line.device().counters().scans_dropped, 0);
 }
 
+#[test]
+fn scans_read_together_by_a_late_host_keep_their_own_start_times() {
+    let mut line = connected(
+        HostOptions {
+            session_baud: Some(Baud::B500000),
+            real_time_indices: Some(true),
+            ..HostOptions::default()
+        },
+        device(Baud::B9600, OperatingMode::OnRequest),
+    );
+    let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
+    line.next_scan(&mut scan).unwrap();
+    // A loaded host: the bytes of three scan telegrams (732 bytes each at
+    // 180/0.5 in mm) pile up unread, then come in one read.
+    let mut held = Vec::new();
+    line.tamper_to_host(Box::new(move |_, bytes| {
+        held.extend_from_slice(bytes);
+        if held.len() >= 3 * 732 {
+            std::mem::take(&mut held)
+        } else {
+            Vec::new()
+        }
+    }));
+    // One telegram's time on the line at 500 kBd.
+    let on_line = 732.0 * Baud::B500000.byte_time_s();
+    let mut previous = scan.clone();
+    for _ in 0..6 {
+        line.next_scan(&mut scan).unwrap();
+        // Stamped by the arrival of its own last byte (to within the 64
+        // bytes the host feeds its decoder at a time), not by the read that
+        // brought it: of scans read together, each starts at least one
+        // telegram's transmission after the one before, and none in the
+        // future. (The host cannot see the pauses between telegrams held
+        // back by a late read: the times of those are late by the pauses.)
+        assert!(
+            scan.t_s - previous.t_s >= on_line - 64.0 * Baud::B500000.byte_time_s(),
+            "{} then {}",
+            previous.t_s,
+            scan.t_s
+        );
+        assert!(scan.t_s < secs(line.now()));
+        previous = scan.clone();
+    }
+}
+
 /// How long finding a device at 9600 and switching it to 38400 takes
 /// with `settle_s` of quiet after the switch.
 fn switch_time(settle_s: f64) -> f64 {
