@@ -1,0 +1,140 @@
+//! The stream: measured-value telegrams turned into numbered, timed scans.
+
+use scan::Scan;
+
+use crate::frame::Telegram;
+use crate::reply::{Reply, Response};
+use crate::request::OperatingMode;
+use crate::values::{ScanHeader, fill_scan};
+
+use super::{Host, MAX_QUEUED_SCANS, StreamKind, secs};
+
+impl Host {
+    pub(super) fn drop_scans(&mut self) {
+        self.spare.extend(self.scans.drain(..));
+    }
+
+    /// Turns a B0 telegram received now into a scan, if it gives one (not a
+    /// partial turn, and values that fit).
+    pub(super) fn take_values(&mut self, telegram: &Telegram) {
+        if let Some(scan) = self.scan_of(telegram) {
+            if self.scans.len() == MAX_QUEUED_SCANS {
+                self.spare.extend(self.scans.pop_front());
+                self.stats.scans_unread += 1;
+            }
+            self.scans.push_back(scan);
+            self.scan_deadline = Some(self.now + secs(self.options.timing.scan_timeout_s));
+        }
+    }
+
+    /// The scan a B0 telegram completes; `None` for a partial turn, and
+    /// (counted as rejected) for values that do not fit.
+    pub(super) fn scan_of(&mut self, telegram: &Telegram) -> Option<Scan> {
+        let values = match Response::parse(&telegram.payload) {
+            Ok(Response {
+                reply: Reply::MeasuredValues(values),
+                ..
+            }) if values.units == self.units => values,
+            _ => return self.reject(),
+        };
+        let t = self.arrived.as_secs_f64();
+        let on_line = telegram.wire_len() as f64 * self.baud.byte_time_s();
+        let latency = self.options.timing.latency_s;
+        let variant = self.variant;
+        let (words, t_start, scan_index) = match (self.streaming, values.partial) {
+            (Some(StreamKind::Partial), Some(_)) => {
+                let Ok(turn) = values.turn(variant) else {
+                    return self.reject();
+                };
+                let turn_end = (turn + 1) as f64 * scan::MIRROR_TURN_S;
+                let tag = (t - on_line - turn_end - latency, values.scan_index);
+                match self.reassembler.push(&values, tag) {
+                    Ok(Some((words, (t0, index)))) => (words, t0, index),
+                    Ok(None) => return None,
+                    Err(_) => return self.reject(),
+                }
+            }
+            (_, None) => {
+                let t0 = t - on_line - variant.scan_duration_s() - latency;
+                (values.words, t0, values.scan_index)
+            }
+            _ => return self.reject(),
+        };
+        let index = self
+            .numbering
+            .next(t_start, scan_index, variant.scan_duration_s());
+        let header = ScanHeader {
+            index,
+            variant,
+            units: self.units,
+            t_s: t_start,
+        };
+        let mut scan = self
+            .spare
+            .pop()
+            .unwrap_or_else(|| Scan::with_variant(variant, self.units));
+        if fill_scan(&mut scan, header, self.measuring_mode, &words).is_err() {
+            self.spare.push(scan);
+            return self.reject();
+        }
+        Some(scan)
+    }
+
+    pub(super) fn reject(&mut self) -> Option<Scan> {
+        self.stats.rejected += 1;
+        None
+    }
+}
+
+pub(super) fn stream_mode(kind: StreamKind) -> OperatingMode {
+    match kind {
+        StreamKind::Full => OperatingMode::StreamAll,
+        StreamKind::Partial => OperatingMode::StreamPartial,
+    }
+}
+
+/// Scan numbers from the device's real-time index or from time.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Numbering {
+    last: Option<(u64, f64, Option<u8>)>,
+}
+
+impl Numbering {
+    pub(super) fn next(&mut self, t_s: f64, device_index: Option<u8>, period_s: f64) -> u64 {
+        let index = match (self.last, device_index) {
+            (None, index) => index.map_or(0, u64::from),
+            (Some((last, _, Some(prev))), Some(now)) => {
+                let step = now.wrapping_sub(prev);
+                last + if step == 0 { 256 } else { u64::from(step) }
+            }
+            (Some((last, t_last, _)), _) => {
+                let periods = ((t_s - t_last) / period_s).round();
+                last + if periods >= 1.0 { periods as u64 } else { 1 }
+            }
+        };
+        self.last = Some((index, t_s, device_index));
+        index
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbering_follows_the_device_counter_across_wraps() {
+        let mut n = Numbering::default();
+        assert_eq!(n.next(0.0, Some(250), 0.0266), 250);
+        assert_eq!(n.next(0.2, Some(2), 0.0266), 258);
+        assert_eq!(n.next(0.4, Some(10), 0.0266), 266);
+    }
+
+    #[test]
+    fn numbering_from_time_counts_dropped_scans() {
+        let mut n = Numbering::default();
+        let d = 0.02664;
+        assert_eq!(n.next(1.0, None, d), 0);
+        assert_eq!(n.next(1.0 + 8.0 * d + 0.004, None, d), 8);
+        assert_eq!(n.next(1.0 + 8.0 * d + 0.004 + 0.001, None, d), 9);
+    }
+}
