@@ -16,6 +16,10 @@
 //! | 0x20 00 + a wrong password | A0 01, mode unchanged |
 //! | 0x20 24 / 25 | A0 00; streaming full scans / on request |
 //! | 0x20 2A | A0 00 and streaming of partial scans; A0 01 at 1° (nothing is interlaced) |
+//! | 0x20 26 NN | A0 00 and a B6 of the means of every NN full scans; A0 01 for NN outside 2..250 |
+//! | 0x20 27 SS SS EE EE | A0 00 and a B7 of values SS..EE of every full scan; A0 01 unless 1 ≤ SS ≤ EE ≤ the variant's values |
+//! | 0x20 28 NN SS SS EE EE | A0 00 and a BF of the means of every NN full scans of values SS..EE; A0 01 as for 26 and 27 |
+//! | 0x20 26 / 27 / 28 with too few or too many parameter bytes | 0x92 |
 //! | 0x20 40 / 41 / 42 / 48 | A0 00 at the old rate, then the new rate from the A0's last byte on |
 //! | 0x30 01 / 08 while streaming | 0x92 |
 //! | 0x30 08 at 1° | 0x92 |
@@ -32,12 +36,38 @@
 //! A good or bad telegram for the device interrupts whatever it is sending:
 //! the rest of that telegram is never sent.
 //!
+//! # The mean-value and subrange streams
+//!
+//! Modes 0x26, 0x27 and 0x28 (LMS200.md; the bytes as sicktoolbox's
+//! `SickLMS2xx::_switchSickOperatingMode` sends them and its
+//! `_parseSickScanProfileB6`, `_parseSickScanProfileB7` and
+//! `_parseSickScanProfileBF` read the replies) send one telegram at the end
+//! of a full scan: a subrange every scan, a mean every NN scans, counted
+//! from the first full scan after the mode change (consecutive blocks, not
+//! a sliding window). How a mean treats values that were no distance is
+//! the model's choice, written down in the averaging module: a value that
+//! was a distance in all NN scans is their mean code, rounded half up;
+//! otherwise it is the special code it last had. The count word is B0's
+//! (number of values, units bits 14–15; no partial-scan bits, since these
+//! streams send full scans); with real-time indices the scan index is the
+//! last scan's. A parameter out of range is refused with A0 01 and the mode
+//! left as it was, as a refused password is: the listing does not say what
+//! a real device answers, and sicktoolbox checks the same bounds before it
+//! sends (`_setSickOpModeMonitorStreamMeanValues`,
+//! `_setSickOpModeMonitorStreamValuesSubrange`,
+//! `_setSickOpModeMonitorStreamMeanValuesSubrange`) and throws on anything
+//! but A0 00. A variant change that leaves a subrange beyond the new scan
+//! ends the stream (mode 0x25); any variant, units or measuring-mode change
+//! starts the mean afresh.
+//!
 //! # Timing
 //!
 //! Bytes leave at the line rate, 10 bits each. A scan telegram starts when
 //! its scan ends (the last turn's end), and only if the line is free: a
 //! scan that ends while the previous telegram is still going out is
-//! dropped, as a real device drops them at 38400 Bd. When the caller polls
+//! dropped, as a real device drops them at 38400 Bd (a mean or subrange
+//! telegram too: a dropped mean is lost, and the next one averages the next
+//! NN scans). When the caller polls
 //! late the line is taken to have stalled (a real device may pause up to
 //! 14 ms between bytes) rather than catching up in a burst: bytes never
 //! reach the host faster than the line allows, give or take
@@ -49,6 +79,7 @@ use std::collections::VecDeque;
 
 use scan::{Reading, Scan, Units, Variant};
 
+use crate::averaging::Averager;
 use crate::frame::{ACK, DEFAULT_ADDRESS, MAX_LENGTH, NAK, OVERHEAD, STX, check_crc};
 use crate::reply::{
     Config, ErrorEntry, Reply, Response, StatusFields, StatusReport, units_code, variant_of,
@@ -215,6 +246,7 @@ pub struct Device {
     latest_full: Option<MeasuredValues>,
     latest_partial: Option<MeasuredValues>,
     waiting: Option<ValuesRequest>,
+    averager: Averager,
     telegram_index: u8,
     counters: DeviceCounters,
 }
@@ -240,6 +272,7 @@ impl Device {
             latest_full: None,
             latest_partial: None,
             waiting: None,
+            averager: Averager::default(),
             telegram_index: 0,
             counters: DeviceCounters::default(),
         };
@@ -378,18 +411,41 @@ impl Device {
         }
         self.answer_waiting(last);
         let stream = match self.mode {
-            OperatingMode::StreamAll if last => self.latest_full.clone(),
-            OperatingMode::StreamPartial => Some(partial),
+            OperatingMode::StreamAll if last => self.latest_full.clone().map(Reply::MeasuredValues),
+            OperatingMode::StreamPartial => Some(Reply::MeasuredValues(partial)),
+            mode if last && mode.is_streaming() => self.derived_values(),
             _ => None,
         };
-        if let Some(values) = stream {
+        if let Some(reply) = stream {
             if self.line_free_for_a_scan() {
                 self.counters.scan_telegrams += 1;
-                self.queue_values(values, self.now);
+                self.queue_values(reply, self.now);
             } else {
                 self.counters.scans_dropped += 1;
             }
         }
+    }
+
+    /// The B6, B7 or BF telegram the mean or subrange mode in force sends at
+    /// the end of the full scan just measured, if one is due.
+    fn derived_values(&mut self) -> Option<Reply> {
+        let full = self.latest_full.as_ref()?;
+        let (first, last) = self
+            .mode
+            .subrange()
+            .map_or((0, full.words.len()), |(f, l)| {
+                (usize::from(f).saturating_sub(1), usize::from(l))
+            });
+        let mut words = full.words.get(first..last)?.to_vec();
+        if let Some(scans) = self.mode.mean_scans() {
+            words = self.averager.push(&words, self.measuring_mode(), scans)?;
+        }
+        let values = MeasuredValues {
+            words,
+            partial: None,
+            ..full.clone()
+        };
+        Reply::stream_values(self.mode, values)
     }
 
     /// True when a scan telegram can start now: the line, as a real UART
@@ -477,8 +533,7 @@ impl Device {
                 self.resetting_until = Some(at + self.timing.reset_s);
                 self.mode = OperatingMode::OnRequest;
                 self.waiting = None;
-                self.latest_full = None;
-                self.latest_partial = None;
+                self.forget_scans();
             }
         }
     }
@@ -578,6 +633,9 @@ impl Device {
             {
                 accepted(self, false, None);
             }
+            ModeCommand::Mode(mode) if mode.check(self.variant).is_err() => {
+                accepted(self, false, None);
+            }
             ModeCommand::Mode(mode) => {
                 self.set_mode(mode);
                 accepted(self, true, None);
@@ -590,6 +648,15 @@ impl Device {
     fn set_mode(&mut self, mode: OperatingMode) {
         self.mode = mode;
         self.waiting = None;
+        self.averager.clear();
+    }
+
+    /// The scans measured so far no longer stand (a new variant, units or
+    /// measuring mode): no latest values, no mean under way.
+    fn forget_scans(&mut self) {
+        self.latest_full = None;
+        self.latest_partial = None;
+        self.averager.clear();
     }
 
     fn request_values(&mut self, which: ValuesRequest, at: f64) {
@@ -602,7 +669,7 @@ impl Device {
             ValuesRequest::PartialScan => self.latest_partial.clone(),
         };
         match latest {
-            Some(values) => self.queue_values(values, at),
+            Some(values) => self.queue_values(Reply::MeasuredValues(values), at),
             None => self.waiting = Some(which),
         }
     }
@@ -615,7 +682,7 @@ impl Device {
         };
         if let Some(values) = values {
             self.waiting = None;
-            self.queue_values(values, self.now);
+            self.queue_values(Reply::MeasuredValues(values), self.now);
         }
     }
 
@@ -624,10 +691,12 @@ impl Device {
         let new = variant_of(fov_deg, resolution_cdeg);
         if let Some(variant) = new.filter(|&v| v != self.variant) {
             self.variant = variant;
-            self.latest_full = None;
-            self.latest_partial = None;
+            self.forget_scans();
             if variant.resolution().turns() == 1 && self.mode == OperatingMode::StreamPartial {
                 self.mode = OperatingMode::StreamAll;
+            }
+            if self.mode.check(variant).is_err() {
+                self.mode = OperatingMode::OnRequest;
             }
         }
         let reply = Reply::Variant {
@@ -647,8 +716,7 @@ impl Device {
             if config.units() != self.config.units()
                 || config.measuring_mode() != self.config.measuring_mode()
             {
-                self.latest_full = None;
-                self.latest_partial = None;
+                self.forget_scans();
             }
             self.config = config;
         }
@@ -673,12 +741,17 @@ impl Device {
         values
     }
 
-    fn queue_values(&mut self, mut values: MeasuredValues, at: f64) {
-        if values.scan_index.is_some() {
+    /// Queues a measured-value telegram, numbered with the telegram index
+    /// when the values carry real-time indices.
+    fn queue_values(&mut self, mut reply: Reply, at: f64) {
+        if let Some(values) = reply
+            .measured_values_mut()
+            .filter(|v| v.scan_index.is_some())
+        {
             values.telegram_index = Some(self.telegram_index);
         }
         self.telegram_index = self.telegram_index.wrapping_add(1);
-        self.queue_reply(Reply::MeasuredValues(values), at, None);
+        self.queue_reply(reply, at, None);
     }
 
     fn queue_reply(&mut self, reply: Reply, at: f64, after: Option<AfterSend>) {

@@ -58,6 +58,7 @@
 //!   the measured-value parser's count-versus-length check catch most of
 //!   the rest.
 
+mod averaging;
 mod crc;
 mod decoder;
 mod device;
@@ -86,13 +87,13 @@ pub use reply::{
     StatusFields, StatusReport, plausible_reply, units_code, units_from_code, variant_of,
 };
 pub use request::{
-    Baud, DEFAULT_PASSWORD, ModeCommand, OperatingMode, Request, RequestError, UnknownBaud,
-    ValuesRequest,
+    Baud, DEFAULT_PASSWORD, MEAN_SCANS, ModeCommand, ModeParamError, OperatingMode, Request,
+    RequestError, UnknownBaud, ValuesRequest,
 };
 pub use sim_line::{LineCounters, SimLine, Tamper, garble};
 pub use values::{
     MeasuredValues, MeasuringMode, Reassembler, ScanHeader, ValuesError, beam_indices, fill_scan,
-    turn_len, turn_of_partial, variant_for_count,
+    fill_subrange, turn_len, turn_of_partial, variant_for_count,
 };
 
 /// The longest a device pauses between bytes inside one telegram, seconds

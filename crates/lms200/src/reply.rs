@@ -275,6 +275,39 @@ pub enum Reply {
     },
     /// 0xB0: measured values.
     MeasuredValues(MeasuredValues),
+    /// 0xB6 (mode 0x26): the mean of each value over `scans` scans. Data:
+    /// NN, then count word, values and indices as in B0 (sicktoolbox's
+    /// `_parseSickScanProfileB6`).
+    MeanValues {
+        /// Scans averaged (NN).
+        scans: u8,
+        /// The means, all values of the variant.
+        values: MeasuredValues,
+    },
+    /// 0xB7 (mode 0x27): values `first` to `last` of one scan. Data: SS SS,
+    /// EE EE, then count word (its partial-scan bits as in B0), values and
+    /// indices (sicktoolbox's `_parseSickScanProfileB7`).
+    SubrangeValues {
+        /// The first value sent, 1-based (SS SS).
+        first: u16,
+        /// The last value sent, 1-based, inclusive (EE EE).
+        last: u16,
+        /// The values.
+        values: MeasuredValues,
+    },
+    /// 0xBF (mode 0x28): the means over `scans` scans of values `first` to
+    /// `last`. Data: NN, SS SS, EE EE, then count word, values and indices
+    /// (sicktoolbox's `_parseSickScanProfileBF`).
+    MeanSubrangeValues {
+        /// Scans averaged (NN).
+        scans: u8,
+        /// The first value sent, 1-based (SS SS).
+        first: u16,
+        /// The last value sent, 1-based, inclusive (EE EE).
+        last: u16,
+        /// The means.
+        values: MeasuredValues,
+    },
     /// 0xB1: the status report.
     Status(Box<StatusReport>),
     /// 0xB2: the error list, empty when there are no errors.
@@ -341,6 +374,9 @@ impl Reply {
             Reply::NotAllowed => 0x92,
             Reply::Mode { .. } => 0xA0,
             Reply::MeasuredValues(_) => 0xB0,
+            Reply::MeanValues { .. } => 0xB6,
+            Reply::SubrangeValues { .. } => 0xB7,
+            Reply::MeanSubrangeValues { .. } => 0xBF,
             Reply::Status(_) => 0xB1,
             Reply::Errors(_) => 0xB2,
             Reply::Type(_) => 0xBA,
@@ -350,12 +386,82 @@ impl Reply {
         }
     }
 
+    /// The measured values a B0, B6, B7 or BF reply carries.
+    pub fn measured_values(&self) -> Option<&MeasuredValues> {
+        match self {
+            Reply::MeasuredValues(values)
+            | Reply::MeanValues { values, .. }
+            | Reply::SubrangeValues { values, .. }
+            | Reply::MeanSubrangeValues { values, .. } => Some(values),
+            _ => None,
+        }
+    }
+
+    /// The measured values a B0, B6, B7 or BF reply carries, to change.
+    pub fn measured_values_mut(&mut self) -> Option<&mut MeasuredValues> {
+        match self {
+            Reply::MeasuredValues(values)
+            | Reply::MeanValues { values, .. }
+            | Reply::SubrangeValues { values, .. }
+            | Reply::MeanSubrangeValues { values, .. } => Some(values),
+            _ => None,
+        }
+    }
+
+    /// The operating mode whose stream a measured-value reply belongs to
+    /// (0x24 for B0, which 0x2A shares, and on-request mode for a reply
+    /// that carries no measured values). The header of B6, B7 and BF is
+    /// the parameters of its mode, byte for byte.
+    pub fn stream_mode(&self) -> OperatingMode {
+        match *self {
+            Reply::MeasuredValues(_) => OperatingMode::StreamAll,
+            Reply::MeanValues { scans, .. } => OperatingMode::StreamMean { scans },
+            Reply::SubrangeValues { first, last, .. } => {
+                OperatingMode::StreamSubrange { first, last }
+            }
+            Reply::MeanSubrangeValues {
+                scans, first, last, ..
+            } => OperatingMode::StreamMeanSubrange { scans, first, last },
+            _ => OperatingMode::OnRequest,
+        }
+    }
+
+    /// A B6, B7 or BF reply of `mode`'s stream with `values`.
+    pub fn stream_values(mode: OperatingMode, values: MeasuredValues) -> Option<Reply> {
+        Some(match mode {
+            OperatingMode::StreamMean { scans } => Reply::MeanValues { scans, values },
+            OperatingMode::StreamSubrange { first, last } => Reply::SubrangeValues {
+                first,
+                last,
+                values,
+            },
+            OperatingMode::StreamMeanSubrange { scans, first, last } => Reply::MeanSubrangeValues {
+                scans,
+                first,
+                last,
+                values,
+            },
+            OperatingMode::StreamAll | OperatingMode::StreamPartial => {
+                Reply::MeasuredValues(values)
+            }
+            OperatingMode::Installation | OperatingMode::OnRequest => return None,
+        })
+    }
+
     fn encode_data(&self, out: &mut Vec<u8>) {
         match self {
             Reply::PowerOn(text) | Reply::Type(text) => out.extend_from_slice(text.as_bytes()),
             Reply::ResetAck | Reply::NotAllowed => {}
             Reply::Mode { accepted } => out.push(if *accepted { 0x00 } else { 0x01 }),
             Reply::MeasuredValues(values) => values.encode(out),
+            Reply::MeanValues { .. }
+            | Reply::SubrangeValues { .. }
+            | Reply::MeanSubrangeValues { .. } => {
+                self.stream_mode().encode_params(out);
+                if let Some(values) = self.measured_values() {
+                    values.encode(out);
+                }
+            }
             Reply::Status(report) => out.extend_from_slice(report.bytes()),
             Reply::Errors(list) => {
                 for e in list {
@@ -431,6 +537,10 @@ impl Response {
                 _ => return Err(bad()),
             },
             0xB0 => Reply::MeasuredValues(MeasuredValues::parse(data)?),
+            0xB6 | 0xB7 | 0xBF => {
+                let (mode, values) = stream_header(code, data).ok_or_else(bad)?;
+                Reply::stream_values(mode, MeasuredValues::parse(values)?).ok_or_else(bad)?
+            }
             0xB1 => Reply::Status(Box::new(StatusReport::from_slice(data).ok_or_else(bad)?)),
             0xB2 if data.len().is_multiple_of(2) => Reply::Errors(
                 data.chunks_exact(2)
@@ -470,10 +580,24 @@ impl Response {
     }
 }
 
+/// The mode whose parameters head a B6, B7 or BF reply's data, and the
+/// data after them (count word onwards).
+fn stream_header(code: u8, data: &[u8]) -> Option<(OperatingMode, &[u8])> {
+    let (mode_code, len) = match code {
+        0xB6 => (0x26, 1),
+        0xB7 => (0x27, 4),
+        0xBF => (0x28, 5),
+        _ => return None,
+    };
+    let (header, rest) = data.split_at_checked(len)?;
+    Some((OperatingMode::from_parts(mode_code, header)?, rest))
+}
+
 /// True when a payload (code … status) has the length its reply code
 /// always has: 91/92 two bytes, A0 three, BB seven, B1 154, F4 36, F7 37,
 /// B2 an even number of data bytes, B0 a count word that agrees with the
-/// length. Unknown codes pass (the CRC alone vouches for them).
+/// length, and so B6, B7 and BF after their headers. Unknown codes pass
+/// (the CRC alone vouches for them).
 pub fn plausible_reply(payload: &[u8]) -> bool {
     let len = payload.len();
     match payload.first() {
@@ -485,6 +609,8 @@ pub fn plausible_reply(payload: &[u8]) -> bool {
         Some(0xF7) => len == CONFIG_LEN + 3,
         Some(0xB2) => len >= 2 && len.is_multiple_of(2),
         Some(0xB0) => MeasuredValues::length_agrees(payload),
+        Some(&code @ (0xB6 | 0xB7 | 0xBF)) => stream_header(code, &payload[1..])
+            .is_some_and(|(_, rest)| MeasuredValues::length_agrees_data(rest, 1)),
         Some(_) => len >= 2,
         None => false,
     }

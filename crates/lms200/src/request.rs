@@ -108,6 +108,11 @@ impl FromStr for Baud {
 }
 
 /// The operating modes (0x20 sub-codes) this crate models.
+///
+/// The mean-value and subrange streams carry their parameters, as the
+/// request does (`26 NN`, `27 SS SS EE EE`, `28 NN SS SS EE EE`; value
+/// indices 1-based, words little-endian); sicktoolbox's
+/// `SickLMS2xx::_switchSickOperatingMode` builds the same bytes.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
 pub enum OperatingMode {
     /// 0x00: installation mode, the only one that accepts configuration writes.
@@ -118,48 +123,195 @@ pub enum OperatingMode {
     OnRequest,
     /// 0x2A: stream each interlaced partial scan as it is measured.
     StreamPartial,
+    /// 0x26 NN: stream the mean of each value over `scans` consecutive full
+    /// scans (B6), one telegram per `scans` scans.
+    StreamMean {
+        /// Scans averaged, 2 to 250 ([`MEAN_SCANS`]).
+        scans: u8,
+    },
+    /// 0x27 SS SS EE EE: stream values `first` to `last` of every full scan (B7).
+    StreamSubrange {
+        /// The first value sent, 1-based.
+        first: u16,
+        /// The last value sent, 1-based, inclusive.
+        last: u16,
+    },
+    /// 0x28 NN SS SS EE EE: stream the means over `scans` consecutive full
+    /// scans of values `first` to `last` (BF).
+    StreamMeanSubrange {
+        /// Scans averaged, 2 to 250 ([`MEAN_SCANS`]).
+        scans: u8,
+        /// The first value sent, 1-based.
+        first: u16,
+        /// The last value sent, 1-based, inclusive.
+        last: u16,
+    },
+}
+
+/// How many scans a mean-value stream may average (sicktoolbox's
+/// `_setSickOpModeMonitorStreamMeanValues` allows 2 to 250, as LMS200.md).
+pub const MEAN_SCANS: std::ops::RangeInclusive<u8> = 2..=250;
+
+/// Why the parameters of a mean-value or subrange stream do not fit.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ModeParamError {
+    /// A mean over fewer than 2 or more than 250 scans.
+    #[error("a mean over {0} scans; the LMS 200 averages 2 to 250")]
+    Scans(u8),
+    /// A subrange that is empty, starts at 0 or ends beyond the scan.
+    #[error("values {first} to {last} are no range of the {values} values of {variant}")]
+    Subrange {
+        /// The first value asked for, 1-based.
+        first: u16,
+        /// The last value asked for, 1-based.
+        last: u16,
+        /// The values a scan of `variant` has.
+        values: usize,
+        /// The variant in force.
+        variant: Variant,
+    },
 }
 
 impl OperatingMode {
+    /// The modes without parameters.
+    const PLAIN: [OperatingMode; 4] = [
+        OperatingMode::Installation,
+        OperatingMode::StreamAll,
+        OperatingMode::OnRequest,
+        OperatingMode::StreamPartial,
+    ];
+
     /// The mode's code (the 0x20 sub-code, and byte 8 of the status reply).
     pub fn code(self) -> u8 {
         match self {
             OperatingMode::Installation => 0x00,
             OperatingMode::StreamAll => 0x24,
             OperatingMode::OnRequest => 0x25,
+            OperatingMode::StreamMean { .. } => 0x26,
+            OperatingMode::StreamSubrange { .. } => 0x27,
+            OperatingMode::StreamMeanSubrange { .. } => 0x28,
             OperatingMode::StreamPartial => 0x2A,
         }
     }
 
-    /// The mode of a code.
+    /// The mode of a code, for the modes without parameters (the mean and
+    /// subrange streams need theirs: [`OperatingMode::from_parts`]).
     pub fn from_code(code: u8) -> Option<OperatingMode> {
-        [
-            OperatingMode::Installation,
-            OperatingMode::StreamAll,
-            OperatingMode::OnRequest,
-            OperatingMode::StreamPartial,
-        ]
-        .into_iter()
-        .find(|m| m.code() == code)
+        OperatingMode::PLAIN.into_iter().find(|m| m.code() == code)
     }
 
-    /// True for the two streaming modes.
+    /// The mode of a code and its parameter bytes, as a 0x20 request
+    /// carries them after the sub-code (none for installation mode, whose
+    /// password is not a parameter of the mode).
+    pub fn from_parts(code: u8, params: &[u8]) -> Option<OperatingMode> {
+        let word = |i: usize| u16::from_le_bytes([params[i], params[i + 1]]);
+        match (code, params.len()) {
+            (0x26, 1) => Some(OperatingMode::StreamMean { scans: params[0] }),
+            (0x27, 4) => Some(OperatingMode::StreamSubrange {
+                first: word(0),
+                last: word(2),
+            }),
+            (0x28, 5) => Some(OperatingMode::StreamMeanSubrange {
+                scans: params[0],
+                first: word(1),
+                last: word(3),
+            }),
+            (_, 0) => OperatingMode::from_code(code),
+            _ => None,
+        }
+    }
+
+    /// True for the codes of this crate's modes (whatever their parameters).
+    pub fn is_known_code(code: u8) -> bool {
+        OperatingMode::from_code(code).is_some() || (0x26..=0x28).contains(&code)
+    }
+
+    /// Appends the parameter bytes after the sub-code to `out`.
+    pub fn encode_params(self, out: &mut Vec<u8>) {
+        out.extend(self.mean_scans());
+        if let Some((first, last)) = self.subrange() {
+            out.extend_from_slice(&first.to_le_bytes());
+            out.extend_from_slice(&last.to_le_bytes());
+        }
+    }
+
+    /// The scans a mean-value mode averages.
+    pub fn mean_scans(self) -> Option<u8> {
+        match self {
+            OperatingMode::StreamMean { scans }
+            | OperatingMode::StreamMeanSubrange { scans, .. } => Some(scans),
+            _ => None,
+        }
+    }
+
+    /// The values (1-based, inclusive) a subrange mode sends.
+    pub fn subrange(self) -> Option<(u16, u16)> {
+        match self {
+            OperatingMode::StreamSubrange { first, last }
+            | OperatingMode::StreamMeanSubrange { first, last, .. } => Some((first, last)),
+            _ => None,
+        }
+    }
+
+    /// Whether the parameters fit a device measuring `variant`: 2 to 250
+    /// scans, `1 ≤ first ≤ last ≤` the variant's number of values (the checks
+    /// sicktoolbox makes before it sends, in
+    /// `_setSickOpModeMonitorStreamValuesSubrange` and its siblings).
+    pub fn check(self, variant: Variant) -> Result<(), ModeParamError> {
+        if let Some(scans) = self.mean_scans().filter(|n| !MEAN_SCANS.contains(n)) {
+            return Err(ModeParamError::Scans(scans));
+        }
+        match self.subrange() {
+            Some((first, last))
+                if first == 0 || first > last || usize::from(last) > variant.values() =>
+            {
+                Err(ModeParamError::Subrange {
+                    first,
+                    last,
+                    values: variant.values(),
+                    variant,
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// True for the streaming modes.
     pub fn is_streaming(self) -> bool {
-        matches!(
-            self,
-            OperatingMode::StreamAll | OperatingMode::StreamPartial
-        )
+        self.stream_reply_code().is_some()
+    }
+
+    /// The code of the measured-value telegrams a streaming mode sends:
+    /// B0 for 0x24 and 0x2A, B6 for 0x26, B7 for 0x27, BF for 0x28.
+    pub fn stream_reply_code(self) -> Option<u8> {
+        match self {
+            OperatingMode::StreamAll | OperatingMode::StreamPartial => Some(0xB0),
+            OperatingMode::StreamMean { .. } => Some(0xB6),
+            OperatingMode::StreamSubrange { .. } => Some(0xB7),
+            OperatingMode::StreamMeanSubrange { .. } => Some(0xBF),
+            OperatingMode::Installation | OperatingMode::OnRequest => None,
+        }
     }
 }
 
 impl fmt::Display for OperatingMode {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            OperatingMode::Installation => "installation (0x00)",
-            OperatingMode::StreamAll => "continuous, all scans (0x24)",
-            OperatingMode::OnRequest => "on request (0x25)",
-            OperatingMode::StreamPartial => "continuous, partial scans (0x2A)",
-        })
+        match *self {
+            OperatingMode::Installation => f.write_str("installation (0x00)"),
+            OperatingMode::StreamAll => f.write_str("continuous, all scans (0x24)"),
+            OperatingMode::OnRequest => f.write_str("on request (0x25)"),
+            OperatingMode::StreamPartial => f.write_str("continuous, partial scans (0x2A)"),
+            OperatingMode::StreamMean { scans } => {
+                write!(f, "continuous, means of {scans} scans (0x26)")
+            }
+            OperatingMode::StreamSubrange { first, last } => {
+                write!(f, "continuous, values {first} to {last} (0x27)")
+            }
+            OperatingMode::StreamMeanSubrange { scans, first, last } => write!(
+                f,
+                "continuous, means of {scans} scans of values {first} to {last} (0x28)"
+            ),
+        }
     }
 }
 
@@ -171,7 +323,8 @@ pub enum ModeCommand {
         /// The password sent.
         password: [u8; 8],
     },
-    /// A mode without parameters (0x24, 0x25, 0x2A).
+    /// Any other mode of [`OperatingMode`] (0x24, 0x25, 0x2A, and 0x26–0x28
+    /// with their parameters).
     Mode(OperatingMode),
     /// 0x40 / 0x41 / 0x42 / 0x48: a new line rate.
     Baud(Baud),
@@ -266,7 +419,7 @@ impl Request {
         })
     }
 
-    /// A parameterless operating mode.
+    /// An operating mode (with its parameters, if it has any).
     pub fn mode(mode: OperatingMode) -> Request {
         match mode {
             OperatingMode::Installation => Request::installation(),
@@ -310,7 +463,10 @@ impl Request {
                 p.push(0x00);
                 p.extend_from_slice(password);
             }
-            Request::OperatingMode(ModeCommand::Mode(mode)) => p.push(mode.code()),
+            Request::OperatingMode(ModeCommand::Mode(mode)) => {
+                p.push(mode.code());
+                mode.encode_params(&mut p);
+            }
             Request::OperatingMode(ModeCommand::Baud(baud)) => p.push(baud.mode_code()),
             Request::OperatingMode(ModeCommand::Other { code, params }) => {
                 p.push(*code);
@@ -389,9 +545,9 @@ fn parse_mode(data: &[u8]) -> Option<ModeCommand> {
     if let Some(baud) = Baud::from_mode_code(code) {
         return params.is_empty().then_some(ModeCommand::Baud(baud));
     }
-    match OperatingMode::from_code(code) {
-        Some(mode) if params.is_empty() => Some(ModeCommand::Mode(mode)),
-        Some(_) => None,
+    match OperatingMode::from_parts(code, params) {
+        Some(mode) => Some(ModeCommand::Mode(mode)),
+        None if OperatingMode::is_known_code(code) => None,
         None => Some(ModeCommand::Other {
             code,
             params: params.to_vec(),

@@ -226,10 +226,16 @@ impl MeasuredValues {
     /// True when a B0 payload (code … status) has a count word whose number
     /// of values and units agree with its length.
     pub fn length_agrees(payload: &[u8]) -> bool {
-        if payload.len() < 2 {
+        payload.len() >= 2 && MeasuredValues::length_agrees_data(&payload[1..], 1)
+    }
+
+    /// True when `bytes`, the count word onwards followed by `trailer`
+    /// bytes (the status byte), has a count word whose number of values and
+    /// units agree with its length.
+    pub fn length_agrees_data(bytes: &[u8], trailer: usize) -> bool {
+        let Some(data) = bytes.len().checked_sub(trailer).map(|n| &bytes[..n]) else {
             return false;
-        }
-        let data = &payload[1..payload.len() - 1];
+        };
         matches!(count_and_extra(data), Ok((word, _, _)) if word >> 14 <= 1)
     }
 
@@ -327,9 +333,30 @@ pub fn fill_scan(
             variant,
         });
     }
+    fill_subrange(scan, header, mode, 0, words)
+}
+
+/// Fills `scan` as [`fill_scan`] does, with the beams of `variant` from
+/// 0-based index `first` on, one per word (a subrange, B7 or BF): each beam
+/// has the angle and time of its own index. An empty run or one that ends
+/// beyond the variant's values is [`ValuesError::WrongCount`].
+pub fn fill_subrange(
+    scan: &mut Scan,
+    header: ScanHeader,
+    mode: MeasuringMode,
+    first: usize,
+    words: &[u16],
+) -> Result<(), ValuesError> {
+    let variant = header.variant;
+    if words.is_empty() || first + words.len() > variant.values() {
+        return Err(ValuesError::WrongCount {
+            count: words.len(),
+            variant,
+        });
+    }
     scan.reset(header.index, variant, header.units, header.t_s);
     scan.beams
-        .extend(words.iter().enumerate().map(|(i, &w)| scan::Beam {
+        .extend(words.iter().zip(first..).map(|(&w, i)| scan::Beam {
             angle_rad: variant.angle_rad(i),
             t_s: header.t_s + variant.beam_time_offset_s(i),
             reading: mode.decode(header.units, w),

@@ -35,7 +35,19 @@ fn config() -> impl Strategy<Value = Config> {
 /// 0x20 sub-codes that are neither installation, a modelled mode nor a rate.
 fn other_mode_code() -> impl Strategy<Value = u8> {
     any::<u8>().prop_filter("modelled sub-code", |c| {
-        *c != 0x00 && OperatingMode::from_code(*c).is_none() && Baud::from_mode_code(*c).is_none()
+        !OperatingMode::is_known_code(*c) && Baud::from_mode_code(*c).is_none()
+    })
+}
+
+/// The mean-value and subrange modes with any parameters (the request
+/// carries them whether or not a device would accept them).
+fn stream_with_parameters() -> impl Strategy<Value = OperatingMode> {
+    (any::<u8>(), any::<u16>(), any::<u16>()).prop_flat_map(|(scans, first, last)| {
+        prop::sample::select(vec![
+            OperatingMode::StreamMean { scans },
+            OperatingMode::StreamSubrange { first, last },
+            OperatingMode::StreamMeanSubrange { scans, first, last },
+        ])
     })
 }
 
@@ -50,6 +62,7 @@ fn request() -> impl Strategy<Value = Request> {
             OperatingMode::StreamPartial
         ])
         .prop_map(Request::mode),
+        stream_with_parameters().prop_map(Request::mode),
         baud().prop_map(Request::baud),
         (other_mode_code(), vec(any::<u8>(), 0..6))
             .prop_map(|(code, params)| Request::OperatingMode(ModeCommand::Other { code, params })),
@@ -94,6 +107,8 @@ fn reply() -> impl Strategy<Value = Reply> {
         Just(Reply::NotAllowed),
         any::<bool>().prop_map(|accepted| Reply::Mode { accepted }),
         measured_values().prop_map(Reply::MeasuredValues),
+        (stream_with_parameters(), measured_values())
+            .prop_map(|(mode, values)| Reply::stream_values(mode, values).unwrap()),
         vec(any::<u8>(), STATUS_LEN)
             .prop_map(|b| Reply::Status(Box::new(StatusReport::from_slice(&b).unwrap()))),
         vec((any::<u8>(), any::<u8>()), 0..10).prop_map(|pairs| Reply::Errors(
