@@ -107,7 +107,11 @@ impl Host {
                 };
                 self.finish_exchange(outcome);
             }
-        } else if self.step.is_none() && self.streaming.is_some() && telegram.code() == 0xB0 {
+        } else if self.step.is_none()
+            && self
+                .streaming
+                .is_some_and(|kind| kind.mode().stream_reply_code() == Some(telegram.code()))
+        {
             self.take_values(telegram);
         }
     }
@@ -281,7 +285,7 @@ impl Host {
             return self.start_queued();
         }
         if self.streaming.is_some() {
-            self.scan_deadline = Some(self.now + secs(self.options.timing.scan_timeout_s));
+            self.scan_deadline = Some(self.now + secs(self.scan_patience_s()));
         }
     }
 }

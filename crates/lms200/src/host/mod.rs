@@ -69,6 +69,16 @@
 //! its first turn's telegram minus one turn. Each beam's time is the start
 //! plus [`scan::Variant::beam_time_offset_s`].
 //!
+//! A subrange (mode 0x27, [`StreamKind::Subrange`]) is timed as a full scan
+//! and carries only the beams sent, each with the angle and time of its own
+//! index in the variant. A mean (modes 0x26 and 0x28) leaves when the last
+//! of its NN scans ends, so it is timed as that scan: its start is the last
+//! scan's start and each beam's time that scan's beam time (the mean of a
+//! beam over NN scans has no single time; the last is the one the host can
+//! estimate, and the freshest). The wait for a scan
+//! ([`HostTiming::scan_timeout_s`]) grows by the NN − 1 scans a mean waits
+//! for.
+//!
 //! A late read (a loaded host) makes `t_received`, and so every time, late
 //! by as much (the host cannot see the pauses between telegrams that a late
 //! read held back); the estimate never runs early.
@@ -78,7 +88,8 @@
 //! With real-time indices (configuration availability bit 1) a scan's
 //! number follows the device's scan counter, so dropped scans leave gaps.
 //! Without, the number advances by the scan periods between estimated
-//! starts (at least 1).
+//! starts (at least 1). Either way a mean's number is its last scan's, so
+//! means of NN scans are numbered NN apart.
 //!
 //! ```
 //! use std::time::Duration;
@@ -395,7 +406,7 @@ impl Host {
             }
         }
         if self.scan_deadline.is_some_and(|t| self.now >= t) {
-            let after_s = self.options.timing.scan_timeout_s;
+            let after_s = self.scan_patience_s();
             self.events.push_back(HostEvent::Failed(HostError::Timeout {
                 waiting_for: "scan".to_string(),
                 after_s,

@@ -3,7 +3,7 @@
 use scan::{Units, Variant};
 
 use crate::frame::DEFAULT_ADDRESS;
-use crate::request::Baud;
+use crate::request::{Baud, OperatingMode};
 
 /// How the host finds the line rate.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -15,12 +15,69 @@ pub enum BaudChoice {
 }
 
 /// Which measured-value stream to ask for.
+///
+/// Value indices are 1-based and inclusive, as on the wire (`first: 1,
+/// last: 181` is the whole of a 1° scan). A scan of a subrange carries only
+/// the beams sent, each at its own angle; a mean's beams carry the times of
+/// the last of the scans averaged (see [`crate::Host`]).
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum StreamKind {
     /// Mode 0x24: every full scan the line can carry.
     Full,
     /// Mode 0x2A: each interlaced partial scan, reassembled here.
     Partial,
+    /// Mode 0x26: the mean of each value over `scans` consecutive full
+    /// scans (2 to 250), one scan per `scans` scans (B6).
+    Mean {
+        /// Scans averaged.
+        scans: u8,
+    },
+    /// Mode 0x27: values `first` to `last` of every full scan (B7).
+    Subrange {
+        /// The first value, 1-based.
+        first: u16,
+        /// The last value, 1-based, inclusive.
+        last: u16,
+    },
+    /// Mode 0x28: the means over `scans` consecutive full scans of values
+    /// `first` to `last` (BF).
+    MeanSubrange {
+        /// Scans averaged.
+        scans: u8,
+        /// The first value, 1-based.
+        first: u16,
+        /// The last value, 1-based, inclusive.
+        last: u16,
+    },
+}
+
+impl StreamKind {
+    /// The operating mode that starts this stream.
+    pub fn mode(self) -> OperatingMode {
+        match self {
+            StreamKind::Full => OperatingMode::StreamAll,
+            StreamKind::Partial => OperatingMode::StreamPartial,
+            StreamKind::Mean { scans } => OperatingMode::StreamMean { scans },
+            StreamKind::Subrange { first, last } => OperatingMode::StreamSubrange { first, last },
+            StreamKind::MeanSubrange { scans, first, last } => {
+                OperatingMode::StreamMeanSubrange { scans, first, last }
+            }
+        }
+    }
+
+    /// How many full scans one telegram of this stream stands for.
+    pub fn scans_per_telegram(self) -> u8 {
+        self.mode().mean_scans().unwrap_or(1)
+    }
+
+    /// The 0-based indices of the beams each scan of this stream carries
+    /// for `variant` (the subrange, or all of them).
+    pub fn beams(self, variant: Variant) -> std::ops::Range<usize> {
+        match self.mode().subrange() {
+            Some((first, last)) => usize::from(first).saturating_sub(1)..usize::from(last),
+            None => 0..variant.values(),
+        }
+    }
 }
 
 /// Timeouts and waits, seconds. SICK's figures are minimums; the defaults

@@ -10,7 +10,7 @@ use crate::values::Reassembler;
 
 use super::errors::{mode_accepted, refused, reply, status_of, unexpected, unsupported};
 use super::exchange::{Outcome, Wait};
-use super::stream::{Numbering, stream_mode};
+use super::stream::Numbering;
 use super::{Answer, BaudChoice, Command, Heard, Host, HostError, HostEvent, secs};
 
 /// One step of finding, setting up or commanding the device.
@@ -114,7 +114,7 @@ impl Host {
             Command::Type => Request::Type,
             Command::Errors => Request::Errors,
             Command::ReadConfig => Request::ReadConfig,
-            Command::StartStream => Request::mode(stream_mode(self.options.stream)),
+            Command::StartStream => Request::mode(self.options.stream.mode()),
             Command::StopStream => Request::mode(OperatingMode::OnRequest),
         }
     }
@@ -236,7 +236,7 @@ impl Host {
             (Command::ReadConfig, Reply::Config(config)) => Answer::Config(config),
             (Command::StartStream, reply) => {
                 let kind = self.options.stream;
-                mode_accepted(stream_mode(kind), reply)?;
+                mode_accepted(kind.mode(), reply)?;
                 self.streaming = Some(kind);
                 self.reassembler = Reassembler::new(self.variant, self.units);
                 self.numbering = Numbering::default();

@@ -5,7 +5,7 @@ use scan::Scan;
 use crate::frame::Telegram;
 use crate::reply::{Reply, Response};
 use crate::request::OperatingMode;
-use crate::values::{ScanHeader, fill_scan};
+use crate::values::{MeasuredValues, ScanHeader, fill_subrange};
 
 use super::{Host, MAX_QUEUED_SCANS, StreamKind, secs};
 
@@ -14,8 +14,8 @@ impl Host {
         self.spare.extend(self.scans.drain(..));
     }
 
-    /// Turns a B0 telegram received now into a scan, if it gives one (not a
-    /// partial turn, and values that fit).
+    /// Turns a measured-value telegram of the stream received now into a
+    /// scan, if it gives one (not a partial turn, and values that fit).
     pub(super) fn take_values(&mut self, telegram: &Telegram) {
         if let Some(scan) = self.scan_of(telegram) {
             if self.scans.len() == MAX_QUEUED_SCANS {
@@ -23,26 +23,39 @@ impl Host {
                 self.stats.scans_unread += 1;
             }
             self.scans.push_back(scan);
-            self.scan_deadline = Some(self.now + secs(self.options.timing.scan_timeout_s));
+            self.scan_deadline = Some(self.now + secs(self.scan_patience_s()));
         }
     }
 
-    /// The scan a B0 telegram completes; `None` for a partial turn, and
-    /// (counted as rejected) for values that do not fit.
+    /// The longest wait for the next scan: [`HostTiming::scan_timeout_s`],
+    /// plus the scans a mean waits for beyond the first.
+    ///
+    /// [`HostTiming::scan_timeout_s`]: super::HostTiming::scan_timeout_s
+    pub(super) fn scan_patience_s(&self) -> f64 {
+        let kind = self.streaming.unwrap_or(self.options.stream);
+        let extra_scans = f64::from(kind.scans_per_telegram().saturating_sub(1));
+        self.options.timing.scan_timeout_s + extra_scans * self.variant.scan_duration_s()
+    }
+
+    /// The scan a telegram of the stream completes; `None` for a partial
+    /// turn, and (counted as rejected) for values that do not fit: another
+    /// reply, other units, a header other than the one asked for, or a
+    /// number of values other than the stream's.
     pub(super) fn scan_of(&mut self, telegram: &Telegram) -> Option<Scan> {
-        let values = match Response::parse(&telegram.payload) {
-            Ok(Response {
-                reply: Reply::MeasuredValues(values),
-                ..
-            }) if values.units == self.units => values,
-            _ => return self.reject(),
+        let kind = self.streaming?;
+        let values = Response::parse(&telegram.payload)
+            .ok()
+            .and_then(|response| values_of(kind, response.reply))
+            .filter(|values| values.units == self.units);
+        let Some(values) = values else {
+            return self.reject();
         };
         let t = self.arrived.as_secs_f64();
         let on_line = telegram.wire_len() as f64 * self.baud.byte_time_s();
         let latency = self.options.timing.latency_s;
         let variant = self.variant;
-        let (words, t_start, scan_index) = match (self.streaming, values.partial) {
-            (Some(StreamKind::Partial), Some(_)) => {
+        let (words, t_start, scan_index) = match (kind, values.partial) {
+            (StreamKind::Partial, Some(_)) => {
                 let Ok(turn) = values.turn(variant) else {
                     return self.reject();
                 };
@@ -54,12 +67,18 @@ impl Host {
                     Err(_) => return self.reject(),
                 }
             }
+            // A full scan's telegram, or a mean's, leaves when the (last)
+            // scan ends.
             (_, None) => {
                 let t0 = t - on_line - variant.scan_duration_s() - latency;
                 (values.words, t0, values.scan_index)
             }
             _ => return self.reject(),
         };
+        let beams = kind.beams(variant);
+        if words.len() != beams.len() {
+            return self.reject();
+        }
         let index = self
             .numbering
             .next(t_start, scan_index, variant.scan_duration_s());
@@ -73,7 +92,7 @@ impl Host {
             .spare
             .pop()
             .unwrap_or_else(|| Scan::with_variant(variant, self.units));
-        if fill_scan(&mut scan, header, self.measuring_mode, &words).is_err() {
+        if fill_subrange(&mut scan, header, self.measuring_mode, beams.start, &words).is_err() {
             self.spare.push(scan);
             return self.reject();
         }
@@ -86,10 +105,24 @@ impl Host {
     }
 }
 
-pub(super) fn stream_mode(kind: StreamKind) -> OperatingMode {
-    match kind {
-        StreamKind::Full => OperatingMode::StreamAll,
-        StreamKind::Partial => OperatingMode::StreamPartial,
+/// The measured values of `reply` when it is a telegram of stream `kind`
+/// with the header (scans averaged, subrange) that the stream asked for.
+fn values_of(kind: StreamKind, reply: Reply) -> Option<MeasuredValues> {
+    let mode = reply.stream_mode();
+    let fits = match kind {
+        StreamKind::Partial => mode == OperatingMode::StreamAll,
+        other => mode == other.mode(),
+    };
+    match reply {
+        Reply::MeasuredValues(values)
+        | Reply::MeanValues { values, .. }
+        | Reply::SubrangeValues { values, .. }
+        | Reply::MeanSubrangeValues { values, .. }
+            if fits =>
+        {
+            Some(values)
+        }
+        _ => None,
     }
 }
 
