@@ -411,24 +411,24 @@ impl Device {
         }
         self.answer_waiting(last);
         let stream = match self.mode {
-            OperatingMode::StreamAll if last => self.latest_full.clone().map(Reply::MeasuredValues),
-            OperatingMode::StreamPartial => Some(Reply::MeasuredValues(partial)),
+            OperatingMode::StreamAll if last => self.latest_full.clone(),
+            OperatingMode::StreamPartial => Some(partial),
             mode if last && mode.is_streaming() => self.derived_values(),
             _ => None,
         };
-        if let Some(reply) = stream {
+        if let Some(values) = stream {
             if self.line_free_for_a_scan() {
                 self.counters.scan_telegrams += 1;
-                self.queue_values(reply, self.now);
+                self.queue_values(self.mode, values, self.now);
             } else {
                 self.counters.scans_dropped += 1;
             }
         }
     }
 
-    /// The B6, B7 or BF telegram the mean or subrange mode in force sends at
-    /// the end of the full scan just measured, if one is due.
-    fn derived_values(&mut self) -> Option<Reply> {
+    /// The values of the B6, B7 or BF telegram the mean or subrange mode in
+    /// force sends at the end of the full scan just measured, if one is due.
+    fn derived_values(&mut self) -> Option<MeasuredValues> {
         let full = self.latest_full.as_ref()?;
         let (first, last) = self
             .mode
@@ -440,12 +440,11 @@ impl Device {
         if let Some(scans) = self.mode.mean_scans() {
             words = self.averager.push(&words, self.measuring_mode(), scans)?;
         }
-        let values = MeasuredValues {
+        Some(MeasuredValues {
             words,
             partial: None,
             ..full.clone()
-        };
-        Reply::stream_values(self.mode, values)
+        })
     }
 
     /// True when a scan telegram can start now: the line, as a real UART
@@ -669,7 +668,7 @@ impl Device {
             ValuesRequest::PartialScan => self.latest_partial.clone(),
         };
         match latest {
-            Some(values) => self.queue_values(Reply::MeasuredValues(values), at),
+            Some(values) => self.queue_values(OperatingMode::StreamAll, values, at),
             None => self.waiting = Some(which),
         }
     }
@@ -682,7 +681,7 @@ impl Device {
         };
         if let Some(values) = values {
             self.waiting = None;
-            self.queue_values(Reply::MeasuredValues(values), self.now);
+            self.queue_values(OperatingMode::StreamAll, values, self.now);
         }
     }
 
@@ -741,17 +740,17 @@ impl Device {
         values
     }
 
-    /// Queues a measured-value telegram, numbered with the telegram index
-    /// when the values carry real-time indices.
-    fn queue_values(&mut self, mut reply: Reply, at: f64) {
-        if let Some(values) = reply
-            .measured_values_mut()
-            .filter(|v| v.scan_index.is_some())
-        {
+    /// Queues the measured-value telegram of `mode`'s stream (B0 for a
+    /// single scan) with `values`, numbered with the telegram index when
+    /// they carry real-time indices.
+    fn queue_values(&mut self, mode: OperatingMode, mut values: MeasuredValues, at: f64) {
+        if values.scan_index.is_some() {
             values.telegram_index = Some(self.telegram_index);
         }
         self.telegram_index = self.telegram_index.wrapping_add(1);
-        self.queue_reply(reply, at, None);
+        if let Some(reply) = Reply::stream_values(mode, values) {
+            self.queue_reply(reply, at, None);
+        }
     }
 
     fn queue_reply(&mut self, reply: Reply, at: f64, after: Option<AfterSend>) {

@@ -397,17 +397,6 @@ impl Reply {
         }
     }
 
-    /// The measured values a B0, B6, B7 or BF reply carries, to change.
-    pub fn measured_values_mut(&mut self) -> Option<&mut MeasuredValues> {
-        match self {
-            Reply::MeasuredValues(values)
-            | Reply::MeanValues { values, .. }
-            | Reply::SubrangeValues { values, .. }
-            | Reply::MeanSubrangeValues { values, .. } => Some(values),
-            _ => None,
-        }
-    }
-
     /// The operating mode whose stream a measured-value reply belongs to
     /// (0x24 for B0, which 0x2A shares, and on-request mode for a reply
     /// that carries no measured values). The header of B6, B7 and BF is

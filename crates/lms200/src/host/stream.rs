@@ -45,7 +45,7 @@ impl Host {
         let kind = self.streaming?;
         let values = Response::parse(&telegram.payload)
             .ok()
-            .and_then(|response| values_of(kind, response.reply))
+            .and_then(|response| values_of(kind, &response.reply))
             .filter(|values| values.units == self.units);
         let Some(values) = values else {
             return self.reject();
@@ -107,23 +107,13 @@ impl Host {
 
 /// The measured values of `reply` when it is a telegram of stream `kind`
 /// with the header (scans averaged, subrange) that the stream asked for.
-fn values_of(kind: StreamKind, reply: Reply) -> Option<MeasuredValues> {
+fn values_of(kind: StreamKind, reply: &Reply) -> Option<MeasuredValues> {
     let mode = reply.stream_mode();
     let fits = match kind {
         StreamKind::Partial => mode == OperatingMode::StreamAll,
         other => mode == other.mode(),
     };
-    match reply {
-        Reply::MeasuredValues(values)
-        | Reply::MeanValues { values, .. }
-        | Reply::SubrangeValues { values, .. }
-        | Reply::MeanSubrangeValues { values, .. }
-            if fits =>
-        {
-            Some(values)
-        }
-        _ => None,
-    }
+    reply.measured_values().filter(|_| fits).cloned()
 }
 
 /// Scan numbers from the device's real-time index or from time.

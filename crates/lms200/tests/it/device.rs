@@ -532,3 +532,195 @@ fn a_late_caller_delays_scans_but_does_not_cost_them() {
     assert_eq!(device.counters().scans_dropped, 0);
     assert_eq!(b0_telegrams(&out).len(), 40);
 }
+
+/// The measured-value replies (B0, B6, B7, BF) in `bytes`.
+fn stream_telegrams(bytes: &[u8]) -> Vec<Reply> {
+    let mut decoder = Decoder::new(0x80);
+    decoder.push(bytes);
+    decoder
+        .drain()
+        .filter_map(|e| match e {
+            Event::Telegram(t) => Some(Response::parse(&t.payload).unwrap().reply),
+            _ => None,
+        })
+        .filter(|reply| reply.measured_values().is_some())
+        .collect()
+}
+
+/// The A0 frames of LMS200.md: accepted (00) and refused (01).
+const A0_OK: &str = "02 80 03 00 A0 00 10 16 0A";
+
+#[test]
+fn mean_and_subrange_modes_are_acknowledged_or_refused_byte_for_byte() {
+    let mut host = Host::new(DeviceSettings::default());
+    let refused = Response::ok(Reply::Mode { accepted: false })
+        .telegram(0)
+        .to_bytes()
+        .unwrap();
+    let answers = [hex(A0_OK), refused, hex("02 80 02 00 92 10 7F 33")];
+    let (ok, no, not_allowed) = (0, 1, 2);
+    let mean_10 = OperatingMode::StreamMean { scans: 10 };
+    let whole = OperatingMode::StreamSubrange {
+        first: 1,
+        last: 361,
+    };
+    let one = OperatingMode::StreamMeanSubrange {
+        scans: 250,
+        first: 5,
+        last: 5,
+    };
+    // (parameters after 0x20, the answer after the ACK, the mode afterwards)
+    let cases = [
+        // 0x26 NN: NN from 2 to 250.
+        ("26 0A", ok, mean_10),
+        ("26 01", no, mean_10),
+        ("26 FB", no, mean_10),
+        // 0x27: 1 ≤ SS ≤ EE ≤ 361 at 180°/0.5°.
+        ("27 00 00 05 00", no, mean_10),
+        ("27 06 00 05 00", no, mean_10),
+        ("27 01 00 6A 01", no, mean_10),
+        ("27 01 00 69 01", ok, whole),
+        // 0x28 NN SS SS EE EE: both checks.
+        ("28 01 01 00 05 00", no, whole),
+        ("28 FA 05 00 05 00", ok, one),
+        // Too few or too many parameter bytes: not a request at all.
+        ("26", not_allowed, one),
+        ("27 01 00 05", not_allowed, one),
+        ("26 0A 00", not_allowed, one),
+    ];
+    for (params, answer, mode) in cases {
+        let payload = [vec![0x20], hex(params)].concat();
+        host.send(&Telegram::new(0, payload).to_bytes().unwrap());
+        host.wait(0.1);
+        let want = [&[0x06][..], &answers[answer]].concat();
+        assert_eq!(host.take(), want, "20 {params}");
+        assert_eq!(host.device.mode(), mode, "20 {params}");
+        // The status reply's operating-mode byte (offset 8) says so.
+        let fields = host.device.status_report().fields();
+        assert_eq!(fields.operating_mode, mode.code());
+    }
+}
+
+fn streaming_device(mode: OperatingMode, baud: Baud) -> Host {
+    let mut host = Host::new(DeviceSettings {
+        baud,
+        ..DeviceSettings::default()
+    });
+    let ack = host.exchange(&Request::mode(mode), 0.05);
+    assert_eq!(ack_then(&ack).reply, Reply::Mode { accepted: true });
+    host
+}
+
+#[test]
+fn a_mean_stream_sends_the_mean_of_every_nn_scans() {
+    // Scan k's value i reads 1000 + i + 10 k mm: the mean of scans 4 n to
+    // 4 n + 3 is 1000 + i + 40 n + 15.
+    let mut host = streaming_device(OperatingMode::StreamMean { scans: 4 }, Baud::B500000);
+    run_mirror(&mut host, 12);
+    host.wait(0.02);
+    let sent = stream_telegrams(&host.take());
+    assert_eq!(sent.len(), 3, "one telegram per 4 scans");
+    for (n, reply) in sent.iter().enumerate() {
+        let Reply::MeanValues { scans: 4, values } = reply else {
+            panic!("not a B6 of 4 scans: {reply:?}");
+        };
+        assert_eq!(values.partial, None);
+        assert_eq!(values.units, Units::Mm);
+        let want: Vec<u16> = (0..361).map(|i| 1000 + i + 40 * n as u16 + 15).collect();
+        assert_eq!(values.words, want, "mean {n}");
+    }
+}
+
+#[test]
+fn a_subrange_stream_sends_values_ss_to_ee_of_every_scan() {
+    let mode = OperatingMode::StreamSubrange {
+        first: 11,
+        last: 30,
+    };
+    let mut host = streaming_device(mode, Baud::B500000);
+    run_mirror(&mut host, 5);
+    host.wait(0.02);
+    let sent = stream_telegrams(&host.take());
+    assert_eq!(sent.len(), 5);
+    for (k, reply) in sent.iter().enumerate() {
+        let Reply::SubrangeValues {
+            first: 11,
+            last: 30,
+            values,
+        } = reply
+        else {
+            panic!("not a B7 of 11..30: {reply:?}");
+        };
+        // Value n (1-based) is index n − 1: 1000 + (n − 1) + 10 k.
+        let want: Vec<u16> = (10..30).map(|i| 1000 + i + 10 * k as u16).collect();
+        assert_eq!(values.words, want, "scan {k}");
+        assert_eq!(
+            values.count_word(),
+            0x4000 | 20,
+            "20 values in mm, no partial bits"
+        );
+    }
+}
+
+#[test]
+fn a_mean_subrange_stream_averages_only_its_values() {
+    let mode = OperatingMode::StreamMeanSubrange {
+        scans: 3,
+        first: 361,
+        last: 361,
+    };
+    let mut host = streaming_device(mode, Baud::B500000);
+    run_mirror(&mut host, 6);
+    host.wait(0.02);
+    let sent = stream_telegrams(&host.take());
+    // Scans 0–2 and 3–5 of value 361 (index 360): 1360 + 10 (3 n + 1).
+    let means: Vec<Vec<u16>> = sent
+        .iter()
+        .map(|reply| match reply {
+            Reply::MeanSubrangeValues {
+                scans: 3,
+                first: 361,
+                last: 361,
+                values,
+            } => values.words.clone(),
+            other => panic!("not a BF: {other:?}"),
+        })
+        .collect();
+    assert_eq!(means, [vec![1370], vec![1400]]);
+}
+
+#[test]
+fn a_short_subrange_fits_every_scan_at_38400_where_the_whole_scan_does_not() {
+    // 20 values: 54 bytes, 14 ms at 38400 Bd, within the 26.64 ms of a scan.
+    let short = OperatingMode::StreamSubrange { first: 1, last: 20 };
+    let mut host = streaming_device(short, Baud::B38400);
+    run_mirror(&mut host, 16);
+    host.wait(0.1);
+    assert_eq!(stream_telegrams(&host.take()).len(), 16);
+    assert_eq!(host.device.counters().scans_dropped, 0);
+    // All 361 values take as long as a B0: every eighth scan goes out.
+    let whole = OperatingMode::StreamSubrange {
+        first: 1,
+        last: 361,
+    };
+    let mut host = streaming_device(whole, Baud::B38400);
+    run_mirror(&mut host, 16);
+    host.wait(0.3);
+    assert_eq!(stream_telegrams(&host.take()).len(), 2);
+    assert_eq!(host.device.counters().scans_dropped, 14);
+}
+
+#[test]
+fn a_variant_that_leaves_the_subrange_beyond_the_scan_ends_the_stream() {
+    let mode = OperatingMode::StreamSubrange {
+        first: 150,
+        last: 361,
+    };
+    let mut host = streaming_device(mode, Baud::B500000);
+    let reply = ack_then(&host.exchange(&Request::set_variant(Variant::FOV100_RES1), 0.05));
+    assert!(matches!(reply.reply, Reply::Variant { accepted: true, .. }));
+    assert_eq!(host.device.mode(), OperatingMode::OnRequest);
+    run_mirror(&mut host, 3);
+    host.wait(0.02);
+    assert!(stream_telegrams(&host.take()).is_empty());
+}

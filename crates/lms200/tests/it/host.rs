@@ -818,3 +818,206 @@ fn the_host_reports_every_telegram_whole_and_in_order() {
         );
     }
 }
+
+/// Scan `k`'s beam `i` reads 1000 + 10 k + i mm exactly, but beam 5 reads
+/// no echo on odd scans and beam 6 is dazzled on every fourth: the mean of
+/// NN scans from k0 on is 1000 + 10 k0 + 5 (NN − 1) + i mm, worked out by
+/// hand, and beams 5 and 6 of any mean of 4 are no echo and dazzled.
+#[derive(Clone, Debug)]
+struct Ramp {
+    variant: Variant,
+    index: u64,
+}
+
+fn ramp_reading(k: u64, i: usize) -> Reading {
+    match i {
+        5 if k % 2 == 1 => Reading::NoEcho,
+        6 if k.is_multiple_of(4) => Reading::Dazzled,
+        _ => Reading::Range((1000 + 10 * k + i as u64) as f64 / 1000.0),
+    }
+}
+
+impl ScanSource for Ramp {
+    type Error = Infallible;
+    fn next_scan(&mut self, scan: &mut Scan) -> Result<bool, Infallible> {
+        let (v, k) = (self.variant, self.index);
+        let t_s = k as f64 * v.scan_duration_s();
+        scan.reset(k, v, Units::Mm, t_s);
+        scan.beams.extend((0..v.values()).map(|i| Beam {
+            angle_rad: v.angle_rad(i),
+            t_s: t_s + v.beam_time_offset_s(i),
+            reading: ramp_reading(k, i),
+        }));
+        self.index += 1;
+        Ok(true)
+    }
+    fn format(&self) -> (Variant, Units) {
+        (self.variant, Units::Mm)
+    }
+}
+
+impl ConfigurableSource for Ramp {
+    fn set_format(&mut self, variant: Variant, units: Units) -> bool {
+        self.variant = variant;
+        units == Units::Mm
+    }
+}
+
+/// A host streaming `stream` from a device serving the ramp at 500 kBd,
+/// with real-time indices (so a scan's number is the device's index of its
+/// last scan, which is the ramp's k).
+fn ramp_line(stream: StreamKind) -> SimLine<Ramp> {
+    let options = HostOptions {
+        baud: BaudChoice::Fixed(Baud::B500000),
+        real_time_indices: Some(true),
+        stream,
+        ..HostOptions::default()
+    };
+    let ramp = Ramp {
+        variant: Variant::FOV180_RES05,
+        index: 0,
+    };
+    let settings = device(Baud::B500000, OperatingMode::OnRequest);
+    let mut line = SimLine::new(options, settings, DeviceTiming::default(), ramp);
+    line.connect().unwrap();
+    line
+}
+
+/// Checks that each beam of `scan` is the variant's beam `first + j` (its
+/// angle, and its time from the scan's start) and that the scan starts on
+/// the mirror's beat at the start of scan `k` (on an ideal line the
+/// estimate is exact).
+fn assert_beams_in_place(scan: &Scan, first: usize, k: u64) {
+    let v = scan.variant;
+    let period = v.scan_duration_s();
+    assert!(
+        (scan.t_s - k as f64 * period).abs() < 1e-6,
+        "t = {} for scan {k}",
+        scan.t_s
+    );
+    for (j, beam) in scan.beams.iter().enumerate() {
+        let i = first + j;
+        assert!((beam.angle_rad - v.angle_rad(i)).abs() < 1e-12, "beam {j}");
+        assert!(
+            (beam.t_s - scan.t_s - v.beam_time_offset_s(i)).abs() < 1e-9,
+            "beam {j}"
+        );
+    }
+}
+
+#[test]
+fn a_mean_stream_gives_the_mean_of_nn_scans_worked_out_by_hand() {
+    let mut line = ramp_line(StreamKind::Mean { scans: 4 });
+    let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
+    let mut last: Option<u64> = None;
+    for _ in 0..3 {
+        line.next_scan(&mut scan).unwrap();
+        assert_eq!(scan.beams.len(), 361);
+        // Its number is the device's index of the last of the 4 scans.
+        let k_last = scan.index;
+        let k0 = k_last - 3;
+        if let Some(prev) = last {
+            assert_eq!(k_last, prev + 4, "one mean per 4 scans, numbered 4 apart");
+        }
+        last = Some(k_last);
+        // Timed as the last of the 4.
+        assert_beams_in_place(&scan, 0, k_last);
+        for (i, beam) in scan.beams.iter().enumerate() {
+            let want = match i {
+                5 => Reading::NoEcho,
+                6 => Reading::Dazzled,
+                _ => Reading::Range((1000 + 10 * k0 + 15 + i as u64) as f64 / 1000.0),
+            };
+            assert_eq!(
+                beam.reading, want,
+                "beam {i} of the mean of {k0}..={k_last}"
+            );
+        }
+    }
+    assert_eq!(line.host().stats().rejected, 0);
+}
+
+#[test]
+fn a_subrange_stream_gives_exactly_values_ss_to_ee_at_their_angles() {
+    let mut line = ramp_line(StreamKind::Subrange {
+        first: 100,
+        last: 140,
+    });
+    let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
+    let mut last: Option<u64> = None;
+    for _ in 0..5 {
+        line.next_scan(&mut scan).unwrap();
+        assert_eq!(scan.beams.len(), 41, "values 100 to 140");
+        let k = scan.index;
+        if let Some(prev) = last {
+            assert_eq!(k, prev + 1, "500 kBd carries every scan");
+        }
+        last = Some(k);
+        // Value 100 is beam index 99, at 49.5°.
+        assert_beams_in_place(&scan, 99, k);
+        assert!((scan.beams[0].angle_rad - 49.5f64.to_radians()).abs() < 1e-12);
+        let want: Vec<Reading> = (99..140).map(|i| ramp_reading(k, i)).collect();
+        assert_eq!(readings(&scan), want, "scan {k}");
+    }
+}
+
+#[test]
+fn a_mean_subrange_stream_gives_the_means_of_values_ss_to_ee() {
+    let mut line = ramp_line(StreamKind::MeanSubrange {
+        scans: 3,
+        first: 4,
+        last: 9,
+    });
+    let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
+    for _ in 0..2 {
+        line.next_scan(&mut scan).unwrap();
+        let k_last = scan.index;
+        let k0 = k_last - 2;
+        assert_beams_in_place(&scan, 3, k_last);
+        // Values 4 to 9 are beams 3 to 8: 1000 + 10 k0 + 10 + i, but beam 5
+        // had no echo in an odd scan of any 3 and beam 6 was dazzled in a
+        // scan of four only when the 3 hold a multiple of 4.
+        let want: Vec<Reading> = (3..9)
+            .map(|i| match i {
+                5 => Reading::NoEcho,
+                6 if (k0..=k_last).any(|k| k % 4 == 0) => Reading::Dazzled,
+                _ => Reading::Range((1000 + 10 * k0 + 10 + i as u64) as f64 / 1000.0),
+            })
+            .collect();
+        assert_eq!(readings(&scan), want, "the mean of {k0}..={k_last}");
+    }
+}
+
+#[test]
+fn bad_stream_parameters_are_refused_by_the_device() {
+    let bad = [
+        StreamKind::Mean { scans: 1 },
+        StreamKind::Mean { scans: 251 },
+        StreamKind::Subrange { first: 0, last: 5 },
+        StreamKind::Subrange { first: 6, last: 5 },
+        StreamKind::Subrange {
+            first: 1,
+            last: 362,
+        },
+        StreamKind::MeanSubrange {
+            scans: 0,
+            first: 1,
+            last: 2,
+        },
+    ];
+    for stream in bad {
+        let mut line = ramp_line(stream);
+        let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
+        match line.next_scan(&mut scan) {
+            Err(HostError::Refused { what }) => {
+                assert!(
+                    what.contains(&format!("{:#04x}", stream.mode().code())),
+                    "{what}"
+                )
+            }
+            other => panic!("{stream:?}: expected a refusal, got {other:?}"),
+        }
+        assert_eq!(line.device().mode(), OperatingMode::OnRequest, "{stream:?}");
+        assert!(line.host().streaming().is_none());
+    }
+}
