@@ -7,18 +7,21 @@
 //!   chunks and yields telegrams, ACK/NAK bytes and counted, located
 //!   errors, resynchronising after garbage, truncation or a bad CRC.
 //! - [`Request`] and [`Response`]/[`Reply`]: typed commands and replies for
-//!   reset, operating modes (with the password and the four line rates),
-//!   measured values, status, errors, type, variant and configuration.
-//! - [`MeasuredValues`], [`MeasuringMode`], [`fill_scan`], [`Reassembler`]:
-//!   B0 telegrams to and from [`scan::Scan`], interlaced partial scans put
-//!   back together.
+//!   reset, operating modes (with the password, the four line rates, and
+//!   the parameters of the mean-value and subrange streams 0x26–0x28),
+//!   measured values (B0, and B6, B7, BF of those streams), status, errors,
+//!   type, variant and configuration.
+//! - [`MeasuredValues`], [`MeasuringMode`], [`fill_scan`], [`fill_subrange`],
+//!   [`Reassembler`]: measured values to and from [`scan::Scan`] (a subrange
+//!   as only its beams), interlaced partial scans put back together.
 //! - [`Device`]: what a real LMS 200 answers in each state, and when each
 //!   of its bytes leaves the UART.
 //! - [`Host`]: the host's side as a state machine driven by `(now, bytes
 //!   in)`, returning bytes out, line-rate changes and its next deadline: it
 //!   probes the four rates, retries on NAK and silence, switches the rate,
 //!   sets the variant and units only where they differ, starts and stops
-//!   the stream, numbers and times the scans, answers status, type, error
+//!   the stream (full, partial, mean, subrange or mean-subrange scans:
+//!   [`StreamKind`]), numbers and times the scans, answers status, type, error
 //!   and configuration queries, and counts what it saw. `lms200-serial`'s
 //!   driver is a thin I/O loop around it.
 //! - [`SimLine`] and [`Mirror`]: a host and a device on an in-memory line
@@ -47,8 +50,13 @@
 //!
 //! # Limitations
 //!
-//! - Only the operating modes 0x00, 0x24, 0x25 and 0x2A are modelled; the
-//!   device answers other 0x20 sub-codes with 0x92.
+//! - Only the operating modes 0x00, 0x24, 0x25, 0x26, 0x27, 0x28 and 0x2A
+//!   are modelled; the device answers other 0x20 sub-codes with 0x92.
+//! - How a real LMS 200 averages a value that was no distance in some of
+//!   the scans of a mean (0x26, 0x28), and what it answers to parameters
+//!   out of range, are not documented in the sources this crate follows:
+//!   the device model's choices (the special code wins; A0 01) are written
+//!   down at [`Device`]. Means are of consecutive blocks of NN scans.
 //! - The status reply's bytes other than those LMS200.md lists are zero
 //!   when the device builds it (their meaning is unverified).
 //! - Real-time indices are one byte each (scan index, then telegram index),
