@@ -7,6 +7,30 @@
 //! Times are seconds since the driver opened the port
 //! ([`Lms200::opened_at`] gives the wall-clock time of 0); how scans are
 //! timed and numbered is described at [`lms200::Host`].
+//!
+//! Which stream it reads is [`DriverOptions::stream`]: full scans (0x24,
+//! the default), interlaced partial scans put back together (0x2A), the
+//! means of NN scans (0x26), a subrange of values (0x27) or the means of a
+//! subrange (0x28), e.g.
+//!
+//! ```no_run
+//! use lms200_serial::{DriverOptions, Lms200, StreamKind};
+//!
+//! // Values 1 to 181 (1-based, inclusive, as on the wire): the right half
+//! // of a 180°/0.5° scan; or `StreamKind::Mean { scans: 10 }`, or
+//! // `StreamKind::MeanSubrange { scans: 10, first: 1, last: 181 }`.
+//! let options = DriverOptions {
+//!     stream: StreamKind::Subrange { first: 1, last: 181 },
+//!     ..DriverOptions::default()
+//! };
+//! let lms = Lms200::open("/dev/ttyUSB0", options)?;
+//! # Ok::<(), lms200_serial::DriverError>(())
+//! ```
+//!
+//! A subrange's scans carry only the beams sent, each at its own angle; a
+//! mean comes every NN scans, timed as the last of them. Parameters the
+//! device refuses (NN outside 2..250, a subrange outside the variant) are
+//! [`DriverError::Refused`] when the stream starts.
 
 use std::io::{self, Read, Write};
 use std::time::{Duration, Instant, SystemTime};

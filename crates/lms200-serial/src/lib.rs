@@ -7,7 +7,9 @@
 //!   status request), stops a running stream, sets the variant and units
 //!   only where they differ (a configuration write costs the device an
 //!   EEPROM cycle), optionally switches to a faster rate, and streams scans
-//!   with receive-time stamps. The loop reads the port with timeouts up to
+//!   with receive-time stamps: full scans, interlaced partial scans, means
+//!   of NN scans, a subrange of values or the means of one
+//!   ([`StreamKind`], in [`DriverOptions::stream`]). The loop reads the port with timeouts up to
 //!   the host's next deadline, feeds it bytes and the clock, writes what it
 //!   returns and sets the port's rate when told. It implements
 //!   [`scan::ScanSource`]; a pulled cable, a silent device or a device at a
@@ -46,6 +48,10 @@
 //! - The scan times are estimates from the receive time (see
 //!   [`lms200::Host`]): any latency between the line and
 //!   the read adds to them unless [`HostTiming::latency_s`] says how much.
+//! - A mean of NN scans (0x26, 0x28) has one time per beam, that of the
+//!   last of its scans; the virtual device averages as `lms200`'s device
+//!   model does, a choice where SICK's documents are silent (see
+//!   [`lms200::Device`]).
 //! - The virtual device's pacing is as good as the operating system's
 //!   sleeps: bytes never arrive faster than the line rate (give or take
 //!   [`lms200::DeviceTiming::max_lag_s`]), but on a loaded machine they can

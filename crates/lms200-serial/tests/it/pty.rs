@@ -13,7 +13,8 @@ use std::time::{Duration, Instant};
 
 use lms200::{Baud, DeviceSettings, MeasuringMode, OperatingMode, Request};
 use lms200_serial::{
-    BaudChoice, DriverError, DriverOptions, HostTiming, Lms200, RoomSource, VirtualOptions, spawn,
+    BaudChoice, DriverError, DriverOptions, HostTiming, Lms200, RoomSource, StreamKind,
+    VirtualOptions, spawn,
 };
 use scan::{Reading, Scan, ScanSource, Units, Variant};
 
@@ -116,6 +117,58 @@ fn the_driver_switches_the_terminal_to_500_kbd_and_delivers_the_rooms_scans() {
     let stats = lms.stats();
     assert_eq!(stats.scans, 15);
     assert_eq!(stats.rejected, 0);
+}
+
+#[test]
+fn a_subrange_streams_through_the_virtual_device() {
+    let device = device_at(Baud::B500000, OperatingMode::OnRequest);
+    // Values 181 to 201 of 180°/0.5°: 90° to 100°.
+    let mut lms = open(
+        &device,
+        DriverOptions {
+            baud: BaudChoice::Fixed(Baud::B500000),
+            real_time_indices: Some(true),
+            stream: StreamKind::Subrange {
+                first: 181,
+                last: 201,
+            },
+            timing: quick_timing(),
+            ..DriverOptions::default()
+        },
+    );
+    let v = Variant::FOV180_RES05;
+    let mut scan = Scan::with_variant(v, Units::Mm);
+    let mut previous: Option<u64> = None;
+    for _ in 0..5 {
+        lms.next_scan(&mut scan).unwrap();
+        assert_eq!(scan.beams.len(), 21);
+        for (j, beam) in scan.beams.iter().enumerate() {
+            assert!((beam.angle_rad - v.angle_rad(180 + j)).abs() < 1e-12);
+            assert!((beam.t_s - scan.t_s - v.beam_time_offset_s(180 + j)).abs() < 1e-9);
+        }
+        assert!((scan.beams[0].angle_rad - 90f64.to_radians()).abs() < 1e-12);
+        let readings: Vec<Reading> = scan.beams.iter().map(|b| b.reading).collect();
+        let k = (0..8)
+            .map(|wrap| scan.index + 256 * wrap)
+            .find(|&k| expected(k, v, Units::Mm)[180..201] == readings[..]);
+        assert!(
+            k.is_some(),
+            "values 181 to 201 of the room's scan {}",
+            scan.index
+        );
+        if let Some(p) = previous {
+            assert!(scan.index > p);
+        }
+        previous = Some(scan.index);
+    }
+    assert_eq!(
+        device.snapshot().unwrap().mode,
+        OperatingMode::StreamSubrange {
+            first: 181,
+            last: 201
+        }
+    );
+    assert_eq!(lms.stats().rejected, 0);
 }
 
 #[test]
