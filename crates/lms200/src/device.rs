@@ -60,6 +60,11 @@
 //! ends the stream (mode 0x25); any variant, units or measuring-mode change
 //! starts the mean afresh.
 //!
+//! One telegram would be too long to send: a BF of all 401 values of a
+//! 100°/0.25° scan with real-time indices has 813 bytes after the length
+//! field, one more than [`crate::MAX_LENGTH`]; the model refuses that mode
+//! (A0 01) rather than stream what it cannot frame.
+//!
 //! # Timing
 //!
 //! Bytes leave at the line rate, 10 bits each. A scan telegram starts when
@@ -632,7 +637,9 @@ impl Device {
             {
                 accepted(self, false, None);
             }
-            ModeCommand::Mode(mode) if mode.check(self.variant).is_err() => {
+            ModeCommand::Mode(mode)
+                if mode.check(self.variant).is_err() || !self.can_frame(mode) =>
+            {
                 accepted(self, false, None);
             }
             ModeCommand::Mode(mode) => {
@@ -642,6 +649,25 @@ impl Device {
             ModeCommand::Baud(baud) => accepted(self, true, Some(AfterSend::SwitchBaud(baud))),
             ModeCommand::Other { .. } => self.not_allowed(at),
         }
+    }
+
+    /// True when the longest measured-value telegram `mode` streams (with
+    /// real-time indices if they are on) fits the length limit.
+    fn can_frame(&self, mode: OperatingMode) -> bool {
+        let values = match mode.subrange() {
+            Some((first, last)) => usize::from(last.saturating_sub(first)) + 1,
+            None => self.variant.values(),
+        };
+        let indices = self.config.real_time_indices().then_some(0);
+        let longest = MeasuredValues {
+            units: self.units(),
+            partial: None,
+            words: vec![0; values],
+            scan_index: indices,
+            telegram_index: indices,
+        };
+        Reply::stream_values(mode, longest)
+            .is_none_or(|reply| Response::ok(reply).payload().len() <= MAX_LENGTH)
     }
 
     fn set_mode(&mut self, mode: OperatingMode) {

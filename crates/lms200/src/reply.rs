@@ -212,7 +212,10 @@ impl StatusReport {
         String::from_utf8_lossy(&self.0[0..7]).trim().to_string()
     }
 
-    /// The operating mode, if this crate knows its code.
+    /// The operating mode, if this crate knows its code and the mode has no
+    /// parameters: the mean-value and subrange modes (0x26–0x28) give
+    /// `None`, since the status carries their code but not their parameters
+    /// (the code is in [`StatusFields::operating_mode`]).
     pub fn operating_mode(&self) -> Option<OperatingMode> {
         OperatingMode::from_code(self.at(8))
     }

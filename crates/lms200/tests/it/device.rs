@@ -724,3 +724,41 @@ fn a_variant_that_leaves_the_subrange_beyond_the_scan_ends_the_stream() {
     host.wait(0.02);
     assert!(stream_telegrams(&host.take()).is_empty());
 }
+
+#[test]
+fn a_mean_subrange_too_long_to_frame_is_refused() {
+    // With real-time indices a BF of all 401 values at 100°/0.25° would
+    // carry 1 + 5 + 2 + 802 + 2 + 1 = 813 bytes, one more than the limit.
+    let mut config = Config::default();
+    config.set_real_time_indices(true);
+    let mut host = Host::new(DeviceSettings {
+        variant: Variant::FOV100_RES025,
+        config,
+        ..DeviceSettings::default()
+    });
+    let all = OperatingMode::StreamMeanSubrange {
+        scans: 2,
+        first: 1,
+        last: 401,
+    };
+    let reply = ack_then(&host.exchange(&Request::mode(all), 0.1)).reply;
+    assert_eq!(reply, Reply::Mode { accepted: false });
+    let but_one = OperatingMode::StreamMeanSubrange {
+        scans: 2,
+        first: 1,
+        last: 400,
+    };
+    let reply = ack_then(&host.exchange(&Request::mode(but_one), 0.1)).reply;
+    assert_eq!(reply, Reply::Mode { accepted: true });
+    // Every other stream of all 401 values fits.
+    for mode in [
+        OperatingMode::StreamMean { scans: 2 },
+        OperatingMode::StreamSubrange {
+            first: 1,
+            last: 401,
+        },
+    ] {
+        let reply = ack_then(&host.exchange(&Request::mode(mode), 0.1)).reply;
+        assert_eq!(reply, Reply::Mode { accepted: true }, "{mode}");
+    }
+}
