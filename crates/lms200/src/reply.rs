@@ -418,7 +418,9 @@ impl Reply {
         }
     }
 
-    /// A B6, B7 or BF reply of `mode`'s stream with `values`.
+    /// The measured-value reply of `mode`'s stream with `values`: B6, B7 or
+    /// BF for the mean and subrange modes, B0 for 0x24 and 0x2A; `None` for
+    /// a mode that does not stream.
     pub fn stream_values(mode: OperatingMode, values: MeasuredValues) -> Option<Reply> {
         Some(match mode {
             OperatingMode::StreamMean { scans } => Reply::MeanValues { scans, values },

@@ -137,7 +137,7 @@ pub struct HostOptions {
     pub units: Option<Units>,
     /// Real-time indices on or off, if it differs (an EEPROM write).
     pub real_time_indices: Option<bool>,
-    /// Full scans or partial scans.
+    /// Which stream to read: full, partial, mean, subrange or mean-subrange scans.
     pub stream: StreamKind,
     /// The device address (0 for a default device).
     pub address: u8,

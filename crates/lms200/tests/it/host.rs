@@ -1021,3 +1021,25 @@ fn bad_stream_parameters_are_refused_by_the_device() {
         assert!(line.host().streaming().is_none());
     }
 }
+
+#[test]
+fn a_mean_of_250_scans_is_waited_for_beyond_the_scan_timeout() {
+    // 250 scans of 26.64 ms: 6.66 s per mean, past the 2 s scan timeout.
+    let mut line = ramp_line(StreamKind::Mean { scans: 250 });
+    let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
+    let started = secs(line.now());
+    line.next_scan(&mut scan).unwrap();
+    assert!(secs(line.now()) - started > 250.0 * Variant::FOV180_RES05.scan_duration_s());
+    // The mean of k0..=k0 + 249 is 1000 + 10 k0 + 1245 + i, with k0 + 249
+    // the device's index of the last scan (one byte: up to its wraps).
+    let mean_of = |k_last: u64| (1000 + 10 * (k_last - 249) + 1245 + 100) as f64 / 1000.0;
+    let found = (0..4)
+        .map(|wrap| scan.index + 256 * wrap)
+        .filter(|&k_last| k_last >= 249)
+        .any(|k_last| scan.beams[100].reading == Reading::Range(mean_of(k_last)));
+    assert!(
+        found,
+        "{:?} of scan {}",
+        scan.beams[100].reading, scan.index
+    );
+}
