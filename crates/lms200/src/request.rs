@@ -572,6 +572,34 @@ mod tests {
     }
 
     #[test]
+    fn stream_parameters_are_checked_against_the_variant() {
+        let v = Variant::FOV100_RES1;
+        let mean = |scans| OperatingMode::StreamMean { scans };
+        let range = |first, last| OperatingMode::StreamSubrange { first, last };
+        assert_eq!(mean(2).check(v), Ok(()));
+        assert_eq!(mean(250).check(v), Ok(()));
+        assert_eq!(mean(1).check(v), Err(ModeParamError::Scans(1)));
+        assert_eq!(range(1, 101).check(v), Ok(()));
+        assert_eq!(range(7, 7).check(v), Ok(()));
+        for (first, last) in [(0, 5), (6, 5), (1, 102)] {
+            let want = ModeParamError::Subrange {
+                first,
+                last,
+                values: 101,
+                variant: v,
+            };
+            assert_eq!(range(first, last).check(v), Err(want));
+        }
+        let both = OperatingMode::StreamMeanSubrange {
+            scans: 251,
+            first: 1,
+            last: 2,
+        };
+        assert_eq!(both.check(v), Err(ModeParamError::Scans(251)));
+        assert!(OperatingMode::StreamAll.check(v).is_ok());
+    }
+
+    #[test]
     fn malformed_requests_are_named() {
         assert_eq!(Request::parse(&[]), Err(RequestError::Empty));
         assert_eq!(
@@ -592,6 +620,16 @@ mod tests {
                 len: 2
             })
         );
+        // A mean-value mode without its NN, a subrange with one word.
+        for bad in [&[0x20, 0x26][..], &[0x20, 0x27, 0x01, 0x00]] {
+            assert_eq!(
+                Request::parse(bad),
+                Err(RequestError::BadData {
+                    command: 0x20,
+                    len: bad.len() - 1
+                })
+            );
+        }
         assert_eq!(
             Request::parse(&[0x77, 0x00]),
             Err(RequestError::BadData {
