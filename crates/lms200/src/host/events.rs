@@ -19,7 +19,8 @@ pub struct HostStats {
     /// Scans delivered.
     pub scans: u64,
     /// Measured-value telegrams with a good CRC that did not fit the
-    /// configured variant or units, or did not decode.
+    /// configured variant or units or the stream asked for (its scans
+    /// averaged, its subrange), or did not decode.
     pub rejected: u64,
     /// Partial sets discarded for a missing turn.
     pub partial_sets_discarded: u64,
