@@ -29,6 +29,8 @@ enum Command {
     /// The LMS 200 on a serial line: serve a virtual one, dump scans, print status.
     #[command(subcommand)]
     Lms200(cmd::lms200::Command),
+    /// Map from a live LMS 200 on a moving robot, posed by its odometry (and judge the map against a scenario).
+    Map(cmd::map::Args),
     /// Render a figure of a scenario: the map from above, in 3D, or the last scan.
     Render(cmd::render::Args),
     /// Sweep the mount (tilt × height × speed) over scenarios, or merge shards of a sweep.
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         Some(Command::Scan(args)) => cmd::scan::run(args),
         Some(Command::World(command)) => cmd::world::run(command),
         Some(Command::Lms200(command)) => cmd::lms200::run(command),
+        Some(Command::Map(args)) => cmd::map::run(args),
         Some(Command::Render(args)) => cmd::render::run(args),
         Some(Command::Sweep(args)) => cmd::sweep::run(args),
         Some(Command::Replay(args)) => cmd::replay::run(args),

@@ -7,12 +7,15 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use anyhow::Context;
 use lms200::{Baud, DeviceSettings, OperatingMode};
 use lms200_serial::{
     BaudChoice, DriverOptions, Lms200, RoomSource, StreamKind, VirtualLms200, VirtualOptions,
 };
+use odom::OdomPublisher;
+use onboard::VirtualRobot;
 use scan::{ConfigurableSource, Reading, Scan, ScanSource, Units, Variant};
 use scenario::{Scenario, ScenarioStream};
 use serde_json::json;
@@ -77,11 +80,32 @@ pub struct ServeArgs {
     /// as on a real line.
     #[arg(long)]
     pub ignore_host_rate: bool,
+    /// Publish the virtual robot's odometry (with the scenario's odometry
+    /// errors) as JSON lines: tcp://HOST:PORT serves every client that
+    /// connects, udp://HOST:PORT sends datagrams there. Stamped with this
+    /// host's wall clock, the clock the scans are read on, and with the
+    /// scenario's own clock (scenario_t_s) for a judge.
+    #[arg(
+        long,
+        value_name = "tcp://HOST:PORT|udp://HOST:PORT",
+        conflicts_with = "room"
+    )]
+    pub odom_out: Option<odom::FeedSpec>,
+    /// Odometry samples a second (with --odom-out).
+    #[arg(long, value_name = "HZ", default_value_t = 50.0, requires = "odom_out")]
+    pub odom_rate_hz: f64,
 }
 
 /// A line rate, or `auto` to probe for it.
 #[derive(Clone, Copy, Debug)]
 pub struct BaudArg(BaudChoice);
+
+impl BaudArg {
+    /// How the driver finds the rate.
+    pub fn choice(self) -> BaudChoice {
+        self.0
+    }
+}
 
 impl std::str::FromStr for BaudArg {
     type Err = lms200::UnknownBaud;
@@ -138,13 +162,12 @@ pub struct StatusArgs {
 /// Runs `cowcatcher lms200 …`.
 pub fn run(command: Command) -> anyhow::Result<ExitCode> {
     match command {
-        Command::Serve(args) if args.room => {
-            serve_with(RoomSource::new(args.seed, args.variant, args.units), &args)
-        }
-        Command::Serve(args) => {
-            let source = serve_source(&args)?;
-            serve_with(source, &args)
-        }
+        Command::Serve(args) if args.room => serve_with(
+            RoomSource::new(args.seed, args.variant, args.units),
+            &args,
+            |_| {},
+        ),
+        Command::Serve(args) => serve_robot(&args),
         Command::Dump(args) => dump(&args, true),
         Command::Record(args) => {
             anyhow::ensure!(
@@ -169,8 +192,58 @@ pub fn serve_source(args: &ServeArgs) -> anyhow::Result<ScenarioStream> {
     Ok(ScenarioStream::new(&scenario, args.variant, args.units)?)
 }
 
-/// Serves `source` on a new pseudo-terminal until interrupted.
-pub fn serve_with<S>(source: S, args: &ServeArgs) -> anyhow::Result<ExitCode>
+/// Serves the scenario's virtual robot: parked at the path's start until a
+/// host starts a stream, then driving it; with --odom-out, publishing its
+/// odometry.
+fn serve_robot(args: &ServeArgs) -> anyhow::Result<ExitCode> {
+    let robot = VirtualRobot::new(serve_source(args)?);
+    let go = robot.go_flag();
+    let stop_odometry = Arc::new(AtomicBool::new(false));
+    let publisher = match &args.odom_out {
+        Some(spec) => {
+            anyhow::ensure!(
+                args.odom_rate_hz.is_finite()
+                    && args.odom_rate_hz > 0.0
+                    && args.odom_rate_hz <= 1000.0,
+                "--odom-rate-hz {} must be between 0 and 1000",
+                args.odom_rate_hz
+            );
+            let publisher = OdomPublisher::open(spec)
+                .with_context(|| format!("publishing odometry to {spec}"))?;
+            eprintln!("odometry to {spec} (at {})", publisher.local_addr());
+            let period = Duration::from_secs_f64(1.0 / args.odom_rate_hz);
+            Some(
+                robot
+                    .odometry()
+                    .publish(publisher, period, Arc::clone(&stop_odometry)),
+            )
+        }
+        None => None,
+    };
+    let result = serve_with(robot, args, move |snapshot| {
+        if !matches!(
+            snapshot.mode,
+            OperatingMode::OnRequest | OperatingMode::Installation
+        ) {
+            go.store(true, Ordering::Relaxed);
+        }
+    });
+    stop_odometry.store(true, Ordering::Relaxed);
+    if let Some(thread) = publisher
+        && let Ok(publisher) = thread.join()
+    {
+        eprintln!("published {} odometry samples", publisher.sent());
+    }
+    result
+}
+
+/// Serves `source` on a new pseudo-terminal until interrupted; `watch`
+/// sees the device's state every loop.
+pub fn serve_with<S>(
+    source: S,
+    args: &ServeArgs,
+    watch: impl FnMut(&lms200_serial::Snapshot),
+) -> anyhow::Result<ExitCode>
 where
     S: ConfigurableSource + Send + 'static,
 {
@@ -204,7 +277,7 @@ where
         ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
             .context("installing the interrupt handler")?;
     }
-    let result = device.run(&stop, |_| {});
+    let result = device.run(&stop, watch);
     if let Some(link) = &args.link {
         let _ = std::fs::remove_file(link);
     }

@@ -3,6 +3,7 @@
 //! that `run` and `lms200` share.
 
 pub mod lms200;
+pub mod map;
 pub mod recording;
 pub mod render;
 pub mod replay;

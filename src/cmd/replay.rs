@@ -147,7 +147,7 @@ fn recording_stem(file: &Path) -> String {
 }
 
 /// Writes the three figures of a replay's end into `dir` and says where.
-fn write_figures(snapshot: &Snapshot, dir: &Path, file: &Path) -> anyhow::Result<()> {
+pub fn write_figures(snapshot: &Snapshot, dir: &Path, file: &Path) -> anyhow::Result<()> {
     let mut renderer = Renderer::new()?;
     let written = snapshot
         .write_figures(

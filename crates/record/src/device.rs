@@ -110,6 +110,23 @@ impl DeviceRecording {
         self.drain_telegrams()
     }
 
+    /// Records a scan that a mapper of the caller's has mapped into `grid`
+    /// (live mapping with odometry keeps its own), then the telegrams
+    /// received up to it.
+    pub fn mapped_scan(&mut self, scan: &Scan, grid: &map::Grid) -> Result<(), RecordError> {
+        let frame = Frame {
+            grid: Some(grid),
+            ..Frame::scan(scan)
+        };
+        record(&self.path, &mut self.recorder, |r| r.scan(&frame))?;
+        self.drain_telegrams()
+    }
+
+    /// Records the telegrams received so far (those of scans not mapped).
+    pub fn telegrams(&mut self) -> Result<(), RecordError> {
+        self.drain_telegrams()
+    }
+
     fn drain_telegrams(&mut self) -> Result<(), RecordError> {
         for (t, bytes) in self.telegrams.try_iter() {
             record(&self.path, &mut self.recorder, |r| {
@@ -121,11 +138,21 @@ impl DeviceRecording {
 
     /// Writes the last telegrams, the driver's counts as the report, and
     /// closes the file; returns what it holds.
-    pub fn finish(mut self, lms: &Lms200) -> Result<RecordTotals, RecordError> {
+    pub fn finish(self, lms: &Lms200) -> Result<RecordTotals, RecordError> {
+        self.finish_with(lms, None)
+    }
+
+    /// [`DeviceRecording::finish`], the report also holding `session`
+    /// (what live mapping counted: paused scans, the odometry's counts).
+    pub fn finish_with(
+        mut self,
+        lms: &Lms200,
+        session: Option<serde_json::Value>,
+    ) -> Result<RecordTotals, RecordError> {
         self.drain_telegrams()?;
         let stats = lms.stats();
         let d = stats.decoder;
-        let report = serde_json::json!({
+        let mut report = serde_json::json!({
             "source": "lms200",
             "port": lms.path(),
             "baud": lms.baud().to_string(),
@@ -137,6 +164,9 @@ impl DeviceRecording {
             "truncated": d.truncated,
             "rejected": stats.rejected,
         });
+        if let Some(session) = session {
+            report["session"] = session;
+        }
         let recorder = self
             .recorder
             .take()

@@ -46,7 +46,7 @@ pub use report::{
 };
 pub use runner::{
     JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive,
-    elevation_rmse, laser_config, load_world, map_config, run, run_with, sim_source,
+    elevation_rmse, laser_config, load_world, map_config, run, run_end_s, run_with, sim_source,
 };
 pub use spec::{
     Expectation, Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation,

@@ -270,13 +270,19 @@ pub fn map_config(scenario: &Scenario) -> MapConfig {
     }
 }
 
+/// When a scenario's run ends: its `duration_s`, or the drive's end and
+/// the linger after it.
+pub fn run_end_s(scenario: &Scenario, drive: &Drive) -> f64 {
+    scenario
+        .path
+        .duration_s
+        .unwrap_or(drive.duration_s() + scenario.path.linger_s)
+}
+
 /// The simulated scan source of a scenario, over its world.
 pub fn sim_source(scenario: &Scenario, world: World) -> Result<SimSource<World>, RunError> {
     let drive = drive(scenario)?;
-    let end = scenario
-        .path
-        .duration_s
-        .unwrap_or(drive.duration_s() + scenario.path.linger_s);
+    let end = run_end_s(scenario, &drive);
     Ok(SimSource::new(
         world,
         laser_config(scenario),
