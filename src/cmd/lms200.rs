@@ -139,13 +139,64 @@ pub struct DumpArgs {
     #[arg(long)]
     pub scans: u64,
     /// Stream interlaced partial scans (mode 0x2A) and reassemble them.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["mean", "subrange"])]
     pub partial: bool,
+    /// Stream the mean of each value over N consecutive scans (mode 0x26,
+    /// N = 2..250; with --subrange, mode 0x28): one scan every N.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u8).range(2..=250))]
+    pub mean: Option<u8>,
+    /// Stream only values A to B of each scan (1-based, inclusive, as on
+    /// the wire: 1:361 is the whole 180°/0.5° scan; mode 0x27).
+    #[arg(long, value_name = "A:B")]
+    pub subrange: Option<Subrange>,
     /// One JSON object per line instead of a summary.
     #[arg(long)]
     pub jsonl: bool,
     #[command(flatten)]
     pub recording: super::recording::DeviceRecordArgs,
+}
+
+/// Values A to B of a scan, 1-based and inclusive.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Subrange {
+    /// The first value.
+    pub first: u16,
+    /// The last value.
+    pub last: u16,
+}
+
+impl std::str::FromStr for Subrange {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Subrange, String> {
+        let bad = || format!("`{s}`: expected A:B, the first and last value (1-based), e.g. 1:181");
+        let (a, b) = s.split_once(':').ok_or_else(bad)?;
+        let first: u16 = a.trim().parse().map_err(|_| bad())?;
+        let last: u16 = b.trim().parse().map_err(|_| bad())?;
+        if first == 0 || last < first {
+            return Err(format!(
+                "`{s}`: values count from 1 and the last must not come before the first"
+            ));
+        }
+        Ok(Subrange { first, last })
+    }
+}
+
+/// The stream `dump` asks for.
+fn stream_kind(args: &DumpArgs) -> StreamKind {
+    match (args.partial, args.mean, args.subrange) {
+        (true, _, _) => StreamKind::Partial,
+        (false, Some(scans), None) => StreamKind::Mean { scans },
+        (false, None, Some(r)) => StreamKind::Subrange {
+            first: r.first,
+            last: r.last,
+        },
+        (false, Some(scans), Some(r)) => StreamKind::MeanSubrange {
+            scans,
+            first: r.first,
+            last: r.last,
+        },
+        (false, None, None) => StreamKind::Full,
+    }
 }
 
 /// Arguments of `cowcatcher lms200 status`.
@@ -312,11 +363,7 @@ fn dump(args: &DumpArgs, print: bool) -> anyhow::Result<ExitCode> {
         session_baud: args.session_baud,
         variant: args.variant,
         units: args.units,
-        stream: if args.partial {
-            StreamKind::Partial
-        } else {
-            StreamKind::Full
-        },
+        stream: stream_kind(args),
         ..DriverOptions::default()
     };
     let (pending, tap) = args.recording.tap()?;
@@ -425,6 +472,17 @@ fn summary(scan: &Scan) -> String {
     )
 }
 
+/// The name of a stream mode whose parameters the status does not carry.
+fn stream_mode_name(code: u8) -> Option<String> {
+    let name = match code {
+        0x26 => "streaming means (0x26)",
+        0x27 => "streaming a subrange (0x27)",
+        0x28 => "streaming means of a subrange (0x28)",
+        _ => return None,
+    };
+    Some(name.to_string())
+}
+
 fn status(args: &StatusArgs) -> anyhow::Result<ExitCode> {
     let options = DriverOptions {
         baud: args.baud.0,
@@ -465,7 +523,10 @@ fn status(args: &StatusArgs) -> anyhow::Result<ExitCode> {
     println!(
         "operating mode:   {}",
         or_code(
-            report.operating_mode().map(|m| m.to_string()),
+            report
+                .operating_mode()
+                .map(|m| m.to_string())
+                .or_else(|| stream_mode_name(fields.operating_mode)),
             u32::from(fields.operating_mode)
         )
     );

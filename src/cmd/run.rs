@@ -40,14 +40,21 @@ pub struct Args {
 }
 
 /// The folder of bundled scenarios: `scenarios/` in the working directory,
-/// or the one this program was built from.
+/// else beside the program or above it (a checkout's `target/release/`
+/// binary finds the checkout's), else the one this program was built from.
 pub fn bundled_scenarios_dir() -> PathBuf {
     let here = PathBuf::from("scenarios");
     if here.is_dir() {
-        here
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+        return here;
     }
+    let beside_program = std::env::current_exe().ok().and_then(|exe| {
+        exe.ancestors()
+            .skip(1)
+            .take(4)
+            .map(|dir| dir.join("scenarios"))
+            .find(|dir| dir.join("nist_hallway.toml").is_file())
+    });
+    beside_program.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
 }
 
 /// Every `*.toml` in the bundled scenarios folder, sorted.

@@ -14,28 +14,30 @@ use scan::{Reading, Scan, Units, Variant};
 const BIN: &str = env!("CARGO_BIN_EXE_cowcatcher");
 const SEED: u64 = 3;
 
-struct Served {
+/// A `cowcatcher lms200 serve` running as its own process, with a link to
+/// its terminal.
+pub struct Served {
     child: Child,
     link: PathBuf,
 }
 
 impl Served {
-    fn start(name: &str, extra: &[&str]) -> Served {
+    /// Serves the synthetic room of [`SEED`], with `extra` arguments.
+    pub fn start(name: &str, extra: &[&str]) -> Served {
+        let seed = SEED.to_string();
+        Served::spawn(name, &[&["--room", "--seed", &seed], extra].concat())
+    }
+
+    /// Serves with `args` after `lms200 serve --link LINK`.
+    pub fn spawn(name: &str, args: &[&str]) -> Served {
         let dir =
             std::env::temp_dir().join(format!("cowcatcher-lms200-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let link = dir.join("lms");
         let mut child = Command::new(BIN)
-            .args([
-                "lms200",
-                "serve",
-                "--room",
-                "--seed",
-                &SEED.to_string(),
-                "--link",
-            ])
+            .args(["lms200", "serve", "--link"])
             .arg(&link)
-            .args(extra)
+            .args(args)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
@@ -50,12 +52,19 @@ impl Served {
         Served { child, link }
     }
 
-    fn port(&self) -> &str {
+    /// The terminal's link, for `--port`.
+    pub fn port(&self) -> &str {
         self.link.to_str().unwrap()
     }
 
+    /// Sends the server a signal (`-STOP`, `-KILL`, ...).
+    pub fn signal(&self, signal: &str) {
+        let pid = self.child.id().to_string();
+        Command::new("kill").args([signal, &pid]).status().unwrap();
+    }
+
     /// Interrupts the server as Ctrl-C would and waits for it.
-    fn interrupt(mut self) -> std::process::ExitStatus {
+    pub fn interrupt(mut self) -> std::process::ExitStatus {
         let pid = self.child.id().to_string();
         Command::new("kill").args(["-INT", &pid]).status().unwrap();
         let until = Instant::now() + Duration::from_secs(20);
@@ -207,4 +216,74 @@ fn dump_prints_a_summary_per_scan() {
             "the doorway: {line}"
         );
     }
+}
+
+#[test]
+fn dump_streams_a_subrange_and_means() {
+    let served = Served::start("subrange", &["--baud", "500000", "--variant", "180/1"]);
+    let v = Variant::FOV180_RES1;
+    let jsonl = |extra: &[&str]| -> Vec<serde_json::Value> {
+        let args = [
+            &[
+                "lms200",
+                "dump",
+                "--port",
+                served.port(),
+                "--scans",
+                "3",
+                "--jsonl",
+            ],
+            extra,
+        ]
+        .concat();
+        run(&args)
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    };
+    // Values 10 to 20 (1-based) are the beams at 9° to 19°.
+    for line in jsonl(&["--subrange", "10:20"]) {
+        let angles: Vec<f64> = serde_json::from_value(line["angles_deg"].clone()).unwrap();
+        let expected: Vec<f64> = (9..20).map(|i| v.angle_deg(i)).collect();
+        assert_eq!(angles, expected);
+        // Each value is the room's value of that beam in some scan.
+        let ranges: Vec<Option<f64>> = serde_json::from_value(line["ranges_m"].clone()).unwrap();
+        assert!(
+            (0..5000).any(|k| room_ranges(k, v, Units::Mm)[9..20] == ranges[..]),
+            "{ranges:?}"
+        );
+    }
+    // Means over 4 scans: one scan every 4, numbered 4 apart, all 181 values.
+    let means = jsonl(&["--mean", "4"]);
+    let indices: Vec<u64> = means.iter().map(|l| l["index"].as_u64().unwrap()).collect();
+    assert!(indices.windows(2).all(|w| w[1] - w[0] == 4), "{indices:?}");
+    assert!(
+        means
+            .iter()
+            .all(|l| l["angles_deg"].as_array().unwrap().len() == 181)
+    );
+    // Both: means of a subrange.
+    for line in jsonl(&["--mean", "3", "--subrange", "1:5"]) {
+        assert_eq!(
+            line["angles_deg"],
+            serde_json::json!([0.0, 1.0, 2.0, 3.0, 4.0])
+        );
+    }
+    // A bad request says why.
+    let bad = Command::new(BIN)
+        .args([
+            "lms200",
+            "dump",
+            "--port",
+            served.port(),
+            "--scans",
+            "1",
+            "--subrange",
+            "5:2",
+        ])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("must not come before"));
+    assert!(served.interrupt().success());
 }

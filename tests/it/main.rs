@@ -2,6 +2,7 @@
 
 mod lms200_cli;
 mod lms200_sim;
+mod map_cli;
 mod record_cli;
 mod render_cli;
 mod run_cli;

@@ -89,7 +89,7 @@ where
 
     /// Puts a posed scan on the scenario's clock; `false` when the
     /// odometry has not said what the scenario's time is.
-    fn to_scenario_clock(&mut self, scan: &mut Scan) -> bool {
+    fn put_on_scenario_clock(&mut self, scan: &mut Scan) -> bool {
         let Some(last) = scan.beams.last() else {
             return false;
         };
@@ -145,7 +145,7 @@ where
         loop {
             match self.session.next(scan) {
                 Next::Scan => {
-                    if !self.to_scenario_clock(scan) {
+                    if !self.put_on_scenario_clock(scan) {
                         continue;
                     }
                     self.cast_truth(scan);

@@ -104,6 +104,8 @@ pub struct Session<S> {
     paused: bool,
     last_index: Option<u64>,
     shared: Arc<Mutex<SessionSnapshot>>,
+    /// When the session (and its feed) started.
+    opened: Instant,
 }
 
 impl<S: ScanSource> Session<S>
@@ -125,6 +127,7 @@ where
             paused: false,
             last_index: None,
             shared: Arc::new(Mutex::new(SessionSnapshot::default())),
+            opened: Instant::now(),
         }
     }
 
@@ -235,12 +238,10 @@ where
         loop {
             match pose_scan(&self.track, scan, self.epoch_unix_s) {
                 Ok(()) => return Ok(()),
-                Err(Pause::Behind { by_s })
-                    if by_s <= timeout.as_secs_f64() && self.feed_alive(timeout) =>
-                {
+                Err(pause) if self.worth_waiting(pause, timeout) => {
                     let now = Instant::now();
                     if now >= deadline {
-                        return Err(Pause::Behind { by_s });
+                        return Err(pause);
                     }
                     self.feed.wait_into(&mut self.track, deadline - now);
                 }
@@ -249,9 +250,21 @@ where
         }
     }
 
-    /// True when the feed has spoken within `timeout` and not ended.
-    fn feed_alive(&self, timeout: Duration) -> bool {
-        self.feed.ended().is_none() && self.feed.since_last_sample().is_some_and(|d| d <= timeout)
+    /// True when odometry for the scan may be on its way: the feed has not
+    /// ended, and it has spoken within `timeout` (or, before its first
+    /// sample, was opened within it), and the scan is no further ahead
+    /// of it than `timeout`.
+    fn worth_waiting(&self, pause: Pause, timeout: Duration) -> bool {
+        let recent = match self.feed.since_last_sample() {
+            Some(since) => since <= timeout,
+            None => self.opened.elapsed() <= timeout,
+        };
+        let near = match pause {
+            Pause::Behind { by_s } => by_s <= timeout.as_secs_f64(),
+            Pause::NoOdometry => true,
+            Pause::Gap { .. } | Pause::TooOld => false,
+        };
+        near && recent && self.feed.ended().is_none()
     }
 
     fn count_read(&mut self, index: u64) {

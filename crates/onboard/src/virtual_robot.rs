@@ -22,6 +22,8 @@ pub fn unix_now_s() -> f64 {
 
 /// How much of the odometry the robot remembers, seconds.
 const KEPT_S: f64 = 5.0;
+/// Added to a scan's duration for the odometry's lag.
+const LAG_MARGIN_S: f64 = 0.005;
 
 /// Where the robot has been, on the scenario's clock, and where that clock
 /// stands on the wall clock.
@@ -33,6 +35,9 @@ struct Journey {
     parked_at: Pose2,
     /// Odometry poses at scan ends, on the scenario's clock.
     poses: VecDeque<StampedPose>,
+    /// How far behind the wall clock the samples are sent (see
+    /// [`OdometryOut::sample_at`]).
+    lag_s: f64,
 }
 
 impl Journey {
@@ -40,12 +45,14 @@ impl Journey {
     /// robot's poses do not reach it).
     fn sample_at(&self, now: f64) -> Option<OdomSample> {
         let Some(start) = self.started_unix_s else {
+            let now = now - self.lag_s;
             let mut s = OdomSample::new(now, self.parked_at);
             s.scenario_t_s = Some(0.0);
             s.v_mps = Some(0.0);
             s.w_dps = Some(0.0);
             return Some(s);
         };
+        let now = now - self.lag_s;
         let t = now - start;
         let after = self.poses.iter().position(|p| p.t_s >= t)?;
         let b = self.poses[after];
@@ -141,6 +148,7 @@ impl ScanSource for VirtualRobot {
             journey.poses.push_back(scan.motion.start);
         }
         journey.poses.push_back(scan.motion.end);
+        journey.lag_s = scan.variant.scan_duration_s() + LAG_MARGIN_S;
         let keep_from = scan.motion.end.t_s - KEPT_S;
         while journey.poses.len() > 2 && journey.poses[1].t_s < keep_from {
             journey.poses.pop_front();
@@ -168,8 +176,14 @@ pub struct OdometryOut {
 }
 
 impl OdometryOut {
-    /// The sample for the wall-clock time `now_unix_s`, if the robot's
-    /// poses reach it.
+    /// The sample to send at the wall-clock time `now_unix_s`, if the
+    /// robot's poses reach it. The simulator measures the robot's odometry
+    /// once a scan, at the scan's end, and a scan is fetched at the end of
+    /// its first mirror turn: so the poses reach at most a few milliseconds
+    /// past the wall clock. The samples are therefore sent one scan
+    /// duration and 5 ms after the moment they describe (about 32 ms at
+    /// 0.5°), stamped with that moment, as a real robot's odometry arrives
+    /// a little late; the mapper waits for them.
     pub fn sample_at(&self, now_unix_s: f64) -> Option<OdomSample> {
         self.journey
             .lock()

@@ -1,0 +1,330 @@
+//! `cowcatcher map` end to end through a pseudo-terminal: a virtual LMS 200
+//! served by the program, odometry from the virtual robot or from plain
+//! sockets written here, and the faults a robot meets (a pulled feed, a
+//! closed line, a device gone silent).
+
+use std::io::Write;
+use std::net::{TcpListener, UdpSocket};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use serde_json::Value;
+
+use super::lms200_cli::Served;
+
+const BIN: &str = env!("CARGO_BIN_EXE_cowcatcher");
+const SHORT_HALLWAY: &str = "tests/data/short_hallway.toml";
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cowcatcher-map-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn free_tcp_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+fn free_udp_port() -> u16 {
+    UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+fn wall_now() -> f64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64()
+}
+
+/// Runs `cowcatcher map` on a device at 500 kBd (no probing) with `args`.
+fn map(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(["map", "--baud", "500000"])
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn json_of(out: &Output) -> Value {
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: stdout {:?}\nstderr {}", out.stdout, stderr(out)))
+}
+
+/// One good odometry line at wall time `t`: a robot creeping along x.
+fn good_line(t: f64, start: f64) -> String {
+    format!(
+        r#"{{"t_s": {t:.6}, "x_m": {:.6}, "y_m": 0.0, "yaw_deg": 0.0, "v_mps": 0.2}}"#,
+        0.2 * (t - start)
+    )
+}
+
+/// What a sender sent, by kind.
+#[derive(Default, Debug)]
+struct Sent {
+    good: u64,
+    malformed: u64,
+    out_of_order: u64,
+    duplicate: u64,
+    non_finite: u64,
+}
+
+/// Odometry lines at 50 Hz for `seconds`; with `trouble`, every 10th is
+/// followed by a malformed line, every 15th by an out-of-order one,
+/// every 20th by a duplicate and every 25th by a NaN.
+fn odometry_lines(seconds: f64, trouble: bool, mut send: impl FnMut(&str)) -> Sent {
+    let start = wall_now();
+    let mut sent = Sent::default();
+    let mut k = 0u64;
+    while wall_now() < start + seconds {
+        let t = wall_now();
+        send(&good_line(t, start));
+        sent.good += 1;
+        if trouble {
+            if k % 10 == 3 {
+                send(r#"{"t_s": oops"#);
+                sent.malformed += 1;
+            }
+            if k % 15 == 7 {
+                send(&good_line(t - 1.0, start));
+                sent.out_of_order += 1;
+            }
+            if k % 20 == 11 {
+                send(&good_line(t, start));
+                sent.duplicate += 1;
+            }
+            if k % 25 == 13 {
+                send(r#"{"t_s": 1.0, "x_m": NaN, "y_m": 0, "yaw_deg": 0}"#);
+                sent.non_finite += 1;
+            }
+        }
+        k += 1;
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    sent
+}
+
+/// Sends odometry datagrams to `port` on a thread for `seconds`.
+fn udp_sender(port: u16, seconds: f64, trouble: bool) -> std::thread::JoinHandle<Sent> {
+    std::thread::spawn(move || {
+        let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+        odometry_lines(seconds, trouble, |line| {
+            let _ = socket.send_to(line.as_bytes(), ("127.0.0.1", port));
+        })
+    })
+}
+
+/// The statuses and warning distances of a report's one scenario.
+fn verdicts(report: &Value) -> Vec<(String, String, Option<f64>)> {
+    report["scenarios"][0]["obstacles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| {
+            (
+                o["id"].as_str().unwrap().to_string(),
+                o["status"].as_str().unwrap().to_string(),
+                o["warning_distance_m"].as_f64(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn judged_through_the_pty_the_live_map_gets_the_simulations_verdicts() {
+    let port = free_tcp_port();
+    let odom = format!("tcp://127.0.0.1:{port}");
+    let served = Served::spawn(
+        "judged",
+        &[
+            "--scenario",
+            SHORT_HALLWAY,
+            "--baud",
+            "500000",
+            "--odom-out",
+            &odom,
+        ],
+    );
+    let recording = dir("judged").join("judged.mcap");
+    let out = map(&[
+        "--port",
+        served.port(),
+        "--odom",
+        &odom,
+        "--judge",
+        SHORT_HALLWAY,
+        "--json",
+        "-",
+        "--record",
+        recording.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let live = json_of(&out);
+    let simulated = Command::new(BIN)
+        .args(["run", SHORT_HALLWAY, "--json", "-"])
+        .output()
+        .unwrap();
+    let simulated = json_of(&simulated);
+    let (live, simulated) = (verdicts(&live), verdicts(&simulated));
+    assert_eq!(live.len(), simulated.len());
+    for ((id, status, warning), (sid, sstatus, swarning)) in live.iter().zip(&simulated) {
+        assert_eq!((id, status), (sid, sstatus));
+        if let (Some(a), Some(b)) = (warning, swarning) {
+            assert!((a - b).abs() <= 0.15, "{id}: {a} m live, {b} m simulated");
+        } else {
+            assert_eq!(warning.is_some(), swarning.is_some(), "{id}");
+        }
+    }
+    assert!(simulated.iter().any(|v| v.1 == "detected"));
+    // The recording replays to the same verdicts.
+    let replayed = Command::new(BIN)
+        .args(["replay", recording.to_str().unwrap(), "--json", "-"])
+        .output()
+        .unwrap();
+    assert!(replayed.status.success(), "{}", stderr(&replayed));
+    let replayed = json_of(&replayed);
+    let statuses = |v: &[(String, String, Option<f64>)]| -> Vec<String> {
+        v.iter().map(|x| x.1.clone()).collect()
+    };
+    assert_eq!(statuses(&verdicts(&replayed)), statuses(&live));
+    served.interrupt();
+}
+
+#[test]
+fn odometry_over_udp_with_bad_lines_mixed_in_is_counted_and_mapped() {
+    let served = Served::start("map-udp", &["--baud", "500000"]);
+    let port = free_udp_port();
+    let sender = udp_sender(port, 4.0, true);
+    let out = map(&[
+        "--port",
+        served.port(),
+        "--odom",
+        &format!("udp://127.0.0.1:{port}"),
+        "--scans",
+        "60",
+        "--json",
+        "-",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = json_of(&out);
+    let sent = sender.join().unwrap();
+    let session = &summary["session"];
+    let odometry = &summary["odometry"];
+    assert_eq!(session["scans_read"], 60);
+    assert!(session["scans_mapped"].as_u64().unwrap() >= 50, "{summary}");
+    for (field, sent) in [
+        ("malformed", sent.malformed),
+        ("out_of_order", sent.out_of_order),
+        ("duplicate", sent.duplicate),
+        ("non_finite", sent.non_finite),
+        ("accepted", sent.good),
+    ] {
+        let got = odometry[field].as_u64().unwrap();
+        assert!(
+            got >= 1 && got <= sent,
+            "{field}: {got} of {sent} sent: {summary}"
+        );
+    }
+    assert!(summary["map"]["known_cells"].as_u64().unwrap() > 0);
+    served.interrupt();
+}
+
+/// A plain TCP odometry server: one client gets `seconds` of odometry,
+/// then the connection closes (the feed is pulled).
+fn pulled_tcp_feed(seconds: f64) -> (u16, std::thread::JoinHandle<()>) {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let thread = std::thread::spawn(move || {
+        let (mut client, _) = listener.accept().unwrap();
+        odometry_lines(seconds, false, |line| {
+            let _ = client.write_all(format!("{line}\n").as_bytes());
+        });
+    });
+    (port, thread)
+}
+
+/// Replays a recording and checks it was finished (not cut short) and
+/// holds `at_least` scans.
+fn assert_finished_recording(path: &Path, at_least: u64) {
+    let out = Command::new(BIN)
+        .args(["replay", path.to_str().unwrap(), "--json", "-"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stderr(&out);
+    assert!(!text.contains("cut"), "{text}");
+    let replay = json_of(&out);
+    let scans = replay["scans"].as_u64().unwrap_or(0);
+    assert!(scans >= at_least, "{scans} scans: {replay}");
+}
+
+#[test]
+fn a_pulled_odometry_feed_ends_the_session_with_a_finished_recording() {
+    let served = Served::start("map-pulled", &["--baud", "500000"]);
+    let (port, feed) = pulled_tcp_feed(3.0);
+    let recording = dir("pulled").join("pulled.mcap");
+    let out = map(&[
+        "--port",
+        served.port(),
+        "--odom",
+        &format!("tcp://127.0.0.1:{port}"),
+        "--record",
+        recording.to_str().unwrap(),
+    ]);
+    feed.join().unwrap();
+    assert!(!out.status.success());
+    let text = stderr(&out);
+    assert!(
+        text.contains("error: the odometry feed tcp://") && text.contains("closed"),
+        "{text}"
+    );
+    assert_finished_recording(&recording, 20);
+    served.interrupt();
+}
+
+#[test]
+fn a_closed_line_and_a_silent_device_end_the_session_with_finished_recordings() {
+    for (case, signal, says) in [
+        ("closed", "-KILL", "the line is gone"),
+        ("silent", "-STOP", "no scan"),
+    ] {
+        let served = Served::start(&format!("map-{case}"), &["--baud", "500000"]);
+        let port = free_udp_port();
+        let sender = udp_sender(port, 8.0, false);
+        let recording = dir(case).join(format!("{case}.mcap"));
+        let mut child = Command::new(BIN)
+            .args(["map", "--baud", "500000", "--port", served.port(), "--odom"])
+            .arg(format!("udp://127.0.0.1:{port}"))
+            .arg("--record")
+            .arg(&recording)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(3000));
+        served.signal(signal);
+        let until = Instant::now() + Duration::from_secs(15);
+        while child.try_wait().unwrap().is_none() {
+            assert!(Instant::now() < until, "{case}: map did not end");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let out = child.wait_with_output().unwrap();
+        assert!(!out.status.success(), "{case}");
+        let text = stderr(&out);
+        assert!(text.contains(says), "{case}: {text}");
+        assert_finished_recording(&recording, 10);
+        sender.join().unwrap();
+        drop(served);
+    }
+}
