@@ -248,7 +248,7 @@ pub fn serve_source(args: &ServeArgs) -> anyhow::Result<ScenarioStream> {
 /// odometry.
 fn serve_robot(args: &ServeArgs) -> anyhow::Result<ExitCode> {
     let robot = VirtualRobot::new(serve_source(args)?);
-    let go = robot.go_flag();
+    let handle = robot.handle();
     let stop_odometry = Arc::new(AtomicBool::new(false));
     let publisher = match &args.odom_out {
         Some(spec) => {
@@ -272,12 +272,11 @@ fn serve_robot(args: &ServeArgs) -> anyhow::Result<ExitCode> {
         None => None,
     };
     let result = serve_with(robot, args, move |snapshot| {
-        if !matches!(
+        let streaming = !matches!(
             snapshot.mode,
             OperatingMode::OnRequest | OperatingMode::Installation
-        ) {
-            go.store(true, Ordering::Relaxed);
-        }
+        );
+        handle.device_state(snapshot.clock_s, streaming);
     });
     stop_odometry.store(true, Ordering::Relaxed);
     if let Some(thread) = publisher

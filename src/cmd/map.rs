@@ -54,6 +54,18 @@ pub struct Args {
     /// Set these units if the device has others.
     #[arg(long)]
     pub units: Option<Units>,
+    /// How late the serial line delivers bytes, seconds, taken off every
+    /// scan's time: a USB adapter's latency timer (FTDI's default is
+    /// 16 ms), a pseudo-terminal's flip buffer (a few milliseconds).
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    pub scan_latency_s: f64,
+    /// Leave the device's real-time indices as they are. By default they
+    /// are turned on (one configuration write, the first time), so that
+    /// every scan carries the device's own scan count: it numbers the scans
+    /// exactly and times them to the device's rhythm, taking out the
+    /// lateness of a busy host.
+    #[arg(long)]
+    pub no_real_time_indices: bool,
     /// The scanner's downward tilt, degrees.
     #[arg(
         long,
@@ -111,6 +123,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.odom_timeout_s
     );
     anyhow::ensure!(
+        args.scan_latency_s.is_finite() && args.scan_latency_s >= 0.0,
+        "--scan-latency-s {} must be a number of seconds, 0 or more",
+        args.scan_latency_s
+    );
+    anyhow::ensure!(
         args.odom_latency_s.is_finite(),
         "--odom-latency-s {} must be a number of seconds",
         args.odom_latency_s
@@ -134,6 +151,11 @@ fn driver_options(args: &Args, scenario: Option<&Scenario>) -> DriverOptions {
         session_baud: args.session_baud,
         variant: scenario.map(|s| s.variant).or(args.variant),
         units: scenario.map(|s| s.units).or(args.units),
+        real_time_indices: (!args.no_real_time_indices).then_some(true),
+        timing: lms200_serial::HostTiming {
+            latency_s: args.scan_latency_s,
+            ..lms200_serial::HostTiming::default()
+        },
         ..DriverOptions::default()
     }
 }

@@ -287,3 +287,26 @@ fn dump_streams_a_subrange_and_means() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("must not come before"));
     assert!(served.interrupt().success());
 }
+
+#[test]
+fn serve_finds_its_default_scenario_from_any_folder() {
+    let elsewhere = std::env::temp_dir();
+    let mut child = Command::new(BIN)
+        .args(["lms200", "serve"])
+        .current_dir(&elsewhere)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(
+        line.starts_with("serving the simulated scans of")
+            && line.trim_end().ends_with("scenarios/nist_hallway.toml"),
+        "{line}"
+    );
+}

@@ -294,11 +294,19 @@ fn a_pulled_odometry_feed_ends_the_session_with_a_finished_recording() {
     served.interrupt();
 }
 
+/// Who gets the signal in a fault case.
+#[derive(Clone, Copy)]
+enum Target {
+    Device,
+    Mapper,
+}
+
 #[test]
-fn a_closed_line_and_a_silent_device_end_the_session_with_finished_recordings() {
-    for (case, signal, says) in [
-        ("closed", "-KILL", "the line is gone"),
-        ("silent", "-STOP", "no scan"),
+fn interrupts_a_closed_line_and_a_silent_device_end_the_session_with_finished_recordings() {
+    for (case, target, signal, says, succeeds) in [
+        ("closed", Target::Device, "-KILL", "the line is gone", false),
+        ("silent", Target::Device, "-STOP", "no scan", false),
+        ("interrupted", Target::Mapper, "-INT", "interrupted", true),
     ] {
         let served = Served::start(&format!("map-{case}"), &["--baud", "500000"]);
         let port = free_udp_port();
@@ -313,18 +321,104 @@ fn a_closed_line_and_a_silent_device_end_the_session_with_finished_recordings() 
             .spawn()
             .unwrap();
         std::thread::sleep(Duration::from_millis(3000));
-        served.signal(signal);
+        match target {
+            Target::Device => served.signal(signal),
+            Target::Mapper => {
+                let pid = child.id().to_string();
+                Command::new("kill").args([signal, &pid]).status().unwrap();
+            }
+        }
         let until = Instant::now() + Duration::from_secs(15);
         while child.try_wait().unwrap().is_none() {
             assert!(Instant::now() < until, "{case}: map did not end");
             std::thread::sleep(Duration::from_millis(50));
         }
         let out = child.wait_with_output().unwrap();
-        assert!(!out.status.success(), "{case}");
+        assert_eq!(out.status.success(), succeeds, "{case}");
         let text = stderr(&out);
         assert!(text.contains(says), "{case}: {text}");
         assert_finished_recording(&recording, 10);
         sender.join().unwrap();
         drop(served);
     }
+}
+
+#[test]
+fn odometry_on_stdin_until_it_closes() {
+    let served = Served::start("map-stdin", &["--baud", "500000"]);
+    let mut child = Command::new(BIN)
+        .args([
+            "map",
+            "--baud",
+            "500000",
+            "--port",
+            served.port(),
+            "--odom",
+            "-",
+            "--json",
+            "-",
+        ])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let sent = odometry_lines(3.0, false, |line| {
+        let _ = writeln!(stdin, "{line}");
+    });
+    drop(stdin);
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("the odometry feed stdin closed"),
+        "{}",
+        stderr(&out)
+    );
+    let summary = json_of(&out);
+    let taken = summary["odometry"]["accepted"].as_u64().unwrap();
+    assert!(taken > 0 && taken <= sent.good, "{summary}");
+    assert!(
+        summary["session"]["scans_mapped"].as_u64().unwrap() > 20,
+        "{summary}"
+    );
+    served.interrupt();
+}
+
+#[test]
+fn the_virtual_robot_publishes_its_odometry_over_udp() {
+    let port = free_udp_port();
+    let odom = format!("udp://127.0.0.1:{port}");
+    let served = Served::spawn(
+        "robot-udp",
+        &[
+            "--scenario",
+            SHORT_HALLWAY,
+            "--baud",
+            "500000",
+            "--odom-out",
+            &odom,
+        ],
+    );
+    let out = map(&[
+        "--port",
+        served.port(),
+        "--odom",
+        &odom,
+        "--scans",
+        "60",
+        "--json",
+        "-",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = json_of(&out);
+    assert!(
+        summary["session"]["scans_mapped"].as_u64().unwrap() >= 55,
+        "{summary}"
+    );
+    assert_eq!(summary["odometry"]["malformed"], 0);
+    // The robot drove (1 m/s down the hallway): the map reaches past the start.
+    let extent = summary["map"]["extent_m"].as_array().unwrap();
+    assert!(extent[2].as_f64().unwrap() > 3.0, "{summary}");
+    served.interrupt();
 }

@@ -72,6 +72,10 @@ pub struct Snapshot {
     pub device_bytes_sent: u64,
     /// Why the source stopped, if it did.
     pub source_stopped: Option<String>,
+    /// The device's clock when the snapshot was taken, seconds since it
+    /// started serving: its mirror turns end at whole multiples of 13.32
+    /// ms on this clock.
+    pub clock_s: f64,
 }
 
 /// Why the virtual device could not run.
@@ -120,6 +124,7 @@ impl<S: ConfigurableSource> VirtualLms200<S> {
             device_bytes_unread: 0,
             device_bytes_sent: 0,
             source_stopped: None,
+            clock_s: 0.0,
         };
         Ok(VirtualLms200 {
             device,
@@ -163,6 +168,7 @@ impl<S: ConfigurableSource> VirtualLms200<S> {
                 self.send(*baud, bytes)?;
             }
             self.refresh_snapshot();
+            self.snapshot.clock_s = clock();
             report(&self.snapshot);
             let wake = self
                 .device

@@ -27,4 +27,4 @@ mod virtual_robot;
 pub use judged::{JudgedSession, TruthSource};
 pub use posing::{Pause, pose_scan, shift_times};
 pub use session::{Ending, Limits, Next, Session, SessionSnapshot, SessionStats};
-pub use virtual_robot::{OdometryOut, VirtualRobot, unix_now_s};
+pub use virtual_robot::{OdometryOut, RobotHandle, VirtualRobot, unix_now_s};

@@ -43,11 +43,7 @@ impl std::fmt::Display for Pause {
 /// time of the scans' 0 (the driver's `opened_at`), so that scan times and
 /// odometry stamps meet on the wall clock.
 pub fn pose_scan(track: &OdomTrack, scan: &mut Scan, epoch_unix_s: f64) -> Result<(), Pause> {
-    let (Some(first), Some(last)) = (scan.beams.first(), scan.beams.last()) else {
-        scan.motion = Motion::default();
-        return Ok(());
-    };
-    let (t0, t1) = (first.t_s, last.t_s);
+    let (t0, t1) = scan_span(scan);
     let pose = |t: f64| match track.pose_at(epoch_unix_s + t) {
         Coverage::Pose(p) => Ok(p),
         Coverage::Ahead { newest_s: None } => Err(Pause::NoOdometry),
@@ -71,6 +67,16 @@ pub fn pose_scan(track: &OdomTrack, scan: &mut Scan, epoch_unix_s: f64) -> Resul
         end: StampedPose { t_s: t1, pose: end },
     };
     Ok(())
+}
+
+/// When the scan starts and ends: its start and one scan duration later
+/// (the interlaced turns of a 0.5° or 0.25° scan do not measure the
+/// beams in the order of their angles), widened to every beam's time.
+fn scan_span(scan: &Scan) -> (f64, f64) {
+    let times = scan.beams.iter().map(|b| b.t_s);
+    let t0 = times.clone().fold(scan.t_s, f64::min);
+    let t1 = times.fold(scan.t_s + scan.variant.scan_duration_s(), f64::max);
+    (t0, t1)
 }
 
 /// Moves every time of `scan` (header, beams, motion) by `by_s`.
@@ -104,6 +110,34 @@ mod tests {
     }
 
     #[test]
+    fn an_interlaced_scan_is_posed_over_its_whole_duration() {
+        let mut track = OdomTrack::new(TrackOptions::default());
+        for k in 0..20 {
+            let t = f64::from(k) * 0.01;
+            track
+                .push(OdomSample::new(t, Pose2::new(t, 0.0, 0.0)))
+                .unwrap();
+        }
+        // At 0.5° the last value (180°) is measured in the first turn, half
+        // way through it; the scan ends two turns after it starts.
+        let variant = Variant::FOV180_RES05;
+        let mut scan = Scan::with_variant(variant, Units::Mm);
+        scan.reset(0, variant, Units::Mm, 0.01);
+        for i in 0..variant.values() {
+            scan.beams.push(Beam {
+                angle_rad: variant.angle_rad(i),
+                t_s: 0.01 + variant.beam_time_offset_s(i),
+                reading: Reading::Range(1.0),
+            });
+        }
+        pose_scan(&track, &mut scan, 0.0).unwrap();
+        assert!((scan.motion.end.t_s - (0.01 + 2.0 * scan::MIRROR_TURN_S)).abs() < 1e-12);
+        assert!((scan.motion.end.pose.x - scan.motion.end.t_s).abs() < 1e-9);
+        // Every beam lies within the motion's span.
+        assert!(scan.beams.iter().all(|b| b.t_s <= scan.motion.end.t_s));
+    }
+
+    #[test]
     fn the_pose_at_each_end_comes_from_the_wall_clock() {
         let mut track = OdomTrack::new(TrackOptions::default());
         // The robot drives along x at 1 m/s, sampled at 50 Hz from 1000 s.
@@ -116,9 +150,9 @@ mod tests {
         // Scans on a clock that started at 1000.25 s.
         let mut scan = scan_at(0.1);
         pose_scan(&track, &mut scan, 1000.25).unwrap();
-        let last = scan.beams.last().unwrap().t_s;
+        let end = 0.1 + scan.variant.scan_duration_s();
         assert!((scan.motion.start.pose.x - 0.35).abs() < 1e-9);
-        assert!((scan.motion.end.pose.x - (0.35 + last - 0.1)).abs() < 1e-9);
+        assert!((scan.motion.end.pose.x - (0.25 + end)).abs() < 1e-9);
         assert_eq!(scan.motion.start.t_s, 0.1);
     }
 

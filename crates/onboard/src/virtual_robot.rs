@@ -31,6 +31,8 @@ const LAG_MARGIN_S: f64 = 0.005;
 struct Journey {
     /// The wall-clock time of the scenario's 0 (`None` while parked).
     started_unix_s: Option<f64>,
+    /// The wall-clock time of the device clock's 0, once known.
+    device_epoch_unix_s: Option<f64>,
     /// The odometry's pose while parked.
     parked_at: Pose2,
     /// Odometry poses at scan ends, on the scenario's clock.
@@ -75,6 +77,25 @@ impl Journey {
     }
 }
 
+/// The wall-clock time of the scenario's 0 for a first scan fetched at
+/// `fetched_unix_s`: one mirror turn before the turn end the mirror fetched
+/// it at. The turn ends at a whole multiple of 13.32 ms on the device's
+/// clock; when the wall-clock time of that clock's 0 is known, the fetch
+/// (which may run a few milliseconds late) is put on the turn end it
+/// belongs to.
+fn scenario_start_unix_s(fetched_unix_s: f64, device_epoch_unix_s: Option<f64>) -> f64 {
+    let turn_end = match device_epoch_unix_s {
+        Some(epoch) => {
+            let turns = ((fetched_unix_s - epoch) / MIRROR_TURN_S - 0.5)
+                .ceil()
+                .max(0.0);
+            epoch + turns * MIRROR_TURN_S
+        }
+        None => fetched_unix_s,
+    };
+    turn_end - MIRROR_TURN_S
+}
+
 /// The scenario's scanner for the virtual device: parked at the path's
 /// start (serving the scan it sees there) until [`VirtualRobot::go`], then
 /// driving, one simulated scan per scan the mirror measures, so that the
@@ -104,14 +125,17 @@ impl VirtualRobot {
         robot
     }
 
-    /// The flag that starts the robot (set it when a host starts a stream).
-    pub fn go_flag(&self) -> Arc<AtomicBool> {
-        Arc::clone(&self.driving)
-    }
-
     /// Starts driving from the next scan on.
     pub fn go(&self) {
         self.driving.store(true, Ordering::Relaxed);
+    }
+
+    /// The handle the device's loop tells its clock and mode through.
+    pub fn handle(&self) -> RobotHandle {
+        RobotHandle {
+            driving: Arc::clone(&self.driving),
+            journey: Arc::clone(&self.journey),
+        }
     }
 
     /// The robot's odometry, to publish: see [`OdometryOut`].
@@ -141,9 +165,11 @@ impl ScanSource for VirtualRobot {
         }
         let more = self.stream.next_scan(scan)?;
         let mut journey = self.journey.lock().unwrap_or_else(PoisonError::into_inner);
+        let fetched = unix_now_s();
+        let epoch = journey.device_epoch_unix_s;
         journey
             .started_unix_s
-            .get_or_insert_with(|| unix_now_s() - MIRROR_TURN_S);
+            .get_or_insert_with(|| scenario_start_unix_s(fetched, epoch));
         if journey.poses.is_empty() {
             journey.poses.push_back(scan.motion.start);
         }
@@ -166,6 +192,29 @@ impl ConfigurableSource for VirtualRobot {
         self.stream.set_format(variant, units);
         self.measure_parked();
         true
+    }
+}
+
+/// What the virtual device's loop tells the robot.
+#[derive(Clone)]
+pub struct RobotHandle {
+    driving: Arc<AtomicBool>,
+    journey: Arc<Mutex<Journey>>,
+}
+
+impl RobotHandle {
+    /// The device's clock reads `device_clock_s` now; `streaming` says
+    /// whether a host has started a stream (the robot then drives).
+    pub fn device_state(&self, device_clock_s: f64, streaming: bool) {
+        let epoch = unix_now_s() - device_clock_s;
+        let mut journey = self.journey.lock().unwrap_or_else(PoisonError::into_inner);
+        // The least of the readings: each is late by however long it took
+        // to read the wall clock after the device's.
+        journey.device_epoch_unix_s =
+            Some(journey.device_epoch_unix_s.map_or(epoch, |e| e.min(epoch)));
+        if streaming {
+            self.driving.store(true, Ordering::Relaxed);
+        }
     }
 }
 
@@ -208,5 +257,20 @@ impl OdometryOut {
             }
             publisher
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_scenario_starts_a_turn_before_the_fetching_turn_ends() {
+        // The device clock's 0 at wall time 100 s; the mirror fetched at
+        // its 10th turn end (133.2 ms) but the loop ran 4 ms late.
+        let start = scenario_start_unix_s(100.0 + 0.1332 + 0.004, Some(100.0));
+        assert!((start - (100.0 + 0.1332 - MIRROR_TURN_S)).abs() < 1e-9);
+        // Without the device's clock, the fetch time itself.
+        assert!((scenario_start_unix_s(5.0, None) - (5.0 - MIRROR_TURN_S)).abs() < 1e-12);
     }
 }

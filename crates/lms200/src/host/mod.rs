@@ -69,6 +69,17 @@
 //! its first turn's telegram minus one turn. Each beam's time is the start
 //! plus [`scan::Variant::beam_time_offset_s`].
 //!
+//! Bytes are never read early, only late (the operating system, a loaded
+//! host, a device that fell behind), so these estimates are the true start
+//! plus a lateness that varies from scan to scan. The device measures one
+//! scan per scan period, so when its scans carry its real-time scan index
+//! ([`HostOptions::real_time_indices`]; a number guessed from the times
+//! would carry the guess into the time) the host fits them to that rhythm:
+//! scan `n` is given `a + n × period`, where `a` is the least `estimate − n × period`
+//! of the last 192 scans (about 5 s at 0.5°; a window, so that a device
+//! clock a few ppm off is followed). A scan read 20 ms late is thus timed
+//! as if read on time, as soon as one scan of the window was.
+//!
 //! A subrange (mode 0x27, [`StreamKind::Subrange`]) is timed as a full scan
 //! and carries only the beams sent, each with the angle and time of its own
 //! index in the variant. A mean (modes 0x26 and 0x28) leaves when the last
@@ -131,7 +142,7 @@ pub use options::{BaudChoice, HostOptions, HostTiming, StreamKind};
 
 use exchange::Wait;
 use setup::Step;
-use stream::Numbering;
+use stream::{Numbering, ScanClock};
 
 /// How many located stream errors the host keeps.
 const RECENT_ERRORS: usize = 32;
@@ -154,6 +165,7 @@ pub struct Host {
     streaming: Option<StreamKind>,
     reassembler: Reassembler<(f64, Option<u8>)>,
     numbering: Numbering,
+    scan_clock: ScanClock,
     stats: HostStats,
     recent_errors: VecDeque<StreamError>,
     heard: Heard,
@@ -200,6 +212,7 @@ impl Host {
             streaming: None,
             reassembler: Reassembler::new(Variant::FOV180_RES05, Units::Mm),
             numbering: Numbering::default(),
+            scan_clock: ScanClock::default(),
             stats: HostStats::default(),
             recent_errors: VecDeque::new(),
             heard: Heard::default(),

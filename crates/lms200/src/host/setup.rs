@@ -10,7 +10,7 @@ use crate::values::Reassembler;
 
 use super::errors::{mode_accepted, refused, reply, status_of, unexpected, unsupported};
 use super::exchange::{Outcome, Wait};
-use super::stream::Numbering;
+use super::stream::{Numbering, ScanClock};
 use super::{Answer, BaudChoice, Command, Heard, Host, HostError, HostEvent, secs};
 
 /// One step of finding, setting up or commanding the device.
@@ -240,6 +240,7 @@ impl Host {
                 self.streaming = Some(kind);
                 self.reassembler = Reassembler::new(self.variant, self.units);
                 self.numbering = Numbering::default();
+                self.scan_clock = ScanClock::default();
                 self.drop_scans();
                 Answer::StreamStarted
             }

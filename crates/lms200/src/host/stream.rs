@@ -82,6 +82,14 @@ impl Host {
         let index = self
             .numbering
             .next(t_start, scan_index, variant.scan_duration_s());
+        // Only the device's own count says which scan this is for sure; a
+        // number guessed from the time would carry its guess into the time.
+        let t_start = match scan_index {
+            Some(_) => self
+                .scan_clock
+                .start_s(index, t_start, variant.scan_duration_s()),
+            None => t_start,
+        };
         let header = ScanHeader {
             index,
             variant,
@@ -140,9 +148,88 @@ impl Numbering {
     }
 }
 
+/// How many scans back the scan clock looks for the least late one (about
+/// 5 s at 0.5°).
+const SCAN_CLOCK_WINDOW: u64 = 192;
+
+/// Takes the lateness out of the scans' start times, for scans numbered
+/// by the device's real-time index. The device measures
+/// one scan per scan period, so scan n starts at `a + n × period`; each
+/// estimate from the receive time is that plus however late the bytes
+/// were read (the operating system, a loaded host, a device thread that
+/// fell behind), never less. So the clock keeps the smallest
+/// `estimate − n × period` over the last [`SCAN_CLOCK_WINDOW`] scans as `a`
+/// (a window, so that a device clock a few ppm off the nominal period is
+/// followed) and gives every scan `a + n × period`. It starts afresh when
+/// the period changes or the numbering goes back or jumps past the window.
+#[derive(Clone, Debug, Default)]
+pub(super) struct ScanClock {
+    period_s: f64,
+    offsets: std::collections::VecDeque<(u64, f64)>,
+}
+
+impl ScanClock {
+    /// The start of scan `index`, estimated at `estimate_s`.
+    pub(super) fn start_s(&mut self, index: u64, estimate_s: f64, period_s: f64) -> f64 {
+        let restart = period_s != self.period_s
+            || self
+                .offsets
+                .back()
+                .is_some_and(|&(last, _)| index <= last || index - last > SCAN_CLOCK_WINDOW);
+        if restart {
+            self.offsets.clear();
+            self.period_s = period_s;
+        }
+        let offset = estimate_s - index as f64 * period_s;
+        // Offsets not below the new one can never be the minimum again.
+        while self.offsets.back().is_some_and(|&(_, o)| o >= offset) {
+            self.offsets.pop_back();
+        }
+        self.offsets.push_back((index, offset));
+        while self
+            .offsets
+            .front()
+            .is_some_and(|&(i, _)| i + SCAN_CLOCK_WINDOW < index)
+        {
+            self.offsets.pop_front();
+        }
+        let least = self.offsets.front().map_or(offset, |&(_, o)| o);
+        index as f64 * period_s + least
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_scan_clock_takes_out_the_lateness() {
+        let mut clock = ScanClock::default();
+        let period = 0.02664;
+        // Scan n truly starts at 1.0 + n × period; the reads are late by
+        // up to 30 ms, and scan 0 by nothing.
+        let late = [0.0, 0.004, 0.030, 0.001, 0.012, 0.0, 0.025];
+        for (n, l) in late.iter().enumerate() {
+            let truth = 1.0 + n as f64 * period;
+            let t = clock.start_s(n as u64, truth + l, period);
+            assert!((t - truth).abs() < 1e-9, "scan {n}: {t} vs {truth}");
+        }
+    }
+
+    #[test]
+    fn the_scan_clock_follows_the_window_and_restarts() {
+        let mut clock = ScanClock::default();
+        let period = 0.01332;
+        // One very early estimate (a clock step), then steady ones 5 ms
+        // later: after the window it no longer counts.
+        clock.start_s(0, -0.005, period);
+        let n = SCAN_CLOCK_WINDOW + 1;
+        let t = clock.start_s(n, n as f64 * period, period);
+        assert!((t - n as f64 * period).abs() < 1e-9);
+        // A new period starts afresh.
+        let t = clock.start_s(n + 1, 7.0, 0.02664);
+        assert_eq!(t, 7.0);
+    }
 
     #[test]
     fn numbering_follows_the_device_counter_across_wraps() {
