@@ -301,46 +301,56 @@ enum Target {
     Mapper,
 }
 
-#[test]
-fn interrupts_a_closed_line_and_a_silent_device_end_the_session_with_finished_recordings() {
-    for (case, target, signal, says, succeeds) in [
-        ("closed", Target::Device, "-KILL", "the line is gone", false),
-        ("silent", Target::Device, "-STOP", "no scan", false),
-        ("interrupted", Target::Mapper, "-INT", "interrupted", true),
-    ] {
-        let served = Served::start(&format!("map-{case}"), &["--baud", "500000"]);
-        let port = free_udp_port();
-        let sender = udp_sender(port, 8.0, false);
-        let recording = dir(case).join(format!("{case}.mcap"));
-        let mut child = Command::new(BIN)
-            .args(["map", "--baud", "500000", "--port", served.port(), "--odom"])
-            .arg(format!("udp://127.0.0.1:{port}"))
-            .arg("--record")
-            .arg(&recording)
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(3000));
-        match target {
-            Target::Device => served.signal(signal),
-            Target::Mapper => {
-                let pid = child.id().to_string();
-                Command::new("kill").args([signal, &pid]).status().unwrap();
-            }
+/// Maps a served room with odometry over UDP, sends `signal` to the device
+/// or the mapper after 3 s, and checks that the mapper ends saying `says`
+/// (successfully when `succeeds`) with a finished recording.
+fn fault_case(case: &str, target: Target, signal: &str, says: &str, succeeds: bool) {
+    let served = Served::start(&format!("map-{case}"), &["--baud", "500000"]);
+    let port = free_udp_port();
+    let sender = udp_sender(port, 8.0, false);
+    let recording = dir(case).join(format!("{case}.mcap"));
+    let mut child = Command::new(BIN)
+        .args(["map", "--baud", "500000", "--port", served.port(), "--odom"])
+        .arg(format!("udp://127.0.0.1:{port}"))
+        .arg("--record")
+        .arg(&recording)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(3000));
+    match target {
+        Target::Device => served.signal(signal),
+        Target::Mapper => {
+            let pid = child.id().to_string();
+            Command::new("kill").args([signal, &pid]).status().unwrap();
         }
-        let until = Instant::now() + Duration::from_secs(15);
-        while child.try_wait().unwrap().is_none() {
-            assert!(Instant::now() < until, "{case}: map did not end");
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        let out = child.wait_with_output().unwrap();
-        assert_eq!(out.status.success(), succeeds, "{case}");
-        let text = stderr(&out);
-        assert!(text.contains(says), "{case}: {text}");
-        assert_finished_recording(&recording, 10);
-        sender.join().unwrap();
-        drop(served);
     }
+    let until = Instant::now() + Duration::from_secs(15);
+    while child.try_wait().unwrap().is_none() {
+        assert!(Instant::now() < until, "{case}: map did not end");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.success(), succeeds, "{case}");
+    let text = stderr(&out);
+    assert!(text.contains(says), "{case}: {text}");
+    assert_finished_recording(&recording, 10);
+    sender.join().unwrap();
+}
+
+#[test]
+fn a_closed_serial_line_ends_the_session_with_a_finished_recording() {
+    fault_case("closed", Target::Device, "-KILL", "the line is gone", false);
+}
+
+#[test]
+fn a_device_that_stops_streaming_ends_the_session_with_a_finished_recording() {
+    fault_case("silent", Target::Device, "-STOP", "no scan", false);
+}
+
+#[test]
+fn ctrl_c_ends_the_session_with_a_finished_recording() {
+    fault_case("interrupted", Target::Mapper, "-INT", "interrupted", true);
 }
 
 #[test]
