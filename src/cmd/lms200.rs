@@ -117,9 +117,10 @@ impl std::str::FromStr for BaudArg {
     }
 }
 
-/// Arguments of `cowcatcher lms200 dump`.
+/// Where the LMS 200 is and how to set it up: the options `dump`,
+/// `record` and `map` share.
 #[derive(clap::Args)]
-pub struct DumpArgs {
+pub struct DeviceArgs {
     /// The serial port, e.g. /dev/ttyUSB0.
     #[arg(long)]
     pub port: String,
@@ -135,6 +136,13 @@ pub struct DumpArgs {
     /// Set these units if the device has others (an EEPROM write).
     #[arg(long)]
     pub units: Option<Units>,
+}
+
+/// Arguments of `cowcatcher lms200 dump`.
+#[derive(clap::Args)]
+pub struct DumpArgs {
+    #[command(flatten)]
+    pub device: DeviceArgs,
     /// How many scans to read.
     #[arg(long)]
     pub scans: u64,
@@ -358,16 +366,17 @@ fn make_link(target: &Path, link: &Path) -> anyhow::Result<()> {
 /// with --record.
 fn dump(args: &DumpArgs, print: bool) -> anyhow::Result<ExitCode> {
     let options = DriverOptions {
-        baud: args.baud.0,
-        session_baud: args.session_baud,
-        variant: args.variant,
-        units: args.units,
+        baud: args.device.baud.0,
+        session_baud: args.device.session_baud,
+        variant: args.device.variant,
+        units: args.device.units,
         stream: stream_kind(args),
         ..DriverOptions::default()
     };
     let (pending, tap) = args.recording.tap()?;
-    let mut lms = Lms200::open_tapped(&args.port, options, tap)
-        .with_context(|| format!("opening the LMS 200 on {}", args.port))?;
+    let port = &args.device.port;
+    let mut lms = Lms200::open_tapped(port, options, tap)
+        .with_context(|| format!("opening the LMS 200 on {port}"))?;
     let program = super::recording::program();
     let mut recording = pending.map(|p| p.start(&lms, &program)).transpose()?;
     let (variant, units) = lms.format();

@@ -9,24 +9,22 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use lms200::Baud;
 use lms200_serial::{DriverOptions, Lms200};
 use map::{MapConfig, Mapper};
 use odom::{FeedSpec, OdomFeed, TrackOptions};
 use onboard::{Ending, JudgedSession, Limits, Next, Session, SessionSnapshot};
 use record::{DeviceTap, RunRecorder};
-use scan::{Mount, Scan, Units, Variant};
+use scan::{Mount, Scan};
 use scenario::{Observer, Report, RunOptions, RunState, Scenario};
 
-use super::lms200::BaudArg;
+use super::lms200::DeviceArgs;
 use super::recording::{program, say_recorded};
 
 /// Arguments of `cowcatcher map`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The serial port of the LMS 200, e.g. /dev/ttyUSB0.
-    #[arg(long)]
-    pub port: String,
+    #[command(flatten)]
+    pub device: DeviceArgs,
     /// Where the odometry comes from: tcp://HOST:PORT (connect and read),
     /// udp://HOST:PORT (bind and receive), - (stdin) or a file (read as it
     /// grows). One JSON object per line or datagram:
@@ -42,18 +40,6 @@ pub struct Args {
     /// where the robot was at t_s − this, seconds.
     #[arg(long, value_name = "S", default_value_t = 0.0)]
     pub odom_latency_s: f64,
-    /// The rate to find the device at: auto or 9600, 19200, 38400, 500000.
-    #[arg(long, default_value = "auto")]
-    pub baud: BaudArg,
-    /// Switch the device to this rate once found (500000 carries every scan).
-    #[arg(long)]
-    pub session_baud: Option<Baud>,
-    /// Set this variant if the device has another (field°/resolution°).
-    #[arg(long)]
-    pub variant: Option<Variant>,
-    /// Set these units if the device has others.
-    #[arg(long)]
-    pub units: Option<Units>,
     /// How late the serial line delivers bytes, seconds, taken off every
     /// scan's time: a USB adapter's latency timer (FTDI's default is
     /// 16 ms), a pseudo-terminal's flip buffer (a few milliseconds).
@@ -97,8 +83,10 @@ pub struct Args {
     /// Stop after this many scans.
     #[arg(long, value_name = "N")]
     pub scans: Option<u64>,
-    /// Record the session (scans, map, odometry-posed frames, raw
-    /// telegrams; with --judge, the ground truth and the report) as MCAP.
+    /// Record the session as MCAP: the scans with their odometry, the map
+    /// and the raw telegrams; with --judge, instead what `run --record`
+    /// writes (the scans, the map, the world, the ground truth and the
+    /// report), so that `replay` judges it again.
     #[arg(long, value_name = "OUT.mcap")]
     pub record: Option<PathBuf>,
     /// Serve the map to Foxglove as it grows (ws://127.0.0.1:8765).
@@ -147,10 +135,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The driver's options: the scenario's variant and units where one is given.
 fn driver_options(args: &Args, scenario: Option<&Scenario>) -> DriverOptions {
     DriverOptions {
-        baud: args.baud.choice(),
-        session_baud: args.session_baud,
-        variant: scenario.map(|s| s.variant).or(args.variant),
-        units: scenario.map(|s| s.units).or(args.units),
+        baud: args.device.baud.choice(),
+        session_baud: args.device.session_baud,
+        variant: scenario.map(|s| s.variant).or(args.device.variant),
+        units: scenario.map(|s| s.units).or(args.device.units),
         real_time_indices: (!args.no_real_time_indices).then_some(true),
         timing: lms200_serial::HostTiming {
             latency_s: args.scan_latency_s,
@@ -168,11 +156,11 @@ fn open_session(
 ) -> anyhow::Result<Session<Lms200>> {
     eprintln!("odometry from {}", args.odom);
     let feed = OdomFeed::open(&args.odom)?;
-    let lms = Lms200::open_tapped(&args.port, driver_options(args, scenario), tap)
-        .with_context(|| format!("opening the LMS 200 on {}", args.port))?;
+    let lms = Lms200::open_tapped(&args.device.port, driver_options(args, scenario), tap)
+        .with_context(|| format!("opening the LMS 200 on {}", args.device.port))?;
     eprintln!(
         "LMS 200 on {} at {} Bd: {} {}",
-        args.port,
+        args.device.port,
         lms.baud(),
         lms.variant(),
         lms.units()
@@ -276,7 +264,7 @@ fn mapped(args: &Args, scenario: Option<&Scenario>) -> anyhow::Result<ExitCode> 
         }
     }
     if let (Some(dir), Some(last)) = (&args.figures, &last_mapped) {
-        let label = format!("LMS 200 on {}", args.port);
+        let label = format!("LMS 200 on {}", args.device.port);
         let snapshot = figures::Snapshot::of_mapper(&label, &mapper, last, None, None);
         super::replay::write_figures(&snapshot, dir, Path::new("map"))?;
     }
@@ -376,7 +364,7 @@ fn session_json(
 ) -> serde_json::Value {
     let census = mapper.map(|m| m.grid().census());
     serde_json::json!({
-        "port": args.port,
+        "port": args.device.port,
         "odometry_source": args.odom.to_string(),
         "ending": ending.to_string(),
         "session": snapshot.stats,
@@ -395,7 +383,7 @@ fn start_live(args: &Args, mount: Mount) -> anyhow::Result<record::LiveView> {
     let options = record::LiveOptions {
         port: args.live_port,
         speed: 0.0,
-        name: format!("cowcatcher: LMS 200 on {}", args.port),
+        name: format!("cowcatcher: LMS 200 on {}", args.device.port),
         ..record::LiveOptions::default()
     };
     let view = record::LiveView::start(mount, &options)?;

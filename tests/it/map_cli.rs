@@ -63,6 +63,23 @@ fn json_of(out: &Output) -> Value {
         .unwrap_or_else(|e| panic!("{e}: stdout {:?}\nstderr {}", out.stdout, stderr(out)))
 }
 
+/// Maps `scans` scans of `served` posed by `odom`; the session's summary.
+fn map_scans(served: &Served, odom: &str, scans: u64) -> Value {
+    let scans = scans.to_string();
+    let out = map(&[
+        "--port",
+        served.port(),
+        "--odom",
+        odom,
+        "--scans",
+        &scans,
+        "--json",
+        "-",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    json_of(&out)
+}
+
 /// One good odometry line at wall time `t`: a robot creeping along x.
 fn good_line(t: f64, start: f64) -> String {
     format!(
@@ -142,21 +159,26 @@ fn verdicts(report: &Value) -> Vec<(String, String, Option<f64>)> {
         .collect()
 }
 
-#[test]
-fn judged_through_the_pty_the_live_map_gets_the_simulations_verdicts() {
-    let port = free_tcp_port();
-    let odom = format!("tcp://127.0.0.1:{port}");
-    let served = Served::spawn(
-        "judged",
+/// The short hallway's virtual robot at 500 kBd, its odometry out to `odom`.
+fn serve_short_hallway(name: &str, odom: &str) -> Served {
+    Served::spawn(
+        name,
         &[
             "--scenario",
             SHORT_HALLWAY,
             "--baud",
             "500000",
             "--odom-out",
-            &odom,
+            odom,
         ],
-    );
+    )
+}
+
+#[test]
+fn judged_through_the_pty_the_live_map_gets_the_simulations_verdicts() {
+    let port = free_tcp_port();
+    let odom = format!("tcp://127.0.0.1:{port}");
+    let served = serve_short_hallway("judged", &odom);
     let recording = dir("judged").join("judged.mcap");
     let out = map(&[
         "--port",
@@ -207,18 +229,7 @@ fn odometry_over_udp_with_bad_lines_mixed_in_is_counted_and_mapped() {
     let served = Served::start("map-udp", &["--baud", "500000"]);
     let port = free_udp_port();
     let sender = udp_sender(port, 4.0, true);
-    let out = map(&[
-        "--port",
-        served.port(),
-        "--odom",
-        &format!("udp://127.0.0.1:{port}"),
-        "--scans",
-        "60",
-        "--json",
-        "-",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let summary = json_of(&out);
+    let summary = map_scans(&served, &format!("udp://127.0.0.1:{port}"), 60);
     let sent = sender.join().unwrap();
     let session = &summary["session"];
     let odometry = &summary["odometry"];
@@ -399,29 +410,8 @@ fn odometry_on_stdin_until_it_closes() {
 fn the_virtual_robot_publishes_its_odometry_over_udp() {
     let port = free_udp_port();
     let odom = format!("udp://127.0.0.1:{port}");
-    let served = Served::spawn(
-        "robot-udp",
-        &[
-            "--scenario",
-            SHORT_HALLWAY,
-            "--baud",
-            "500000",
-            "--odom-out",
-            &odom,
-        ],
-    );
-    let out = map(&[
-        "--port",
-        served.port(),
-        "--odom",
-        &odom,
-        "--scans",
-        "60",
-        "--json",
-        "-",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let summary = json_of(&out);
+    let served = serve_short_hallway("robot-udp", &odom);
+    let summary = map_scans(&served, &odom, 60);
     assert!(
         summary["session"]["scans_mapped"].as_u64().unwrap() >= 55,
         "{summary}"

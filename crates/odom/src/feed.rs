@@ -377,6 +377,13 @@ fn item_of(line: Line) -> Item {
     }
 }
 
+/// Hands the lines `bytes` complete over; false when nobody takes them any more.
+fn hand_over(splitter: &mut LineSplitter, bytes: &[u8], tx: &Sender<Item>) -> bool {
+    let mut taken = true;
+    splitter.feed(bytes, |l| taken &= tx.send(item_of(l)).is_ok());
+    taken
+}
+
 /// Reads a byte stream (a TCP connection, stdin) until it ends.
 fn spawn_stream<R: Read + Send + 'static>(mut reader: R, spec: &FeedSpec, tx: Sender<Item>) {
     let name = spec.to_string();
@@ -387,9 +394,7 @@ fn spawn_stream<R: Read + Send + 'static>(mut reader: R, spec: &FeedSpec, tx: Se
             match reader.read(&mut buf) {
                 Ok(0) => break format!("the odometry feed {name} closed"),
                 Ok(n) => {
-                    let mut gone = false;
-                    splitter.feed(&buf[..n], |l| gone |= tx.send(item_of(l)).is_err());
-                    if gone {
+                    if !hand_over(&mut splitter, &buf[..n], &tx) {
                         return;
                     }
                 }
@@ -414,9 +419,7 @@ fn spawn_file(mut file: std::fs::File, path: &Path, tx: Sender<Item>, stop: Arc<
             match file.read(&mut buf) {
                 Ok(0) => std::thread::sleep(FOLLOW_POLL),
                 Ok(n) => {
-                    let mut gone = false;
-                    splitter.feed(&buf[..n], |l| gone |= tx.send(item_of(l)).is_err());
-                    if gone {
+                    if !hand_over(&mut splitter, &buf[..n], &tx) {
                         return;
                     }
                 }
