@@ -263,13 +263,13 @@ fn mapped(args: &Args, scenario: Option<&Scenario>) -> anyhow::Result<ExitCode> 
             failed = Some(e);
         }
     }
+    if let Some(path) = &args.json {
+        super::run::write_json(&summary, path)?;
+    }
     if let (Some(dir), Some(last)) = (&args.figures, &last_mapped) {
         let label = format!("LMS 200 on {}", args.device.port);
         let snapshot = figures::Snapshot::of_mapper(&label, &mapper, last, None, None);
         super::replay::write_figures(&snapshot, dir, Path::new("map"))?;
-    }
-    if let Some(path) = &args.json {
-        super::run::write_json(&summary, path)?;
     }
     say_ending(&snapshot, &ending);
     if let Some(e) = failed {

@@ -367,6 +367,7 @@ fn ctrl_c_ends_the_session_with_a_finished_recording() {
 #[test]
 fn odometry_on_stdin_until_it_closes() {
     let served = Served::start("map-stdin", &["--baud", "500000"]);
+    let figures = dir("stdin").join("figures");
     let mut child = Command::new(BIN)
         .args([
             "map",
@@ -379,6 +380,8 @@ fn odometry_on_stdin_until_it_closes() {
             "--json",
             "-",
         ])
+        .arg("--figures")
+        .arg(&figures)
         .stdin(std::process::Stdio::piped())
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -403,6 +406,12 @@ fn odometry_on_stdin_until_it_closes() {
         summary["session"]["scans_mapped"].as_u64().unwrap() > 20,
         "{summary}"
     );
+    // The figures of the map as it ended, though the session ended on an error.
+    for view in ["top", "3d", "scan"] {
+        let png = figures.join(format!("map-{view}.png"));
+        let image = image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+        assert_eq!((image.width(), image.height()), (1600, 900));
+    }
     served.interrupt();
 }
 
