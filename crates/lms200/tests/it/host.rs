@@ -136,6 +136,32 @@ fn connected(options: HostOptions, settings: DeviceSettings) -> SimLine<Pattern>
     line
 }
 
+/// A host that found a device left at 9600 Bd and switched it to 500 kBd,
+/// with real-time indices.
+fn switched_to_500k() -> SimLine<Pattern> {
+    connected(
+        HostOptions {
+            session_baud: Some(Baud::B500000),
+            real_time_indices: Some(true),
+            ..HostOptions::default()
+        },
+        device(Baud::B9600, OperatingMode::OnRequest),
+    )
+}
+
+/// A host connected at `baud` (no probing) to a device at that rate, with
+/// real-time indices on or off.
+fn at_fixed_rate(baud: Baud, real_time_indices: bool) -> SimLine<Pattern> {
+    connected(
+        HostOptions {
+            baud: BaudChoice::Fixed(baud),
+            real_time_indices: Some(real_time_indices),
+            ..HostOptions::default()
+        },
+        device(baud, OperatingMode::OnRequest),
+    )
+}
+
 fn secs(d: Duration) -> f64 {
     d.as_secs_f64()
 }
@@ -250,14 +276,7 @@ fn configuration_is_written_only_when_it_differs() {
 
 #[test]
 fn at_500_kbd_every_scan_arrives_numbered_and_timed() {
-    let mut line = connected(
-        HostOptions {
-            session_baud: Some(Baud::B500000),
-            real_time_indices: Some(true),
-            ..HostOptions::default()
-        },
-        device(Baud::B9600, OperatingMode::OnRequest),
-    );
+    let mut line = switched_to_500k();
     assert_eq!(line.host().baud(), Baud::B500000);
     assert_eq!(line.device().baud(), Baud::B500000);
     assert!(line.device().config().real_time_indices());
@@ -286,14 +305,7 @@ fn at_500_kbd_every_scan_arrives_numbered_and_timed() {
 
 #[test]
 fn scans_read_together_by_a_late_host_keep_their_own_start_times() {
-    let mut line = connected(
-        HostOptions {
-            session_baud: Some(Baud::B500000),
-            real_time_indices: Some(true),
-            ..HostOptions::default()
-        },
-        device(Baud::B9600, OperatingMode::OnRequest),
-    );
+    let mut line = switched_to_500k();
     let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
     line.next_scan(&mut scan).unwrap();
     // A loaded host: the bytes of three scan telegrams (732 bytes each at
@@ -402,14 +414,7 @@ fn interlaced_quarter_degree_scans_are_reassembled() {
 fn without_real_time_indices_numbers_count_the_scans_the_line_dropped() {
     // 38400 Bd carries a 732-byte scan telegram in 0.19 s: about one scan
     // in eight gets through, and the numbers say which.
-    let mut line = connected(
-        HostOptions {
-            baud: BaudChoice::Fixed(Baud::B38400),
-            real_time_indices: Some(false),
-            ..HostOptions::default()
-        },
-        device(Baud::B38400, OperatingMode::OnRequest),
-    );
+    let mut line = at_fixed_rate(Baud::B38400, false);
     let mut scan = Scan::with_variant(Variant::FOV180_RES05, Units::Mm);
     let mut first: Option<(u64, u64)> = None;
     for _ in 0..6 {
@@ -666,14 +671,7 @@ fn no_damaged_scan_telegram_yields_a_scan() {
 
 #[test]
 fn the_stream_starts_and_stops_on_command() {
-    let mut line = connected(
-        HostOptions {
-            baud: BaudChoice::Fixed(Baud::B500000),
-            real_time_indices: Some(true),
-            ..HostOptions::default()
-        },
-        device(Baud::B500000, OperatingMode::OnRequest),
-    );
+    let mut line = at_fixed_rate(Baud::B500000, true);
     assert_eq!(line.host().farewell(), None, "nothing to stop yet");
     assert_eq!(
         line.ask(Command::StartStream).unwrap(),
