@@ -79,9 +79,12 @@ impl Host {
         if words.len() != beams.len() {
             return self.reject();
         }
-        let index = self
-            .numbering
-            .next(t_start, scan_index, variant.scan_duration_s());
+        let index = self.numbering.next(
+            t_start,
+            scan_index,
+            variant.scan_duration_s(),
+            kind.scans_per_telegram(),
+        );
         // Only the device's own count says which scan this is for sure; a
         // number guessed from the time would carry its guess into the time.
         let t_start = match scan_index {
@@ -124,14 +127,23 @@ fn values_of(kind: StreamKind, reply: &Reply) -> Option<MeasuredValues> {
     reply.measured_values().filter(|_| fits).cloned()
 }
 
-/// Scan numbers from the device's real-time index or from time.
+/// Scan numbers from the device's real-time index or from time. Without
+/// the device's index, a stream of means (one telegram per `n` scans)
+/// steps in whole means, so that a telegram read a scan late is not taken
+/// for a scan dropped.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Numbering {
     last: Option<(u64, f64, Option<u8>)>,
 }
 
 impl Numbering {
-    pub(super) fn next(&mut self, t_s: f64, device_index: Option<u8>, period_s: f64) -> u64 {
+    pub(super) fn next(
+        &mut self,
+        t_s: f64,
+        device_index: Option<u8>,
+        period_s: f64,
+        scans_per_telegram: u8,
+    ) -> u64 {
         let index = match (self.last, device_index) {
             (None, index) => index.map_or(0, u64::from),
             (Some((last, _, Some(prev))), Some(now)) => {
@@ -139,8 +151,9 @@ impl Numbering {
                 last + if step == 0 { 256 } else { u64::from(step) }
             }
             (Some((last, t_last, _)), _) => {
-                let periods = ((t_s - t_last) / period_s).round();
-                last + if periods >= 1.0 { periods as u64 } else { 1 }
+                let n = u64::from(scans_per_telegram.max(1));
+                let telegrams = ((t_s - t_last) / (n as f64 * period_s)).round();
+                last + n * if telegrams >= 1.0 { telegrams as u64 } else { 1 }
             }
         };
         self.last = Some((index, t_s, device_index));
@@ -234,17 +247,28 @@ mod tests {
     #[test]
     fn numbering_follows_the_device_counter_across_wraps() {
         let mut n = Numbering::default();
-        assert_eq!(n.next(0.0, Some(250), 0.0266), 250);
-        assert_eq!(n.next(0.2, Some(2), 0.0266), 258);
-        assert_eq!(n.next(0.4, Some(10), 0.0266), 266);
+        assert_eq!(n.next(0.0, Some(250), 0.0266, 1), 250);
+        assert_eq!(n.next(0.2, Some(2), 0.0266, 1), 258);
+        assert_eq!(n.next(0.4, Some(10), 0.0266, 1), 266);
     }
 
     #[test]
     fn numbering_from_time_counts_dropped_scans() {
         let mut n = Numbering::default();
         let d = 0.02664;
-        assert_eq!(n.next(1.0, None, d), 0);
-        assert_eq!(n.next(1.0 + 8.0 * d + 0.004, None, d), 8);
-        assert_eq!(n.next(1.0 + 8.0 * d + 0.004 + 0.001, None, d), 9);
+        assert_eq!(n.next(1.0, None, d, 1), 0);
+        assert_eq!(n.next(1.0 + 8.0 * d + 0.004, None, d, 1), 8);
+        assert_eq!(n.next(1.0 + 8.0 * d + 0.004 + 0.001, None, d, 1), 9);
+    }
+
+    #[test]
+    fn numbering_means_from_time_steps_in_whole_means() {
+        let mut n = Numbering::default();
+        let d = 0.02664;
+        assert_eq!(n.next(1.0, None, d, 4), 0);
+        // Read a scan and a half late: still the next mean.
+        assert_eq!(n.next(1.0 + 5.5 * d, None, d, 4), 4);
+        // Two means later (one dropped).
+        assert_eq!(n.next(1.0 + 13.5 * d, None, d, 4), 12);
     }
 }
