@@ -59,12 +59,35 @@ pub struct RunArgs {
     /// How many runs at once (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Run only the K-th of N disjoint slices of the grid (1-based K).
-    #[arg(long, value_name = "K/N")]
-    pub shard: Option<Shard>,
+    /// Run only the K-th of N disjoint slices of the grid (1-based K), or
+    /// `auto`: the shard of this Slurm array task, Kubernetes indexed Job
+    /// pod, or SHARD_INDEX (from 0) of SHARD_COUNT.
+    #[arg(long, value_name = "K/N|auto")]
+    pub shard: Option<ShardArg>,
     /// The output folder.
     #[arg(long, required = true, value_name = "DIR")]
     pub out: Option<PathBuf>,
+}
+
+/// `--shard`: a given `K/N`, or `auto` from the environment.
+#[derive(Clone, Copy, Debug)]
+pub enum ShardArg {
+    /// `K/N`.
+    Given(Shard),
+    /// `auto`.
+    Auto,
+}
+
+impl std::str::FromStr for ShardArg {
+    type Err = sweep::ShardError;
+
+    fn from_str(text: &str) -> Result<ShardArg, sweep::ShardError> {
+        if text.trim() == "auto" {
+            Ok(ShardArg::Auto)
+        } else {
+            text.parse().map(ShardArg::Given)
+        }
+    }
 }
 
 /// Arguments of `cowcatcher sweep merge`.
@@ -96,7 +119,15 @@ fn run_sweep(args: RunArgs) -> anyhow::Result<ExitCode> {
         .map(|p| Scenario::load(p).map_err(anyhow::Error::from))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let plan = Plan::new(scenarios, tilts, heights, args.speed_mps)?;
-    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    let shard = match args.shard {
+        None => Shard::WHOLE,
+        Some(ShardArg::Given(shard)) => shard,
+        Some(ShardArg::Auto) => {
+            let (shard, source) = Shard::from_environment(|name| std::env::var(name).ok())?;
+            eprintln!("shard {shard} from {}", source.describe());
+            shard
+        }
+    };
     let points = plan.shard_points(shard).len();
     let bar = SweepBar::new(points);
     let rows = sweep::run_shard(&plan, shard, args.jobs, &bar)?;

@@ -395,3 +395,109 @@ fn negative_tilts_parse_as_values_not_flags() {
         "{e}"
     );
 }
+
+/// The shell script of a Kubernetes manifest's container: the block
+/// scalar (`- |`) under its `args:`.
+fn container_script(manifest: &str) -> String {
+    let mut lines = manifest.lines().skip_while(|l| l.trim() != "args:");
+    lines.next().expect("the manifest has args:");
+    let start = lines.next().expect("args: has an item");
+    assert_eq!(start.trim(), "- |", "args: holds one block scalar");
+    let indent = start.len() - start.trim_start().len();
+    lines
+        .take_while(|l| l.trim().is_empty() || l.len() - l.trim_start().len() > indent)
+        .map(|l| l.trim_start())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Runs `program args` with the variables `vars` set and `cowcatcher` on
+/// PATH, as a batch system would.
+fn run_as_batch_task(program: &str, args: &[&str], vars: &[(&str, String)]) {
+    let bin_dir = Path::new(env!("CARGO_BIN_EXE_cowcatcher")).parent().unwrap();
+    let path = std::env::join_paths(
+        std::iter::once(bin_dir.to_path_buf())
+            .chain(std::env::split_paths(&std::env::var_os("PATH").unwrap())),
+    )
+    .unwrap();
+    let out = Command::new(program)
+        .args(args)
+        .env("PATH", path)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .env_remove("SHARD_INDEX")
+        .envs(vars.iter().map(|(k, v)| (k, v)))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{program} {args:?} with {vars:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn the_slurm_array_and_the_kubernetes_indexed_job_merge_to_the_whole_sweep() {
+    let short = repo("tests/data/sweep_hallway_short.toml");
+    let (tilts, heights) = ("0:20:20", "0.5:1.1:0.6");
+    let whole = scratch("cluster-whole");
+    succeed(&sweep_args(
+        short.to_str().unwrap(),
+        tilts,
+        heights,
+        whole.to_str().unwrap(),
+        &[],
+    ));
+    let grid = |dir: &Path| {
+        vec![
+            ("SCENARIOS", short.to_str().unwrap().to_string()),
+            ("TILTS", tilts.to_string()),
+            ("HEIGHTS", heights.to_string()),
+            ("SWEEP_DIR", dir.to_str().unwrap().to_string()),
+            ("RESULTS", dir.to_str().unwrap().to_string()),
+        ]
+    };
+    // Slurm: an array 1-3 with its scripts run as they are.
+    let slurm = scratch("cluster-slurm");
+    for task in 1..=3 {
+        let mut vars = grid(&slurm);
+        vars.extend([
+            ("SLURM_ARRAY_TASK_ID", task.to_string()),
+            ("SLURM_ARRAY_TASK_MIN", "1".to_string()),
+            ("SLURM_ARRAY_TASK_MAX", "3".to_string()),
+            ("SLURM_ARRAY_TASK_STEP", "1".to_string()),
+            ("SLURM_CPUS_PER_TASK", "1".to_string()),
+        ]);
+        let script = repo("docs/cluster/sweep.slurm");
+        run_as_batch_task("bash", &[script.to_str().unwrap()], &vars);
+    }
+    let merge = repo("docs/cluster/merge.slurm");
+    run_as_batch_task("bash", &[merge.to_str().unwrap()], &grid(&slurm));
+    // Kubernetes: two pods of an indexed Job, then the merge Job.
+    let k8s = scratch("cluster-k8s");
+    let manifest = |name: &str| {
+        container_script(&std::fs::read_to_string(repo(&format!("docs/cluster/{name}"))).unwrap())
+    };
+    let (sweep_pod, merge_pod) = (manifest("sweep-job.yaml"), manifest("merge-job.yaml"));
+    assert!(sweep_pod.contains("--shard auto"), "{sweep_pod}");
+    for index in 0..2 {
+        let mut vars = grid(&k8s);
+        vars.extend([
+            ("JOB_COMPLETION_INDEX", index.to_string()),
+            ("SHARD_COUNT", "2".to_string()),
+        ]);
+        run_as_batch_task("sh", &["-c", &sweep_pod], &vars);
+    }
+    run_as_batch_task("sh", &["-c", &merge_pod], &grid(&k8s));
+
+    let expected = files(&whole);
+    assert_eq!(expected.len(), 5, "the whole sweep's files");
+    for merged in [slurm.join("whole"), k8s.join("whole")] {
+        assert!(
+            files(&merged) == expected,
+            "{} differs from the whole sweep",
+            merged.display()
+        );
+    }
+    assert_eq!(rows(&slurm.join("shard-2")).len(), 1, "shard 2/3 of 4 points");
+}

@@ -103,6 +103,11 @@
 //! which. The figures and the summary are made from the CSV text alone, so
 //! merged shards write the same bytes as the whole sweep.
 //!
+//! On a cluster, [`Shard::from_environment`] reads the shard from a Slurm
+//! job array, a Kubernetes indexed Job or `SHARD_INDEX`/`SHARD_COUNT`
+//! (`cowcatcher sweep --shard auto`; `docs/cluster.md` has a Slurm array
+//! script and a Kubernetes manifest, each with its merge step).
+//!
 //! # Limitations
 //! - The analytic columns follow the beams' centre lines over a flat floor
 //!   with the robot standing; the beam's divergence, the robot's pitch when
@@ -137,7 +142,7 @@ pub use output::{
 pub use plan::{GridSpec, Plan, Point, ScenarioEntry, file_name_part};
 pub use row::{COLUMNS, FieldError, Geometry, Row, required_warning_m, target_ids};
 pub use run::{NoProgress, Progress, UNITS_PER_POINT, run_point, run_shard};
-pub use shard::{Shard, ShardError};
+pub use shard::{AutoShardError, Shard, ShardError, ShardSource};
 pub use summary::{BEST_LISTED, summary};
 
 /// The version written into manifests: shards of different versions do not merge.
