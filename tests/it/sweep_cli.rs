@@ -414,7 +414,9 @@ fn container_script(manifest: &str) -> String {
 /// Runs `program args` with the variables `vars` set and `cowcatcher` on
 /// PATH, as a batch system would.
 fn run_as_batch_task(program: &str, args: &[&str], vars: &[(&str, String)]) {
-    let bin_dir = Path::new(env!("CARGO_BIN_EXE_cowcatcher")).parent().unwrap();
+    let bin_dir = Path::new(env!("CARGO_BIN_EXE_cowcatcher"))
+        .parent()
+        .unwrap();
     let path = std::env::join_paths(
         std::iter::once(bin_dir.to_path_buf())
             .chain(std::env::split_paths(&std::env::var_os("PATH").unwrap())),
@@ -499,5 +501,9 @@ fn the_slurm_array_and_the_kubernetes_indexed_job_merge_to_the_whole_sweep() {
             merged.display()
         );
     }
-    assert_eq!(rows(&slurm.join("shard-2")).len(), 1, "shard 2/3 of 4 points");
+    assert_eq!(
+        rows(&slurm.join("shard-2")).len(),
+        1,
+        "shard 2/3 of 4 points"
+    );
 }

@@ -144,29 +144,57 @@ struct Sample {
     distance_m: Option<f64>,
 }
 
+/// What the evaluations with one number of swept cells found: all a
+/// detection needs of them, so that a track's memory is bounded by its
+/// footprint's size, not by the length of the run.
+#[derive(Copy, Clone, Debug, PartialEq)]
+struct SweptGroup {
+    /// The first evaluation (by its number) that detected the obstacle.
+    first_detection: Option<(u64, Sample)>,
+    /// The most cells marked at any of them.
+    most_marked: u32,
+}
+
 #[derive(Clone, Debug)]
 struct Track {
     index: ObstacleIndex,
     moving: bool,
     hazard: Vec<CellIndex>,
     echoes: u64,
-    samples: Vec<Sample>,
+    /// The evaluations, grouped by how many hazard cells were swept.
+    by_swept: std::collections::BTreeMap<u32, SweptGroup>,
 }
 
 impl Track {
+    /// Takes in evaluation number `n`.
+    fn record(&mut self, n: u64, sample: Sample) {
+        let group = self.by_swept.entry(sample.swept).or_insert(SweptGroup {
+            first_detection: None,
+            most_marked: 0,
+        });
+        group.most_marked = group.most_marked.max(sample.marked);
+        if group.first_detection.is_none() && sample.distance_m.is_some() {
+            group.first_detection = Some((n, sample));
+        }
+    }
+
     /// The first sample that detects the obstacle: enough of the swept
     /// footprint lethal, over at least `min_swept_share` of all the footprint
     /// the run ever swept (so that a few lucky cells seen first do not count
     /// for the whole), and the best share of the swept footprint marked.
     fn detection(&self, config: &JudgeConfig) -> (Option<Sample>, f64) {
-        let max_swept = self.samples.iter().map(|s| s.swept).max().unwrap_or(0);
+        let max_swept = self.by_swept.keys().next_back().copied().unwrap_or(0);
         let needed = (config.min_swept_share * f64::from(max_swept))
             .ceil()
             .max(1.0) as u32;
-        let fraction = |s: &Sample| f64::from(s.marked) / f64::from(s.swept.max(1));
-        let eligible = || self.samples.iter().filter(move |s| s.swept >= needed);
-        let first = eligible().find(|s| s.distance_m.is_some()).copied();
-        let best = eligible().map(fraction).fold(0.0, f64::max);
+        let eligible = || self.by_swept.range(needed..);
+        let first = eligible()
+            .filter_map(|(_, g)| g.first_detection)
+            .min_by_key(|&(n, _)| n)
+            .map(|(_, sample)| sample);
+        let best = eligible()
+            .map(|(&swept, g)| f64::from(g.most_marked) / f64::from(swept.max(1)))
+            .fold(0.0, f64::max);
         (first, best)
     }
 }
@@ -190,6 +218,8 @@ pub struct Judge {
     ever_moving: CellSet,
     /// Lethal cells where a moving obstacle had been but no longer was.
     ghosts: CellSet,
+    /// Evaluations so far.
+    evaluations: u64,
 }
 
 impl Judge {
@@ -225,7 +255,7 @@ impl Judge {
                 moving,
                 hazard,
                 echoes: 0,
-                samples: Vec::new(),
+                by_swept: std::collections::BTreeMap::new(),
             });
         }
         Judge {
@@ -240,6 +270,7 @@ impl Judge {
             recent_moving: std::collections::VecDeque::new(),
             ever_moving: CellSet::covering(lo, hi, res),
             ghosts: CellSet::covering(lo, hi, res),
+            evaluations: 0,
         }
     }
 
@@ -299,12 +330,13 @@ impl Judge {
             let distance_m = detects.then(|| {
                 distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m)
             });
-            track.samples.push(Sample {
+            let sample = Sample {
                 t_s,
                 swept: u32::try_from(swept).unwrap_or(u32::MAX),
                 marked: u32::try_from(marked).unwrap_or(u32::MAX),
                 distance_m,
-            });
+            };
+            track.record(self.evaluations, sample);
         }
         for &c in &moving_near {
             insert_grown(&mut self.ever_moving, c);
@@ -318,6 +350,7 @@ impl Judge {
             self.recent_moving.pop_front();
         }
         self.count_cells(grid, t_s);
+        self.evaluations += 1;
     }
 
     fn count_cells(&mut self, grid: &dyn MapView, t_s: f64) {
@@ -470,4 +503,98 @@ pub fn distance_to_cells(robot: &Pose2, spec: &RobotSpec, cells: &[CellIndex], r
             (dx.hypot(dy) - res / 2.0).max(0.0)
         })
         .fold(f64::INFINITY, f64::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config() -> JudgeConfig {
+        JudgeConfig {
+            resolution_m: 0.05,
+            robot: RobotSpec {
+                length_m: 0.6,
+                width_m: 0.5,
+                footprint_offset_m: 0.0,
+                height_m: 1.2,
+                step_height_m: 0.02,
+                reaction_time_s: 0.5,
+                braking_mps2: 1.0,
+            },
+            detect_fraction: 0.5,
+            min_swept_share: 0.5,
+            grace_s: 1.0,
+        }
+    }
+
+    /// The rule over every sample kept, as the judge's documentation
+    /// states it.
+    fn detection_over_all(samples: &[Sample], config: &JudgeConfig) -> (Option<Sample>, f64) {
+        let max_swept = samples.iter().map(|s| s.swept).max().unwrap_or(0);
+        let needed = (config.min_swept_share * f64::from(max_swept))
+            .ceil()
+            .max(1.0) as u32;
+        let eligible = || samples.iter().filter(move |s| s.swept >= needed);
+        let first = eligible().find(|s| s.distance_m.is_some()).copied();
+        let best = eligible()
+            .map(|s| f64::from(s.marked) / f64::from(s.swept.max(1)))
+            .fold(0.0, f64::max);
+        (first, best)
+    }
+
+    #[test]
+    fn grouped_evaluations_detect_as_every_evaluation_would() {
+        let config = config();
+        // A small linear congruential generator: uniform in [0, 1).
+        let mut state = 7u64;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for trial in 0..200 {
+            let mut track = Track {
+                index: 0,
+                moving: trial % 2 == 0,
+                hazard: Vec::new(),
+                echoes: 0,
+                by_swept: std::collections::BTreeMap::new(),
+            };
+            let mut samples = Vec::new();
+            let mut swept = 1u32;
+            for n in 0..300u64 {
+                // Static footprints only gain swept cells; a person's come and go.
+                swept = if track.moving {
+                    1 + (uniform() * 40.0) as u32
+                } else {
+                    swept + u32::from(uniform() < 0.1)
+                };
+                let marked = (uniform() * f64::from(swept + 1)) as u32;
+                let detects = f64::from(marked) >= config.detect_fraction * f64::from(swept);
+                let sample = Sample {
+                    t_s: n as f64 * 0.2,
+                    swept,
+                    marked,
+                    distance_m: detects.then(|| uniform() * 5.0),
+                };
+                samples.push(sample);
+                track.record(n, sample);
+            }
+            assert_eq!(
+                track.detection(&config),
+                detection_over_all(&samples, &config),
+                "trial {trial}"
+            );
+            // Bounded by the footprint (at most one group per number of
+            // swept cells), not by the 300 evaluations.
+            let most_swept = samples.iter().map(|s| s.swept).max().unwrap();
+            assert!(track.by_swept.len() <= most_swept as usize);
+            assert!(
+                track.by_swept.len() < samples.len() / 4,
+                "{} groups, {most_swept}",
+                track.by_swept.len()
+            );
+        }
+    }
 }

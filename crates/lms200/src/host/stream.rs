@@ -153,7 +153,11 @@ impl Numbering {
             (Some((last, t_last, _)), _) => {
                 let n = u64::from(scans_per_telegram.max(1));
                 let telegrams = ((t_s - t_last) / (n as f64 * period_s)).round();
-                last + n * if telegrams >= 1.0 { telegrams as u64 } else { 1 }
+                last + n * if telegrams >= 1.0 {
+                    telegrams as u64
+                } else {
+                    1
+                }
             }
         };
         self.last = Some((index, t_s, device_index));
