@@ -41,8 +41,17 @@ pub trait MapView {
     /// Whether the cell is held and lethal.
     fn is_lethal(&self, c: CellIndex) -> bool;
     /// Calls `f` with every known cell, whether it is lethal, and when a
-    /// beam last reached it.
+    /// beam last reached it, in an order that does not change between calls.
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64));
+
+    /// [`MapView::for_each_known`], in the same order, but free to skip the
+    /// cells a beam last reached before `since_s`: a map that stamps every
+    /// change with the time of the beam that made it (as [`Grid`] does)
+    /// skips them, so that the judge looks only at what changed.
+    fn for_each_known_seen_since(&self, since_s: f64, f: &mut dyn FnMut(CellIndex, bool, f64)) {
+        let _ = since_s;
+        self.for_each_known(f);
+    }
 }
 
 impl MapView for Grid {
@@ -51,8 +60,12 @@ impl MapView for Grid {
     }
 
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64)) {
+        self.for_each_known_seen_since(f64::NEG_INFINITY, f);
+    }
+
+    fn for_each_known_seen_since(&self, since_s: f64, f: &mut dyn FnMut(CellIndex, bool, f64)) {
         for (index, cell) in self.cells() {
-            if cell.is_known() {
+            if cell.last_seen_s >= since_s && cell.is_known() {
                 f(index, cell.is_lethal(), cell.last_seen_s);
             }
         }
@@ -220,6 +233,9 @@ pub struct Judge {
     ghosts: CellSet,
     /// Evaluations so far.
     evaluations: u64,
+    /// The earliest beam observed since the last evaluation: every cell
+    /// the map changed since then was reached at that time or later.
+    earliest_beam_since_evaluation_s: Option<f64>,
 }
 
 impl Judge {
@@ -271,6 +287,7 @@ impl Judge {
             ever_moving: CellSet::covering(lo, hi, res),
             ghosts: CellSet::covering(lo, hi, res),
             evaluations: 0,
+            earliest_beam_since_evaluation_s: None,
         }
     }
 
@@ -283,6 +300,18 @@ impl Judge {
         sensor_at: impl Fn(f64) -> Isometry3<f64>,
         max_range_m: f64,
     ) {
+        let earliest = scan
+            .beams
+            .iter()
+            .map(|b| b.t_s)
+            .filter(|t| t.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        if earliest.is_finite() {
+            let since = self
+                .earliest_beam_since_evaluation_s
+                .get_or_insert(earliest);
+            *since = since.min(earliest);
+        }
         for (beam, truth) in scan.beams.iter().zip(scan.truth.iter()) {
             let range = match beam.reading {
                 Reading::Range(r) if r.is_finite() => r,
@@ -314,6 +343,13 @@ impl Judge {
 
     /// Compares the map with the truth at time `t_s`, the robot truly at
     /// `robot`; `world` must be at the same time (people where they are).
+    ///
+    /// The map is taken to hold exactly the scans given to [`Judge::observe`]
+    /// (as the runner feeds both): only the cells a beam reached since the
+    /// earliest beam observed after the last evaluation can have changed,
+    /// and only those reached within `grace_s` can be false positives, so
+    /// the judge asks the map for those alone. With no scan observed since
+    /// the last evaluation it looks at every cell.
     pub fn evaluate(&mut self, grid: &dyn MapView, world: &World, robot: &Pose2, t_s: f64) {
         let config = self.config;
         let mut moving_near = Vec::new();
@@ -361,11 +397,15 @@ impl Judge {
             }
         }
         let fresh_since = t_s - self.config.grace_s;
+        let since = self
+            .earliest_beam_since_evaluation_s
+            .take()
+            .map_or(f64::NEG_INFINITY, |earliest| earliest.min(fresh_since));
         let (observed, false_positive) = (&mut self.observed, &mut self.false_positive);
         let (ghosts, ever_moving) = (&mut self.ghosts, &self.ever_moving);
         let sample = &mut self.false_positive_sample;
         let near_hazard = &self.static_near_hazard;
-        grid.for_each_known(&mut |c, lethal, last_seen_s| {
+        grid.for_each_known_seen_since(since, &mut |c, lethal, last_seen_s| {
             observed.insert(c);
             let unexplained = lethal
                 && last_seen_s >= fresh_since
