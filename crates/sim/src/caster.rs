@@ -117,4 +117,60 @@ pub trait Caster {
 
     /// Moves whatever moves (people) to where it is at `t_s`.
     fn set_time(&mut self, t_s: f64);
+
+    /// Announces a fan of rays to come: the beams of one scan, all starting
+    /// near one origin and running (nearly) in one plane. A caster may
+    /// prepare for them (cull its geometry to the fan's slab, sort it by
+    /// bearing); it must still answer every [`Caster::cast`] exactly, in the
+    /// fan or not. The default does nothing.
+    fn prepare_fan(&mut self, fan: &Fan) {
+        let _ = fan;
+    }
+}
+
+/// Rays that share (nearly) one origin and one plane: every ray of the fan
+/// starts within `origin_spread_m` of `origin`, has `|dir · normal| ≤
+/// out_of_plane` and reaches no further than `max_range_m`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Fan {
+    /// Where the rays start (near enough).
+    pub origin: Point3<f64>,
+    /// The plane's unit normal.
+    pub normal: Vector3<f64>,
+    /// How far any ray's origin is from `origin`, metres.
+    pub origin_spread_m: f64,
+    /// The largest `|dir · normal|` of the rays' unit directions.
+    pub out_of_plane: f64,
+    /// The longest cast, metres.
+    pub max_range_m: f64,
+}
+
+impl Fan {
+    /// The fan that covers `rays` (origin, unit direction) in the plane of
+    /// `normal` through the first ray's origin. `None` for no rays.
+    pub fn covering(
+        rays: &[(Point3<f64>, Vector3<f64>)],
+        normal: Vector3<f64>,
+        max_range_m: f64,
+    ) -> Option<Fan> {
+        let origin = rays.first()?.0;
+        let (spread, out) = rays.iter().fold((0.0f64, 0.0f64), |(s, o), (p, d)| {
+            (s.max((p - origin).norm()), o.max(d.dot(&normal).abs()))
+        });
+        Some(Fan {
+            origin,
+            normal,
+            origin_spread_m: spread,
+            out_of_plane: out,
+            max_range_m,
+        })
+    }
+
+    /// Whether a cast from `origin` along `dir` within `max_range_m` is one
+    /// of the fan's rays (within its bounds).
+    pub fn holds(&self, origin: &Point3<f64>, dir: &Vector3<f64>, max_range_m: f64) -> bool {
+        max_range_m <= self.max_range_m
+            && (origin - self.origin).norm() <= self.origin_spread_m
+            && dir.dot(&self.normal).abs() <= self.out_of_plane
+    }
 }

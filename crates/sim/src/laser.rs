@@ -5,7 +5,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use scan::{Beam, BeamTruth, HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
 
-use crate::caster::{CastHit, Caster, GlassOutcome, schlick_reflectance};
+use crate::caster::{CastHit, Caster, Fan, GlassOutcome, schlick_reflectance};
 use crate::rng::Purpose;
 
 /// The range at which a surface of 10 % remission still returns an echo
@@ -17,6 +17,9 @@ pub const RANGE_AT_10_PERCENT_M: f64 = 10.0;
 /// How many times a beam may pass through or bounce off glass before it is
 /// given up as lost.
 pub const MAX_GLASS_EVENTS: u32 = 4;
+
+/// The most values a scan holds (100° at 0.25°): their rays fit on the stack.
+const MAX_VALUES: usize = 401;
 
 /// The device's range errors.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -211,16 +214,26 @@ impl Lms200Sim {
             },
         );
         scan.truth.resize(n, BeamTruth::default());
+        let mut stack = [(Point3::origin(), Vector3::zeros()); MAX_VALUES];
+        let mut heap = Vec::new();
+        let rays = if n <= MAX_VALUES {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, (Point3::origin(), Vector3::zeros()));
+            &mut heap[..]
+        };
+        let normal = self.beam_rays(t_start_s, pose_at, rays);
+        if let Some(fan) = Fan::covering(rays, normal, self.config.units.max_range_m()) {
+            caster.prepare_fan(&fan);
+        }
         let turns = variant.resolution().turns();
         for turn in 0..turns {
             caster.set_time(t_start_s + variant.turn_start_offset_s(turn));
             for i in (turn..n).step_by(turns) {
-                let t_s = t_start_s + variant.beam_time_offset_s(i);
-                let sensor = self.sensor_pose(&pose_at(t_s));
-                let (reading, truth) = self.measure_beam(caster, &sensor, index, i);
+                let (reading, truth) = self.measure_beam(caster, &rays[i], index, i);
                 scan.beams[i] = Beam {
                     angle_rad: variant.angle_rad(i),
-                    t_s,
+                    t_s: t_start_s + variant.beam_time_offset_s(i),
                     reading,
                 };
                 scan.truth[i] = truth;
@@ -228,17 +241,47 @@ impl Lms200Sim {
         }
     }
 
+    /// Every beam's ray in the world (origin, unit direction), each from the
+    /// sensor's pose at the beam's own time; returns the scan plane's normal
+    /// at the first beam. A pose repeated from one beam to the next is
+    /// turned into the sensor's pose once.
+    fn beam_rays(
+        &self,
+        t_start_s: f64,
+        pose_at: &impl Fn(f64) -> Pose2,
+        rays: &mut [(Point3<f64>, Vector3<f64>)],
+    ) -> Vector3<f64> {
+        let variant = self.config.variant;
+        let mut last: Option<(Pose2, Isometry3<f64>)> = None;
+        let mut normal = Vector3::z();
+        for (i, ray) in rays.iter_mut().enumerate() {
+            let pose = pose_at(t_start_s + variant.beam_time_offset_s(i));
+            let sensor = match last {
+                Some((p, sensor)) if p == pose => sensor,
+                _ => {
+                    let sensor = self.sensor_pose(&pose);
+                    if last.is_none() {
+                        normal = sensor * Vector3::z();
+                    }
+                    last = Some((pose, sensor));
+                    sensor
+                }
+            };
+            *ray = (sensor * Point3::origin(), sensor * self.directions[i]);
+        }
+        normal
+    }
+
     /// One value: the beam's path through the scene, then the device's
     /// limits, noise and quantisation.
     fn measure_beam<C: Caster>(
         &self,
         caster: &C,
-        sensor: &Isometry3<f64>,
+        ray: &(Point3<f64>, Vector3<f64>),
         index: u64,
         beam: usize,
     ) -> (Reading, BeamTruth) {
-        let origin = sensor * Point3::origin();
-        let dir = sensor * self.directions[beam];
+        let (origin, dir) = *ray;
         let max_range = self.config.units.max_range_m();
         let path = self.trace(caster, origin, dir, max_range, index, beam);
         let truth = BeamTruth {

@@ -56,13 +56,16 @@ mod caster;
 mod drive;
 mod laser;
 pub mod rng;
+mod scene_caster;
 mod source;
 mod world_caster;
 
 pub use analytic::{AnalyticScene, Body, Shape};
 pub use caster::{
-    CastHit, Caster, GLASS_R0, GlassOptics, GlassOutcome, Optics, schlick_reflectance,
+    CastHit, Caster, Fan, GLASS_R0, GlassOptics, GlassOutcome, Optics, schlick_reflectance,
 };
 pub use drive::{DEFAULT_TURN_RATE_RAD_S, Drive, DriveError, Odometry, OdometryModel};
 pub use laser::{LaserConfig, Lms200Sim, MAX_GLASS_EVENTS, NoiseModel, RANGE_AT_10_PERCENT_M, Sun};
+pub use scene_caster::{PrimKey, SceneCaster};
 pub use source::SimSource;
+pub use world_caster::optics_of;

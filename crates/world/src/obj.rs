@@ -5,7 +5,6 @@ use std::io::{self, Write};
 
 use nalgebra::{Isometry3, Point3, Vector3};
 
-use crate::file::FLOOR_THICKNESS_M;
 use crate::{ObstacleIndex, Part, PartShape, World};
 
 /// Segments around cylinders, spheres and capsules.
@@ -183,13 +182,7 @@ impl World {
             self.time_s
         )?;
         let mut writer = ObjWriter { out, written: 0 };
-        let slabs = self.floor_slabs.iter().map(|(min, max)| {
-            part_mesh(&Part::aabb_box(
-                [min[0], min[1], -FLOOR_THICKNESS_M],
-                [max[0], max[1], 0.0],
-                0,
-            ))
-        });
+        let slabs = self.floor_parts().map(|slab| part_mesh(&slab));
         writer.object("floor", slabs)?;
         for (i, obstacle) in self.obstacles.iter().enumerate() {
             let motion = self.displacement(i as ObstacleIndex);

@@ -1,5 +1,9 @@
 //! People walking a path at a constant speed.
 
+use nalgebra::Isometry3;
+
+use crate::part::pose_yaw;
+
 /// How a walker goes on at the end of its path.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum WalkMode {
@@ -71,6 +75,14 @@ impl Walk {
                 }
             }
         }
+    }
+
+    /// The walker's body frame at `t_s`: on the floor (z = 0) where
+    /// [`Walk::pose_at`] puts it, turned about z to its heading. A walking
+    /// person's parts move by `body_pose_at(t) · body_pose_at(0)⁻¹`.
+    pub fn body_pose_at(&self, t_s: f64) -> Isometry3<f64> {
+        let (xy, heading) = self.pose_at(t_s);
+        pose_yaw([xy[0], xy[1], 0.0], heading)
     }
 
     fn legs(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {

@@ -12,7 +12,6 @@ use rapier3d::prelude::{
 use tomlread::Document;
 
 use crate::file::{self, FLOOR_THICKNESS_M, Spec};
-use crate::part::pose_yaw;
 use crate::{Material, MaterialIndex, Obstacle, ObstacleIndex, Part, WorldError};
 
 /// Floor around the obstacles when a file gives no `[floor] bounds`, metres:
@@ -137,12 +136,8 @@ impl World {
             narrow_phase: NarrowPhase::new(),
             islands: IslandManager::new(),
         };
-        for (i, (min, max)) in floor_slabs.iter().enumerate() {
-            let slab = Part::aabb_box(
-                [min[0], min[1], -FLOOR_THICKNESS_M],
-                [max[0], max[1], 0.0],
-                spec.floor_material,
-            );
+        for (i, rect) in floor_slabs.iter().enumerate() {
+            let slab = floor_slab(rect, spec.floor_material);
             physics.insert_fixed(&slab, tag(None, i as u32, spec.floor_material));
         }
         let mut colliders = Vec::with_capacity(spec.obstacles.len());
@@ -198,8 +193,7 @@ impl World {
             let Some(walk) = &self.obstacles[mover.obstacle as usize].walk else {
                 continue;
             };
-            let (xy, heading) = walk.pose_at(t_s);
-            mover.now = pose_yaw([xy[0], xy[1], 0.0], heading);
+            mover.now = walk.body_pose_at(t_s);
             if let Some(body) = self.physics.bodies.get_mut(mover.body) {
                 body.set_position(to_pose(&mover.now), false);
                 moved = true;
@@ -208,6 +202,15 @@ impl World {
         if moved {
             self.physics.refresh();
         }
+    }
+
+    /// The floor's slabs as parts, in the order of the part indices that ray
+    /// hits on the floor report: boxes from `z = −0.05` to `z = 0` over the
+    /// floor's bounds less the drop-offs' holes, in the floor's material.
+    pub fn floor_parts(&self) -> impl ExactSizeIterator<Item = Part> + '_ {
+        self.floor_slabs
+            .iter()
+            .map(|rect| floor_slab(rect, self.floor_material))
     }
 
     /// The time people were last moved to, seconds (0 after loading).
@@ -228,13 +231,10 @@ impl Physics {
         index: ObstacleIndex,
         person: &Obstacle,
     ) -> (Mover, Vec<ColliderHandle>) {
-        let pose0 = match &person.walk {
-            Some(walk) => {
-                let (xy, heading) = walk.pose_at(0.0);
-                pose_yaw([xy[0], xy[1], 0.0], heading)
-            }
-            None => Isometry3::identity(),
-        };
+        let pose0 = person
+            .walk
+            .as_ref()
+            .map_or_else(Isometry3::identity, |walk| walk.body_pose_at(0.0));
         let body = self
             .bodies
             .insert(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&pose0)));
@@ -286,6 +286,16 @@ fn collider(
         .position(to_pose(pose))
         .user_data(user_data)
         .build()
+}
+
+/// One floor slab over the x-y rectangle `rect`: its top at z = 0.
+fn floor_slab(rect: &Rect, material: MaterialIndex) -> Part {
+    let (min, max) = rect;
+    Part::aabb_box(
+        [min[0], min[1], -FLOOR_THICKNESS_M],
+        [max[0], max[1], 0.0],
+        material,
+    )
 }
 
 /// An f64 nalgebra isometry as rapier's f32 glam pose.

@@ -1,0 +1,347 @@
+//! The scene caster against the world's rapier colliders on every bundled
+//! world (beam for beam), against the analytic scene on boxes and
+//! cylinders placed by hand, and through the scanner (whole scans).
+
+use std::path::{Path, PathBuf};
+
+use draw::Key;
+use nalgebra::{Isometry3, Point3, Vector3};
+use scan::{HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
+use sim::{
+    AnalyticScene, Body, CastHit, Caster, Fan, LaserConfig, Lms200Sim, NoiseModel, Optics, PrimKey,
+    SceneCaster, Shape,
+};
+use world::{PartShape, RayHit, Target, World};
+
+/// The single-precision ε (half an ulp at 1).
+const EPS32: f64 = f32::EPSILON as f64 / 2.0;
+/// How far parry's GJK ray cast (its cylinders) may misplace a surface:
+/// it stops when its bounds agree to `sqrt(10 ε)` relative to the
+/// distance still to go, or when its simplex swallows the origin; on the
+/// bundled worlds' rods and pillars that is up to a few millimetres near
+/// rims and at grazing incidence (the report gives the largest seen). The
+/// scene caster's cylinders are checked to 1e-9 m against the analytic
+/// scene instead.
+const GJK_M: f64 = 1e-2;
+
+/// How far the rapier path may misplace the surface of `shape` for a ray
+/// from `origin`: its geometry is f32, so the ray, every collider's pose
+/// and the arithmetic of the intersection each carry a relative error of
+/// ε of the coordinates involved (8 ε of them in all); parry's ball
+/// solves a quadratic whose discriminant cancels, worth `ε D² / r` at a
+/// distance D from the centre; and its cylinders go by GJK ([`GJK_M`]).
+fn surface_error(shape: Option<PartShape>, part_centre: &Point3<f64>, origin: &Point3<f64>) -> f64 {
+    let d = (part_centre - origin).norm();
+    let f32_error = 8.0 * EPS32 * (origin.coords.amax() + d + 1.0);
+    match shape {
+        Some(PartShape::Sphere { radius }) => f32_error + 4.0 * EPS32 * d * d / radius,
+        Some(PartShape::Cylinder { .. }) => f32_error + GJK_M,
+        _ => f32_error,
+    }
+}
+
+/// The range bound for a hit on a surface misplaced by `error`: δ / cos φ
+/// at incidence φ.
+fn range_bound(error: f64, dir: &Vector3<f64>, normal: &Vector3<f64>) -> f64 {
+    error / normal.dot(dir).abs().max(0.02)
+}
+
+fn worlds_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds")
+}
+
+fn bundled_worlds() -> Vec<(String, World)> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(worlds_dir())
+        .expect("the worlds directory")
+        .map(|e| e.expect("a directory entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    assert!(paths.len() >= 5, "{paths:?}");
+    paths
+        .iter()
+        .map(|p| {
+            let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+            (name, World::load(p).expect("a bundled world loads"))
+        })
+        .collect()
+}
+
+/// How the two casters compared.
+#[derive(Debug, Default)]
+struct Tally {
+    beams: usize,
+    hits: usize,
+    /// The largest range difference on boxes and capsules (and on round
+    /// shapes).
+    max_diff_m: f64,
+    max_diff_round_m: f64,
+    /// The largest difference over its bound.
+    max_ratio: f64,
+    /// Beams where the two disagree on what is hit, and a ray nudged by
+    /// the rapier path's own error makes them agree: a beam grazing an
+    /// edge or a face's plane, or a rod within GJK's tolerance.
+    knife_edges: usize,
+    mismatches: Vec<String>,
+}
+
+impl Tally {
+    fn add(&mut self, other: &Tally) {
+        self.beams += other.beams;
+        self.hits += other.hits;
+        self.max_diff_m = self.max_diff_m.max(other.max_diff_m);
+        self.max_diff_round_m = self.max_diff_round_m.max(other.max_diff_round_m);
+        self.max_ratio = self.max_ratio.max(other.max_ratio);
+        self.knife_edges += other.knife_edges;
+        self.mismatches.extend(other.mismatches.iter().cloned());
+    }
+
+    fn report(&self, what: &str) {
+        println!(
+            "{what}: {} beams, {} hits; max |Δr| {:.2} µm on boxes and capsules, {:.2} µm on \
+             balls and cylinders ({:.2} of the bound); {} knife edges or ties, {} mismatches",
+            self.beams,
+            self.hits,
+            self.max_diff_m * 1e6,
+            self.max_diff_round_m * 1e6,
+            self.max_ratio,
+            self.knife_edges,
+            self.mismatches.len()
+        );
+        for m in self.mismatches.iter().take(10) {
+            println!("  {m}");
+        }
+    }
+}
+
+/// One cast on both casters.
+#[derive(Copy, Clone, Debug)]
+struct Beam {
+    origin: Point3<f64>,
+    dir: Vector3<f64>,
+    max_range_m: f64,
+    exclude: Option<(world::ColliderKey, PrimKey)>,
+}
+
+/// What a hit is, in the world's terms: target, part and its shape.
+fn describe(
+    world: &World,
+    target: Option<u32>,
+    part: u32,
+) -> (Option<u32>, u32, Option<PartShape>, Point3<f64>) {
+    let part_of = |o: u32| &world.obstacles()[o as usize].parts[part as usize];
+    let shape = target.map(|o| part_of(o).shape);
+    let centre = target.map_or_else(Point3::origin, |o| {
+        (world.displacement(o) * part_of(o).pose) * Point3::origin()
+    });
+    (target, part, shape, centre)
+}
+
+fn rapier_target(hit: &RayHit) -> Option<u32> {
+    match hit.target {
+        Target::Floor => None,
+        Target::Obstacle(i) => Some(i),
+    }
+}
+
+/// One beam on both casters: counted as a match (the same part, the
+/// range within the bound), a knife edge, or a mismatch. Returns both
+/// hits when they match.
+fn compare(
+    world: &World,
+    scene: &SceneCaster,
+    beam: &Beam,
+    tally: &mut Tally,
+) -> Option<(RayHit, CastHit<PrimKey>)> {
+    let (o, d) = (beam.origin, beam.dir);
+    tally.beams += 1;
+    let want = world.cast_ray(&o, &d, beam.max_range_m, beam.exclude.map(|e| e.0));
+    let got = scene.cast(&o, &d, beam.max_range_m, beam.exclude.map(|e| e.1));
+    let rapier_part = want.map(|w| describe(world, rapier_target(&w), w.part));
+    let scene_part = got.map(|g| {
+        let (target, part) = scene.part_of(g.key).unwrap();
+        describe(world, target, part)
+    });
+    let same = rapier_part.map(|p| (p.0, p.1)) == scene_part.map(|p| (p.0, p.1));
+    // The larger of the two parts' surface errors.
+    let error = [rapier_part, scene_part]
+        .iter()
+        .flatten()
+        .map(|p| surface_error(p.2, &p.3, &o))
+        .fold(8.0 * EPS32 * (o.coords.amax() + 1.0), f64::max);
+    if !same {
+        let want_part = rapier_part.map(|p| (p.0, p.1));
+        if coincident(scene, beam, want, got, want_part, error)
+            || nudged_agrees(scene, beam, error, want_part)
+        {
+            tally.knife_edges += 1;
+        } else {
+            tally.mismatches.push(format!(
+                "{beam:?}: rapier {:?} at {:?}, scene {:?} at {:?}",
+                rapier_part,
+                want.map(|w| w.range_m),
+                scene_part,
+                got.map(|g| g.range_m)
+            ));
+        }
+        return None;
+    }
+    let (want, got) = (want?, got?);
+    tally.hits += 1;
+    let diff = (got.range_m - want.range_m).abs();
+    let bound = range_bound(error, &d, &got.normal);
+    let optics = sim::optics_of(world.material(want.material));
+    if got.optics != optics || diff > bound {
+        tally.mismatches.push(format!(
+            "{beam:?}: rapier {rapier_part:?} at {} n {:?}, scene at {} (Δ {diff:.3e}, bound {bound:.3e})",
+            want.range_m, want.normal, got.range_m
+        ));
+        return None;
+    }
+    let unit = (got.normal.norm() - 1.0).abs() < 1e-9 && got.normal.dot(&d) <= 0.0;
+    assert!(unit, "normal {:?} along {d:?}", got.normal);
+    let round = matches!(
+        rapier_part.and_then(|p| p.2),
+        Some(PartShape::Sphere { .. } | PartShape::Cylinder { .. })
+    );
+    if round {
+        tally.max_diff_round_m = tally.max_diff_round_m.max(diff);
+    } else {
+        tally.max_diff_m = tally.max_diff_m.max(diff);
+    }
+    tally.max_ratio = tally.max_ratio.max(diff / bound);
+    Some((want, got))
+}
+
+/// Whether two different parts were met at the same range (coincident or
+/// crossing faces, where the first is a tie): the scene caster's
+/// primitive for rapier's part is met at the same range as well.
+fn coincident(
+    scene: &SceneCaster,
+    beam: &Beam,
+    want: Option<RayHit>,
+    got: Option<CastHit<PrimKey>>,
+    want_part: Option<(Option<u32>, u32)>,
+    error: f64,
+) -> bool {
+    let (Some(want), Some(got), Some((target, part))) = (want, got, want_part) else {
+        return false;
+    };
+    let bound = range_bound(error, &beam.dir, &got.normal);
+    let key = scene
+        .key_of(target, part)
+        .expect("every part has a primitive");
+    let alone = scene.range_to(key, &beam.origin, &beam.dir, beam.max_range_m);
+    (got.range_m - want.range_m).abs() <= bound
+        && alone.is_some_and(|r| (r - want.range_m).abs() <= bound)
+}
+
+/// Whether the scene caster, with the beam's origin moved by `error` along
+/// some axis, meets what rapier met (`want`: target and part, or nothing).
+fn nudged_agrees(
+    scene: &SceneCaster,
+    beam: &Beam,
+    error: f64,
+    want: Option<(Option<u32>, u32)>,
+) -> bool {
+    (0..6).any(|k| {
+        let mut nudge = Vector3::zeros();
+        nudge[k / 2] = if k % 2 == 0 { error } else { -error };
+        let got = scene.cast(
+            &(beam.origin + nudge),
+            &beam.dir,
+            beam.max_range_m,
+            beam.exclude.map(|e| e.1),
+        );
+        got.map(|g| scene.part_of(g.key).unwrap()) == want
+    })
+}
+
+/// A random scan set-up: a vehicle pose on the floor, a mount, a time.
+struct Setup {
+    pose: Pose2,
+    mount: Mount,
+    t_s: f64,
+}
+
+fn setup(world: &World, key: Key) -> Setup {
+    let (lo, hi) = world.bounds_xy();
+    // Stay within 12 m of the floor's edge less its 10 m margin (the
+    // bounds of an empty world are ±40 m).
+    let x = lo[0] + 8.0 + key.uniform(0) * (hi[0] - lo[0] - 16.0).max(1.0);
+    let y = -2.0 + 4.0 * key.uniform(1);
+    let yaw = (key.uniform(2) - 0.5) * std::f64::consts::TAU;
+    let tilts = [-8.0, 0.0, 3.0, 12.0, 20.0, 35.0, 60.0];
+    let heights = [0.15, 0.4, 0.8, 1.1, 1.6];
+    let tilt = tilts[key.below(3, tilts.len() as u64) as usize];
+    let height = heights[key.below(4, heights.len() as u64) as usize];
+    Setup {
+        pose: Pose2::new(x, y, yaw),
+        mount: Mount::from_tilt_height_deg(tilt, height).expect("a valid mount"),
+        t_s: 40.0 * key.uniform(5),
+    }
+}
+
+/// The 361 beams of a 180° scan at 0.5°, and the fan they make.
+fn beams(setup: &Setup) -> (Vec<(Point3<f64>, Vector3<f64>)>, Fan) {
+    let sensor = setup.pose.to_isometry3() * setup.mount.sensor_to_vehicle();
+    let variant = Variant::FOV180_RES05;
+    let rays: Vec<_> = (0..variant.values())
+        .map(|i| {
+            let dir = scan::beam_direction_sensor(variant.angle_rad(i));
+            (sensor * Point3::origin(), sensor * dir)
+        })
+        .collect();
+    let fan = Fan::covering(&rays, sensor * Vector3::z(), 8.183).unwrap();
+    (rays, fan)
+}
+
+#[test]
+fn every_beam_meets_what_rapier_meets_on_every_bundled_world() {
+    let mut all = Tally::default();
+    for (name, mut world) in bundled_worlds() {
+        let mut fanned = SceneCaster::new(&world);
+        let mut plain = fanned.clone();
+        let mut tally = Tally::default();
+        for k in 0..120 {
+            let setup = setup(&world, Key::new(11, (k, 0), 0));
+            world.set_time(setup.t_s);
+            fanned.set_time(setup.t_s);
+            plain.set_time(setup.t_s);
+            let (rays, fan) = beams(&setup);
+            fanned.prepare_fan(&fan);
+            for (origin, dir) in rays {
+                let beam = Beam {
+                    origin,
+                    dir,
+                    max_range_m: 8.183,
+                    exclude: None,
+                };
+                let hit = compare(&world, &fanned, &beam, &mut tally);
+                // The hierarchy alone answers the same, bit for bit.
+                assert_eq!(
+                    fanned.cast(&origin, &dir, 8.183, None),
+                    plain.cast(&origin, &dir, 8.183, None)
+                );
+                // On through the surface met, skipping it (as through glass).
+                if let Some((want, got)) = hit {
+                    let on = Beam {
+                        origin: got.point,
+                        dir,
+                        max_range_m: 8.183 - got.range_m,
+                        exclude: Some((want.collider, got.key)),
+                    };
+                    compare(&world, &plain, &on, &mut tally);
+                }
+            }
+        }
+        tally.report(&name);
+        all.add(&tally);
+    }
+    all.report("all worlds");
+    assert!(
+        all.mismatches.is_empty(),
+        "{} mismatches",
+        all.mismatches.len()
+    );
+}
