@@ -1,13 +1,14 @@
 //! Simulated beams per second: the LMS 200 at 0.5° (361 beams a scan),
 //! tilted 12° at 1.1 m, scanning the hospital ward (over 150 obstacles) from
-//! poses along its corridor, ray cast against the world's rapier colliders.
+//! poses along its corridor, ray cast against the world's rapier colliders
+//! and against the same parts in the f64 [`SceneCaster`].
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use scan::{Mount, Pose2, Scan, Units, Variant};
-use sim::{LaserConfig, Lms200Sim};
+use sim::{Caster, LaserConfig, Lms200Sim, SceneCaster};
 use world::World;
 
 fn hospital() -> World {
@@ -15,8 +16,8 @@ fn hospital() -> World {
     World::load(&path).expect("the bundled hospital world loads")
 }
 
-fn beams(c: &mut Criterion) {
-    let mut world = hospital();
+/// The same 40 scans down the corridor, cast by `caster`.
+fn scans<C: Caster>(c: &mut Criterion, name: &str, caster: &mut C) {
     let mount = Mount::from_tilt_height_deg(12.0, 1.1).expect("a valid mount");
     let variant = Variant::FOV180_RES05;
     let laser = Lms200Sim::new(LaserConfig::new(variant, Units::Mm, mount, 1));
@@ -28,10 +29,10 @@ fn beams(c: &mut Criterion) {
     group.throughput(Throughput::Elements(
         (variant.values() * poses.len()) as u64,
     ));
-    group.bench_function("hospital_scans_361_beams", |b| {
+    group.bench_function(name, |b| {
         b.iter(|| {
             for (i, pose) in poses.iter().enumerate() {
-                laser.measure(&mut world, i as u64, 0.0, &|_| *pose, &mut scan);
+                laser.measure(caster, i as u64, 0.0, &|_| *pose, &mut scan);
                 black_box(&scan);
             }
         });
@@ -39,5 +40,14 @@ fn beams(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, beams);
+fn rapier_beams(c: &mut Criterion) {
+    scans(c, "hospital_scans_361_beams", &mut hospital());
+}
+
+fn scene_caster_beams(c: &mut Criterion) {
+    let mut caster = SceneCaster::new(&hospital());
+    scans(c, "hospital_scans_361_beams_scene_caster", &mut caster);
+}
+
+criterion_group!(benches, rapier_beams, scene_caster_beams);
 criterion_main!(benches);

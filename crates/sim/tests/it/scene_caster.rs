@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 
 use draw::Key;
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Point3, Vector3};
 use scan::{HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
 use sim::{
-    AnalyticScene, Body, CastHit, Caster, Fan, LaserConfig, Lms200Sim, NoiseModel, Optics, PrimKey,
+    AnalyticScene, Body, CastHit, Caster, Fan, LaserConfig, Lms200Sim, Optics, PrimKey,
     SceneCaster, Shape,
 };
 use world::{PartShape, RayHit, Target, World};
@@ -344,4 +344,309 @@ fn every_beam_meets_what_rapier_meets_on_every_bundled_world() {
         "{} mismatches",
         all.mismatches.len()
     );
+}
+
+/// Hand-placed boxes and upright cylinders, as a world file and as the
+/// analytic scene.
+fn boxes_and_cylinders() -> (World, AnalyticScene) {
+    let paint = Optics {
+        remission: 0.8,
+        glass: None,
+    };
+    let mut text = String::from("[floor]\nbounds = { min = [-60, -60], max = [60, 60] }\n");
+    let mut bodies = Vec::new();
+    for i in 0..12u32 {
+        let key = Key::new(5, (u64::from(i), 0), 0);
+        let (x, y) = (12.0 * key.uniform(0) - 6.0, 12.0 * key.uniform(1) - 6.0);
+        let (z0, z1) = (0.6 * key.uniform(2), 0.8 + 1.5 * key.uniform(3));
+        let (a, b) = (0.1 + 0.8 * key.uniform(4), 0.1 + 0.8 * key.uniform(5));
+        let zc = (z0 + z1) / 2.0;
+        let shape = if i % 2 == 0 {
+            text += &format!(
+                "[[obstacle]]\nid = \"b{i}\"\nkind = \"cuboid\"\ncenter = [{x}, {y}, {zc}]\n\
+                 size_m = [{}, {}, {}]\nmaterial = \"paint\"\n",
+                2.0 * a,
+                2.0 * b,
+                z1 - z0
+            );
+            Shape::Box {
+                min: Point3::new(x - a, y - b, z0),
+                max: Point3::new(x + a, y + b, z1),
+            }
+        } else {
+            text += &format!(
+                "[[obstacle]]\nid = \"c{i}\"\nkind = \"cylinder\"\ncenter = [{x}, {y}, {zc}]\n\
+                 radius_m = {a}\nheight_m = {}\nmaterial = \"paint\"\n",
+                z1 - z0
+            );
+            Shape::Cylinder {
+                x,
+                y,
+                radius: a,
+                z_min: z0,
+                z_max: z1,
+            }
+        };
+        bodies.push(Body {
+            shape,
+            truth: HitTruth::Obstacle(i),
+            optics: paint,
+        });
+    }
+    let world = World::parse(&text, Path::new("hand_placed.toml")).expect("a valid world");
+    let floor = Some(sim::optics_of(world.material(world.floor_material())));
+    (world, AnalyticScene { floor, bodies })
+}
+
+fn inside(scene: &AnalyticScene, p: &Point3<f64>) -> bool {
+    scene.bodies.iter().any(|b| match b.shape {
+        Shape::Box { min, max } => (0..3).all(|i| min[i] <= p[i] && p[i] <= max[i]),
+        Shape::Cylinder {
+            x,
+            y,
+            radius,
+            z_min,
+            z_max,
+        } => (p.x - x).hypot(p.y - y) <= radius && (z_min..=z_max).contains(&p.z),
+    })
+}
+
+#[test]
+fn boxes_and_cylinders_are_met_where_the_analytic_scene_meets_them_to_a_nanometre() {
+    let (world, analytic) = boxes_and_cylinders();
+    let scene = SceneCaster::new(&world);
+    let (mut hits, mut max_diff) = (0, 0.0f64);
+    for k in 0..20_000 {
+        let key = Key::new(9, (k, 0), 0);
+        let o = Point3::new(
+            16.0 * key.uniform(0) - 8.0,
+            16.0 * key.uniform(1) - 8.0,
+            0.05 + 2.5 * key.uniform(2),
+        );
+        if inside(&analytic, &o) {
+            continue;
+        }
+        let d = Vector3::new(key.gaussian(), Key::new(9, (k, 1), 0).gaussian(), {
+            Key::new(9, (k, 2), 0).gaussian()
+        })
+        .normalize();
+        let want = analytic.cast(&o, &d, 20.0, None);
+        let got = scene.cast(&o, &d, 20.0, None);
+        assert_eq!(
+            want.is_some(),
+            got.is_some(),
+            "{o:?} {d:?}: {want:?} vs {got:?}"
+        );
+        let (Some(want), Some(got)) = (want, got) else {
+            continue;
+        };
+        hits += 1;
+        assert_eq!(want.truth, got.truth, "{o:?} {d:?}");
+        let diff = (want.range_m - got.range_m).abs();
+        assert!(
+            diff <= 1e-9,
+            "{o:?} {d:?}: {} vs {}",
+            want.range_m,
+            got.range_m
+        );
+        assert!((want.normal - got.normal).norm() < 1e-6, "{o:?} {d:?}");
+        max_diff = max_diff.max(diff);
+    }
+    println!("analytic: {hits} hits, max |Δr| = {max_diff:.2e} m");
+    assert!(hits > 10_000, "{hits}");
+}
+
+#[test]
+fn inside_a_solid_the_ray_stops_at_zero_facing_back_and_exclude_skips_one_part() {
+    let text = "[[obstacle]]\nid = \"a\"\nkind = \"cuboid\"\ncenter = [3, 0, 1]\nsize_m = [1, 1, 1]\n\
+                [[obstacle]]\nid = \"b\"\nkind = \"cuboid\"\ncenter = [6, 0, 1]\nsize_m = [1, 1, 1]\n";
+    let world = World::parse(text, Path::new("two.toml")).unwrap();
+    let scene = SceneCaster::new(&world);
+    let dir = Vector3::new(1.0, 0.0, 0.0);
+    let inside = scene
+        .cast(&Point3::new(3.1, 0.0, 1.0), &dir, 10.0, None)
+        .unwrap();
+    let rapier = world
+        .cast_ray(&Point3::new(3.1, 0.0, 1.0), &dir, 10.0, None)
+        .unwrap();
+    assert_eq!((inside.range_m, inside.normal), (0.0, -dir));
+    assert_eq!((rapier.range_m, rapier.normal), (0.0, -dir));
+    assert_eq!(inside.truth, HitTruth::Obstacle(0));
+    let first = scene
+        .cast(&Point3::new(0.0, 0.0, 1.0), &dir, 10.0, None)
+        .unwrap();
+    assert_eq!(first.truth, HitTruth::Obstacle(0));
+    assert!((first.range_m - 2.5).abs() < 1e-12);
+    let past = scene
+        .cast(&first.point, &dir, 10.0, Some(first.key))
+        .unwrap();
+    assert_eq!(past.truth, HitTruth::Obstacle(1));
+    assert!((past.range_m - 3.0).abs() < 1e-12);
+    // Non-finite input and no range give nothing.
+    assert!(
+        scene
+            .cast(&Point3::new(f64::NAN, 0.0, 1.0), &dir, 10.0, None)
+            .is_none()
+    );
+    assert!(
+        scene
+            .cast(&Point3::new(0.0, 0.0, 1.0), &dir, 0.0, None)
+            .is_none()
+    );
+}
+
+/// How two runs of the scanner compared.
+#[derive(Debug, Default)]
+struct ScanTally {
+    values: usize,
+    echoes: usize,
+    /// Readings one step apart whose true ranges agree within the f32
+    /// bound: the range sits within rapier's error of a rounding boundary.
+    boundary: usize,
+    /// Differences on obstacles with cylinders or balls, whose rapier casts
+    /// are the imprecise ones (GJK; a cancelling quadratic): the same
+    /// obstacle within GJK's error, or a graze one caster sees and the
+    /// other misses (each beam is checked on its own, nudged, by
+    /// `every_beam_meets_what_rapier_meets_on_every_bundled_world`).
+    gjk: usize,
+    /// Anything else.
+    other: Vec<String>,
+}
+
+/// Whether obstacle `hit` has a cylinder or a ball among its parts.
+fn is_round(world: &World, hit: HitTruth) -> bool {
+    let HitTruth::Obstacle(o) = hit else {
+        return false;
+    };
+    let parts = &world.obstacles()[o as usize].parts;
+    parts.iter().any(|p| {
+        matches!(
+            p.shape,
+            PartShape::Cylinder { .. } | PartShape::Sphere { .. }
+        )
+    })
+}
+
+fn compare_scans(world: &World, a: &Scan, b: &Scan, tally: &mut ScanTally) {
+    assert_eq!(a.beams.len(), b.beams.len());
+    for (i, (x, y)) in a.beams.iter().zip(&b.beams).enumerate() {
+        tally.values += 1;
+        assert_eq!((x.angle_rad, x.t_s), (y.angle_rad, y.t_s));
+        let (tx, ty) = (a.truth[i], b.truth[i]);
+        tally.echoes += usize::from(matches!(x.reading, Reading::Range(_)));
+        if x.reading == y.reading && tx.hit == ty.hit {
+            continue;
+        }
+        let diff = match (tx.range_m, ty.range_m) {
+            (Some(p), Some(q)) => (p - q).abs(),
+            _ => f64::INFINITY,
+        };
+        let one_step = match (x.reading, y.reading) {
+            (Reading::Range(p), Reading::Range(q)) => {
+                ((p - q).abs() - a.units.step_m()).abs() < 1e-9
+            }
+            _ => false,
+        };
+        if tx.hit == ty.hit && one_step && diff <= 2e-5 {
+            tally.boundary += 1;
+        } else if (is_round(world, tx.hit) || is_round(world, ty.hit))
+            && (tx.hit != ty.hit || diff <= 4.0 * GJK_M)
+        {
+            tally.gjk += 1;
+        } else {
+            tally.other.push(format!(
+                "scan {} beam {i}: {x:?} {tx:?} vs {y:?} {ty:?}",
+                a.index
+            ));
+        }
+    }
+}
+
+/// Scans of `world` from set-ups drawn with `seed` in every variant and
+/// both units, driving and turning (so the beams' origins spread over a
+/// scan and people walk), through rapier and through the scene caster.
+fn scans_through_both(mut world: World, seed: u64, tally: &mut ScanTally) {
+    let mut scene = SceneCaster::new(&world);
+    for (k, variant) in Variant::ALL.into_iter().enumerate() {
+        for units in [Units::Mm, Units::Cm] {
+            let s = setup(&world, Key::new(seed, (k as u64, units as u64), 0));
+            let laser = Lms200Sim::new(LaserConfig::new(variant, units, s.mount, 3));
+            let mut a = Scan::with_variant(variant, units);
+            let mut b = a.clone();
+            let pose_at = |t: f64| Pose2::new(s.pose.x + 1.2 * t, s.pose.y, s.pose.yaw + 0.6 * t);
+            for scan in 0..6u32 {
+                let t0 = s.t_s + 0.03 * f64::from(scan);
+                laser.measure(&mut world, u64::from(scan), t0, &pose_at, &mut a);
+                laser.measure(&mut scene, u64::from(scan), t0, &pose_at, &mut b);
+                compare_scans(&world, &a, &b, tally);
+            }
+        }
+    }
+}
+
+fn report_scans(what: &str, tally: &ScanTally) {
+    println!(
+        "{what}: {} values, {} echoes; {} one step apart at a rounding boundary, {} on \
+         cylinders or balls (rapier's imprecise casts), {} other differences",
+        tally.values,
+        tally.echoes,
+        tally.boundary,
+        tally.gjk,
+        tally.other.len()
+    );
+    for m in tally.other.iter().take(10) {
+        println!("  {m}");
+    }
+}
+
+/// Glass walls (panes between pillars, one without) before boxes, and a
+/// walker behind the glass: every beam that returns through or off a pane
+/// is continued past it.
+const GLASS_ROOM: &str = r#"
+[[obstacle]]
+id = "front"
+kind = "glass_wall"
+from = [3, -4]
+to = [3, 4]
+pillar_spacing_m = 1.7
+[[obstacle]]
+id = "side"
+kind = "glass_wall"
+from = [3.5, 2.5]
+to = [9, 2.5]
+[[obstacle]]
+id = "back"
+kind = "wall"
+points = [[9, -4], [9, 4]]
+[[obstacle]]
+id = "crate"
+kind = "box"
+at = [5, -1]
+yaw_deg = 30
+size_m = [0.8, 0.6, 0.9]
+[[obstacle]]
+id = "walker"
+kind = "person"
+walk = { path = [[4, -2], [8, 1.5]], speed_mps = 1.0 }
+"#;
+
+#[test]
+fn the_scanner_reads_the_same_scans_through_glass_with_either_caster() {
+    let world = World::parse(GLASS_ROOM, Path::new("glass_room.toml")).unwrap();
+    let mut tally = ScanTally::default();
+    scans_through_both(world, 31, &mut tally);
+    report_scans("glass room", &tally);
+    assert!(tally.other.is_empty() && tally.gjk == 0);
+    assert!(tally.echoes > 500, "{}", tally.echoes);
+}
+
+#[test]
+fn the_scanner_reads_the_same_scans_of_the_bundled_worlds_with_either_caster() {
+    let mut tally = ScanTally::default();
+    for name in ["glass_bridge", "hospital_ward", "nist_hallway", "stairwell"] {
+        let world = World::load(&worlds_dir().join(format!("{name}.toml"))).unwrap();
+        scans_through_both(world, 21, &mut tally);
+    }
+    report_scans("bundled worlds", &tally);
+    assert!(tally.other.is_empty());
 }
