@@ -200,7 +200,7 @@ impl Bvh {
                 let first = node.index as usize;
                 out.extend_from_slice(&self.items[first..first + node.count as usize]);
             } else {
-                stack[top] = stack[top] + 1;
+                stack[top] += 1;
                 stack[top + 1] = node.index;
                 top += 2;
             }

@@ -282,8 +282,11 @@ fn setup(world: &World, key: Key) -> Setup {
     }
 }
 
+/// A beam's origin and unit direction.
+type Ray = (Point3<f64>, Vector3<f64>);
+
 /// The 361 beams of a 180° scan at 0.5°, and the fan they make.
-fn beams(setup: &Setup) -> (Vec<(Point3<f64>, Vector3<f64>)>, Fan) {
+fn beams(setup: &Setup) -> (Vec<Ray>, Fan) {
     let sensor = setup.pose.to_isometry3() * setup.mount.sensor_to_vehicle();
     let variant = Variant::FOV180_RES05;
     let rays: Vec<_> = (0..variant.values())
