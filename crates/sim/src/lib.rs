@@ -30,6 +30,44 @@
 //! mixed pixels it causes at edges are not modelled yet (a caster that
 //! returns several sub-ray hits per beam is where they would go).
 //!
+//! # The scene caster
+//!
+//! [`SceneCaster`] is a faster caster over the same geometry as a world's
+//! rapier colliders, built once from a [`world::World`]: every part of every
+//! obstacle and the floor's slabs ([`world::World::floor_parts`]) as f64
+//! primitives (oriented boxes, cylinders with caps, balls, capsules, each
+//! through its part's pose inverted), intersected in closed form. The fixed
+//! ones sit in a bounding volume hierarchy (flat array, split by the
+//! surface-area heuristic, walked front to back); walking people are kept
+//! apart, re-posed by [`Caster::set_time`] exactly as
+//! [`world::World::set_time`] moves them, and tested behind a bounding
+//! ball. [`Lms200Sim::measure`] announces each scan's beams as a [`Fan`]
+//! ([`Caster::prepare_fan`]): the scene caster then culls the hierarchy to
+//! the slab the beams stay in, bins what is left by bearing in the scan
+//! plane and sorts each bin by distance, so a beam tests the few
+//! primitives of its bin, nearest first. Rays outside the fan (through or
+//! off glass, or a cast of one's own) walk the hierarchy. Its keys
+//! ([`PrimKey`]) name one primitive; [`SceneCaster::part_of`] maps one to
+//! the world's (obstacle, part).
+//!
+//! It answers what [`world::World::cast_ray`] answers: nothing for
+//! non-finite input or no range, range 0 and a normal facing back along the
+//! ray from inside (or on) a solid, unit normals facing the ray, the same
+//! truth and optics. Its precision is f64's: it agrees with the analytic
+//! scene to 1e-13 m. The rapier path is f32 (a relative 2⁻²⁴ of the
+//! coordinates in the ray, the collider poses and the arithmetic), so on
+//! boxes, capsules and the floor the two agree to a few micrometres
+//! (5.6 µm at most within 60° of the normal on the bundled worlds, more at
+//! grazing incidence, as δ / cos φ). They differ more where rapier is
+//! coarse: parry casts on cylinders by GJK, which stops short of the
+//! surface or past a rim by up to millimetres (tens of millimetres along
+//! the ray at grazing incidence), and solves balls with a quadratic whose
+//! discriminant cancels (ε D² / r at a distance D). And where the answer
+//! sits on a knife edge — a beam along a face's plane or grazing an edge, or
+//! two parts' faces at the same range — the two may pick differently; in
+//! the tests about one beam in 3500 does, each within rapier's own error of
+//! the other's answer.
+//!
 //! ```
 //! use nalgebra::Point3;
 //! use scan::{Mount, Pose2, Reading, Scan, ScanSource, Units, Variant};

@@ -76,6 +76,8 @@ struct Tally {
     /// shapes).
     max_diff_m: f64,
     max_diff_round_m: f64,
+    /// The largest on boxes and capsules at incidence within 60°.
+    max_diff_facing_m: f64,
     /// The largest difference over its bound.
     max_ratio: f64,
     /// Beams where the two disagree on what is hit, and a ray nudged by
@@ -91,6 +93,7 @@ impl Tally {
         self.hits += other.hits;
         self.max_diff_m = self.max_diff_m.max(other.max_diff_m);
         self.max_diff_round_m = self.max_diff_round_m.max(other.max_diff_round_m);
+        self.max_diff_facing_m = self.max_diff_facing_m.max(other.max_diff_facing_m);
         self.max_ratio = self.max_ratio.max(other.max_ratio);
         self.knife_edges += other.knife_edges;
         self.mismatches.extend(other.mismatches.iter().cloned());
@@ -98,11 +101,13 @@ impl Tally {
 
     fn report(&self, what: &str) {
         println!(
-            "{what}: {} beams, {} hits; max |Δr| {:.2} µm on boxes and capsules, {:.2} µm on \
-             balls and cylinders ({:.2} of the bound); {} knife edges or ties, {} mismatches",
+            "{what}: {} beams, {} hits; max |Δr| {:.2} µm on boxes and capsules ({:.2} µm within \
+             60° of the normal), {:.2} µm on balls and cylinders ({:.2} of the bound); {} knife \
+             edges or ties, {} mismatches",
             self.beams,
             self.hits,
             self.max_diff_m * 1e6,
+            self.max_diff_facing_m * 1e6,
             self.max_diff_round_m * 1e6,
             self.max_ratio,
             self.knife_edges,
@@ -208,6 +213,9 @@ fn compare(
         tally.max_diff_round_m = tally.max_diff_round_m.max(diff);
     } else {
         tally.max_diff_m = tally.max_diff_m.max(diff);
+        if got.normal.dot(&d).abs() >= 0.5 {
+            tally.max_diff_facing_m = tally.max_diff_facing_m.max(diff);
+        }
     }
     tally.max_ratio = tally.max_ratio.max(diff / bound);
     Some((want, got))
