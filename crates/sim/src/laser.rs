@@ -323,15 +323,17 @@ impl Lms200Sim {
             let hit: CastHit<C::Key> =
                 caster.cast(&origin, &dir, max_range - travelled, exclude)?;
             let range_m = travelled + hit.range_m;
-            let incidence = (-dir.dot(&hit.normal)).clamp(-1.0, 1.0).acos();
-            let outcome = match hit.optics.glass {
+            // The angle of incidence matters only to glass (worked out there
+            // alone: an acos per beam is a tenth of a beam's cost).
+            let (outcome, incidence) = match hit.optics.glass {
                 Some(glass) if self.config.glass && event < MAX_GLASS_EVENTS => {
+                    let incidence = (-dir.dot(&hit.normal)).clamp(-1.0, 1.0).acos();
                     let u = Purpose::Glass
                         .key(self.config.seed, index, beam as u64)
                         .uniform(u64::from(event));
-                    glass.outcome(incidence, u)
+                    (glass.outcome(incidence, u), incidence)
                 }
-                _ => GlassOutcome::Return,
+                _ => (GlassOutcome::Return, 0.0),
             };
             match outcome {
                 GlassOutcome::Return => {

@@ -79,6 +79,13 @@ impl RayBox {
     }
 }
 
+impl RayBox {
+    /// Whether the ray enters `b` within `[0, limit]`.
+    pub(crate) fn reaches(&self, b: &Aabb, limit: f64) -> bool {
+        self.entry(b, limit).is_some()
+    }
+}
+
 #[derive(Copy, Clone, Debug)]
 struct Node {
     bounds: Aabb,

@@ -47,6 +47,18 @@ pub(crate) struct FanIndex {
     fill: Vec<u32>,
 }
 
+/// The bins `first, first + 1, …` (`count` of them, wrapping round) as
+/// at most two ranges.
+fn bin_ranges(first: u32, count: u32) -> [std::ops::Range<usize>; 2] {
+    let (first, count) = (first as usize, count as usize);
+    let end = first + count;
+    if end <= BINS {
+        [first..end, 0..0]
+    } else {
+        [first..BINS, 0..end - BINS]
+    }
+}
+
 /// A bearing's bin.
 fn bin_of(pseudo: f64) -> usize {
     let b = (pseudo * (BINS as f64 / 4.0)).floor() as i64;
@@ -106,7 +118,9 @@ impl FanIndex {
                 ));
             }
         }
-        self.spans.sort_by(|a, b| a.0.near_m.total_cmp(&b.0.near_m));
+        // Near distances are ≥ 0, whose bits sort as the numbers do.
+        self.spans
+            .sort_unstable_by_key(|s| (s.0.near_m.to_bits(), s.0.key));
         self.fill_bins();
         self.fan = Some(*fan);
     }
@@ -154,8 +168,10 @@ impl FanIndex {
         self.offsets.clear();
         self.offsets.resize(BINS + 1, 0);
         for &(_, first, count) in &self.spans {
-            for b in first..first + count {
-                self.offsets[b as usize % BINS + 1] += 1;
+            for bins in bin_ranges(first, count) {
+                self.offsets[bins.start + 1..bins.end + 1]
+                    .iter_mut()
+                    .for_each(|n| *n += 1);
             }
         }
         for b in 0..BINS {
@@ -172,10 +188,11 @@ impl FanIndex {
             },
         );
         for &(candidate, first, count) in &self.spans {
-            for b in first..first + count {
-                let slot = &mut self.fill[b as usize % BINS];
-                self.candidates[*slot as usize] = candidate;
-                *slot += 1;
+            for bins in bin_ranges(first, count) {
+                for slot in &mut self.fill[bins] {
+                    self.candidates[*slot as usize] = candidate;
+                    *slot += 1;
+                }
             }
         }
     }

@@ -40,8 +40,8 @@ struct Walker {
     start_inverse: Isometry3<f64>,
     /// The walker's primitives' keys.
     keys: std::ops::Range<u32>,
-    /// A ball holding all of them now: centre and radius.
-    bound: (Point3<f64>, f64),
+    /// A box holding all of them now.
+    bound: Aabb,
 }
 
 /// A world's geometry for the scanner, in f64 and closed form: the same
@@ -136,7 +136,7 @@ impl SceneCaster {
             walk: walk.clone(),
             start_inverse: walk.body_pose_at(0.0).inverse(),
             keys: first..self.prims.len() as u32,
-            bound: (Point3::origin(), 0.0),
+            bound: Aabb::EMPTY,
         });
     }
 
@@ -201,8 +201,9 @@ impl SceneCaster {
 
     /// The nearest walker's part along the ray.
     fn cast_walkers(&self, o: &Point3<f64>, d: &Vector3<f64>, best: &mut Best, skip: Option<u32>) {
+        let ray = RayBox::new(o.coords.into(), (*d).into());
         for walker in &self.walkers {
-            if !reaches_ball(o, d, &walker.bound, best.t) {
+            if !ray.reaches(&walker.bound, best.t) {
                 continue;
             }
             for key in walker.keys.clone().filter(|&k| Some(k) != skip) {
@@ -234,13 +235,6 @@ impl SceneCaster {
 fn bounds(prim: &Prim) -> Aabb {
     let (lo, hi) = prim.obb().aabb();
     Aabb::padded(lo, hi, 1e-9)
-}
-
-/// Whether the ray comes within the ball before `limit`.
-fn reaches_ball(o: &Point3<f64>, d: &Vector3<f64>, ball: &(Point3<f64>, f64), limit: f64) -> bool {
-    let to_centre = ball.0 - o;
-    let along = (to_centre.dot(d) / d.norm_squared()).clamp(0.0, limit);
-    (to_centre - d * along).norm_squared() <= ball.1 * ball.1
 }
 
 impl Caster for SceneCaster {
@@ -287,8 +281,7 @@ impl Caster for SceneCaster {
                 all.grow(&bounds(&prim));
                 self.prims[k] = prim;
             }
-            let (c, h) = all.centre_half();
-            walker.bound = (Point3::from(c), Vector3::from(h).norm() + 1e-9);
+            walker.bound = all;
         }
     }
 
