@@ -4,7 +4,7 @@
 
 use scan::{Pose2, Scan, ScanSource};
 use scenario::{JudgedSource, RunError, Scenario};
-use sim::{Drive, Lms200Sim};
+use sim::{Drive, Lms200Sim, SceneWorld};
 use world::World;
 
 use crate::posing::shift_times;
@@ -34,7 +34,7 @@ pub enum TruthSource {
 /// why. Paused scans are skipped.
 pub struct JudgedSession<S> {
     session: Session<S>,
-    world: World,
+    world: SceneWorld,
     truth: Lms200Sim,
     drive: Drive,
     end_s: f64,
@@ -56,7 +56,7 @@ where
         scenario: &Scenario,
         say: Box<dyn FnMut(&str) + Send>,
     ) -> Result<JudgedSession<S>, RunError> {
-        let world = scenario::load_world(scenario)?;
+        let world = SceneWorld::new(scenario::load_world(scenario)?);
         let drive = scenario::drive(scenario)?;
         Ok(JudgedSession {
             session,
@@ -160,7 +160,7 @@ where
     }
 
     fn world(&self) -> &World {
-        &self.world
+        self.world.world()
     }
 
     fn true_pose_at(&self, t_s: f64) -> Pose2 {
@@ -175,6 +175,6 @@ where
     }
 
     fn into_world(self) -> World {
-        self.world
+        self.world.into_world()
     }
 }

@@ -4,7 +4,7 @@
 use map::{MapConfig, Mapper};
 use nalgebra::Vector3;
 use scan::{Pose2, Scan, ScanSource};
-use sim::{Drive, LaserConfig, NoiseModel, SimSource, Sun};
+use sim::{Drive, LaserConfig, NoiseModel, SceneWorld, SimSource, Sun};
 use world::World;
 
 use crate::expect::check_expectations;
@@ -186,7 +186,7 @@ pub trait JudgedSource {
     fn into_world(self) -> World;
 }
 
-impl JudgedSource for SimSource<World> {
+impl JudgedSource for SimSource<SceneWorld> {
     fn next_scan(&mut self, scan: &mut Scan) -> Result<bool, RunError> {
         match ScanSource::next_scan(self, scan) {
             Ok(more) => Ok(more),
@@ -194,7 +194,7 @@ impl JudgedSource for SimSource<World> {
         }
     }
     fn world(&self) -> &World {
-        self.caster()
+        self.caster().world()
     }
     fn true_pose_at(&self, t_s: f64) -> Pose2 {
         SimSource::true_pose_at(self, t_s)
@@ -203,7 +203,7 @@ impl JudgedSource for SimSource<World> {
         SimSource::end_s(self)
     }
     fn into_world(self) -> World {
-        self.into_caster()
+        self.into_caster().into_world()
     }
 }
 
@@ -279,12 +279,13 @@ pub fn run_end_s(scenario: &Scenario, drive: &Drive) -> f64 {
         .unwrap_or(drive.duration_s() + scenario.path.linger_s)
 }
 
-/// The simulated scan source of a scenario, over its world.
-pub fn sim_source(scenario: &Scenario, world: World) -> Result<SimSource<World>, RunError> {
+/// The simulated scan source of a scenario, over its world: beams cast by
+/// the world's [`SceneWorld`].
+pub fn sim_source(scenario: &Scenario, world: World) -> Result<SimSource<SceneWorld>, RunError> {
     let drive = drive(scenario)?;
     let end = run_end_s(scenario, &drive);
     Ok(SimSource::new(
-        world,
+        SceneWorld::new(world),
         laser_config(scenario),
         drive,
         scenario.noise.odometry,

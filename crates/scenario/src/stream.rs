@@ -4,8 +4,7 @@
 use std::convert::Infallible;
 
 use scan::{ConfigurableSource, Scan, ScanSource, Units, Variant};
-use sim::SimSource;
-use world::World;
+use sim::{SceneWorld, SimSource};
 
 use crate::runner::{RunError, drive, laser_config, load_world};
 use crate::spec::Scenario;
@@ -15,7 +14,7 @@ use crate::spec::Scenario;
 /// long as the stream is read. A host's change of variant or units takes
 /// effect from the next scan ([`ConfigurableSource`]).
 #[derive(Clone, Debug)]
-pub struct ScenarioStream(SimSource<World>);
+pub struct ScenarioStream(SimSource<SceneWorld>);
 
 impl ScenarioStream {
     /// The scenario's simulated scanner, starting in `variant` and `units`.
@@ -26,7 +25,7 @@ impl ScenarioStream {
     ) -> Result<ScenarioStream, RunError> {
         let world = load_world(scenario)?;
         let mut sim = SimSource::new(
-            world,
+            SceneWorld::new(world),
             laser_config(scenario),
             drive(scenario)?,
             scenario.noise.odometry,
@@ -37,7 +36,7 @@ impl ScenarioStream {
     }
 
     /// The simulator underneath.
-    pub fn simulator(&self) -> &SimSource<World> {
+    pub fn simulator(&self) -> &SimSource<SceneWorld> {
         &self.0
     }
 }

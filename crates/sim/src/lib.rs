@@ -24,9 +24,12 @@
 //! Every random draw is a pure function of (seed, scan, beam, purpose): the
 //! same seed gives the same bytes on any machine and thread count.
 //!
-//! The geometry comes through the [`Caster`] trait: rapier colliders of a
-//! [`world::World`] by default, an [`AnalyticScene`] for reference tests, or
-//! any faster caster. Beams are thin rays: the 4.4 mrad divergence and the
+//! The geometry comes through the [`Caster`] trait: a [`SceneWorld`] (a
+//! world with its [`SceneCaster`], below) is what scenarios, sweeps and the
+//! virtual device cast against; the rapier colliders of a [`world::World`]
+//! are the reference the scene caster is tested against; an
+//! [`AnalyticScene`] is the closed-form reference of the scanner's own
+//! tests. Beams are thin rays: the 4.4 mrad divergence and the
 //! mixed pixels it causes at edges are not modelled yet (a caster that
 //! returns several sub-ray hits per beam is where they would go).
 //!
@@ -95,6 +98,7 @@ mod drive;
 mod laser;
 pub mod rng;
 mod scene_caster;
+mod scene_world;
 mod source;
 mod world_caster;
 
@@ -105,5 +109,6 @@ pub use caster::{
 pub use drive::{DEFAULT_TURN_RATE_RAD_S, Drive, DriveError, Odometry, OdometryModel};
 pub use laser::{LaserConfig, Lms200Sim, MAX_GLASS_EVENTS, NoiseModel, RANGE_AT_10_PERCENT_M, Sun};
 pub use scene_caster::{PrimKey, SceneCaster};
+pub use scene_world::SceneWorld;
 pub use source::SimSource;
 pub use world_caster::optics_of;
