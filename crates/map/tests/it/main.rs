@@ -3,4 +3,5 @@
 mod allocation;
 mod behaviour;
 mod common;
+mod identity;
 mod robustness;
