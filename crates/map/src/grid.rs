@@ -2,6 +2,7 @@
 //! world cell modulo the window size.
 
 use crate::cell::{Cell, Class};
+use crate::traverse::traverse;
 
 /// A world cell index: `floor(x / resolution)`, `floor(y / resolution)`.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -118,11 +119,31 @@ pub struct Census {
 
 /// What the fusion code needs from a store of cells: the scrolling grid is
 /// one; the tests' unbounded reference map is another.
+///
+/// Within a scan, a store may put off writing [`Cell::last_seen_s`] until
+/// [`CellStore::end_scan`]: the fusion reads it nowhere, and the last beam
+/// to reach a cell is the one whose time it keeps.
 pub(crate) trait CellStore {
     fn resolution_m(&self) -> f64;
-    fn window(&self) -> CellRect;
-    /// The cell at `c`, when it lies inside the window.
-    fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell>;
+    /// Beam `beam` of the scan being fused, measured at `t_s`, passes over
+    /// the cells of the window its plan trace `a → b` crosses, up to but
+    /// not including the cell of `b` ([`traverse`]): they are marked as
+    /// reached, and `pass(cell, t_in, t_out)` is called for those that hold
+    /// spans. Returns how many cells it passed over.
+    fn walk(
+        &mut self,
+        a: (f64, f64),
+        b: (f64, f64),
+        beam: u32,
+        t_s: f64,
+        pass: impl FnMut(&mut Cell, f64, f64),
+    ) -> usize;
+    /// Beam `beam`, measured at `t_s`, ends in `c`: when `c` lies inside
+    /// the window, marks it as reached, applies `f` to it and returns true.
+    fn end_in(&mut self, c: CellIndex, beam: u32, t_s: f64, f: impl FnOnce(&mut Cell)) -> bool;
+    /// The scan's `beams` have been fused: every cell they reached has
+    /// its `last_seen_s` by now.
+    fn end_scan(&mut self, beams: &[scan::Beam]);
     /// Moves the window so that `centre` is its centre cell; returns how
     /// many cells were reset.
     fn scroll_to(&mut self, centre: CellIndex) -> usize;
@@ -137,11 +158,25 @@ pub(crate) trait CellStore {
 /// columns and rows that leave are reset and reused for those that enter;
 /// nothing else is touched or copied. A move of a whole window or more
 /// resets every slot once.
+///
+/// Beside the cells, each slot has a mark for the fusion (4 bytes, so that
+/// a beam's walk over the grid reads and writes little memory): whether
+/// the cell holds spans, and which beam of the scan being fused last
+/// reached it. The cells' `last_seen_s` is written from the marks once per
+/// scan ([`CellStore::end_scan`]), for the slots in `reached`.
 #[derive(Clone, Debug)]
 pub struct Grid {
     resolution_m: f64,
     n: usize,
     cells: Vec<Cell>,
+    /// Per slot: [`SPANS`] when the cell holds spans, plus, shifted past
+    /// it, 1 + the index of the last beam of the scan being fused to reach
+    /// the cell (0 when none has).
+    marks: Vec<u32>,
+    /// The slots the scan being fused has reached, each once, in
+    /// `reached[..reached_len]` (room for all, and one more).
+    reached: Vec<u32>,
+    reached_len: usize,
     window_min: CellIndex,
     /// Slot of `window_min` along x and y.
     base: (usize, usize),
@@ -155,6 +190,9 @@ impl Grid {
             resolution_m,
             n,
             cells: vec![Cell::default(); n * n],
+            marks: vec![0; n * n],
+            reached: vec![0; n * n + 1],
+            reached_len: 0,
             window_min: CellIndex::default(),
             base: (0, 0),
             placed: false,
@@ -237,7 +275,15 @@ impl Grid {
     /// Every cell unknown again, in place.
     pub(crate) fn reset_all(&mut self) -> usize {
         self.cells.fill(Cell::default());
+        self.marks.fill(0);
         self.cells.len()
+    }
+
+    /// The cell at `c`, for tests that set cells by hand (and fuse nothing
+    /// into them: the marks are left as they were).
+    #[cfg(test)]
+    pub(crate) fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell> {
+        self.slot(c).map(|i| &mut self.cells[i])
     }
 
     fn slot(&self, c: CellIndex) -> Option<usize> {
@@ -275,6 +321,7 @@ impl Grid {
             let offset = (sy + n - self.base.1) % n;
             if !entering_rows.contains(&(self.window_min.y + offset as i64)) {
                 self.cells[sy * n + sx] = Cell::default();
+                self.marks[sy * n + sx] = 0;
                 reset += 1;
             }
         }
@@ -282,8 +329,54 @@ impl Grid {
     }
 
     fn reset_row(&mut self, sy: usize) -> usize {
-        self.cells[sy * self.n..(sy + 1) * self.n].fill(Cell::default());
+        let row = sy * self.n..(sy + 1) * self.n;
+        self.cells[row.clone()].fill(Cell::default());
+        self.marks[row].fill(0);
         self.n
+    }
+}
+
+/// The bit of a slot's mark that says its cell holds spans.
+const SPANS: u32 = 1;
+
+/// The most beams of one scan the marks can tell apart: a longer scan is
+/// fused in parts of this many, each ended by [`CellStore::end_scan`].
+pub(crate) const MARKED_BEAMS: usize = (u32::MAX >> 1) as usize;
+
+/// The mark of a slot last reached by beam `beam` (below [`MARKED_BEAMS`]),
+/// without its [`SPANS`] bit.
+fn stamp(beam: u32) -> u32 {
+    (beam + 1) << 1
+}
+
+fn spans_bit(cell: &Cell) -> u32 {
+    if cell.has_spans() { SPANS } else { 0 }
+}
+
+/// Slots of the cells of the window, for a walk: the window's position
+/// taken apart once.
+#[derive(Copy, Clone)]
+struct SlotOf {
+    n: i64,
+    /// World column and row held in slot column and row 0, or n of them before.
+    origin: CellIndex,
+}
+
+impl SlotOf {
+    fn new(grid: &Grid) -> SlotOf {
+        SlotOf {
+            n: grid.n as i64,
+            origin: CellIndex::new(
+                grid.window_min.x - grid.base.0 as i64,
+                grid.window_min.y - grid.base.1 as i64,
+            ),
+        }
+    }
+
+    /// The slot of `c`, which lies inside the window.
+    fn of(self, c: CellIndex) -> usize {
+        let wrap = |d: i64| if d >= self.n { d - self.n } else { d };
+        (wrap(c.y - self.origin.y) * self.n + wrap(c.x - self.origin.x)) as usize
     }
 }
 
@@ -302,12 +395,63 @@ impl CellStore for Grid {
         self.resolution_m
     }
 
-    fn window(&self) -> CellRect {
-        Grid::window(self)
+    fn walk(
+        &mut self,
+        a: (f64, f64),
+        b: (f64, f64),
+        beam: u32,
+        _t_s: f64,
+        mut pass: impl FnMut(&mut Cell, f64, f64),
+    ) -> usize {
+        let (res, window) = (self.resolution_m, self.window());
+        let to_slot = SlotOf::new(self);
+        let stamp = stamp(beam);
+        let mut reached = self.reached_len;
+        let Grid {
+            cells,
+            marks,
+            reached: list,
+            ..
+        } = self;
+        let visited = traverse(res, window, a, b, |c, t_in, t_out| {
+            let slot = to_slot.of(c);
+            let mark = marks[slot];
+            // Listed once, the first time a beam of the scan reaches it.
+            list[reached] = slot as u32;
+            reached += usize::from(mark <= SPANS);
+            marks[slot] = stamp | (mark & SPANS);
+            if mark & SPANS != 0 {
+                let cell = &mut cells[slot];
+                pass(cell, t_in, t_out);
+                marks[slot] = stamp | spans_bit(cell);
+            }
+        });
+        self.reached_len = reached;
+        visited
     }
 
-    fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell> {
-        self.slot(c).map(|i| &mut self.cells[i])
+    fn end_in(&mut self, c: CellIndex, beam: u32, _t_s: f64, f: impl FnOnce(&mut Cell)) -> bool {
+        let Some(slot) = self.slot(c) else {
+            return false;
+        };
+        if self.marks[slot] <= SPANS {
+            self.reached[self.reached_len] = slot as u32;
+            self.reached_len += 1;
+        }
+        let cell = &mut self.cells[slot];
+        f(cell);
+        self.marks[slot] = stamp(beam) | spans_bit(cell);
+        true
+    }
+
+    fn end_scan(&mut self, beams: &[scan::Beam]) {
+        for &slot in &self.reached[..self.reached_len] {
+            let mark = &mut self.marks[slot as usize];
+            let beam = (*mark >> 1) as usize - 1;
+            self.cells[slot as usize].last_seen_s = beams[beam].t_s;
+            *mark &= SPANS;
+        }
+        self.reached_len = 0;
     }
 
     fn scroll_to(&mut self, centre: CellIndex) -> usize {

@@ -4,9 +4,8 @@ use scan::{Beam, BeamRay, Motion, Mount, Pose2, Reading, Scan};
 
 use crate::cell::{Cell, EvidenceKind, Observation, Provenance, Rules};
 use crate::config::{MapConfig, MapConfigError};
-use crate::grid::{CellIndex, CellStore, Grid};
+use crate::grid::{CellIndex, CellStore, Grid, MARKED_BEAMS};
 use crate::transform::SensorRig;
-use crate::traverse::traverse;
 
 /// Vehicle positions further than this from the origin (metres) are taken
 /// for garbage: a scan whose poses lie out there is not fused.
@@ -132,18 +131,30 @@ impl Fusion {
                 store.scroll_to(CellIndex::containing(pose.x, pose.y, store.resolution_m()));
         }
         let range_limit = self.range_limit_m.min(scan.units.max_range_m());
-        for (i, beam) in scan.beams.iter().enumerate() {
-            let provenance = Provenance {
-                evidence: EvidenceKind::None,
-                scan_index: scan.index,
-                beam_index: u32::try_from(i).unwrap_or(u32::MAX),
-                t_s: beam.t_s,
-                sensed_height_m: f32::NAN,
-            };
-            match self.beam_ray(&scan.motion, beam) {
-                Some(ray) => self.fuse_beam(store, &ray, beam, range_limit, provenance, &mut stats),
-                None => stats.rejected += 1,
+        for (part, beams) in scan.beams.chunks(MARKED_BEAMS).enumerate() {
+            for (mark, beam) in beams.iter().enumerate() {
+                let i = part * MARKED_BEAMS + mark;
+                let provenance = Provenance {
+                    evidence: EvidenceKind::None,
+                    scan_index: scan.index,
+                    beam_index: u32::try_from(i).unwrap_or(u32::MAX),
+                    t_s: beam.t_s,
+                    sensed_height_m: f32::NAN,
+                };
+                match self.beam_ray(&scan.motion, beam) {
+                    Some(ray) => {
+                        let fused = Fused {
+                            ray,
+                            t_s: beam.t_s,
+                            mark: mark as u32,
+                            provenance,
+                        };
+                        self.fuse_beam(store, &fused, beam.reading, range_limit, &mut stats);
+                    }
+                    None => stats.rejected += 1,
+                }
             }
+            store.end_scan(beams);
         }
         stats
     }
@@ -160,14 +171,14 @@ impl Fusion {
     fn fuse_beam<S: CellStore>(
         &self,
         store: &mut S,
-        ray: &BeamRay,
-        beam: &Beam,
+        beam: &Fused,
+        reading: Reading,
         range_limit: f64,
-        provenance: Provenance,
         stats: &mut IntegrateStats,
     ) {
+        let ray = &beam.ray;
         let floor_range = ray.floor_range_m();
-        match beam.reading {
+        match reading {
             Reading::Range(r) if r.is_finite() && r > 0.0 => {
                 let end = ray.point_at(r);
                 if !(end.x.is_finite() && end.y.is_finite() && end.z.is_finite()) {
@@ -178,30 +189,13 @@ impl Fusion {
                 match floor_range {
                     // Below the floor: it was missing where the beam crossed it.
                     Some(fr) if end.z < -self.drop_tolerance_m && fr < r => {
-                        let crossing = ray.point_at(fr);
                         let what =
                             Observation::FloorMissing(EvidenceKind::BelowFloor, end.z as f32);
-                        self.pass_then_observe(
-                            store,
-                            ray,
-                            crossing,
-                            Some(what),
-                            beam.t_s,
-                            provenance,
-                            stats,
-                        );
+                        self.pass_then_observe(store, beam, ray.point_at(fr), Some(what), stats);
                     }
                     _ => {
                         let what = Observation::Return(end.z as f32);
-                        self.pass_then_observe(
-                            store,
-                            ray,
-                            end,
-                            Some(what),
-                            beam.t_s,
-                            provenance,
-                            stats,
-                        );
+                        self.pass_then_observe(store, beam, end, Some(what), stats);
                     }
                 }
             }
@@ -214,15 +208,7 @@ impl Fusion {
                     EvidenceKind::NoEchoFloorMissing,
                     f32::NAN,
                 ));
-                self.pass_then_observe(
-                    store,
-                    ray,
-                    ray.point_at(reach),
-                    what,
-                    beam.t_s,
-                    provenance,
-                    stats,
-                );
+                self.pass_then_observe(store, beam, ray.point_at(reach), what, stats);
             }
             Reading::Range(_) | Reading::Dazzled | Reading::Invalid => stats.rejected += 1,
         }
@@ -230,22 +216,48 @@ impl Fusion {
 
     /// Passes over every cell from the sensor up to the cell of `end`, then
     /// fuses `what` into that cell.
-    #[allow(clippy::too_many_arguments)]
     fn pass_then_observe<S: CellStore>(
         &self,
         store: &mut S,
-        ray: &BeamRay,
+        beam: &Fused,
         end: nalgebra::Point3<f64>,
         what: Option<Observation>,
-        t_s: f64,
-        provenance: Provenance,
         stats: &mut IntegrateStats,
     ) {
-        let o = ray.origin;
+        let o = beam.ray.origin;
         let (z0, dz, z_end) = (o.z, end.z - o.z, end.z as f32);
         let rules = &self.rules;
-        let res = store.resolution_m();
-        let window = store.window();
+        // Worked out at the first cell with spans: most beams meet none.
+        let mut limits = None;
+        let mut contradictions = 0;
+        let pass = |cell: &mut Cell, t_in: f64, t_out: f64| {
+            let (min_t, graze_from_t) = *limits.get_or_insert_with(|| self.pass_limits(o, end));
+            if t_out - t_in >= min_t {
+                let (za, zb) = ((z0 + t_in * dz) as f32, (z0 + t_out * dz) as f32);
+                let z_end = if t_out >= graze_from_t {
+                    z_end
+                } else {
+                    f32::NEG_INFINITY
+                };
+                contradictions += usize::from(cell.pass(za, zb, z_end, rules));
+            }
+        };
+        stats.cells_traversed += store.walk((o.x, o.y), (end.x, end.y), beam.mark, beam.t_s, pass);
+        stats.contradictions += contradictions;
+        let Some(what) = what else { return };
+        let c = CellIndex::containing(end.x, end.y, store.resolution_m());
+        let observe = |cell: &mut Cell| cell.observe(what, rules, beam.provenance);
+        if store.end_in(c, beam.mark, beam.t_s, observe)
+            && matches!(what, Observation::FloorMissing(..))
+        {
+            stats.floor_missing += 1;
+        }
+    }
+
+    /// For a beam from `o` to `end`: the least parameter step a pass must
+    /// span, and the parameter from which it may be grazing the surface it
+    /// ends on.
+    fn pass_limits(&self, o: nalgebra::Point3<f64>, end: nalgebra::Point3<f64>) -> (f64, f64) {
         // The pass must run min_pass_m through a cell: t_out − t_in ≥ min_t.
         let plan_length = (end.x - o.x).hypot(end.y - o.y);
         let min_t = self.min_pass_m / plan_length;
@@ -253,43 +265,18 @@ impl Fusion {
         // surface it ends on; further back (a horizontal beam running through
         // where something stood at its own height) a pass contradicts.
         let graze_from_t = 1.0 - GRAZE_DISTANCE_M / plan_length;
-        let mut contradictions = 0;
-        stats.cells_traversed +=
-            traverse(res, window, (o.x, o.y), (end.x, end.y), |c, t_in, t_out| {
-                if let Some(cell) = store.cell_mut(c) {
-                    cell.last_seen_s = t_s;
-                    if cell.has_spans() && t_out - t_in >= min_t {
-                        let (za, zb) = ((z0 + t_in * dz) as f32, (z0 + t_out * dz) as f32);
-                        let z_end = if t_out >= graze_from_t {
-                            z_end
-                        } else {
-                            f32::NEG_INFINITY
-                        };
-                        contradictions += usize::from(cell.pass(za, zb, z_end, rules));
-                    }
-                }
-            });
-        stats.contradictions += contradictions;
-        let Some(what) = what else { return };
-        if let Some(cell) = store.cell_mut(CellIndex::containing(end.x, end.y, res)) {
-            observe(cell, what, rules, t_s, provenance, stats);
-        }
+        (min_t, graze_from_t)
     }
 }
 
-fn observe(
-    cell: &mut Cell,
-    what: Observation,
-    rules: &Rules,
+/// A beam on its way into the grid: its world ray, its time, its index
+/// among the beams the store marks ([`CellStore::reach`]), and the
+/// provenance of the evidence it gives.
+struct Fused {
+    ray: BeamRay,
     t_s: f64,
+    mark: u32,
     provenance: Provenance,
-    stats: &mut IntegrateStats,
-) {
-    cell.last_seen_s = t_s;
-    if matches!(what, Observation::FloorMissing(..)) {
-        stats.floor_missing += 1;
-    }
-    cell.observe(what, rules, provenance);
 }
 
 /// A pose the grid can be placed at: finite and within [`MAX_POSITION_M`].

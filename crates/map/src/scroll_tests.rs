@@ -10,6 +10,7 @@ use crate::cell::Cell;
 use crate::config::MapConfig;
 use crate::grid::{CellIndex, CellRect, CellStore, Grid};
 use crate::mapper::Fusion;
+use crate::traverse::traverse;
 
 /// An unbounded map: a hash map of cells. It forgets the cells that leave
 /// the window and refuses updates outside it, as the product's contract
@@ -25,18 +26,34 @@ impl CellStore for Reference {
     fn resolution_m(&self) -> f64 {
         self.res
     }
-    fn window(&self) -> CellRect {
-        CellRect {
-            min: self.min,
-            width: self.n,
-            height: self.n,
+    /// Writes the time at once (the grid does at the end of the scan) and
+    /// looks up every cell.
+    fn walk(
+        &mut self,
+        a: (f64, f64),
+        b: (f64, f64),
+        _beam: u32,
+        t_s: f64,
+        mut pass: impl FnMut(&mut Cell, f64, f64),
+    ) -> usize {
+        traverse(self.res, self.window(), a, b, |c, t_in, t_out| {
+            let cell = self.cells.entry(c).or_default();
+            cell.last_seen_s = t_s;
+            if cell.has_spans() {
+                pass(cell, t_in, t_out);
+            }
+        })
+    }
+    fn end_in(&mut self, c: CellIndex, _beam: u32, t_s: f64, f: impl FnOnce(&mut Cell)) -> bool {
+        let inside = self.window().contains(c);
+        if inside {
+            let cell = self.cells.entry(c).or_default();
+            cell.last_seen_s = t_s;
+            f(cell);
         }
+        inside
     }
-    fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell> {
-        self.window()
-            .contains(c)
-            .then(|| self.cells.entry(c).or_default())
-    }
+    fn end_scan(&mut self, _beams: &[Beam]) {}
     fn scroll_to(&mut self, centre: CellIndex) -> usize {
         let half = (self.n / 2) as i64;
         self.min = CellIndex::new(centre.x - half, centre.y - half);
@@ -48,6 +65,14 @@ impl CellStore for Reference {
 }
 
 impl Reference {
+    fn window(&self) -> CellRect {
+        CellRect {
+            min: self.min,
+            width: self.n,
+            height: self.n,
+        }
+    }
+
     fn centre(&self) -> CellIndex {
         let half = (self.n / 2) as i64;
         CellIndex::new(self.min.x + half, self.min.y + half)

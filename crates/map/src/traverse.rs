@@ -14,6 +14,8 @@ pub const MAX_SEGMENT_CELLS: usize = 100_000;
 /// calling `visit(cell, t_in, t_out)` with the segment parameters (0 at `a`,
 /// 1 at `b`) at which the segment enters and leaves the cell. Returns the
 /// number of cells visited. The points must be finite.
+// Always inlined: the mapper's visits then keep their state in registers.
+#[inline(always)]
 pub(crate) fn traverse(
     res: f64,
     window: CellRect,
