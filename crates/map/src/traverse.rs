@@ -35,11 +35,18 @@ pub(crate) fn traverse(
     c.x = c.x.clamp(window.min.x, max.x - 1);
     c.y = c.y.clamp(window.min.y, max.y - 1);
     let mut walk = Walk::new(res, a, (dx, dy), c);
+    // Leaving the window: a step along an axis can only take the walk out
+    // across the side it steps toward.
+    let out = (
+        if walk.step.0 > 0 { max.x } else { window.min.x - 1 },
+        if walk.step.1 > 0 { max.y } else { window.min.y - 1 },
+    );
     // A segment crosses at most |Δx| + |Δy| + 1 cells of the window.
     let limit = window.width + window.height + 2;
     let mut t_in = t0;
     let mut visited = 0;
     while visited < limit && walk.cell != end {
+        let along_x = walk.along_x();
         let next = walk.exit();
         let t_out = if next < t1 { next } else { t1 };
         visit(walk.cell, t_in, t_out);
@@ -47,9 +54,9 @@ pub(crate) fn traverse(
         if t_out >= t1 {
             break;
         }
-        t_in = walk.advance();
+        t_in = walk.enter_next(along_x);
         let c = walk.cell;
-        if c.x < window.min.x || c.y < window.min.y || c.x >= max.x || c.y >= max.y {
+        if (along_x && c.x == out.0) || (!along_x && c.y == out.1) {
             break;
         }
     }
@@ -129,11 +136,17 @@ impl Walk {
         }
     }
 
-    /// The parameter at which the segment leaves the current cell.
-    fn exit(&self) -> f64 {
+    /// True when the segment leaves the current cell across a column
+    /// boundary (x) rather than a row boundary (y).
+    fn along_x(&self) -> bool {
         // Plain comparisons: the parameters are never NaN here, and f64::min's
         // NaN handling costs a third of the mapper's loop.
-        if self.next.0 < self.next.1 {
+        self.next.0 < self.next.1
+    }
+
+    /// The parameter at which the segment leaves the current cell.
+    fn exit(&self) -> f64 {
+        if self.along_x() {
             self.next.0
         } else {
             self.next.1
@@ -142,7 +155,13 @@ impl Walk {
 
     /// Steps into the next cell; returns the parameter at which it enters it.
     fn advance(&mut self) -> f64 {
-        if self.next.0 < self.next.1 {
+        self.enter_next(self.along_x())
+    }
+
+    /// Steps into the next cell along x, or along y; returns the parameter
+    /// at which it enters it.
+    fn enter_next(&mut self, along_x: bool) -> f64 {
+        if along_x {
             self.cell.x += self.step.0;
             let t = self.next.0;
             self.next.0 += self.delta.0;
@@ -193,6 +212,84 @@ fn clip(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// The reference: the windowed walk as it was before its loop was
+    /// tightened (every exit test on every step), to check that the fast
+    /// one visits the same cells with the same parameters, bit for bit.
+    fn reference(
+        res: f64,
+        window: CellRect,
+        a: (f64, f64),
+        b: (f64, f64),
+        mut visit: impl FnMut(CellIndex, f64, f64),
+    ) -> usize {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let Some((t0, t1)) = clip(a, (dx, dy), world_bounds(res, window)) else {
+            return 0;
+        };
+        let end = CellIndex::containing(b.0, b.1, res);
+        let start = (a.0 + t0 * dx, a.1 + t0 * dy);
+        let max = window.max_exclusive();
+        let mut c = CellIndex::containing(start.0, start.1, res);
+        c.x = c.x.clamp(window.min.x, max.x - 1);
+        c.y = c.y.clamp(window.min.y, max.y - 1);
+        let mut walk = Walk::new(res, a, (dx, dy), c);
+        let limit = window.width + window.height + 2;
+        let mut t_in = t0;
+        let mut visited = 0;
+        while visited < limit && walk.cell != end {
+            let next = walk.exit();
+            let t_out = if next < t1 { next } else { t1 };
+            visit(walk.cell, t_in, t_out);
+            visited += 1;
+            if t_out >= t1 {
+                break;
+            }
+            t_in = walk.advance();
+            let c = walk.cell;
+            if c.x < window.min.x || c.y < window.min.y || c.x >= max.x || c.y >= max.y {
+                break;
+            }
+        }
+        visited
+    }
+
+    /// A coordinate: anywhere, on cell boundaries, or just off them.
+    fn coordinate() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            3 => -12.0..12.0f64,
+            1 => (-240i32..240).prop_map(|i| f64::from(i) * 0.05),
+            1 => (-240i32..240, -3i32..=3).prop_map(|(i, k)| f64::from(i) * 0.05 + f64::from(k) * 1e-15),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn the_walk_visits_what_the_reference_visits_bit_for_bit(
+            res in prop_oneof![Just(0.05), Just(0.1), Just(0.04), 0.01..1.0f64],
+            min in (-200i64..200, -200i64..200),
+            size in (1usize..300, 1usize..300),
+            a in (coordinate(), coordinate()),
+            b in prop_oneof![
+                3 => (coordinate(), coordinate()),
+                1 => (coordinate(), Just(0.0)).prop_map(|(x, _)| (x, f64::NAN)),
+            ],
+        ) {
+            // NaN above stands for "the same as a's": axis-aligned and
+            // zero-length segments.
+            let b = (b.0, if b.1.is_nan() { a.1 } else { b.1 });
+            let window = CellRect { min: CellIndex::new(min.0, min.1), width: size.0, height: size.1 };
+            let mut fast = Vec::new();
+            let n = traverse(res, window, a, b, |c, t0, t1| fast.push((c, t0.to_bits(), t1.to_bits())));
+            let mut slow = Vec::new();
+            let m = reference(res, window, a, b, |c, t0, t1| slow.push((c, t0.to_bits(), t1.to_bits())));
+            prop_assert_eq!(n, m);
+            prop_assert_eq!(fast, slow);
+        }
+    }
 
     fn window(min: (i64, i64), n: usize) -> CellRect {
         CellRect {
