@@ -22,13 +22,21 @@ impl CellIndex {
     /// The cell of side `res` that holds world point (x, y):
     /// `(floor(x / res), floor(y / res))`.
     pub fn containing(x: f64, y: f64, res: f64) -> CellIndex {
-        CellIndex::new((x / res).floor() as i64, (y / res).floor() as i64)
+        CellIndex::new(floor_to_i64(x / res), floor_to_i64(y / res))
     }
 
     /// The world (x, y) of the centre of this cell of side `res`.
     pub fn centre(self, res: f64) -> (f64, f64) {
         ((self.x as f64 + 0.5) * res, (self.y as f64 + 0.5) * res)
     }
+}
+
+/// `v.floor() as i64` (saturating, NaN to 0) without a call to `floor`,
+/// which x86-64 without SSE 4.1 makes a library call: truncate, and step
+/// down when that rounded up (saturating, as the cast does).
+fn floor_to_i64(v: f64) -> i64 {
+    let t = v as i64;
+    t.saturating_sub(i64::from((t as f64) > v))
 }
 
 /// A rectangle of world cells: `min` inclusive, `width` × `height` cells.
@@ -487,6 +495,46 @@ impl CellStore for Grid {
 mod tests {
     use super::*;
     use crate::cell::{COST_FREE, COST_LETHAL};
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn flooring_by_truncation_is_floor(v in prop_oneof![
+            any::<f64>(),
+            -1e20..1e20f64,
+            -10.0..10.0f64,
+            (-1000i64..1000).prop_map(|i| i as f64),
+            (-1000i64..1000).prop_map(|i| f64::from_bits((i as f64).to_bits().wrapping_sub(1))),
+        ]) {
+            prop_assert_eq!(floor_to_i64(v), v.floor() as i64);
+        }
+    }
+
+    #[test]
+    fn flooring_the_edges_is_floor() {
+        for v in [
+            0.0,
+            -0.0,
+            -1e-300,
+            1e-300,
+            -0.5,
+            0.5,
+            -1.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN,
+            9.3e18,
+            -9.3e18,
+            -9_223_372_036_854_775_808.0,
+            9_223_372_036_854_774_784.0,
+            4503599627370495.5,
+            -4503599627370495.5,
+        ] {
+            assert_eq!(floor_to_i64(v), v.floor() as i64, "{v}");
+        }
+    }
 
     /// Sets the cell at `c` (inside the window) to `class` at `cost`.
     fn set(grid: &mut Grid, c: CellIndex, class: Class, cost: u8) {

@@ -5,7 +5,7 @@ use scan::{Beam, BeamRay, Motion, Mount, Pose2, Reading, Scan};
 use crate::cell::{Cell, EvidenceKind, Observation, Provenance, Rules};
 use crate::config::{MapConfig, MapConfigError};
 use crate::grid::{CellIndex, CellStore, Grid, MARKED_BEAMS};
-use crate::transform::SensorRig;
+use crate::transform::{BeamDirections, SensorRig, Tabled};
 
 /// Vehicle positions further than this from the origin (metres) are taken
 /// for garbage: a scan whose poses lie out there is not fused.
@@ -99,10 +99,10 @@ impl Mapper {
 }
 
 /// The per-scan fusion, independent of the store it writes to.
-#[derive(Copy, Clone, Debug)]
+#[derive(Clone, Debug)]
 pub(crate) struct Fusion {
     rules: Rules,
-    rig: SensorRig,
+    directions: BeamDirections,
     range_limit_m: f64,
     no_echo_margin_m: f64,
     drop_tolerance_m: f64,
@@ -113,7 +113,7 @@ impl Fusion {
     pub(crate) fn new(config: &MapConfig, mount: &Mount) -> Fusion {
         Fusion {
             rules: Rules::new(config),
-            rig: SensorRig::new(mount),
+            directions: BeamDirections::new(SensorRig::new(mount)),
             range_limit_m: config.sensor.range_limit_m,
             no_echo_margin_m: config.sensor.no_echo_margin_m,
             drop_tolerance_m: config.sensor.drop_tolerance_m,
@@ -131,6 +131,7 @@ impl Fusion {
                 store.scroll_to(CellIndex::containing(pose.x, pose.y, store.resolution_m()));
         }
         let range_limit = self.range_limit_m.min(scan.units.max_range_m());
+        let mut rays = Rays::new(self, scan);
         for (part, beams) in scan.beams.chunks(MARKED_BEAMS).enumerate() {
             for (mark, beam) in beams.iter().enumerate() {
                 let i = part * MARKED_BEAMS + mark;
@@ -141,7 +142,7 @@ impl Fusion {
                     t_s: beam.t_s,
                     sensed_height_m: f32::NAN,
                 };
-                match self.beam_ray(&scan.motion, beam) {
+                match rays.ray(i, beam) {
                     Some(ray) => {
                         let fused = Fused {
                             ray,
@@ -157,15 +158,6 @@ impl Fusion {
             store.end_scan(beams);
         }
         stats
-    }
-
-    /// The beam's world ray at its own time, when its time, angle and pose are usable.
-    fn beam_ray(&self, motion: &Motion, beam: &Beam) -> Option<BeamRay> {
-        if !beam.t_s.is_finite() || !beam.angle_rad.is_finite() {
-            return None;
-        }
-        let pose = motion.pose_at(beam.t_s);
-        usable(&pose).then(|| self.rig.ray(&pose, beam.angle_rad))
     }
 
     fn fuse_beam<S: CellStore>(
@@ -266,6 +258,53 @@ impl Fusion {
         // where something stood at its own height) a pass contradicts.
         let graze_from_t = 1.0 - GRAZE_DISTANCE_M / plan_length;
         (min_t, graze_from_t)
+    }
+}
+
+/// The world rays of a scan's beams, each at its own time: the rig's
+/// [`SensorRig::ray`], with the directions from the table when the beams
+/// lie at their variant's angles, and the heading's sine and cosine kept
+/// while it does not change (a robot driving straight, or standing).
+struct Rays<'a> {
+    fusion: &'a Fusion,
+    motion: Motion,
+    directions: &'a [Tabled],
+    /// The last heading (its bits) and its sine and cosine.
+    heading: (u64, (f64, f64)),
+}
+
+impl<'a> Rays<'a> {
+    fn new(fusion: &'a Fusion, scan: &Scan) -> Rays<'a> {
+        Rays {
+            fusion,
+            motion: scan.motion,
+            directions: fusion.directions.of(scan.variant),
+            heading: (0.0f64.to_bits(), (0.0, 1.0)),
+        }
+    }
+
+    /// The ray of beam `i`, when its time, angle and pose are usable.
+    fn ray(&mut self, i: usize, beam: &Beam) -> Option<BeamRay> {
+        if !beam.t_s.is_finite() || !beam.angle_rad.is_finite() {
+            return None;
+        }
+        let pose = self.motion.pose_at(beam.t_s);
+        if !usable(&pose) {
+            return None;
+        }
+        if pose.yaw.to_bits() != self.heading.0 {
+            self.heading = (pose.yaw.to_bits(), pose.yaw.sin_cos());
+        }
+        let d = self
+            .fusion
+            .directions
+            .direction(self.directions, i, beam.angle_rad);
+        Some(
+            self.fusion
+                .directions
+                .rig()
+                .ray_along(&pose, self.heading.1, d),
+        )
     }
 }
 

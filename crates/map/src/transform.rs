@@ -7,7 +7,7 @@
 //! (`scan.motion.pose_at(beam.t_s)`), and so its own sensor pose.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use scan::{BeamRay, Mount, Pose2};
+use scan::{BeamRay, Mount, Pose2, Variant};
 
 /// The sensor's pose in the world when the vehicle stands at `vehicle`:
 /// vehicle→world composed with sensor→vehicle.
@@ -53,15 +53,85 @@ impl SensorRig {
 
     /// The world ray of the beam at `angle_rad` when the vehicle stands at `vehicle`.
     pub fn ray(&self, vehicle: &Pose2, angle_rad: f64) -> BeamRay {
+        self.ray_along(vehicle, vehicle.yaw.sin_cos(), self.direction(angle_rad))
+    }
+
+    /// The direction of the beam at `angle_rad` in the vehicle frame.
+    pub(crate) fn direction(&self, angle_rad: f64) -> Vector3<f64> {
         let (sa, ca) = angle_rad.sin_cos();
         // beam_direction_sensor(α) = (sin α, −cos α, 0) in the sensor frame.
-        let d = self.ahead * sa - self.left * ca;
-        let (sy, cy) = vehicle.yaw.sin_cos();
+        self.ahead * sa - self.left * ca
+    }
+
+    /// The world ray of the beam whose vehicle-frame direction is `d`
+    /// ([`SensorRig::direction`]), when the vehicle stands at `vehicle`
+    /// with `heading` = `vehicle.yaw.sin_cos()`.
+    pub(crate) fn ray_along(
+        &self,
+        vehicle: &Pose2,
+        heading: (f64, f64),
+        d: Vector3<f64>,
+    ) -> BeamRay {
+        let (sy, cy) = heading;
         let rotate = |v: &Vector3<f64>| Vector3::new(cy * v.x - sy * v.y, sy * v.x + cy * v.y, v.z);
         let o = rotate(&self.offset);
         BeamRay {
             origin: Point3::new(vehicle.x + o.x, vehicle.y + o.y, o.z),
             direction: rotate(&d),
+        }
+    }
+}
+
+/// A beam's angle (its bits) and its vehicle-frame direction.
+pub(crate) type Tabled = (u64, Vector3<f64>);
+
+/// The vehicle-frame directions of the beams of every variant
+/// ([`Variant::ALL`]), worked out once for a rig: most scans' beams lie at
+/// their variant's angles, and their directions then cost no trigonometry.
+#[derive(Clone, Debug)]
+pub(crate) struct BeamDirections {
+    rig: SensorRig,
+    /// Per variant: each beam's angle (its bits) and direction.
+    table: Vec<(Variant, Vec<Tabled>)>,
+}
+
+impl BeamDirections {
+    pub(crate) fn new(rig: SensorRig) -> BeamDirections {
+        let table = Variant::ALL
+            .iter()
+            .map(|&v| {
+                let beams = (0..v.values())
+                    .map(|i| {
+                        let angle = v.angle_rad(i);
+                        (angle.to_bits(), rig.direction(angle))
+                    })
+                    .collect();
+                (v, beams)
+            })
+            .collect();
+        BeamDirections { rig, table }
+    }
+
+    /// The rig the directions are of.
+    pub(crate) fn rig(&self) -> &SensorRig {
+        &self.rig
+    }
+
+    /// The beams of `variant`'s scans, by index; empty for a variant not listed.
+    pub(crate) fn of(&self, variant: Variant) -> &[Tabled] {
+        self.table
+            .iter()
+            .find(|(v, _)| *v == variant)
+            .map_or(&[], |(_, beams)| beams)
+    }
+
+    /// The direction of beam `i` at `angle_rad` of a scan whose variant's
+    /// beams are `beams` ([`BeamDirections::of`]): from the table when the
+    /// angle is the variant's, else worked out.
+    pub(crate) fn direction(&self, beams: &[Tabled], i: usize, angle_rad: f64) -> Vector3<f64> {
+        match beams.get(i) {
+            Some(&(bits, d)) if bits == angle_rad.to_bits() => d,
+            _ => self.rig.direction(angle_rad),
         }
     }
 }
@@ -193,6 +263,34 @@ mod tests {
                 assert!((fast.origin - slow.origin).norm() < 1e-12);
                 assert!((fast.direction - slow.direction).norm() < 1e-12);
             }
+        }
+    }
+
+    #[test]
+    fn tabled_directions_are_the_rigs_own_bit_for_bit() {
+        let mount = Mount {
+            tilt_rad: 0.3,
+            height_m: 0.9,
+            forward_m: 0.25,
+            lateral_m: -0.1,
+            roll_rad: 0.05,
+            yaw_rad: -0.2,
+        };
+        let rig = SensorRig::new(&mount);
+        let directions = BeamDirections::new(rig);
+        let vehicle = Pose2::new(1.0, -2.0, 0.7);
+        for v in Variant::ALL {
+            let beams = directions.of(v);
+            assert_eq!(beams.len(), v.values());
+            for i in 0..v.values() {
+                let angle = v.angle_rad(i);
+                let d = directions.direction(beams, i, angle);
+                let fast = rig.ray_along(&vehicle, vehicle.yaw.sin_cos(), d);
+                assert_eq!(fast, rig.ray(&vehicle, angle));
+            }
+            // An angle that is not the variant's is worked out.
+            let off = v.angle_rad(1) + 1e-9;
+            assert_eq!(directions.direction(beams, 1, off), rig.direction(off));
         }
     }
 

@@ -38,8 +38,16 @@ pub(crate) fn traverse(
     // Leaving the window: a step along an axis can only take the walk out
     // across the side it steps toward.
     let out = (
-        if walk.step.0 > 0 { max.x } else { window.min.x - 1 },
-        if walk.step.1 > 0 { max.y } else { window.min.y - 1 },
+        if walk.step.0 > 0 {
+            max.x
+        } else {
+            window.min.x - 1
+        },
+        if walk.step.1 > 0 {
+            max.y
+        } else {
+            window.min.y - 1
+        },
     );
     // A segment crosses at most |Δx| + |Δy| + 1 cells of the window.
     let limit = window.width + window.height + 2;

@@ -79,7 +79,9 @@ impl Pose2 {
 /// An angle brought into (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    if !a.is_finite() {
+    // Already there (the remainder below would give it back unchanged):
+    // no division, which a mapper's per-beam poses would pay for.
+    if (0.0..=PI).contains(&a) || !a.is_finite() {
         return a;
     }
     let mut r = a.rem_euclid(TAU);
@@ -154,6 +156,22 @@ mod tests {
         let p = Pose2::new(1.0, 1.0, FRAC_PI_2);
         let (x, y) = p.transform_point(2.0, 0.0);
         assert!((x - 1.0).abs() < 1e-12 && (y - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn angles_already_in_range_come_back_unchanged() {
+        use std::f64::consts::TAU;
+        // What the shortcut in wrap_angle relies on.
+        let mut a = 0.0f64;
+        while a <= PI {
+            assert_eq!(a.rem_euclid(TAU).to_bits(), a.to_bits(), "{a}");
+            a = f64::from_bits(a.to_bits() + 0x0000_1234_5678_9abd);
+        }
+        for a in [-0.0, f64::MIN_POSITIVE, 1e-300, PI, FRAC_PI_2] {
+            assert_eq!(wrap_angle(a).to_bits(), a.to_bits());
+        }
+        assert_eq!(wrap_angle(-0.5), -0.5);
+        assert!((wrap_angle(PI + 0.5) - (0.5 - PI)).abs() < 1e-12);
     }
 
     #[test]
