@@ -2,7 +2,7 @@
 //! world cell modulo the window size.
 
 use crate::cell::{Cell, Class};
-use crate::traverse::traverse;
+use crate::traverse::{Cursor, traverse_with};
 
 /// A world cell index: `floor(x / resolution)`, `floor(y / resolution)`.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -361,18 +361,17 @@ fn spans_bit(cell: &Cell) -> u32 {
     if cell.has_spans() { SPANS } else { 0 }
 }
 
-/// Slots of the cells of the window, for a walk: the window's position
-/// taken apart once.
+/// Where the window lies in the ring buffer, taken apart for a walk.
 #[derive(Copy, Clone)]
-struct SlotOf {
+struct Ring {
     n: i64,
-    /// World column and row held in slot column and row 0, or n of them before.
+    /// The world column and row held in slot column and row 0, or n of them before.
     origin: CellIndex,
 }
 
-impl SlotOf {
-    fn new(grid: &Grid) -> SlotOf {
-        SlotOf {
+impl Ring {
+    fn of(grid: &Grid) -> Ring {
+        Ring {
             n: grid.n as i64,
             origin: CellIndex::new(
                 grid.window_min.x - grid.base.0 as i64,
@@ -381,10 +380,50 @@ impl SlotOf {
         }
     }
 
-    /// The slot of `c`, which lies inside the window.
-    fn of(self, c: CellIndex) -> usize {
+    /// The cursor of `c`, which lies inside the window.
+    fn cursor(self, c: CellIndex) -> SlotCursor {
         let wrap = |d: i64| if d >= self.n { d - self.n } else { d };
-        (wrap(c.y - self.origin.y) * self.n + wrap(c.x - self.origin.x)) as usize
+        SlotCursor {
+            column: wrap(c.x - self.origin.x),
+            row: wrap(c.y - self.origin.y) * self.n,
+            n: self.n,
+        }
+    }
+}
+
+/// A walk's place in the ring buffer ([`Cursor`]): the slot's column, and
+/// the first slot of its row, stepped along with the walk's cell.
+#[derive(Copy, Clone)]
+struct SlotCursor {
+    column: i64,
+    row: i64,
+    n: i64,
+}
+
+impl SlotCursor {
+    fn slot(self) -> usize {
+        (self.row + self.column) as usize
+    }
+}
+
+impl Cursor for SlotCursor {
+    fn step_x(&mut self, step: i64) {
+        let c = self.column + step;
+        // Off either edge: round to the other.
+        self.column = if (c as u64) < self.n as u64 {
+            c
+        } else {
+            c - step * self.n
+        };
+    }
+
+    fn step_y(&mut self, step: i64) {
+        let (r, all) = (self.row + step * self.n, self.n * self.n);
+        self.row = if (r as u64) < all as u64 {
+            r
+        } else {
+            r - step * all
+        };
     }
 }
 
@@ -412,7 +451,7 @@ impl CellStore for Grid {
         mut pass: impl FnMut(&mut Cell, f64, f64),
     ) -> usize {
         let (res, window) = (self.resolution_m, self.window());
-        let to_slot = SlotOf::new(self);
+        let ring = Ring::of(self);
         let stamp = stamp(beam);
         let mut reached = self.reached_len;
         let Grid {
@@ -421,8 +460,9 @@ impl CellStore for Grid {
             reached: list,
             ..
         } = self;
-        let visited = traverse(res, window, a, b, |c, t_in, t_out| {
-            let slot = to_slot.of(c);
+        let at = |c| ring.cursor(c);
+        let visited = traverse_with(res, window, a, b, at, |_, cursor, t_in, t_out| {
+            let slot = cursor.slot();
             let mark = marks[slot];
             // Listed once, the first time a beam of the scan reaches it.
             list[reached] = slot as u32;

@@ -13,15 +13,56 @@ pub const MAX_SEGMENT_CELLS: usize = 100_000;
 /// crosses, from the cell of `a` up to but not including the cell of `b`,
 /// calling `visit(cell, t_in, t_out)` with the segment parameters (0 at `a`,
 /// 1 at `b`) at which the segment enters and leaves the cell. Returns the
-/// number of cells visited. The points must be finite.
-// Always inlined: the mapper's visits then keep their state in registers.
-#[inline(always)]
+/// number of cells visited. The points must be finite. (The grid walks
+/// with its own cursor, [`traverse_with`]; the tests' stores use this.)
+#[cfg(test)]
 pub(crate) fn traverse(
     res: f64,
     window: CellRect,
     a: (f64, f64),
     b: (f64, f64),
     mut visit: impl FnMut(CellIndex, f64, f64),
+) -> usize {
+    traverse_with(
+        res,
+        window,
+        a,
+        b,
+        |c| c,
+        |c, _, t_in, t_out| visit(c, t_in, t_out),
+    )
+}
+
+/// What a walk keeps track of besides its cell, stepping along with it:
+/// the grid's slot of the cell, say, so that it is not worked out afresh
+/// at every cell.
+pub(crate) trait Cursor: Copy {
+    /// One cell along x, by `step` (±1).
+    fn step_x(&mut self, step: i64);
+    /// One cell along y, by `step` (±1).
+    fn step_y(&mut self, step: i64);
+}
+
+impl Cursor for CellIndex {
+    fn step_x(&mut self, step: i64) {
+        self.x += step;
+    }
+    fn step_y(&mut self, step: i64) {
+        self.y += step;
+    }
+}
+
+/// [`traverse`], with a cursor: `at(cell)` makes the cursor of the first
+/// cell visited, and `visit(cell, cursor, t_in, t_out)` gets it at each.
+// Always inlined: the mapper's visits then keep their state in registers.
+#[inline(always)]
+pub(crate) fn traverse_with<C: Cursor>(
+    res: f64,
+    window: CellRect,
+    a: (f64, f64),
+    b: (f64, f64),
+    at: impl FnOnce(CellIndex) -> C,
+    mut visit: impl FnMut(CellIndex, C, f64, f64),
 ) -> usize {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let bounds = world_bounds(res, window);
@@ -34,41 +75,83 @@ pub(crate) fn traverse(
     let mut c = CellIndex::containing(start.0, start.1, res);
     c.x = c.x.clamp(window.min.x, max.x - 1);
     c.y = c.y.clamp(window.min.y, max.y - 1);
+    if c == end {
+        return 0;
+    }
     let mut walk = Walk::new(res, a, (dx, dy), c);
-    // Leaving the window: a step along an axis can only take the walk out
-    // across the side it steps toward.
-    let out = (
-        if walk.step.0 > 0 {
-            max.x
-        } else {
-            window.min.x - 1
-        },
-        if walk.step.1 > 0 {
-            max.y
-        } else {
-            window.min.y - 1
-        },
-    );
+    let mut cursor = at(c);
+    // Where to look again after a step along each axis (see `Stops`).
+    let stops = Stops::new(window, walk.step, c, end);
+    let mut stop = (stops.first.0, stops.first.1);
     // A segment crosses at most |Δx| + |Δy| + 1 cells of the window.
     let limit = window.width + window.height + 2;
     let mut t_in = t0;
     let mut visited = 0;
-    while visited < limit && walk.cell != end {
+    while visited < limit {
         let along_x = walk.along_x();
         let next = walk.exit();
         let t_out = if next < t1 { next } else { t1 };
-        visit(walk.cell, t_in, t_out);
+        visit(walk.cell, cursor, t_in, t_out);
         visited += 1;
         if t_out >= t1 {
             break;
         }
         t_in = walk.enter_next(along_x);
         let c = walk.cell;
-        if (along_x && c.x == out.0) || (!along_x && c.y == out.1) {
-            break;
+        if along_x {
+            cursor.step_x(walk.step.0);
+            if c.x == stop.0 {
+                if c.x == stops.out.0 || c == end {
+                    break;
+                }
+                stop.0 = stops.out.0;
+            }
+        } else {
+            cursor.step_y(walk.step.1);
+            if c.y == stop.1 {
+                if c.y == stops.out.1 || c == end {
+                    break;
+                }
+                stop.1 = stops.out.1;
+            }
         }
     }
     visited
+}
+
+/// Where a windowed walk must look again after a step along an axis: the
+/// coordinate past the window's side it steps toward (it has left), or,
+/// before that, the end cell's (it may have reached the end). A walk steps
+/// by one cell at a time, always the same way along each axis, so it
+/// reaches each of these once, and the end cell only with one of its
+/// coordinates arriving.
+struct Stops {
+    /// Per axis, the coordinate past the window.
+    out: (i64, i64),
+    /// Per axis, the first coordinate to look again at.
+    first: (i64, i64),
+}
+
+impl Stops {
+    fn new(window: CellRect, step: (i64, i64), start: CellIndex, end: CellIndex) -> Stops {
+        let max = window.max_exclusive();
+        let axis = |step: i64, min: i64, max: i64, from: i64, to: i64| {
+            let out = if step > 0 { max } else { min - 1 };
+            // The end's coordinate, when the walk will arrive at it inside the window.
+            let ahead = match step.signum() {
+                1 => from < to && to < out,
+                -1 => out < to && to < from,
+                _ => false,
+            };
+            (out, if ahead { to } else { out })
+        };
+        let x = axis(step.0, window.min.x, max.x, start.x, end.x);
+        let y = axis(step.1, window.min.y, max.y, start.y, end.y);
+        Stops {
+            out: (x.0, y.0),
+            first: (x.1, y.1),
+        }
+    }
 }
 
 /// Calls `visit` for every cell (of side `res`) the segment from `a` to `b`
@@ -283,6 +366,7 @@ mod tests {
             a in (coordinate(), coordinate()),
             b in prop_oneof![
                 3 => (coordinate(), coordinate()),
+                1 => (-1e13..1e13f64, -1e13..1e13f64),
                 1 => (coordinate(), Just(0.0)).prop_map(|(x, _)| (x, f64::NAN)),
             ],
         ) {
