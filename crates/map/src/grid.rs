@@ -171,7 +171,7 @@ pub(crate) trait CellStore {
 /// a beam's walk over the grid reads and writes little memory): whether
 /// the cell holds spans, and which beam of the scan being fused last
 /// reached it. The cells' `last_seen_s` is written from the marks once per
-/// scan ([`CellStore::end_scan`]), for the slots in `reached`.
+/// scan, at its end, for the slots in `reached`.
 #[derive(Clone, Debug)]
 pub struct Grid {
     resolution_m: f64,

@@ -44,12 +44,16 @@
 //! its y-forward axes renamed), and [`beam_endpoint_world`] puts a range in
 //! the world. [`SensorRig`] is the same computation prepared for many beams;
 //! it gives each beam's [`scan::BeamRay`], which says where the beam meets
-//! the floor.
+//! the floor. The mapper works out the directions of every variant's beams
+//! once, at start-up, and keeps the heading's sine and cosine while it does
+//! not change.
 //!
 //! # The grid
 //!
 //! [`Grid`] holds `n × n` cells (`n = round(size_m / resolution_m)`,
-//! 320 by default) in one allocation made at start-up. World cell
+//! 320 by default), allocated at start-up, each with a 4-byte mark beside
+//! it for the fusion: whether the cell holds spans, and which beam of the
+//! scan being fused last reached it. World cell
 //! `(floor(x / res), floor(y / res))` lives in slot `(x mod n, y mod n)`.
 //! Before each scan the window is centred on the vehicle's cell (at the
 //! scan's end); when that cell changed, the window moves by whole cells and
@@ -58,7 +62,10 @@
 //! whole window or more resets every slot exactly once.
 //!
 //! A beam passes over the cells its plan trace crosses, found by a 2D DDA
-//! (Amanatides–Woo) clipped to the window; [`for_each_cell_on_segment`] is
+//! (Amanatides–Woo) clipped to the window. The walk reads and writes only
+//! the marks (and the cells that hold spans, which a pass can contradict);
+//! each reached cell's `last_seen_s` is written from its mark once, at the
+//! end of the scan. [`for_each_cell_on_segment`] is
 //! the same walk over a whole segment, for anyone who marks cells along
 //! lines (the scenario judge marks what beams swept with it).
 //!
