@@ -2,6 +2,7 @@
 //! world cell modulo the window size.
 
 use crate::cell::{Cell, Class};
+use crate::traverse::{Cursor, traverse_with};
 
 /// A world cell index: `floor(x / resolution)`, `floor(y / resolution)`.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -21,13 +22,21 @@ impl CellIndex {
     /// The cell of side `res` that holds world point (x, y):
     /// `(floor(x / res), floor(y / res))`.
     pub fn containing(x: f64, y: f64, res: f64) -> CellIndex {
-        CellIndex::new((x / res).floor() as i64, (y / res).floor() as i64)
+        CellIndex::new(floor_to_i64(x / res), floor_to_i64(y / res))
     }
 
     /// The world (x, y) of the centre of this cell of side `res`.
     pub fn centre(self, res: f64) -> (f64, f64) {
         ((self.x as f64 + 0.5) * res, (self.y as f64 + 0.5) * res)
     }
+}
+
+/// `v.floor() as i64` (saturating, NaN to 0) without a call to `floor`,
+/// which x86-64 without SSE 4.1 makes a library call: truncate, and step
+/// down when that rounded up (saturating, as the cast does).
+fn floor_to_i64(v: f64) -> i64 {
+    let t = v as i64;
+    t.saturating_sub(i64::from((t as f64) > v))
 }
 
 /// A rectangle of world cells: `min` inclusive, `width` × `height` cells.
@@ -118,11 +127,31 @@ pub struct Census {
 
 /// What the fusion code needs from a store of cells: the scrolling grid is
 /// one; the tests' unbounded reference map is another.
+///
+/// Within a scan, a store may put off writing [`Cell::last_seen_s`] until
+/// [`CellStore::end_scan`]: the fusion reads it nowhere, and the last beam
+/// to reach a cell is the one whose time it keeps.
 pub(crate) trait CellStore {
     fn resolution_m(&self) -> f64;
-    fn window(&self) -> CellRect;
-    /// The cell at `c`, when it lies inside the window.
-    fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell>;
+    /// Beam `beam` of the scan being fused, measured at `t_s`, passes over
+    /// the cells of the window its plan trace `a → b` crosses, up to but
+    /// not including the cell of `b` ([`traverse`]): they are marked as
+    /// reached, and `pass(cell, t_in, t_out)` is called for those that hold
+    /// spans. Returns how many cells it passed over.
+    fn walk(
+        &mut self,
+        a: (f64, f64),
+        b: (f64, f64),
+        beam: u32,
+        t_s: f64,
+        pass: impl FnMut(&mut Cell, f64, f64),
+    ) -> usize;
+    /// Beam `beam`, measured at `t_s`, ends in `c`: when `c` lies inside
+    /// the window, marks it as reached, applies `f` to it and returns true.
+    fn end_in(&mut self, c: CellIndex, beam: u32, t_s: f64, f: impl FnOnce(&mut Cell)) -> bool;
+    /// The scan's `beams` have been fused: every cell they reached has
+    /// its `last_seen_s` by now.
+    fn end_scan(&mut self, beams: &[scan::Beam]);
     /// Moves the window so that `centre` is its centre cell; returns how
     /// many cells were reset.
     fn scroll_to(&mut self, centre: CellIndex) -> usize;
@@ -137,11 +166,25 @@ pub(crate) trait CellStore {
 /// columns and rows that leave are reset and reused for those that enter;
 /// nothing else is touched or copied. A move of a whole window or more
 /// resets every slot once.
+///
+/// Beside the cells, each slot has a mark for the fusion (4 bytes, so that
+/// a beam's walk over the grid reads and writes little memory): whether
+/// the cell holds spans, and which beam of the scan being fused last
+/// reached it. The cells' `last_seen_s` is written from the marks once per
+/// scan, at its end, for the slots in `reached`.
 #[derive(Clone, Debug)]
 pub struct Grid {
     resolution_m: f64,
     n: usize,
     cells: Vec<Cell>,
+    /// Per slot: [`SPANS`] when the cell holds spans, plus, shifted past
+    /// it, 1 + the index of the last beam of the scan being fused to reach
+    /// the cell (0 when none has).
+    marks: Vec<u32>,
+    /// The slots the scan being fused has reached, each once, in
+    /// `reached[..reached_len]` (room for all, and one more).
+    reached: Vec<u32>,
+    reached_len: usize,
     window_min: CellIndex,
     /// Slot of `window_min` along x and y.
     base: (usize, usize),
@@ -155,6 +198,9 @@ impl Grid {
             resolution_m,
             n,
             cells: vec![Cell::default(); n * n],
+            marks: vec![0; n * n],
+            reached: vec![0; n * n + 1],
+            reached_len: 0,
             window_min: CellIndex::default(),
             base: (0, 0),
             placed: false,
@@ -237,7 +283,15 @@ impl Grid {
     /// Every cell unknown again, in place.
     pub(crate) fn reset_all(&mut self) -> usize {
         self.cells.fill(Cell::default());
+        self.marks.fill(0);
         self.cells.len()
+    }
+
+    /// The cell at `c`, for tests that set cells by hand (and fuse nothing
+    /// into them: the marks are left as they were).
+    #[cfg(test)]
+    pub(crate) fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell> {
+        self.slot(c).map(|i| &mut self.cells[i])
     }
 
     fn slot(&self, c: CellIndex) -> Option<usize> {
@@ -275,6 +329,7 @@ impl Grid {
             let offset = (sy + n - self.base.1) % n;
             if !entering_rows.contains(&(self.window_min.y + offset as i64)) {
                 self.cells[sy * n + sx] = Cell::default();
+                self.marks[sy * n + sx] = 0;
                 reset += 1;
             }
         }
@@ -282,8 +337,93 @@ impl Grid {
     }
 
     fn reset_row(&mut self, sy: usize) -> usize {
-        self.cells[sy * self.n..(sy + 1) * self.n].fill(Cell::default());
+        let row = sy * self.n..(sy + 1) * self.n;
+        self.cells[row.clone()].fill(Cell::default());
+        self.marks[row].fill(0);
         self.n
+    }
+}
+
+/// The bit of a slot's mark that says its cell holds spans.
+const SPANS: u32 = 1;
+
+/// The most beams of one scan the marks can tell apart: a longer scan is
+/// fused in parts of this many, each ended by [`CellStore::end_scan`].
+pub(crate) const MARKED_BEAMS: usize = (u32::MAX >> 1) as usize;
+
+/// The mark of a slot last reached by beam `beam` (below [`MARKED_BEAMS`]),
+/// without its [`SPANS`] bit.
+fn stamp(beam: u32) -> u32 {
+    (beam + 1) << 1
+}
+
+fn spans_bit(cell: &Cell) -> u32 {
+    if cell.has_spans() { SPANS } else { 0 }
+}
+
+/// Where the window lies in the ring buffer, taken apart for a walk.
+#[derive(Copy, Clone)]
+struct Ring {
+    n: i64,
+    /// The world column and row held in slot column and row 0, or n of them before.
+    origin: CellIndex,
+}
+
+impl Ring {
+    fn of(grid: &Grid) -> Ring {
+        Ring {
+            n: grid.n as i64,
+            origin: CellIndex::new(
+                grid.window_min.x - grid.base.0 as i64,
+                grid.window_min.y - grid.base.1 as i64,
+            ),
+        }
+    }
+
+    /// The cursor of `c`, which lies inside the window.
+    fn cursor(self, c: CellIndex) -> SlotCursor {
+        let wrap = |d: i64| if d >= self.n { d - self.n } else { d };
+        SlotCursor {
+            column: wrap(c.x - self.origin.x),
+            row: wrap(c.y - self.origin.y) * self.n,
+            n: self.n,
+        }
+    }
+}
+
+/// A walk's place in the ring buffer ([`Cursor`]): the slot's column, and
+/// the first slot of its row, stepped along with the walk's cell.
+#[derive(Copy, Clone)]
+struct SlotCursor {
+    column: i64,
+    row: i64,
+    n: i64,
+}
+
+impl SlotCursor {
+    fn slot(self) -> usize {
+        (self.row + self.column) as usize
+    }
+}
+
+impl Cursor for SlotCursor {
+    fn step_x(&mut self, step: i64) {
+        let c = self.column + step;
+        // Off either edge: round to the other.
+        self.column = if (c as u64) < self.n as u64 {
+            c
+        } else {
+            c - step * self.n
+        };
+    }
+
+    fn step_y(&mut self, step: i64) {
+        let (r, all) = (self.row + step * self.n, self.n * self.n);
+        self.row = if (r as u64) < all as u64 {
+            r
+        } else {
+            r - step * all
+        };
     }
 }
 
@@ -302,12 +442,64 @@ impl CellStore for Grid {
         self.resolution_m
     }
 
-    fn window(&self) -> CellRect {
-        Grid::window(self)
+    fn walk(
+        &mut self,
+        a: (f64, f64),
+        b: (f64, f64),
+        beam: u32,
+        _t_s: f64,
+        mut pass: impl FnMut(&mut Cell, f64, f64),
+    ) -> usize {
+        let (res, window) = (self.resolution_m, self.window());
+        let ring = Ring::of(self);
+        let stamp = stamp(beam);
+        let mut reached = self.reached_len;
+        let Grid {
+            cells,
+            marks,
+            reached: list,
+            ..
+        } = self;
+        let at = |c| ring.cursor(c);
+        let visited = traverse_with(res, window, a, b, at, |_, cursor, t_in, t_out| {
+            let slot = cursor.slot();
+            let mark = marks[slot];
+            // Listed once, the first time a beam of the scan reaches it.
+            list[reached] = slot as u32;
+            reached += usize::from(mark <= SPANS);
+            marks[slot] = stamp | (mark & SPANS);
+            if mark & SPANS != 0 {
+                let cell = &mut cells[slot];
+                pass(cell, t_in, t_out);
+                marks[slot] = stamp | spans_bit(cell);
+            }
+        });
+        self.reached_len = reached;
+        visited
     }
 
-    fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell> {
-        self.slot(c).map(|i| &mut self.cells[i])
+    fn end_in(&mut self, c: CellIndex, beam: u32, _t_s: f64, f: impl FnOnce(&mut Cell)) -> bool {
+        let Some(slot) = self.slot(c) else {
+            return false;
+        };
+        if self.marks[slot] <= SPANS {
+            self.reached[self.reached_len] = slot as u32;
+            self.reached_len += 1;
+        }
+        let cell = &mut self.cells[slot];
+        f(cell);
+        self.marks[slot] = stamp(beam) | spans_bit(cell);
+        true
+    }
+
+    fn end_scan(&mut self, beams: &[scan::Beam]) {
+        for &slot in &self.reached[..self.reached_len] {
+            let mark = &mut self.marks[slot as usize];
+            let beam = (*mark >> 1) as usize - 1;
+            self.cells[slot as usize].last_seen_s = beams[beam].t_s;
+            *mark &= SPANS;
+        }
+        self.reached_len = 0;
     }
 
     fn scroll_to(&mut self, centre: CellIndex) -> usize {
@@ -343,6 +535,46 @@ impl CellStore for Grid {
 mod tests {
     use super::*;
     use crate::cell::{COST_FREE, COST_LETHAL};
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn flooring_by_truncation_is_floor(v in prop_oneof![
+            any::<f64>(),
+            -1e20..1e20f64,
+            -10.0..10.0f64,
+            (-1000i64..1000).prop_map(|i| i as f64),
+            (-1000i64..1000).prop_map(|i| f64::from_bits((i as f64).to_bits().wrapping_sub(1))),
+        ]) {
+            prop_assert_eq!(floor_to_i64(v), v.floor() as i64);
+        }
+    }
+
+    #[test]
+    fn flooring_the_edges_is_floor() {
+        for v in [
+            0.0,
+            -0.0,
+            -1e-300,
+            1e-300,
+            -0.5,
+            0.5,
+            -1.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN,
+            9.3e18,
+            -9.3e18,
+            -9_223_372_036_854_775_808.0,
+            9_223_372_036_854_774_784.0,
+            4503599627370495.5,
+            -4503599627370495.5,
+        ] {
+            assert_eq!(floor_to_i64(v), v.floor() as i64, "{v}");
+        }
+    }
 
     /// Sets the cell at `c` (inside the window) to `class` at `cost`.
     fn set(grid: &mut Grid, c: CellIndex, class: Class, cost: u8) {

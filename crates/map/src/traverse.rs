@@ -13,13 +13,56 @@ pub const MAX_SEGMENT_CELLS: usize = 100_000;
 /// crosses, from the cell of `a` up to but not including the cell of `b`,
 /// calling `visit(cell, t_in, t_out)` with the segment parameters (0 at `a`,
 /// 1 at `b`) at which the segment enters and leaves the cell. Returns the
-/// number of cells visited. The points must be finite.
+/// number of cells visited. The points must be finite. (The grid walks
+/// with its own cursor, [`traverse_with`]; the tests' stores use this.)
+#[cfg(test)]
 pub(crate) fn traverse(
     res: f64,
     window: CellRect,
     a: (f64, f64),
     b: (f64, f64),
     mut visit: impl FnMut(CellIndex, f64, f64),
+) -> usize {
+    traverse_with(
+        res,
+        window,
+        a,
+        b,
+        |c| c,
+        |c, _, t_in, t_out| visit(c, t_in, t_out),
+    )
+}
+
+/// What a walk keeps track of besides its cell, stepping along with it:
+/// the grid's slot of the cell, say, so that it is not worked out afresh
+/// at every cell.
+pub(crate) trait Cursor: Copy {
+    /// One cell along x, by `step` (±1).
+    fn step_x(&mut self, step: i64);
+    /// One cell along y, by `step` (±1).
+    fn step_y(&mut self, step: i64);
+}
+
+impl Cursor for CellIndex {
+    fn step_x(&mut self, step: i64) {
+        self.x += step;
+    }
+    fn step_y(&mut self, step: i64) {
+        self.y += step;
+    }
+}
+
+/// [`traverse`], with a cursor: `at(cell)` makes the cursor of the first
+/// cell visited, and `visit(cell, cursor, t_in, t_out)` gets it at each.
+// Always inlined: the mapper's visits then keep their state in registers.
+#[inline(always)]
+pub(crate) fn traverse_with<C: Cursor>(
+    res: f64,
+    window: CellRect,
+    a: (f64, f64),
+    b: (f64, f64),
+    at: impl FnOnce(CellIndex) -> C,
+    mut visit: impl FnMut(CellIndex, C, f64, f64),
 ) -> usize {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let bounds = world_bounds(res, window);
@@ -32,26 +75,83 @@ pub(crate) fn traverse(
     let mut c = CellIndex::containing(start.0, start.1, res);
     c.x = c.x.clamp(window.min.x, max.x - 1);
     c.y = c.y.clamp(window.min.y, max.y - 1);
+    if c == end {
+        return 0;
+    }
     let mut walk = Walk::new(res, a, (dx, dy), c);
+    let mut cursor = at(c);
+    // Where to look again after a step along each axis (see `Stops`).
+    let stops = Stops::new(window, walk.step, c, end);
+    let mut stop = (stops.first.0, stops.first.1);
     // A segment crosses at most |Δx| + |Δy| + 1 cells of the window.
     let limit = window.width + window.height + 2;
     let mut t_in = t0;
     let mut visited = 0;
-    while visited < limit && walk.cell != end {
+    while visited < limit {
+        let along_x = walk.along_x();
         let next = walk.exit();
         let t_out = if next < t1 { next } else { t1 };
-        visit(walk.cell, t_in, t_out);
+        visit(walk.cell, cursor, t_in, t_out);
         visited += 1;
         if t_out >= t1 {
             break;
         }
-        t_in = walk.advance();
+        t_in = walk.enter_next(along_x);
         let c = walk.cell;
-        if c.x < window.min.x || c.y < window.min.y || c.x >= max.x || c.y >= max.y {
-            break;
+        if along_x {
+            cursor.step_x(walk.step.0);
+            if c.x == stop.0 {
+                if c.x == stops.out.0 || c == end {
+                    break;
+                }
+                stop.0 = stops.out.0;
+            }
+        } else {
+            cursor.step_y(walk.step.1);
+            if c.y == stop.1 {
+                if c.y == stops.out.1 || c == end {
+                    break;
+                }
+                stop.1 = stops.out.1;
+            }
         }
     }
     visited
+}
+
+/// Where a windowed walk must look again after a step along an axis: the
+/// coordinate past the window's side it steps toward (it has left), or,
+/// before that, the end cell's (it may have reached the end). A walk steps
+/// by one cell at a time, always the same way along each axis, so it
+/// reaches each of these once, and the end cell only with one of its
+/// coordinates arriving.
+struct Stops {
+    /// Per axis, the coordinate past the window.
+    out: (i64, i64),
+    /// Per axis, the first coordinate to look again at.
+    first: (i64, i64),
+}
+
+impl Stops {
+    fn new(window: CellRect, step: (i64, i64), start: CellIndex, end: CellIndex) -> Stops {
+        let max = window.max_exclusive();
+        let axis = |step: i64, min: i64, max: i64, from: i64, to: i64| {
+            let out = if step > 0 { max } else { min - 1 };
+            // The end's coordinate, when the walk will arrive at it inside the window.
+            let ahead = match step.signum() {
+                1 => from < to && to < out,
+                -1 => out < to && to < from,
+                _ => false,
+            };
+            (out, if ahead { to } else { out })
+        };
+        let x = axis(step.0, window.min.x, max.x, start.x, end.x);
+        let y = axis(step.1, window.min.y, max.y, start.y, end.y);
+        Stops {
+            out: (x.0, y.0),
+            first: (x.1, y.1),
+        }
+    }
 }
 
 /// Calls `visit` for every cell (of side `res`) the segment from `a` to `b`
@@ -127,11 +227,17 @@ impl Walk {
         }
     }
 
-    /// The parameter at which the segment leaves the current cell.
-    fn exit(&self) -> f64 {
+    /// True when the segment leaves the current cell across a column
+    /// boundary (x) rather than a row boundary (y).
+    fn along_x(&self) -> bool {
         // Plain comparisons: the parameters are never NaN here, and f64::min's
         // NaN handling costs a third of the mapper's loop.
-        if self.next.0 < self.next.1 {
+        self.next.0 < self.next.1
+    }
+
+    /// The parameter at which the segment leaves the current cell.
+    fn exit(&self) -> f64 {
+        if self.along_x() {
             self.next.0
         } else {
             self.next.1
@@ -140,7 +246,13 @@ impl Walk {
 
     /// Steps into the next cell; returns the parameter at which it enters it.
     fn advance(&mut self) -> f64 {
-        if self.next.0 < self.next.1 {
+        self.enter_next(self.along_x())
+    }
+
+    /// Steps into the next cell along x, or along y; returns the parameter
+    /// at which it enters it.
+    fn enter_next(&mut self, along_x: bool) -> f64 {
+        if along_x {
             self.cell.x += self.step.0;
             let t = self.next.0;
             self.next.0 += self.delta.0;
@@ -191,6 +303,85 @@ fn clip(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// The reference: the windowed walk as it was before its loop was
+    /// tightened (every exit test on every step), to check that the fast
+    /// one visits the same cells with the same parameters, bit for bit.
+    fn reference(
+        res: f64,
+        window: CellRect,
+        a: (f64, f64),
+        b: (f64, f64),
+        mut visit: impl FnMut(CellIndex, f64, f64),
+    ) -> usize {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let Some((t0, t1)) = clip(a, (dx, dy), world_bounds(res, window)) else {
+            return 0;
+        };
+        let end = CellIndex::containing(b.0, b.1, res);
+        let start = (a.0 + t0 * dx, a.1 + t0 * dy);
+        let max = window.max_exclusive();
+        let mut c = CellIndex::containing(start.0, start.1, res);
+        c.x = c.x.clamp(window.min.x, max.x - 1);
+        c.y = c.y.clamp(window.min.y, max.y - 1);
+        let mut walk = Walk::new(res, a, (dx, dy), c);
+        let limit = window.width + window.height + 2;
+        let mut t_in = t0;
+        let mut visited = 0;
+        while visited < limit && walk.cell != end {
+            let next = walk.exit();
+            let t_out = if next < t1 { next } else { t1 };
+            visit(walk.cell, t_in, t_out);
+            visited += 1;
+            if t_out >= t1 {
+                break;
+            }
+            t_in = walk.advance();
+            let c = walk.cell;
+            if c.x < window.min.x || c.y < window.min.y || c.x >= max.x || c.y >= max.y {
+                break;
+            }
+        }
+        visited
+    }
+
+    /// A coordinate: anywhere, on cell boundaries, or just off them.
+    fn coordinate() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            3 => -12.0..12.0f64,
+            1 => (-240i32..240).prop_map(|i| f64::from(i) * 0.05),
+            1 => (-240i32..240, -3i32..=3).prop_map(|(i, k)| f64::from(i) * 0.05 + f64::from(k) * 1e-15),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn the_walk_visits_what_the_reference_visits_bit_for_bit(
+            res in prop_oneof![Just(0.05), Just(0.1), Just(0.04), 0.01..1.0f64],
+            min in (-200i64..200, -200i64..200),
+            size in (1usize..300, 1usize..300),
+            a in (coordinate(), coordinate()),
+            b in prop_oneof![
+                3 => (coordinate(), coordinate()),
+                1 => (-1e13..1e13f64, -1e13..1e13f64),
+                1 => (coordinate(), Just(0.0)).prop_map(|(x, _)| (x, f64::NAN)),
+            ],
+        ) {
+            // NaN above stands for "the same as a's": axis-aligned and
+            // zero-length segments.
+            let b = (b.0, if b.1.is_nan() { a.1 } else { b.1 });
+            let window = CellRect { min: CellIndex::new(min.0, min.1), width: size.0, height: size.1 };
+            let mut fast = Vec::new();
+            let n = traverse(res, window, a, b, |c, t0, t1| fast.push((c, t0.to_bits(), t1.to_bits())));
+            let mut slow = Vec::new();
+            let m = reference(res, window, a, b, |c, t0, t1| slow.push((c, t0.to_bits(), t1.to_bits())));
+            prop_assert_eq!(n, m);
+            prop_assert_eq!(fast, slow);
+        }
+    }
 
     fn window(min: (i64, i64), n: usize) -> CellRect {
         CellRect {
