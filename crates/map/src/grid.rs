@@ -185,6 +185,10 @@ pub struct Grid {
     /// `reached[..reached_len]` (room for all, and one more).
     reached: Vec<u32>,
     reached_len: usize,
+    /// Per slot row: the latest `last_seen_s` written into it since it was
+    /// last reset (−∞ for none), so that [`Grid::cells_seen_since`] skips
+    /// rows no beam reached.
+    row_seen_s: Vec<f64>,
     window_min: CellIndex,
     /// Slot of `window_min` along x and y.
     base: (usize, usize),
@@ -201,6 +205,7 @@ impl Grid {
             marks: vec![0; n * n],
             reached: vec![0; n * n + 1],
             reached_len: 0,
+            row_seen_s: vec![f64::NEG_INFINITY; n],
             window_min: CellIndex::default(),
             base: (0, 0),
             placed: false,
@@ -251,6 +256,24 @@ impl Grid {
             .map(|c| (c, &self.cells[self.slot(c).unwrap_or(0)]))
     }
 
+    /// The cells of the window a beam last reached at `since_s` or later
+    /// ([`Cell::last_seen_s`]), in the order of [`Grid::cells`]. Rows that
+    /// no beam has reached since are skipped whole, so a caller that looks
+    /// at what changed since some time pays for the rows that changed.
+    pub fn cells_seen_since(&self, since_s: f64) -> impl Iterator<Item = (CellIndex, &Cell)> {
+        let window = self.window();
+        let (n, base_row) = (self.n, self.base.1);
+        (0..window.height)
+            .filter(move |&dy| self.row_seen_s[(base_row + dy) % n] >= since_s)
+            .flat_map(move |dy| {
+                (0..window.width).filter_map(move |dx| {
+                    let c = CellIndex::new(window.min.x + dx as i64, window.min.y + dy as i64);
+                    let cell = &self.cells[self.slot(c)?];
+                    (cell.last_seen_s >= since_s).then_some((c, cell))
+                })
+            })
+    }
+
     /// What the window's known cells hold: how many, how many are
     /// obstacles and lethal, and the extent of their outer edges.
     pub fn census(&self) -> Census {
@@ -284,6 +307,7 @@ impl Grid {
     pub(crate) fn reset_all(&mut self) -> usize {
         self.cells.fill(Cell::default());
         self.marks.fill(0);
+        self.row_seen_s.fill(f64::NEG_INFINITY);
         self.cells.len()
     }
 
@@ -291,7 +315,10 @@ impl Grid {
     /// into them: the marks are left as they were).
     #[cfg(test)]
     pub(crate) fn cell_mut(&mut self, c: CellIndex) -> Option<&mut Cell> {
-        self.slot(c).map(|i| &mut self.cells[i])
+        let slot = self.slot(c)?;
+        // Whatever the test writes, the row may have been seen.
+        self.row_seen_s[slot / self.n] = f64::INFINITY;
+        Some(&mut self.cells[slot])
     }
 
     fn slot(&self, c: CellIndex) -> Option<usize> {
@@ -340,6 +367,7 @@ impl Grid {
         let row = sy * self.n..(sy + 1) * self.n;
         self.cells[row.clone()].fill(Cell::default());
         self.marks[row].fill(0);
+        self.row_seen_s[sy] = f64::NEG_INFINITY;
         self.n
     }
 }
@@ -496,8 +524,13 @@ impl CellStore for Grid {
         for &slot in &self.reached[..self.reached_len] {
             let mark = &mut self.marks[slot as usize];
             let beam = (*mark >> 1) as usize - 1;
-            self.cells[slot as usize].last_seen_s = beams[beam].t_s;
+            let t_s = beams[beam].t_s;
+            self.cells[slot as usize].last_seen_s = t_s;
             *mark &= SPANS;
+            let row_seen = &mut self.row_seen_s[slot as usize / self.n];
+            if !(*row_seen >= t_s) {
+                *row_seen = t_s;
+            }
         }
         self.reached_len = 0;
     }

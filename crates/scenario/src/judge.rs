@@ -40,6 +40,9 @@ const FALSE_POSITIVE_SAMPLE: usize = 20;
 pub trait MapView {
     /// Whether the cell is held and lethal.
     fn is_lethal(&self, c: CellIndex) -> bool;
+    /// For a known cell, whether it is lethal and when a beam last reached
+    /// it; `None` for an unknown cell.
+    fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)>;
     /// Calls `f` with every known cell, whether it is lethal, and when a
     /// beam last reached it, in an order that does not change between calls.
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64));
@@ -59,13 +62,23 @@ impl MapView for Grid {
         self.get(c).is_some_and(|cell| cell.is_lethal())
     }
 
+    fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)> {
+        self.get(c)
+            .filter(|cell| cell.is_known())
+            .map(|cell| (cell.is_lethal(), cell.last_seen_s))
+    }
+
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64)) {
-        self.for_each_known_seen_since(f64::NEG_INFINITY, f);
+        for (index, cell) in self.cells() {
+            if cell.is_known() {
+                f(index, cell.is_lethal(), cell.last_seen_s);
+            }
+        }
     }
 
     fn for_each_known_seen_since(&self, since_s: f64, f: &mut dyn FnMut(CellIndex, bool, f64)) {
-        for (index, cell) in self.cells() {
-            if cell.last_seen_s >= since_s && cell.is_known() {
+        for (index, cell) in self.cells_seen_since(since_s) {
+            if cell.is_known() {
                 f(index, cell.is_lethal(), cell.last_seen_s);
             }
         }
@@ -229,6 +242,9 @@ pub struct Judge {
     recent_moving: std::collections::VecDeque<(f64, Vec<CellIndex>)>,
     /// Every cell (grown by one) a moving obstacle ever covered.
     ever_moving: CellSet,
+    /// The cells (grown by one) moving obstacles covered within the grace
+    /// period at the last evaluation.
+    moving_before: std::collections::HashSet<CellIndex>,
     /// Lethal cells where a moving obstacle had been but no longer was.
     ghosts: CellSet,
     /// Evaluations so far.
@@ -285,6 +301,7 @@ impl Judge {
             false_positive_sample: Vec::new(),
             recent_moving: std::collections::VecDeque::new(),
             ever_moving: CellSet::covering(lo, hi, res),
+            moving_before: std::collections::HashSet::new(),
             ghosts: CellSet::covering(lo, hi, res),
             evaluations: 0,
             earliest_beam_since_evaluation_s: None,
@@ -347,9 +364,10 @@ impl Judge {
     /// The map is taken to hold exactly the scans given to [`Judge::observe`]
     /// (as the runner feeds both): only the cells a beam reached since the
     /// earliest beam observed after the last evaluation can have changed,
-    /// and only those reached within `grace_s` can be false positives, so
-    /// the judge asks the map for those alone. With no scan observed since
-    /// the last evaluation it looks at every cell.
+    /// and a cell that did not change can newly count against the map only
+    /// when a moving obstacle's grace period over it ended; so the judge
+    /// looks at those alone. With no scan observed since the last
+    /// evaluation it looks at every cell.
     pub fn evaluate(&mut self, grid: &dyn MapView, world: &World, robot: &Pose2, t_s: f64) {
         let config = self.config;
         let mut moving_near = Vec::new();
@@ -396,30 +414,31 @@ impl Judge {
                 moving.extend(around(c));
             }
         }
-        let fresh_since = t_s - self.config.grace_s;
         let since = self
             .earliest_beam_since_evaluation_s
             .take()
-            .map_or(f64::NEG_INFINITY, |earliest| earliest.min(fresh_since));
-        let (observed, false_positive) = (&mut self.observed, &mut self.false_positive);
-        let (ghosts, ever_moving) = (&mut self.ghosts, &self.ever_moving);
-        let sample = &mut self.false_positive_sample;
-        let near_hazard = &self.static_near_hazard;
+            .unwrap_or(f64::NEG_INFINITY);
+        let mut cells = CellCounts {
+            fresh_since: t_s - self.config.grace_s,
+            moving: &moving,
+            near_hazard: &self.static_near_hazard,
+            ever_moving: &self.ever_moving,
+            observed: &mut self.observed,
+            false_positive: &mut self.false_positive,
+            ghosts: &mut self.ghosts,
+            sample: &mut self.false_positive_sample,
+        };
         grid.for_each_known_seen_since(since, &mut |c, lethal, last_seen_s| {
-            observed.insert(c);
-            let unexplained = lethal
-                && last_seen_s >= fresh_since
-                && !near_hazard.contains(c)
-                && !moving.contains(&c);
-            if !unexplained {
-                return;
-            }
-            if ever_moving.contains(c) {
-                ghosts.insert(c);
-            } else if false_positive.insert(c) && sample.len() < FALSE_POSITIVE_SAMPLE {
-                sample.push(c);
-            }
+            cells.count(c, lethal, last_seen_s);
         });
+        // Where a person's grace period ended, an unchanged lethal cell
+        // now counts (as a ghost: every such cell is in `ever_moving`).
+        for &c in self.moving_before.difference(&moving) {
+            if let Some((lethal, last_seen_s)) = grid.cell_state(c) {
+                cells.count(c, lethal, last_seen_s);
+            }
+        }
+        self.moving_before = moving;
     }
 
     /// The verdicts so far.
@@ -477,6 +496,39 @@ impl Judge {
                 [x, y]
             })
             .collect()
+    }
+}
+
+/// What one evaluation counts the map's known cells into.
+struct CellCounts<'a> {
+    fresh_since: f64,
+    moving: &'a std::collections::HashSet<CellIndex>,
+    near_hazard: &'a CellSet,
+    ever_moving: &'a CellSet,
+    observed: &'a mut CellSet,
+    false_positive: &'a mut CellSet,
+    ghosts: &'a mut CellSet,
+    sample: &'a mut Vec<CellIndex>,
+}
+
+impl CellCounts<'_> {
+    /// Counts known cell `c`: observed, and a false positive or a ghost
+    /// when it is lethal, a beam reached it within the grace period, and
+    /// neither a static hazard nor a recent moving one explains it.
+    fn count(&mut self, c: CellIndex, lethal: bool, last_seen_s: f64) {
+        self.observed.insert(c);
+        let unexplained = lethal
+            && last_seen_s >= self.fresh_since
+            && !self.near_hazard.contains(c)
+            && !self.moving.contains(&c);
+        if !unexplained {
+            return;
+        }
+        if self.ever_moving.contains(c) {
+            self.ghosts.insert(c);
+        } else if self.false_positive.insert(c) && self.sample.len() < FALSE_POSITIVE_SAMPLE {
+            self.sample.push(c);
+        }
     }
 }
 

@@ -72,6 +72,11 @@ impl MapView for FakeMap {
     fn is_lethal(&self, c: CellIndex) -> bool {
         self.lethal.contains(&c)
     }
+    fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)> {
+        self.known
+            .contains(&c)
+            .then(|| (self.lethal.contains(&c), self.seen_s))
+    }
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64)) {
         for &c in &self.known {
             f(c, self.lethal.contains(&c), self.seen_s);

@@ -18,6 +18,9 @@ impl MapView for EveryCell<'_> {
     fn is_lethal(&self, c: CellIndex) -> bool {
         self.0.is_lethal(c)
     }
+    fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)> {
+        self.0.cell_state(c)
+    }
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64)) {
         self.0.for_each_known(f);
     }
