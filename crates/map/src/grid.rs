@@ -528,9 +528,7 @@ impl CellStore for Grid {
             self.cells[slot as usize].last_seen_s = t_s;
             *mark &= SPANS;
             let row_seen = &mut self.row_seen_s[slot as usize / self.n];
-            if !(*row_seen >= t_s) {
-                *row_seen = t_s;
-            }
+            *row_seen = row_seen.max(t_s);
         }
         self.reached_len = 0;
     }
