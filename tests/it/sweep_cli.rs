@@ -373,6 +373,33 @@ fn bad_grids_and_shards_are_refused_before_anything_runs() {
     assert!(e.contains("--out"), "{e}");
     let e = fail(&sweep_args("no/such/scenario.toml", "0", "1", out, &[]));
     assert!(e.contains("no/such/scenario.toml"), "{e}");
+    // `--shard auto` outside a batch system says what it looked for.
+    let auto = |vars: &[(&str, &str)]| {
+        let output = Command::new(env!("CARGO_BIN_EXE_cowcatcher"))
+            .args(sweep_args(
+                short,
+                "0:20:10",
+                "1.1",
+                out,
+                &["--shard", "auto"],
+            ))
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .env_remove("JOB_COMPLETION_INDEX")
+            .env_remove("SHARD_INDEX")
+            .env_remove("SHARD_COUNT")
+            .envs(vars.iter().copied())
+            .output()
+            .unwrap();
+        assert!(!output.status.success(), "--shard auto with {vars:?}");
+        String::from_utf8_lossy(&output.stderr).into_owned()
+    };
+    let e = auto(&[]);
+    assert!(
+        e.contains("found no shard") && e.contains("SLURM_ARRAY_TASK_ID"),
+        "{e}"
+    );
+    let e = auto(&[("SHARD_INDEX", "2"), ("SHARD_COUNT", "2")]);
+    assert!(e.contains("counts from 0"), "{e}");
     // Nothing was written.
     assert!(std::fs::read_dir(out).unwrap().next().is_none());
 }
