@@ -139,6 +139,18 @@ impl BeamDirections {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A mount off in every degree of freedom.
+    fn skewed_mount() -> Mount {
+        Mount {
+            tilt_rad: 0.3,
+            height_m: 0.9,
+            forward_m: 0.25,
+            lateral_m: -0.1,
+            roll_rad: 0.05,
+            yaw_rad: -0.2,
+        }
+    }
     use nalgebra::{Matrix4, Rotation3};
     use scan::{Motion, StampedPose, beam_direction_sensor};
     use std::f64::consts::{FRAC_PI_2, PI};
@@ -246,14 +258,7 @@ mod tests {
 
     #[test]
     fn the_rig_agrees_with_the_composed_isometries() {
-        let mount = Mount {
-            tilt_rad: 0.3,
-            height_m: 0.9,
-            forward_m: 0.25,
-            lateral_m: -0.1,
-            roll_rad: 0.05,
-            yaw_rad: -0.2,
-        };
+        let mount = skewed_mount();
         let rig = SensorRig::new(&mount);
         for (i, yaw) in [0.0, 1.0, -2.5, PI].into_iter().enumerate() {
             let vehicle = Pose2::new(i as f64 - 1.5, 0.5 * i as f64, yaw);
@@ -268,14 +273,7 @@ mod tests {
 
     #[test]
     fn tabled_directions_are_the_rigs_own_bit_for_bit() {
-        let mount = Mount {
-            tilt_rad: 0.3,
-            height_m: 0.9,
-            forward_m: 0.25,
-            lateral_m: -0.1,
-            roll_rad: 0.05,
-            yaw_rad: -0.2,
-        };
+        let mount = skewed_mount();
         let rig = SensorRig::new(&mount);
         let directions = BeamDirections::new(rig);
         let vehicle = Pose2::new(1.0, -2.0, 0.7);

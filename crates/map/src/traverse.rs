@@ -65,16 +65,15 @@ pub(crate) fn traverse_with<C: Cursor>(
     mut visit: impl FnMut(CellIndex, C, f64, f64),
 ) -> usize {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let bounds = world_bounds(res, window);
-    let Some((t0, t1)) = clip(a, (dx, dy), bounds) else {
+    let Some(WindowedStart {
+        t0,
+        t1,
+        end,
+        cell: c,
+    }) = windowed_start(res, window, a, b)
+    else {
         return 0;
     };
-    let end = CellIndex::containing(b.0, b.1, res);
-    let start = (a.0 + t0 * dx, a.1 + t0 * dy);
-    let max = window.max_exclusive();
-    let mut c = CellIndex::containing(start.0, start.1, res);
-    c.x = c.x.clamp(window.min.x, max.x - 1);
-    c.y = c.y.clamp(window.min.y, max.y - 1);
     if c == end {
         return 0;
     }
@@ -300,6 +299,37 @@ fn clip(
     (t0 < t1).then_some((t0, t1))
 }
 
+/// Where a windowed walk of the segment from `a` to `b` starts: the
+/// segment clipped to the window (`t0..t1` of it), the cell holding `b`, and
+/// the window cell holding the clipped start.
+struct WindowedStart {
+    t0: f64,
+    t1: f64,
+    end: CellIndex,
+    cell: CellIndex,
+}
+
+fn windowed_start(
+    res: f64,
+    window: CellRect,
+    a: (f64, f64),
+    b: (f64, f64),
+) -> Option<WindowedStart> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (t0, t1) = clip(a, (dx, dy), world_bounds(res, window))?;
+    let start = (a.0 + t0 * dx, a.1 + t0 * dy);
+    let max = window.max_exclusive();
+    let mut cell = CellIndex::containing(start.0, start.1, res);
+    cell.x = cell.x.clamp(window.min.x, max.x - 1);
+    cell.y = cell.y.clamp(window.min.y, max.y - 1);
+    Some(WindowedStart {
+        t0,
+        t1,
+        end: CellIndex::containing(b.0, b.1, res),
+        cell,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -316,15 +346,16 @@ mod tests {
         mut visit: impl FnMut(CellIndex, f64, f64),
     ) -> usize {
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let Some((t0, t1)) = clip(a, (dx, dy), world_bounds(res, window)) else {
+        let Some(WindowedStart {
+            t0,
+            t1,
+            end,
+            cell: c,
+        }) = windowed_start(res, window, a, b)
+        else {
             return 0;
         };
-        let end = CellIndex::containing(b.0, b.1, res);
-        let start = (a.0 + t0 * dx, a.1 + t0 * dy);
         let max = window.max_exclusive();
-        let mut c = CellIndex::containing(start.0, start.1, res);
-        c.x = c.x.clamp(window.min.x, max.x - 1);
-        c.y = c.y.clamp(window.min.y, max.y - 1);
         let mut walk = Walk::new(res, a, (dx, dy), c);
         let limit = window.width + window.height + 2;
         let mut t_in = t0;
