@@ -409,7 +409,7 @@ fn odometry_on_stdin_until_it_closes() {
     // The figures of the map as it ended, though the session ended on an error.
     for view in ["top", "3d", "scan"] {
         let png = figures.join(format!("map-{view}.png"));
-        let image = image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+        let image = raster::read_png(&png).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!((image.width(), image.height()), (1600, 900));
     }
     served.interrupt();

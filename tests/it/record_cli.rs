@@ -29,8 +29,13 @@ fn cowcatcher() -> Command {
     command
 }
 
+/// A fresh path for `name`, in a directory of this process's own (test
+/// runners that run each test in a process of its own would otherwise
+/// record and replay the same file at once).
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("record_cli");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("record_cli")
+        .join(std::process::id().to_string());
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(name);
     let _ = std::fs::remove_dir_all(&path);
@@ -454,16 +459,14 @@ fn replay_renders(recording: &Path, dir: &Path, stem: &str) {
     assert!(out.status.success(), "{says}");
     for view in ["top", "3d", "scan"] {
         let png = dir.join(format!("{stem}-{view}.png"));
-        let image = image::open(&png)
-            .unwrap_or_else(|e| panic!("{}: {e}", png.display()))
-            .to_rgba8();
+        let image = raster::read_png(&png).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(image.dimensions(), (1600, 900), "{view}");
         assert!(is_a_picture(&image), "{view} is one colour");
     }
 }
 
 /// Several colours, none filling more than 80 % of the frame.
-fn is_a_picture(image: &image::RgbaImage) -> bool {
+fn is_a_picture(image: &raster::RgbaImage) -> bool {
     let mut counts = std::collections::HashMap::new();
     for p in image.pixels() {
         *counts.entry(p.0).or_insert(0usize) += 1;

@@ -59,9 +59,7 @@ fn histogram(img: &RgbaImage) -> Vec<(Rgba8, usize)> {
 /// A picture: the size asked for, no colour over 80 % of it, at least
 /// four colours covering 0.1 % or more each (not just anti-aliasing).
 fn assert_picture(path: &Path, size: (u32, u32)) -> RgbaImage {
-    let img = image::open(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .to_rgba8();
+    let img = raster::read_png(path).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(img.dimensions(), size, "{}", path.display());
     let total = (size.0 * size.1) as usize;
     let colours = histogram(&img);

@@ -241,9 +241,8 @@ fn hallway_three_tilts_by_two_heights_level_mounts_miss_what_tilted_ones_catch()
 
     // The heatmaps are drawn: a cell's colour for the level mount at 0.5 m
     // (fewer obstacles detected) differs from 10° at 0.5 m.
-    let png = image::open(whole.join("heatmap-detected_fraction-nist_hallway-0.500mps.png"))
-        .unwrap()
-        .to_rgba8();
+    let png = raster::read_png(&whole.join("heatmap-detected_fraction-nist_hallway-0.500mps.png"))
+        .unwrap_or_else(|e| panic!("{e}"));
     assert!(png.width() >= 640 && png.height() >= 400);
     let fraction = |r: &HashMap<String, String>| number(&r["detected"]) / number(&r["obstacles"]);
     let level = raster::ramp_colour(fraction(row(&rows, "0.000", "0.500")));

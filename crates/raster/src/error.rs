@@ -27,6 +27,15 @@ pub enum RasterError {
         path: PathBuf,
         /// The encoder's or the file system's error.
         #[source]
-        source: image::ImageError,
+        source: std::io::Error,
+    },
+    /// Reading a PNG failed: the file is missing, or is not a PNG that
+    /// decodes.
+    #[error("cannot read PNG {path}: {reason}")]
+    Read {
+        /// The file that was being read.
+        path: PathBuf,
+        /// What the file system or the decoder said.
+        reason: String,
     },
 }

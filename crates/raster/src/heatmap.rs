@@ -15,7 +15,7 @@
 //! "missing" swatch (when a cell has no value), the hatching (when a cell
 //! is hatched) and the marks under it.
 
-use image::{Rgba, RgbaImage};
+use crate::{Rgba, RgbaImage};
 
 use crate::colour::{Rgba8, mix};
 use crate::error::RasterError;
@@ -670,12 +670,13 @@ impl Raster<'_> {
             return;
         }
         let alpha = u32::from(colour[3]) * u32::from(coverage) / 255;
-        let pixel = self.image.get_pixel_mut(x, y);
+        let mut pixel = self.image.get_pixel(x, y);
         for (dst, &src) in pixel.0.iter_mut().zip(&colour).take(3) {
             let (src, old) = (u32::from(src), u32::from(*dst));
             *dst = ((src * alpha + old * (255 - alpha) + 127) / 255) as u8;
         }
         pixel.0[3] = 255;
+        self.image.put_pixel(x, y, pixel);
     }
 
     /// One line of text with the point `anchor` (fractions of its width

@@ -8,7 +8,8 @@
 //! - [`heatmap`]: one metric over a grid of two parameters (a mount sweep's
 //!   tilt × height), drawn pixel by pixel, so the same input gives the same
 //!   pixels on every machine, with or without a GPU.
-//! - [`save_png`]: an image as a PNG file.
+//! - [`RgbaImage`]: the picture itself, with [`save_png`] and [`read_png`]
+//!   for PNG files.
 //!
 //! The mount sweeps draw their heatmaps with this crate alone, so they link
 //! neither wgpu nor a Vulkan driver.
@@ -35,12 +36,11 @@
 mod colour;
 mod error;
 mod heatmap;
+mod picture;
 mod scale;
 mod text;
 
-use std::path::Path;
-
-pub use image::RgbaImage;
+pub use picture::{Rgba, RgbaImage, read_png, save_png};
 
 pub use colour::{Rgba8, fade, mix};
 pub use error::RasterError;
@@ -50,12 +50,3 @@ pub use heatmap::{
 };
 pub use scale::nice_length;
 pub use text::{ATLAS_SIZE, FontAtlas, GlyphSlot, LineMetrics, text_px_for};
-
-/// Writes an image as PNG.
-pub fn save_png(img: &RgbaImage, path: &Path) -> Result<(), RasterError> {
-    img.save_with_format(path, image::ImageFormat::Png)
-        .map_err(|source| RasterError::Save {
-            path: path.to_owned(),
-            source,
-        })
-}

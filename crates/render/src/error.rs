@@ -44,7 +44,15 @@ pub enum RenderError {
         path: PathBuf,
         /// The encoder's or the file system's error.
         #[source]
-        source: image::ImageError,
+        source: std::io::Error,
+    },
+    /// Reading a PNG failed.
+    #[error("cannot read PNG {path}: {reason}")]
+    Read {
+        /// The file that was being read.
+        path: PathBuf,
+        /// What the file system or the decoder said.
+        reason: String,
     },
 }
 
@@ -66,6 +74,7 @@ impl From<RasterError> for RenderError {
                 RenderError::InvalidScene(format!("heatmap: {why}"))
             }
             RasterError::Save { path, source } => RenderError::Save { path, source },
+            RasterError::Read { path, reason } => RenderError::Read { path, reason },
         }
     }
 }

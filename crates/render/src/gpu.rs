@@ -10,7 +10,7 @@ use std::ops::Range;
 use std::sync::{Arc, Mutex};
 
 use bytemuck::{Pod, Zeroable};
-use image::RgbaImage;
+use raster::RgbaImage;
 use wgpu::util::DeviceExt;
 
 use crate::canvas::Vertex2;

@@ -101,7 +101,7 @@ mod view3d;
 
 use std::path::Path;
 
-pub use image::RgbaImage;
+pub use raster::RgbaImage;
 
 pub use error::RenderError;
 pub use scene::{

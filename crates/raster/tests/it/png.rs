@@ -1,7 +1,7 @@
 //! PNG files: what is saved reads back pixel for pixel, and a file that
 //! cannot be written is an error naming it.
 
-use raster::{Heatmap, HeatmapStyle, RasterError, heatmap, save_png};
+use raster::{Heatmap, HeatmapStyle, RasterError, heatmap, read_png, save_png};
 
 fn small_heatmap() -> Heatmap {
     Heatmap {
@@ -21,7 +21,7 @@ fn a_saved_png_reads_back_as_the_same_image() {
     let img = heatmap(&small_heatmap(), (640, 400), &HeatmapStyle::default()).expect("draws");
     let path = std::env::temp_dir().join(format!("raster-test-{}.png", std::process::id()));
     save_png(&img, &path).expect("saves");
-    let back = image::open(&path).expect("reads").to_rgba8();
+    let back = read_png(&path).expect("reads");
     std::fs::remove_file(&path).ok();
     assert_eq!(back, img);
 }

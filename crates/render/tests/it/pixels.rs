@@ -470,7 +470,7 @@ fn a_saved_png_reads_back_as_the_same_image() {
             .expect("renders");
         let path = std::env::temp_dir().join(format!("render-test-{}.png", std::process::id()));
         render::save_png(&img, &path).expect("saves");
-        let back = image::open(&path).expect("reads").to_rgba8();
+        let back = raster::read_png(&path).expect("reads");
         std::fs::remove_file(&path).ok();
         assert_eq!(back, img);
         let missing = std::path::Path::new("/nonexistent-dir/x.png");

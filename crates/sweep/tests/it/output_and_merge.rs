@@ -225,9 +225,8 @@ fn a_shard_s_heatmaps_leave_the_other_shards_points_empty() {
         summary.contains("This is shard 1/2: it holds 3 of the 6 runs."),
         "{summary}"
     );
-    let png = image::open(shards[0].join("heatmap-detected_fraction-hall-0.500mps.png"))
-        .unwrap()
-        .to_rgba8();
+    let png = raster::read_png(&shards[0].join("heatmap-detected_fraction-hall-0.500mps.png"))
+        .unwrap_or_else(|e| panic!("{e}"));
     let grey = png
         .pixels()
         .filter(|p| p.0 == raster::HEATMAP_MISSING)
