@@ -345,20 +345,13 @@ mod tests {
         b: (f64, f64),
         mut visit: impl FnMut(CellIndex, f64, f64),
     ) -> usize {
-        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let Some(WindowedStart {
-            t0,
-            t1,
-            end,
-            cell: c,
-        }) = windowed_start(res, window, a, b)
-        else {
+        let Some(start) = windowed_start(res, window, a, b) else {
             return 0;
         };
-        let max = window.max_exclusive();
-        let mut walk = Walk::new(res, a, (dx, dy), c);
+        let (t1, end, max) = (start.t1, start.end, window.max_exclusive());
+        let mut walk = Walk::new(res, a, (b.0 - a.0, b.1 - a.1), start.cell);
         let limit = window.width + window.height + 2;
-        let mut t_in = t0;
+        let mut t_in = start.t0;
         let mut visited = 0;
         while visited < limit && walk.cell != end {
             let next = walk.exit();

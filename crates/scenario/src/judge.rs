@@ -69,11 +69,7 @@ impl MapView for Grid {
     }
 
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64)) {
-        for (index, cell) in self.cells() {
-            if cell.is_known() {
-                f(index, cell.is_lethal(), cell.last_seen_s);
-            }
-        }
+        self.for_each_known_seen_since(f64::NEG_INFINITY, f);
     }
 
     fn for_each_known_seen_since(&self, since_s: f64, f: &mut dyn FnMut(CellIndex, bool, f64)) {
