@@ -80,11 +80,12 @@ fn request() -> impl Strategy<Value = Request> {
     ]
 }
 
-fn measured_values() -> impl Strategy<Value = MeasuredValues> {
+/// Measured values of up to `max_words` words.
+fn measured_values(max_words: usize) -> impl Strategy<Value = MeasuredValues> {
     (
         units(),
         prop::option::of(0u8..4),
-        vec(any::<u16>(), 0..=401),
+        vec(any::<u16>(), 0..=max_words),
         prop::option::of((any::<u8>(), prop::option::of(any::<u8>()))),
     )
         .prop_map(|(units, partial, words, indices)| MeasuredValues {
@@ -106,8 +107,10 @@ fn reply() -> impl Strategy<Value = Reply> {
         Just(Reply::ResetAck),
         Just(Reply::NotAllowed),
         any::<bool>().prop_map(|accepted| Reply::Mode { accepted }),
-        measured_values().prop_map(Reply::MeasuredValues),
-        (stream_with_parameters(), measured_values())
+        measured_values(401).prop_map(Reply::MeasuredValues),
+        // A B7's mean count and subrange take five bytes more than a B0's:
+        // with 401 words and both indices it would pass the 812-byte cap.
+        (stream_with_parameters(), measured_values(400))
             .prop_map(|(mode, values)| Reply::stream_values(mode, values).unwrap()),
         vec(any::<u8>(), STATUS_LEN)
             .prop_map(|b| Reply::Status(Box::new(StatusReport::from_slice(&b).unwrap()))),
