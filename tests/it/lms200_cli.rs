@@ -229,6 +229,8 @@ fn dump_streams_a_subrange_and_means() {
                 "dump",
                 "--port",
                 served.port(),
+                "--baud",
+                "500000",
                 "--scans",
                 "3",
                 "--jsonl",

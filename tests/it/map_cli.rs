@@ -7,6 +7,8 @@ use std::io::Write;
 use std::net::{TcpListener, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use serde_json::Value;
@@ -98,14 +100,19 @@ struct Sent {
     non_finite: u64,
 }
 
-/// Odometry lines at 50 Hz for `seconds`; with `trouble`, every 10th is
-/// followed by a malformed line, every 15th by an out-of-order one,
-/// every 20th by a duplicate and every 25th by a NaN.
-fn odometry_lines(seconds: f64, trouble: bool, mut send: impl FnMut(&str)) -> Sent {
+/// Odometry lines at 50 Hz for `seconds`, or until `stop` is set; with
+/// `trouble`, every 10th is followed by a malformed line, every 15th by an
+/// out-of-order one, every 20th by a duplicate and every 25th by a NaN.
+fn odometry_lines(
+    seconds: f64,
+    trouble: bool,
+    stop: &AtomicBool,
+    mut send: impl FnMut(&str),
+) -> Sent {
     let start = wall_now();
     let mut sent = Sent::default();
     let mut k = 0u64;
-    while wall_now() < start + seconds {
+    while wall_now() < start + seconds && !stop.load(Ordering::Relaxed) {
         let t = wall_now();
         send(&good_line(t, start));
         sent.good += 1;
@@ -134,13 +141,30 @@ fn odometry_lines(seconds: f64, trouble: bool, mut send: impl FnMut(&str)) -> Se
 }
 
 /// Sends odometry datagrams to `port` on a thread for `seconds`.
-fn udp_sender(port: u16, seconds: f64, trouble: bool) -> std::thread::JoinHandle<Sent> {
-    std::thread::spawn(move || {
+fn udp_sender(port: u16, seconds: f64, trouble: bool) -> UdpSender {
+    let stop = Arc::new(AtomicBool::new(false));
+    let stopped = Arc::clone(&stop);
+    let thread = std::thread::spawn(move || {
         let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
-        odometry_lines(seconds, trouble, |line| {
+        odometry_lines(seconds, trouble, &stopped, |line| {
             let _ = socket.send_to(line.as_bytes(), ("127.0.0.1", port));
         })
-    })
+    });
+    UdpSender { stop, thread }
+}
+
+/// A [`udp_sender`] at work.
+struct UdpSender {
+    stop: Arc<AtomicBool>,
+    thread: std::thread::JoinHandle<Sent>,
+}
+
+impl UdpSender {
+    /// Stops sending (the mapper it fed has ended) and says what was sent.
+    fn finish(self) -> Sent {
+        self.stop.store(true, Ordering::Relaxed);
+        self.thread.join().unwrap()
+    }
 }
 
 /// The statuses and warning distances of a report's one scenario.
@@ -230,7 +254,7 @@ fn odometry_over_udp_with_bad_lines_mixed_in_is_counted_and_mapped() {
     let port = free_udp_port();
     let sender = udp_sender(port, 4.0, true);
     let summary = map_scans(&served, &format!("udp://127.0.0.1:{port}"), 60);
-    let sent = sender.join().unwrap();
+    let sent = sender.finish();
     let session = &summary["session"];
     let odometry = &summary["odometry"];
     assert_eq!(session["scans_read"], 60);
@@ -259,7 +283,7 @@ fn pulled_tcp_feed(seconds: f64) -> (u16, std::thread::JoinHandle<()>) {
     let port = listener.local_addr().unwrap().port();
     let thread = std::thread::spawn(move || {
         let (mut client, _) = listener.accept().unwrap();
-        odometry_lines(seconds, false, |line| {
+        odometry_lines(seconds, false, &AtomicBool::new(false), |line| {
             let _ = client.write_all(format!("{line}\n").as_bytes());
         });
     });
@@ -284,7 +308,7 @@ fn assert_finished_recording(path: &Path, at_least: u64) {
 #[test]
 fn a_pulled_odometry_feed_ends_the_session_with_a_finished_recording() {
     let served = Served::start("map-pulled", &["--baud", "500000"]);
-    let (port, feed) = pulled_tcp_feed(3.0);
+    let (port, feed) = pulled_tcp_feed(2.0);
     let recording = dir("pulled").join("pulled.mcap");
     let out = map(&[
         "--port",
@@ -313,7 +337,7 @@ enum Target {
 }
 
 /// Maps a served room with odometry over UDP, sends `signal` to the device
-/// or the mapper after 3 s, and checks that the mapper ends saying `says`
+/// or the mapper after 2 s, and checks that the mapper ends saying `says`
 /// (successfully when `succeeds`) with a finished recording.
 fn fault_case(case: &str, target: Target, signal: &str, says: &str, succeeds: bool) {
     let served = Served::start(&format!("map-{case}"), &["--baud", "500000"]);
@@ -328,7 +352,7 @@ fn fault_case(case: &str, target: Target, signal: &str, says: &str, succeeds: bo
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(3000));
+    std::thread::sleep(Duration::from_millis(2000));
     match target {
         Target::Device => served.signal(signal),
         Target::Mapper => {
@@ -345,8 +369,8 @@ fn fault_case(case: &str, target: Target, signal: &str, says: &str, succeeds: bo
     assert_eq!(out.status.success(), succeeds, "{case}");
     let text = stderr(&out);
     assert!(text.contains(says), "{case}: {text}");
+    sender.finish();
     assert_finished_recording(&recording, 10);
-    sender.join().unwrap();
 }
 
 #[test]
@@ -388,7 +412,7 @@ fn odometry_on_stdin_until_it_closes() {
         .spawn()
         .unwrap();
     let mut stdin = child.stdin.take().unwrap();
-    let sent = odometry_lines(3.0, false, |line| {
+    let sent = odometry_lines(2.0, false, &AtomicBool::new(false), |line| {
         let _ = writeln!(stdin, "{line}");
     });
     drop(stdin);
