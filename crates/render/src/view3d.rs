@@ -147,8 +147,9 @@ fn resolve_camera(camera: &Camera, origin: (f64, f64), size: (u32, u32), scene: 
     let fov = camera.fov_y_rad as f32;
     let far = far_distance(eye, scene, origin);
     let near = (far * 1e-4).max(0.02);
-    let view_proj =
-        Mat4::perspective_rh(fov, aspect, near, far) * Mat4::look_at_rh(eye, target, world_up);
+    // Right-handed, depth in [0, 1] as wgpu wants it.
+    let view_proj = glam::camera::rh::proj::directx::perspective(fov, aspect, near, far)
+        * glam::camera::rh::view::look_at_mat4(eye, target, world_up);
     View {
         eye,
         forward,
