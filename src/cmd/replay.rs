@@ -41,6 +41,16 @@ pub struct Args {
     /// `DIR/<recording>-top.png`, `-3d.png` and `-scan.png`.
     #[arg(long, value_name = "DIR")]
     pub render: Option<PathBuf>,
+    /// Write the final map's traversability as a ROS map_server map:
+    /// PATH (YAML) and the image beside it, PATH with `.pgm` for `.yaml`.
+    /// Black is a cell the robot must not enter, white one it may, grey
+    /// unknown; cropped to the known cells.
+    #[arg(long, value_name = "PATH")]
+    pub export_grid: Option<PathBuf>,
+    /// The side of the map's scrolling window, metres, for a recording
+    /// mapped without its scenario (default: the recording's, else 16).
+    #[arg(long, value_name = "M")]
+    pub window_m: Option<f64>,
 }
 
 /// Runs `cowcatcher replay`.
@@ -78,6 +88,12 @@ fn judge(
     args: &Args,
     truncation: Option<&Truncation>,
 ) -> anyhow::Result<(Value, bool)> {
+    if args.window_m.is_some() {
+        anyhow::bail!(
+            "{} is judged again with its scenario's map: --window-m is for recordings mapped without one",
+            args.file.display()
+        );
+    }
     let judged = JudgedReplay::run(replay)?;
     say_how_it_compares(&judged);
     let text = Report {
@@ -95,6 +111,9 @@ fn judge(
     if let Some(dir) = &args.render {
         let snapshot = Snapshot::of_run(&judged.scenario, &judged.outcome);
         write_figures(&snapshot, dir, &args.file)?;
+    }
+    if let Some(path) = &args.export_grid {
+        export_grid(judged.outcome.mapper.grid(), path)?;
     }
     let passed = judged.outcome.report.passed;
     Ok((judged_json(&judged, &args.file, truncation), passed))
@@ -115,7 +134,15 @@ fn map_only(
     }
     let info = replay.info().clone();
     let mount = mapping_mount(&info, args)?;
-    let mapped = MappedReplay::run(replay, mount)?;
+    let mut config = info.map.clone().unwrap_or_default();
+    if let Some(window_m) = args.window_m {
+        config.size_m = window_m;
+    }
+    let path = replay.path().to_path_buf();
+    let mapped = MappedReplay::map_source(replay, &path, config, mount)?;
+    if let Some(path) = &args.export_grid {
+        export_grid(mapped.mapper.grid(), path)?;
+    }
     if let (Some(dir), Some(last_scan)) = (&args.render, &mapped.last_scan) {
         let label = recording_stem(&args.file);
         let snapshot = Snapshot::of_mapper(&label, &mapped.mapper, last_scan, None, None);
@@ -130,6 +157,42 @@ fn map_only(
         print!("{text}");
     }
     Ok((mapped_json(&mapped, &args.file, &info, truncation), true))
+}
+
+/// Writes `grid` as a map_server map: the YAML at `path`, the PGM beside
+/// it; says where.
+fn export_grid(grid: &map::Grid, path: &Path) -> anyhow::Result<()> {
+    let Some(image) = map::OccupancyImage::of_grid(grid) else {
+        anyhow::bail!(
+            "the map knows no cell: nothing to write to {}",
+            path.display()
+        );
+    };
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("pgm"))
+    {
+        anyhow::bail!(
+            "--export-grid {} names the image: give the YAML's path, and the image goes beside it",
+            path.display()
+        );
+    }
+    let pgm = path.with_extension("pgm");
+    let image_file = pgm
+        .file_name()
+        .map_or_else(|| "map.pgm".into(), |n| n.to_string_lossy().into_owned());
+    std::fs::write(&pgm, image.pgm()).with_context(|| format!("writing {}", pgm.display()))?;
+    std::fs::write(path, image.yaml(&image_file))
+        .with_context(|| format!("writing {}", path.display()))?;
+    eprintln!(
+        "wrote {} and {} ({} × {} cells of {} m)",
+        path.display(),
+        pgm.display(),
+        image.width,
+        image.height,
+        image.resolution_m
+    );
+    Ok(())
 }
 
 /// True when the JSON report goes to standard output (the text then goes

@@ -437,6 +437,79 @@ fn a_device_recording_keeps_the_scans_it_printed_and_the_raw_telegrams() {
     // Without truth the map still gets its figures.
     let dir = scratch("device-figures");
     replay_renders(&path, &dir, "device");
+
+    exports_a_map_server_map_that_holds_the_census(&path);
+}
+
+/// `replay --export-grid OUT.yaml --window-m 8` of a recording without
+/// truth: map_server's YAML keys, and a PGM whose pixels count the known
+/// and lethal cells the JSON report counts (black lethal, white free, grey
+/// unknown), cropped to the known extent.
+fn exports_a_map_server_map_that_holds_the_census(recording: &Path) {
+    let yaml_path = scratch("device-map.yaml");
+    let out = cowcatcher()
+        .args(["replay", "--json", "-", "--window-m", "8", "--export-grid"])
+        .arg(&yaml_path)
+        .arg(recording)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = json_of(&out);
+    let map = &summary["map"];
+    let yaml = std::fs::read_to_string(&yaml_path).unwrap();
+    let value = |key: &str| -> String {
+        let line = yaml.lines().find(|l| l.starts_with(&format!("{key}: ")));
+        line.unwrap_or_else(|| panic!("no {key} in\n{yaml}"))[key.len() + 2..].to_string()
+    };
+    assert_eq!(value("image"), "device-map.pgm");
+    assert_eq!(value("negate"), "0");
+    assert_eq!(value("occupied_thresh"), "0.65");
+    assert_eq!(value("free_thresh"), "0.196");
+    let resolution: f64 = value("resolution").parse().unwrap();
+    assert_eq!(resolution, map["resolution_m"].as_f64().unwrap());
+    let extent = &map["extent"];
+    let origin = format!(
+        "[{:?}, {:?}, 0.0]",
+        extent["min_x_m"].as_f64().unwrap(),
+        extent["min_y_m"].as_f64().unwrap()
+    );
+    assert_eq!(value("origin"), origin);
+
+    let pgm = std::fs::read(yaml_path.with_extension("pgm")).unwrap();
+    let header: Vec<&[u8]> = pgm.splitn(5, |&b| b == b'\n').collect();
+    assert_eq!(header[0], b"P5");
+    assert!(header[1].starts_with(b"#"));
+    let size = String::from_utf8_lossy(header[2]);
+    let (width, height) = size.split_once(' ').unwrap();
+    let (width, height): (f64, f64) = (width.parse().unwrap(), height.parse().unwrap());
+    assert_eq!(header[3], b"255");
+    let pixels = header[4];
+    assert_eq!(pixels.len() as f64, width * height);
+    // The extent's sides are whole cells.
+    let cells = |lo: &str, hi: &str| {
+        ((extent[hi].as_f64().unwrap() - extent[lo].as_f64().unwrap()) / resolution).round()
+    };
+    assert_eq!(
+        (width, height),
+        (cells("min_x_m", "max_x_m"), cells("min_y_m", "max_y_m"))
+    );
+    let count = |p: u8| pixels.iter().filter(|&&q| q == p).count() as u64;
+    assert_eq!(count(0), map["lethal_cells"].as_u64().unwrap());
+    assert_eq!(count(0) + count(254), map["known_cells"].as_u64().unwrap());
+    assert_eq!(count(0) + count(254) + count(205), pixels.len() as u64);
+
+    // The image's own path is refused: the YAML would overwrite it.
+    let out = cowcatcher()
+        .args(["replay", "--export-grid", "map.pgm"])
+        .arg(recording)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("give the YAML's path"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 /// `replay --render DIR` of a recording writes its three figures as

@@ -180,6 +180,7 @@
 mod cell;
 mod config;
 mod grid;
+mod map_server;
 mod mapper;
 pub mod synth;
 mod transform;
@@ -192,6 +193,7 @@ pub use config::{
     MAX_CELLS_PER_SIDE, MIN_CELLS_PER_SIDE, MapConfig, MapConfigError, Robot, SensorModel,
 };
 pub use grid::{CellIndex, CellRect, Census, Extent, Grid};
+pub use map_server::{FREE, OCCUPIED, OccupancyImage, UNKNOWN};
 pub use mapper::{GRAZE_DISTANCE_M, IntegrateStats, MAX_POSITION_M, Mapper};
 pub use transform::{SensorRig, beam_endpoint_world, sensor_pose_in_world};
 pub use traverse::{MAX_SEGMENT_CELLS, for_each_cell_on_segment};

@@ -1,12 +1,12 @@
 //! A recording without truth (a device's, or a foreign file) mapped again:
 //! its scans through a fresh mapper, and what the final map holds.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use map::{Census, MapConfigError, Mapper};
+use map::{Census, MapConfig, MapConfigError, Mapper};
 use scan::{Mount, Scan, ScanSource};
 
-use crate::replay::{Replay, ReplayError};
+use crate::replay::Replay;
 
 /// Why a recording could not be mapped.
 #[derive(Debug, thiserror::Error)]
@@ -21,9 +21,9 @@ pub enum MapReplayError {
         scan: u64,
         /// The recording.
         path: PathBuf,
-        /// Why (boxed: a replay error is large, and rare).
+        /// Why (boxed: the sources' errors are large, and rare).
         #[source]
-        source: Box<ReplayError>,
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 
@@ -44,21 +44,34 @@ pub struct MappedReplay {
 impl MappedReplay {
     /// Maps every scan of `replay` for a scanner on `mount`, with the map
     /// configuration the recording names (or the default).
-    pub fn run(mut replay: Replay, mount: Mount) -> Result<MappedReplay, MapReplayError> {
+    pub fn run(replay: Replay, mount: Mount) -> Result<MappedReplay, MapReplayError> {
         let config = replay.info().map.clone().unwrap_or_default();
+        let path = replay.path().to_path_buf();
+        MappedReplay::map_source(replay, &path, config, mount)
+    }
+
+    /// Maps every scan of `source` (read from `path`, which errors name)
+    /// with `config`, for a scanner on `mount`. The scans' own motion
+    /// poses them.
+    pub fn map_source<S: ScanSource>(
+        mut source: S,
+        path: &Path,
+        config: MapConfig,
+        mount: Mount,
+    ) -> Result<MappedReplay, MapReplayError> {
         let mut mapper = Mapper::new(config, mount).map_err(MapReplayError::Map)?;
-        let (variant, units) = replay.format();
+        let (variant, units) = source.format();
         // Read into one buffer and keep the last scan mapped in the other: a
         // read that finds no more scans leaves its buffer undefined.
         let mut scan = Scan::with_variant(variant, units);
         let mut last = Scan::with_variant(variant, units);
         let (mut scans, mut first_s, mut last_s) = (0u64, f64::NAN, f64::NAN);
         loop {
-            let more = replay
+            let more = source
                 .next_scan(&mut scan)
                 .map_err(|source| MapReplayError::Read {
                     scan: scans + 1,
-                    path: replay.path().to_path_buf(),
+                    path: path.to_path_buf(),
                     source: Box::new(source),
                 })?;
             if !more {
