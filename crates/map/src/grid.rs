@@ -1,6 +1,7 @@
 //! The scrolling, vehicle-centred grid: a ring buffer of cells indexed by
 //! world cell modulo the window size.
 
+use crate::archive::{Archive, holds_anything};
 use crate::cell::{Cell, Class};
 use crate::traverse::{Cursor, traverse_with};
 
@@ -193,6 +194,8 @@ pub struct Grid {
     /// Slot of `window_min` along x and y.
     base: (usize, usize),
     placed: bool,
+    /// The known cells that left the window, when the whole map is kept.
+    archive: Option<Archive>,
 }
 
 impl Grid {
@@ -209,6 +212,7 @@ impl Grid {
             window_min: CellIndex::default(),
             base: (0, 0),
             placed: false,
+            archive: None,
         };
         grid.place(CellIndex::default());
         grid
@@ -279,7 +283,7 @@ impl Grid {
     pub fn census(&self) -> Census {
         let half = self.resolution_m / 2.0;
         let mut census = Census::default();
-        for (index, cell) in self.cells().filter(|(_, c)| c.is_known()) {
+        for (index, cell) in self.known_cells() {
             census.known += 1;
             census.obstacle += u64::from(cell.class == Class::Obstacle);
             census.lethal += u64::from(cell.is_lethal());
@@ -290,6 +294,38 @@ impl Grid {
             });
         }
         census
+    }
+
+    /// From now on, keeps every cell that leaves the window holding
+    /// anything (evidence, or a beam's visit), and puts it back when the
+    /// window returns to it: the grid then holds a map of the whole drive,
+    /// in memory that grows with the area seen (tiles of 64 × 64 cells,
+    /// allocated when a cell of theirs first leaves).
+    /// Beams still reach only the window, so a cell is what the scans made
+    /// of it while it lay within half a window of the vehicle.
+    /// [`Grid::known_cells`] and [`Grid::census`] then cover the whole map;
+    /// the other views, the window alone.
+    pub fn keep_whole_map(&mut self) {
+        self.archive.get_or_insert_with(Archive::default);
+    }
+
+    /// True when the grid keeps the cells that leave its window.
+    pub fn keeps_whole_map(&self) -> bool {
+        self.archive.is_some()
+    }
+
+    /// Every known cell with its index: the window's, row by row, then,
+    /// when the whole map is kept, those outside it (in no set order).
+    pub fn known_cells(&self) -> impl Iterator<Item = (CellIndex, &Cell)> {
+        let window = self.cells().filter(|(_, c)| c.is_known());
+        let kept = self.archive.iter().flat_map(Archive::cells);
+        window.chain(kept.filter(|(_, c)| c.is_known()))
+    }
+
+    /// How many cells the kept map outside the window has room for (0
+    /// unless [`Grid::keep_whole_map`]).
+    pub fn archived_capacity(&self) -> usize {
+        self.archive.as_ref().map_or(0, Archive::capacity)
     }
 
     /// The window's centre cell: the vehicle's cell at the last scroll.
@@ -303,7 +339,15 @@ impl Grid {
         self.cells.capacity()
     }
 
-    /// Every cell unknown again, in place.
+    /// Every cell unknown again, the kept map outside the window too.
+    pub(crate) fn forget_all(&mut self) {
+        self.reset_all();
+        if let Some(archive) = &mut self.archive {
+            *archive = Archive::default();
+        }
+    }
+
+    /// Every cell of the window unknown again, in place.
     pub(crate) fn reset_all(&mut self) -> usize {
         self.cells.fill(Cell::default());
         self.marks.fill(0);
@@ -335,10 +379,51 @@ impl Grid {
         Some(wrap(self.base.1, dy) * n + wrap(self.base.0, dx))
     }
 
-    fn place(&mut self, centre: CellIndex) {
+    /// The window whose centre cell is `centre`.
+    fn window_around(&self, centre: CellIndex) -> CellRect {
         let half = (self.n / 2) as i64;
-        self.window_min =
-            CellIndex::new(centre.x.saturating_sub(half), centre.y.saturating_sub(half));
+        CellRect {
+            min: CellIndex::new(centre.x.saturating_sub(half), centre.y.saturating_sub(half)),
+            width: self.n,
+            height: self.n,
+        }
+    }
+
+    /// Puts the cells of the window that are not in `next` and hold
+    /// anything into the archive, if there is one.
+    fn archive_leaving(&mut self, next: CellRect) {
+        let (ring, window) = (Ring::of(self), self.window());
+        let Some(archive) = &mut self.archive else {
+            return;
+        };
+        let cells = &self.cells;
+        for_each_outside(window, next, |c| {
+            let cell = &cells[ring.cursor(c).slot()];
+            if holds_anything(cell) {
+                archive.keep(c, cell);
+            }
+        });
+    }
+
+    /// Puts back the archived cells of the window that were not in
+    /// `previous`, with their marks and their rows' times.
+    fn restore_entering(&mut self, previous: CellRect) {
+        let Some(mut archive) = self.archive.take() else {
+            return;
+        };
+        for_each_outside(self.window(), previous, |c| {
+            if let (Some(cell), Some(slot)) = (archive.take(c), self.slot(c)) {
+                self.marks[slot] = spans_bit(&cell);
+                let row = &mut self.row_seen_s[slot / self.n];
+                *row = row.max(cell.last_seen_s);
+                self.cells[slot] = cell;
+            }
+        });
+        self.archive = Some(archive);
+    }
+
+    fn place(&mut self, centre: CellIndex) {
+        self.window_min = self.window_around(centre).min;
         let n = self.n as i64;
         self.base = (
             self.window_min.x.rem_euclid(n) as usize,
@@ -455,6 +540,20 @@ impl Cursor for SlotCursor {
     }
 }
 
+/// Calls `f` on every cell of `a` that is not in `b`.
+fn for_each_outside(a: CellRect, b: CellRect, mut f: impl FnMut(CellIndex)) {
+    let (a_end, b_end) = (a.max_exclusive(), b.max_exclusive());
+    let inside = |v: i64, lo: i64, hi: i64| lo <= v && v < hi;
+    for x in a.min.x..a_end.x {
+        let column_inside = inside(x, b.min.x, b_end.x);
+        for y in a.min.y..a_end.y {
+            if !column_inside || !inside(y, b.min.y, b_end.y) {
+                f(CellIndex::new(x, y));
+            }
+        }
+    }
+}
+
 /// The world cells `[from, to)` of one axis that enter when the window's
 /// start moves from `old` to `new` (window `n` wide).
 fn entering(old: i64, new: i64, n: i64) -> std::ops::Range<i64> {
@@ -539,14 +638,26 @@ impl CellStore for Grid {
             self.place(centre);
             return 0;
         }
+        let (previous, next) = (self.window(), self.window_around(centre));
+        if previous.min == next.min {
+            return 0;
+        }
+        self.archive_leaving(next);
+        let reset = self.move_window(centre);
+        self.restore_entering(previous);
+        reset
+    }
+}
+
+impl Grid {
+    /// Moves the window to `centre`, resetting the slots of the cells that
+    /// enter; returns how many were reset.
+    fn move_window(&mut self, centre: CellIndex) -> usize {
         let old = self.window_min;
         self.place(centre);
         let new = self.window_min;
         let n = self.n as i64;
         let (dx, dy) = (new.x.saturating_sub(old.x), new.y.saturating_sub(old.y));
-        if dx == 0 && dy == 0 {
-            return 0;
-        }
         if dx.unsigned_abs() >= n as u64 || dy.unsigned_abs() >= n as u64 {
             return self.reset_all();
         }

@@ -177,6 +177,7 @@
 //!   once per scan, to the vehicle's cell at the scan's end.
 //! - Poses further than [`MAX_POSITION_M`] from the origin are refused.
 
+mod archive;
 mod cell;
 mod config;
 mod grid;

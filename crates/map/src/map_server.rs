@@ -58,21 +58,24 @@ fn pixel(cell: &Cell) -> u8 {
 }
 
 impl OccupancyImage {
-    /// The window's known cells as an image cropped to them; `None` when
+    /// The grid's known cells (the whole map, when the grid keeps it:
+    /// [`Grid::keep_whole_map`]) as an image cropped to them; `None` when
     /// the grid knows no cell.
     pub fn of_grid(grid: &Grid) -> Option<OccupancyImage> {
-        let known = || grid.cells().filter(|(_, cell)| cell.is_known());
-        let min_x = known().map(|(c, _)| c.x).min()?;
-        let max_x = known().map(|(c, _)| c.x).max()?;
-        let min_y = known().map(|(c, _)| c.y).min()?;
-        let max_y = known().map(|(c, _)| c.y).max()?;
+        let (mut min_x, mut max_x) = (i64::MAX, i64::MIN);
+        let (mut min_y, mut max_y) = (i64::MAX, i64::MIN);
+        for (c, _) in grid.known_cells() {
+            (min_x, max_x) = (min_x.min(c.x), max_x.max(c.x));
+            (min_y, max_y) = (min_y.min(c.y), max_y.max(c.y));
+        }
+        if min_x > max_x {
+            return None;
+        }
         let (width, height) = ((max_x - min_x + 1) as usize, (max_y - min_y + 1) as usize);
         let mut pixels = vec![UNKNOWN; width * height];
-        for (c, cell) in grid.cells() {
-            if (min_x..=max_x).contains(&c.x) && (min_y..=max_y).contains(&c.y) {
-                let row = (max_y - c.y) as usize;
-                pixels[row * width + (c.x - min_x) as usize] = pixel(cell);
-            }
+        for (c, cell) in grid.known_cells() {
+            let row = (max_y - c.y) as usize;
+            pixels[row * width + (c.x - min_x) as usize] = pixel(cell);
         }
         let res = grid.resolution_m();
         Some(OccupancyImage {

@@ -92,9 +92,15 @@ impl Mapper {
         &self.mount
     }
 
+    /// Keeps the cells that leave the window from now on, so that the grid
+    /// holds a map of the whole drive ([`Grid::keep_whole_map`]).
+    pub fn keep_whole_map(&mut self) {
+        self.grid.keep_whole_map();
+    }
+
     /// Forgets everything: every cell unknown again (the window stays where it is).
     pub fn clear(&mut self) {
-        self.grid.reset_all();
+        self.grid.forget_all();
     }
 }
 

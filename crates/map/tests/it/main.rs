@@ -5,3 +5,4 @@ mod behaviour;
 mod common;
 mod identity;
 mod robustness;
+mod whole_map;
