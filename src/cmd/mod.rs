@@ -7,6 +7,7 @@ pub mod map;
 pub mod recording;
 pub mod render;
 pub mod replay;
+pub mod replay_log;
 pub mod run;
 pub mod scan;
 pub mod sweep;

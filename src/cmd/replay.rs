@@ -5,7 +5,9 @@
 //! the recording, with the vehicle's true motion rebuilt from the
 //! scenario's path, and prints the table and verdict of `cowcatcher run`.
 //! A device recording (no truth) is mapped and summed up: scans, duration,
-//! the map's extent and its obstacle cells.
+//! the map's extent and its obstacle cells. So is a CARMEN log (the Radish
+//! corpus's text format, plain or gzipped), told from MCAP by its first
+//! bytes, whatever its name.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -22,7 +24,8 @@ use serde_json::{Value, json};
 #[derive(clap::Args)]
 pub struct Args {
     /// The recording: an MCAP file from `cowcatcher run --record` or
-    /// `cowcatcher lms200 dump|record --record`.
+    /// `cowcatcher lms200 dump|record --record`, or a CARMEN log (`.log`
+    /// or gzipped), told apart by content.
     pub file: PathBuf,
     /// Write the report as JSON to PATH (`-` for standard output).
     #[arg(long, value_name = "PATH")]
@@ -51,10 +54,32 @@ pub struct Args {
     /// mapped without its scenario (default: the recording's, else 16).
     #[arg(long, value_name = "M")]
     pub window_m: Option<f64>,
+    /// How much of the map to keep, for a recording mapped without its
+    /// scenario: `window` (the scrolling window around the vehicle, as a
+    /// robot keeps it) or `whole` (every cell the drive visits, in tiles
+    /// allocated as it reaches them; beams still reach only the window).
+    #[arg(long, value_enum, default_value_t = MapExtent::Window)]
+    pub extent: MapExtent,
+}
+
+/// How much of a replayed map is kept (`--extent`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MapExtent {
+    /// The scrolling window.
+    Window,
+    /// Every cell the drive visits.
+    Whole,
 }
 
 /// Runs `cowcatcher replay`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if is_carmen_log(&args.file)? {
+        let report = super::replay_log::map_carmen(&args)?;
+        if let Some(path) = &args.json {
+            super::run::write_json(&report, path)?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let replay = Replay::open(&args.file)?;
     let truncation = replay.truncation().cloned();
     if let Some(t) = &truncation {
@@ -88,9 +113,9 @@ fn judge(
     args: &Args,
     truncation: Option<&Truncation>,
 ) -> anyhow::Result<(Value, bool)> {
-    if args.window_m.is_some() {
+    if args.window_m.is_some() || args.extent != MapExtent::Window {
         anyhow::bail!(
-            "{} is judged again with its scenario's map: --window-m is for recordings mapped without one",
+            "{} is judged again with its scenario's map: --window-m and --extent are for recordings mapped without one",
             args.file.display()
         );
     }
@@ -134,12 +159,9 @@ fn map_only(
     }
     let info = replay.info().clone();
     let mount = mapping_mount(&info, args)?;
-    let mut config = info.map.clone().unwrap_or_default();
-    if let Some(window_m) = args.window_m {
-        config.size_m = window_m;
-    }
     let path = replay.path().to_path_buf();
-    let mapped = MappedReplay::map_source(replay, &path, config, mount)?;
+    let mapper = replay_mapper(info.map.clone().unwrap_or_default(), mount, args)?;
+    let mapped = MappedReplay::map_source(replay, &path, mapper)?;
     if let Some(path) = &args.export_grid {
         export_grid(mapped.mapper.grid(), path)?;
     }
@@ -159,9 +181,36 @@ fn map_only(
     Ok((mapped_json(&mapped, &args.file, &info, truncation), true))
 }
 
+/// True when `file` starts as a CARMEN log does rather than as MCAP.
+fn is_carmen_log(file: &Path) -> anyhow::Result<bool> {
+    use std::io::Read as _;
+    let mut head = Vec::with_capacity(64);
+    std::fs::File::open(file)
+        .and_then(|f| f.take(64).read_to_end(&mut head))
+        .with_context(|| format!("reading {}", file.display()))?;
+    Ok(carmen::looks_like_carmen(&head))
+}
+
+/// A mapper for a recording mapped without its scenario: `config` with
+/// the window and extent the arguments ask for.
+pub fn replay_mapper(
+    mut config: map::MapConfig,
+    mount: Mount,
+    args: &Args,
+) -> anyhow::Result<map::Mapper> {
+    if let Some(window_m) = args.window_m {
+        config.size_m = window_m;
+    }
+    let mut mapper = map::Mapper::new(config, mount).context("the map's configuration")?;
+    if args.extent == MapExtent::Whole {
+        mapper.keep_whole_map();
+    }
+    Ok(mapper)
+}
+
 /// Writes `grid` as a map_server map: the YAML at `path`, the PGM beside
 /// it; says where.
-fn export_grid(grid: &map::Grid, path: &Path) -> anyhow::Result<()> {
+pub fn export_grid(grid: &map::Grid, path: &Path) -> anyhow::Result<()> {
     let Some(image) = map::OccupancyImage::of_grid(grid) else {
         anyhow::bail!(
             "the map knows no cell: nothing to write to {}",
@@ -197,12 +246,12 @@ fn export_grid(grid: &map::Grid, path: &Path) -> anyhow::Result<()> {
 
 /// True when the JSON report goes to standard output (the text then goes
 /// to standard error).
-fn json_to_stdout(args: &Args) -> bool {
+pub fn json_to_stdout(args: &Args) -> bool {
     args.json.as_deref() == Some(Path::new("-"))
 }
 
 /// The recording's file name without its extension: the figures' stem.
-fn recording_stem(file: &Path) -> String {
+pub fn recording_stem(file: &Path) -> String {
     file.file_stem().map_or_else(
         || "replay".to_string(),
         |s| s.to_string_lossy().into_owned(),
@@ -292,7 +341,7 @@ fn truncation_json(truncation: Option<&Truncation>) -> Value {
 }
 
 /// What `replay` prints of a mapped recording.
-fn mapped_summary(
+pub fn mapped_summary(
     mapped: &MappedReplay,
     file: &Path,
     info: &RecordingInfo,
@@ -329,7 +378,7 @@ fn mapped_summary(
 }
 
 /// The JSON of `replay --json` for a mapped recording.
-fn mapped_json(
+pub fn mapped_json(
     mapped: &MappedReplay,
     file: &Path,
     info: &RecordingInfo,

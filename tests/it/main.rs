@@ -5,6 +5,7 @@ mod lms200_sim;
 mod map_cli;
 mod record_cli;
 mod render_cli;
+mod replay_log_cli;
 mod run_cli;
 mod scan_cli;
 mod scenarios;

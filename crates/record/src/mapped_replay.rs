@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use map::{Census, MapConfig, MapConfigError, Mapper};
+use map::{Census, MapConfigError, Mapper};
 use scan::{Mount, Scan, ScanSource};
 
 use crate::replay::Replay;
@@ -46,20 +46,18 @@ impl MappedReplay {
     /// configuration the recording names (or the default).
     pub fn run(replay: Replay, mount: Mount) -> Result<MappedReplay, MapReplayError> {
         let config = replay.info().map.clone().unwrap_or_default();
+        let mapper = Mapper::new(config, mount).map_err(MapReplayError::Map)?;
         let path = replay.path().to_path_buf();
-        MappedReplay::map_source(replay, &path, config, mount)
+        MappedReplay::map_source(replay, &path, mapper)
     }
 
     /// Maps every scan of `source` (read from `path`, which errors name)
-    /// with `config`, for a scanner on `mount`. The scans' own motion
-    /// poses them.
+    /// into `mapper`. The scans' own motion poses them.
     pub fn map_source<S: ScanSource>(
         mut source: S,
         path: &Path,
-        config: MapConfig,
-        mount: Mount,
+        mut mapper: Mapper,
     ) -> Result<MappedReplay, MapReplayError> {
-        let mut mapper = Mapper::new(config, mount).map_err(MapReplayError::Map)?;
         let (variant, units) = source.format();
         // Read into one buffer and keep the last scan mapped in the other: a
         // read that finds no more scans leaves its buffer undefined.

@@ -38,7 +38,7 @@ pub use mount::{Mount, MountError, beam_direction_sensor};
 pub use pose::{Motion, Pose2, StampedPose, wrap_angle};
 pub use ray::BeamRay;
 pub use scan::{Beam, BeamTruth, HitTruth, Reading, Scan};
-pub use source::{ConfigurableSource, FixedFormat, ScanSource};
+pub use source::{ConfigurableSource, FixedFormat, ScanSource, UntilError};
 pub use variant::{
     Fov, MIRROR_TURN_S, NO_ECHO_CODE, Resolution, Units, UnknownUnits, UnknownVariant, Variant,
 };

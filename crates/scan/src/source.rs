@@ -90,3 +90,85 @@ impl<S: ScanSource> ScanSource for FixedFormat<S> {
 }
 
 impl<S: ScanSource> ConfigurableSource for FixedFormat<S> {}
+
+/// Wraps a scan source so that its first error ends the stream instead of
+/// failing it: what came before is kept, and the error is there to report
+/// ([`UntilError::error`]). For logs cut short, where the scans read so far
+/// are worth mapping.
+///
+/// ```
+/// use scan::{Scan, ScanSource, Units, UntilError, Variant};
+///
+/// /// Two scans, then an error.
+/// struct Cut(u32);
+/// impl ScanSource for Cut {
+///     type Error = std::io::Error;
+///     fn next_scan(&mut self, _: &mut Scan) -> Result<bool, Self::Error> {
+///         self.0 += 1;
+///         if self.0 > 2 { Err(std::io::Error::other("cut")) } else { Ok(true) }
+///     }
+///     fn format(&self) -> (Variant, Units) { (Variant::FOV180_RES1, Units::Mm) }
+/// }
+/// let mut source = UntilError::new(Cut(0));
+/// let mut scan = Scan::with_variant(Variant::FOV180_RES1, Units::Mm);
+/// assert!(source.next_scan(&mut scan).unwrap());
+/// assert!(source.next_scan(&mut scan).unwrap());
+/// assert!(!source.next_scan(&mut scan).unwrap());
+/// assert!(!source.next_scan(&mut scan).unwrap());
+/// assert_eq!(source.error().unwrap().to_string(), "cut");
+/// assert_eq!(source.delivered(), 2);
+/// ```
+#[derive(Debug)]
+pub struct UntilError<S: ScanSource> {
+    source: S,
+    error: Option<S::Error>,
+    delivered: u64,
+}
+
+impl<S: ScanSource> UntilError<S> {
+    /// Wraps `source`.
+    pub fn new(source: S) -> UntilError<S> {
+        UntilError {
+            source,
+            error: None,
+            delivered: 0,
+        }
+    }
+
+    /// The error that ended the stream, if one did.
+    pub fn error(&self) -> Option<&S::Error> {
+        self.error.as_ref()
+    }
+
+    /// How many scans were delivered.
+    pub fn delivered(&self) -> u64 {
+        self.delivered
+    }
+
+    /// The source itself.
+    pub fn inner(&self) -> &S {
+        &self.source
+    }
+}
+
+impl<S: ScanSource> ScanSource for UntilError<S> {
+    type Error = std::convert::Infallible;
+    fn next_scan(&mut self, scan: &mut Scan) -> Result<bool, Self::Error> {
+        if self.error.is_some() {
+            return Ok(false);
+        }
+        match self.source.next_scan(scan) {
+            Ok(more) => {
+                self.delivered += u64::from(more);
+                Ok(more)
+            }
+            Err(e) => {
+                self.error = Some(e);
+                Ok(false)
+            }
+        }
+    }
+    fn format(&self) -> (Variant, Units) {
+        self.source.format()
+    }
+}
