@@ -129,7 +129,10 @@ mod tests {
         expected.sort_by_key(|(c, _)| (c.x, c.y));
         assert_eq!(listed, expected);
         for (i, &c) in cells.iter().enumerate() {
-            assert_eq!(archive.take(c).map(|cell| cell.elevation_mean_m), Some(i as f32));
+            assert_eq!(
+                archive.take(c).map(|cell| cell.elevation_mean_m),
+                Some(i as f32)
+            );
             assert_eq!(archive.take(c), None);
         }
         // Every tile emptied is freed.

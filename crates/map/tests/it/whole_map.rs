@@ -55,7 +55,10 @@ fn a_small_window_keeping_what_leaves_it_holds_the_large_windows_map() {
     assert_eq!(small.grid().census(), large.grid().census());
     // The window itself holds only part of it, and the rest is kept in tiles.
     let in_window = small.grid().cells().filter(|(_, c)| c.is_known()).count();
-    assert!(in_window + 2000 < large_map.len(), "{in_window} in the window");
+    assert!(
+        in_window + 2000 < large_map.len(),
+        "{in_window} in the window"
+    );
     assert!(small.grid().archived_capacity() > 0);
 }
 
@@ -74,4 +77,3 @@ fn clearing_forgets_the_kept_map_too() {
     assert_eq!(drive.grid().known_cells().count(), 0);
     assert!(drive.grid().keeps_whole_map());
 }
-
