@@ -50,6 +50,12 @@ pub struct Args {
     /// unknown; cropped to the known cells.
     #[arg(long, value_name = "PATH")]
     pub export_grid: Option<PathBuf>,
+    /// Write the final map's elevation layer (each known cell's mean
+    /// height) as PATH (YAML) and a 16-bit PGM beside it: sample 0 unknown,
+    /// 1..65535 linear between the YAML's `min_m` and `max_m`, as grid_map
+    /// loads a layer from an image.
+    #[arg(long, value_name = "PATH")]
+    pub export_elevation: Option<PathBuf>,
     /// The side of the map's scrolling window, metres, for a recording
     /// mapped without its scenario (default: the recording's, else 16).
     #[arg(long, value_name = "M")]
@@ -137,9 +143,7 @@ fn judge(
         let snapshot = Snapshot::of_run(&judged.scenario, &judged.outcome);
         write_figures(&snapshot, dir, &args.file)?;
     }
-    if let Some(path) = &args.export_grid {
-        export_grid(judged.outcome.mapper.grid(), path)?;
-    }
+    export_maps(judged.outcome.mapper.grid(), args)?;
     let passed = judged.outcome.report.passed;
     Ok((judged_json(&judged, &args.file, truncation), passed))
 }
@@ -162,9 +166,7 @@ fn map_only(
     let path = replay.path().to_path_buf();
     let mapper = replay_mapper(info.map.clone().unwrap_or_default(), mount, args)?;
     let mapped = MappedReplay::map_source(replay, &path, mapper)?;
-    if let Some(path) = &args.export_grid {
-        export_grid(mapped.mapper.grid(), path)?;
-    }
+    export_maps(mapped.mapper.grid(), args)?;
     if let (Some(dir), Some(last_scan)) = (&args.render, &mapped.last_scan) {
         let label = recording_stem(&args.file);
         let snapshot = Snapshot::of_mapper(&label, &mapped.mapper, last_scan, None, None);
@@ -208,40 +210,67 @@ pub fn replay_mapper(
     Ok(mapper)
 }
 
-/// Writes `grid` as a map_server map: the YAML at `path`, the PGM beside
-/// it; says where.
-pub fn export_grid(grid: &map::Grid, path: &Path) -> anyhow::Result<()> {
-    let Some(image) = map::OccupancyImage::of_grid(grid) else {
-        anyhow::bail!(
-            "the map knows no cell: nothing to write to {}",
-            path.display()
+/// Writes what `--export-grid` and `--export-elevation` ask for.
+pub fn export_maps(grid: &map::Grid, args: &Args) -> anyhow::Result<()> {
+    if let Some(path) = &args.export_grid {
+        let image = map::OccupancyImage::of_grid(grid);
+        let image = image.with_context(|| {
+            format!(
+                "the map knows no cell: nothing to write to {}",
+                path.display()
+            )
+        })?;
+        write_image_and_yaml(path, &image.pgm(), |file| image.yaml(file))?;
+        eprintln!(
+            "wrote {} ({} × {} cells of {} m, map_server's traversability)",
+            path.display(),
+            image.width,
+            image.height,
+            image.resolution_m
         );
-    };
+    }
+    if let Some(path) = &args.export_elevation {
+        let elevation = map::ElevationImage::of_grid(grid);
+        let elevation = elevation.with_context(|| {
+            format!(
+                "the map knows no cell's height: nothing to write to {}",
+                path.display()
+            )
+        })?;
+        write_image_and_yaml(path, &elevation.pgm(), |file| elevation.yaml(file))?;
+        eprintln!(
+            "wrote {} (elevation from {:.3} m to {:.3} m)",
+            path.display(),
+            elevation.min_m,
+            elevation.max_m
+        );
+    }
+    Ok(())
+}
+
+/// Writes the YAML `yaml(image file name)` at `path` and the image `pgm`
+/// beside it (`path` with `.pgm`).
+fn write_image_and_yaml(
+    path: &Path,
+    pgm: &[u8],
+    yaml: impl FnOnce(&str) -> String,
+) -> anyhow::Result<()> {
     if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("pgm"))
     {
         anyhow::bail!(
-            "--export-grid {} names the image: give the YAML's path, and the image goes beside it",
+            "{} names the image: give the YAML's path, and the image goes beside it",
             path.display()
         );
     }
-    let pgm = path.with_extension("pgm");
-    let image_file = pgm
+    let image_path = path.with_extension("pgm");
+    let image_file = image_path
         .file_name()
         .map_or_else(|| "map.pgm".into(), |n| n.to_string_lossy().into_owned());
-    std::fs::write(&pgm, image.pgm()).with_context(|| format!("writing {}", pgm.display()))?;
-    std::fs::write(path, image.yaml(&image_file))
-        .with_context(|| format!("writing {}", path.display()))?;
-    eprintln!(
-        "wrote {} and {} ({} × {} cells of {} m)",
-        path.display(),
-        pgm.display(),
-        image.width,
-        image.height,
-        image.resolution_m
-    );
-    Ok(())
+    std::fs::write(&image_path, pgm)
+        .with_context(|| format!("writing {}", image_path.display()))?;
+    std::fs::write(path, yaml(&image_file)).with_context(|| format!("writing {}", path.display()))
 }
 
 /// True when the JSON report goes to standard output (the text then goes

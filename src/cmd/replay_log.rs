@@ -10,7 +10,7 @@ use scan::{Mount, ScanSource, UntilError};
 use serde_json::{Value, json};
 
 use super::replay::{
-    Args, export_grid, json_to_stdout, mapped_json, mapped_summary, recording_stem, replay_mapper,
+    Args, export_maps, json_to_stdout, mapped_json, mapped_summary, recording_stem, replay_mapper,
     write_figures,
 };
 
@@ -47,9 +47,7 @@ pub fn map_carmen(args: &Args) -> anyhow::Result<Value> {
             mapped.scans
         );
     }
-    if let Some(path) = &args.export_grid {
-        export_grid(mapped.mapper.grid(), path)?;
-    }
+    export_maps(mapped.mapper.grid(), args)?;
     if let (Some(dir), Some(last_scan)) = (&args.render, &mapped.last_scan) {
         let label = recording_stem(&args.file);
         let snapshot = Snapshot::of_mapper(&label, &mapped.mapper, last_scan, None, None);

@@ -127,6 +127,8 @@ fn a_real_carmen_log_maps_whole_to_its_own_walls() {
             "--export-grid",
         ])
         .arg(&yaml)
+        .arg("--export-elevation")
+        .arg(dir.join("aces-elevation.yaml"))
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
@@ -154,6 +156,17 @@ fn a_real_carmen_log_maps_whole_to_its_own_walls() {
     let (close, within_window) = (recall(2.0), recall(7.7));
     assert!(close > 0.95, "recall within 2 m {close}");
     assert!(within_window > 0.85, "recall within 7.7 m {within_window}");
+
+    // A level laser at 0.30 m sees every wall at 0.30 m: the elevation
+    // layer's range is that height.
+    let elevation = std::fs::read_to_string(dir.join("aces-elevation.yaml")).unwrap();
+    for key in ["min_m", "max_m"] {
+        let line = elevation.lines().find(|l| l.starts_with(key)).unwrap();
+        let z: f64 = line[key.len() + 2..].parse().unwrap();
+        assert!((z - 0.30).abs() < 1e-6, "{line}");
+    }
+    let pgm = std::fs::read(dir.join("aces-elevation.pgm")).unwrap();
+    assert!(pgm.starts_with(b"P5\n#"));
 
     // The scrolling window alone keeps only the end of the drive.
     let window = cowcatcher()

@@ -194,7 +194,9 @@ pub use config::{
     MAX_CELLS_PER_SIDE, MIN_CELLS_PER_SIDE, MapConfig, MapConfigError, Robot, SensorModel,
 };
 pub use grid::{CellIndex, CellRect, Census, Extent, Grid};
-pub use map_server::{FREE, OCCUPIED, OccupancyImage, UNKNOWN};
+pub use map_server::{
+    ElevationImage, FREE, GridImage, NO_ELEVATION, OCCUPIED, OccupancyImage, UNKNOWN,
+};
 pub use mapper::{GRAZE_DISTANCE_M, IntegrateStats, MAX_POSITION_M, Mapper};
 pub use transform::{SensorRig, beam_endpoint_world, sensor_pose_in_world};
 pub use traverse::{MAX_SEGMENT_CELLS, for_each_cell_on_segment};

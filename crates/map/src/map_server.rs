@@ -11,8 +11,11 @@
 //! cells; its first row is the map's highest y (an image's top), and
 //! `origin` is the world position of its lower-left corner, with yaw 0.
 //!
-//! Nothing here writes files: [`OccupancyImage::pgm`] and
-//! [`OccupancyImage::yaml`] give the bytes, the caller puts them where it
+//! [`ElevationImage`] is the elevation layer beside it, as a 16-bit image
+//! grid_map can load as a layer.
+//!
+//! Nothing here writes files: the images' `pgm` and `yaml` methods
+//! give the bytes, the caller puts them where it
 //! wants (the YAML names the image file).
 
 use crate::Grid;
@@ -30,21 +33,26 @@ pub const OCCUPIED_THRESH: f64 = 0.65;
 /// map_server's threshold below which a pixel's occupancy is free.
 pub const FREE_THRESH: f64 = 0.196;
 
-/// A map as map_server's image: `width × height` pixels, row 0 on top.
+/// A map as an image: one pixel per cell, `width × height` pixels, row 0
+/// on top, cropped to the known cells.
 #[derive(Clone, Debug, PartialEq)]
-pub struct OccupancyImage {
+pub struct GridImage<T> {
     /// Pixels per row (cells along x).
     pub width: usize,
     /// Rows (cells along y).
     pub height: usize,
     /// The pixels, row by row from the highest y down, each row from the
     /// lowest x up.
-    pub pixels: Vec<u8>,
+    pub pixels: Vec<T>,
     /// The side of a pixel (a cell), metres.
     pub resolution_m: f64,
     /// The world (x, y) of the image's lower-left corner, metres.
     pub origin_m: [f64; 2],
 }
+
+/// The map's traversability as map_server's image ([`FREE`],
+/// [`OCCUPIED`], [`UNKNOWN`]).
+pub type OccupancyImage = GridImage<u8>;
 
 /// The pixel of one cell.
 fn pixel(cell: &Cell) -> u8 {
@@ -57,11 +65,16 @@ fn pixel(cell: &Cell) -> u8 {
     }
 }
 
-impl OccupancyImage {
+impl<T: Copy> GridImage<T> {
     /// The grid's known cells (the whole map, when the grid keeps it:
-    /// [`Grid::keep_whole_map`]) as an image cropped to them; `None` when
-    /// the grid knows no cell.
-    pub fn of_grid(grid: &Grid) -> Option<OccupancyImage> {
+    /// [`Grid::keep_whole_map`]) as an image cropped to them, each pixel
+    /// `value` of its cell and `unknown` where no cell is known; `None`
+    /// when the grid knows no cell.
+    pub fn of_known_cells(
+        grid: &Grid,
+        unknown: T,
+        value: impl Fn(&Cell) -> T,
+    ) -> Option<GridImage<T>> {
         let (mut min_x, mut max_x) = (i64::MAX, i64::MIN);
         let (mut min_y, mut max_y) = (i64::MAX, i64::MIN);
         for (c, _) in grid.known_cells() {
@@ -72,13 +85,13 @@ impl OccupancyImage {
             return None;
         }
         let (width, height) = ((max_x - min_x + 1) as usize, (max_y - min_y + 1) as usize);
-        let mut pixels = vec![UNKNOWN; width * height];
+        let mut pixels = vec![unknown; width * height];
         for (c, cell) in grid.known_cells() {
             let row = (max_y - c.y) as usize;
-            pixels[row * width + (c.x - min_x) as usize] = pixel(cell);
+            pixels[row * width + (c.x - min_x) as usize] = value(cell);
         }
         let res = grid.resolution_m();
-        Some(OccupancyImage {
+        Some(GridImage {
             width,
             height,
             pixels,
@@ -88,8 +101,15 @@ impl OccupancyImage {
     }
 
     /// The pixel at column `x` (from the left) and row `y` (from the top).
-    pub fn at(&self, x: usize, y: usize) -> u8 {
+    pub fn at(&self, x: usize, y: usize) -> T {
         self.pixels[y * self.width + x]
+    }
+}
+
+impl GridImage<u8> {
+    /// The grid's traversability, cropped to its known cells.
+    pub fn of_grid(grid: &Grid) -> Option<OccupancyImage> {
+        GridImage::of_known_cells(grid, UNKNOWN, pixel)
     }
 
     /// The image as a binary greyscale PGM (`P5`, maximum 255).
@@ -138,6 +158,98 @@ fn yaml_string(text: &str) -> String {
         text.to_string()
     } else {
         format!("{text:?}")
+    }
+}
+
+/// The sample of a cell with no elevation in an [`ElevationImage`]'s PGM.
+pub const NO_ELEVATION: u16 = 0;
+
+/// The elevation layer (each cell's weighted mean height, metres) as a
+/// 16-bit greyscale image with a YAML beside it, the way grid_map loads a
+/// layer from an image (`GridMapRosConverter::addLayerFromImage` maps
+/// intensities linearly between a lower and an upper value): sample 0 is
+/// a cell with no elevation, samples 1 to 65535 run linearly from
+/// `min_m` to `max_m`, a step of (max − min) / 65534 (0.06 mm for 4 m of
+/// heights). A PGM because map_server's tools, image viewers and numpy
+/// all read it without a codec; 16 bits so that the step is far below the
+/// sensor's noise.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElevationImage {
+    /// The heights, NaN where none is known.
+    pub image: GridImage<f32>,
+    /// The lowest height, metres.
+    pub min_m: f32,
+    /// The highest height, metres.
+    pub max_m: f32,
+}
+
+impl ElevationImage {
+    /// The grid's elevation over its known cells; `None` when no known
+    /// cell has an elevation.
+    pub fn of_grid(grid: &Grid) -> Option<ElevationImage> {
+        let image = GridImage::of_known_cells(grid, f32::NAN, |cell| cell.elevation_mean_m)?;
+        let heights = image.pixels.iter().copied().filter(|z| z.is_finite());
+        let (min_m, max_m) = heights.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), z| {
+            (lo.min(z), hi.max(z))
+        });
+        (min_m <= max_m).then_some(ElevationImage {
+            image,
+            min_m,
+            max_m,
+        })
+    }
+
+    /// The PGM sample of height `z` ([`NO_ELEVATION`] for NaN).
+    pub fn sample(&self, z: f32) -> u16 {
+        if !z.is_finite() {
+            return NO_ELEVATION;
+        }
+        let span = f64::from(self.max_m) - f64::from(self.min_m);
+        let share = if span > 0.0 {
+            (f64::from(z) - f64::from(self.min_m)) / span
+        } else {
+            0.0
+        };
+        (1.0 + (share.clamp(0.0, 1.0) * 65534.0).round()) as u16
+    }
+
+    /// The height a PGM sample stands for (NaN for [`NO_ELEVATION`]).
+    pub fn height_of(&self, sample: u16) -> f64 {
+        if sample == NO_ELEVATION {
+            return f64::NAN;
+        }
+        let span = f64::from(self.max_m) - f64::from(self.min_m);
+        f64::from(self.min_m) + f64::from(sample - 1) / 65534.0 * span
+    }
+
+    /// The image as a 16-bit binary PGM (`P5`, maximum 65535, samples
+    /// big-endian as Netpbm says).
+    pub fn pgm(&self) -> Vec<u8> {
+        let image = &self.image;
+        let header = format!(
+            "P5\n# cowcatcher elevation, {} m per pixel, 0 unknown, 1..65535 from {} m to {} m\n{} {}\n65535\n",
+            image.resolution_m, self.min_m, self.max_m, image.width, image.height
+        );
+        let mut bytes = header.into_bytes();
+        for &z in &image.pixels {
+            bytes.extend_from_slice(&self.sample(z).to_be_bytes());
+        }
+        bytes
+    }
+
+    /// The YAML that says how to read the image saved as `image_file`.
+    pub fn yaml(&self, image_file: &str) -> String {
+        format!(
+            "image: {image}\nlayer: elevation\nresolution: {res}\norigin: [{x}, {y}, 0.0]\n\
+             encoding: mono16\nunknown_value: {NO_ELEVATION}\nmin_value: 1\nmax_value: 65535\n\
+             min_m: {lo}\nmax_m: {hi}\n",
+            image = yaml_string(image_file),
+            res = yaml_number(self.image.resolution_m),
+            x = yaml_number(self.image.origin_m[0]),
+            y = yaml_number(self.image.origin_m[1]),
+            lo = yaml_number(f64::from(self.min_m)),
+            hi = yaml_number(f64::from(self.max_m)),
+        )
     }
 }
 
@@ -214,6 +326,50 @@ mod tests {
                 .yaml("my map.pgm")
                 .starts_with("image: \"my map.pgm\"\n")
         );
+    }
+
+    #[test]
+    fn elevations_are_sampled_linearly_between_the_lowest_and_the_highest() {
+        let mut grid = Grid::new(0.5, 8);
+        set(&mut grid, 0, 0, Class::Floor, COST_FREE);
+        set(&mut grid, 1, 0, Class::Obstacle, COST_LETHAL);
+        set(&mut grid, 2, 0, Class::Obstacle, COST_LETHAL);
+        let heights = [(0, -0.5), (1, 1.5), (2, 0.5)];
+        for (x, z) in heights {
+            grid.cell_mut(CellIndex::new(x, 0))
+                .unwrap()
+                .elevation_mean_m = z;
+        }
+        let elevation = ElevationImage::of_grid(&grid).unwrap();
+        assert_eq!((elevation.min_m, elevation.max_m), (-0.5, 1.5));
+        assert_eq!((elevation.image.width, elevation.image.height), (3, 1));
+        // −0.5 is the first sample, 1.5 the last, 0.5 halfway: 1 + 32767.
+        let samples: Vec<u16> = elevation
+            .image
+            .pixels
+            .iter()
+            .map(|&z| elevation.sample(z))
+            .collect();
+        assert_eq!(samples, [1, 65535, 32768]);
+        assert_eq!(elevation.sample(f32::NAN), NO_ELEVATION);
+        for (sample, (_, z)) in samples.iter().zip(heights) {
+            assert!((elevation.height_of(*sample) - z as f64).abs() < 2.0 / 65534.0);
+        }
+        let pgm = elevation.pgm();
+        assert!(
+            pgm.ends_with(b"\n3 1\n65535\n\x00\x01\xff\xff\x80\x00"),
+            "{pgm:?}"
+        );
+        let yaml = elevation.yaml("e.pgm");
+        assert!(yaml.contains("min_m: -0.5\nmax_m: 1.5\n"), "{yaml}");
+        assert!(yaml.contains("origin: [0.0, 0.0, 0.0]"), "{yaml}");
+    }
+
+    #[test]
+    fn a_grid_without_heights_has_no_elevation_image() {
+        let mut grid = Grid::new(0.5, 8);
+        set(&mut grid, 0, 0, Class::Floor, COST_FREE);
+        assert_eq!(ElevationImage::of_grid(&grid), None);
     }
 
     #[test]
