@@ -48,7 +48,7 @@
 //!   the pose is not interpolated over the scan.
 //! - Scans that are not an LMS 200 variant (other counts or fields) are
 //!   delivered with their beams at their own angles, labelled with the
-//!   nearest variant ([`nearest_variant`]); a consumer that goes by the
+//!   nearest variant ([`scan::Variant::nearest`]); a consumer that goes by the
 //!   variant's angles alone will misplace them.
 //! - Remissions, velocities, the robot's pose in `ROBOTLASER` and the
 //!   odometry fields of `FLASER` are read past, not delivered; the rear
@@ -81,7 +81,7 @@ mod input;
 mod log;
 mod message;
 
-pub use beams::{CARMEN_UNITS, nearest_variant};
+pub use beams::CARMEN_UNITS;
 pub use error::CarmenError;
 pub use input::{GZIP_MAGIC, KNOWN_MESSAGES, MCAP_MAGIC, looks_like_carmen};
 pub use log::{CarmenLog, CarmenOptions, LaserChoice};

@@ -343,35 +343,9 @@ pub fn reading(range: f32, range_min: f32, range_max: f32) -> Reading {
 }
 
 /// The LMS 200 variant a scan is: the one whose beam count and step match,
-/// else the nearest ([`nearest_variant`]).
+/// else the nearest ([`Variant::nearest`]).
 fn variant_of(msg: &LaserScanMsg) -> Variant {
-    nearest_variant(msg.ranges.len(), f64::from(msg.angle_increment))
-}
-
-/// The LMS 200 variant nearest to a scan of `n` beams `step_rad` apart:
-/// the field (100° or 180°) nearest the scan's width, then the nearest
-/// resolution that field offers. Exact for the LMS 200's own scans; for
-/// other lidars (541, 720 or 1081 beams over 240° or 270°) only a label:
-/// the beams keep their own angles.
-pub fn nearest_variant(n: usize, step_rad: f64) -> Variant {
-    let step_deg = step_rad.abs().to_degrees();
-    let width_deg = step_deg * n.saturating_sub(1) as f64;
-    let wide = (width_deg - 180.0).abs() <= (width_deg - 100.0).abs();
-    let candidates: &[Variant] = if wide {
-        &[Variant::FOV180_RES1, Variant::FOV180_RES05]
-    } else {
-        &[
-            Variant::FOV100_RES1,
-            Variant::FOV100_RES05,
-            Variant::FOV100_RES025,
-        ]
-    };
-    let distance = |v: &Variant| (v.resolution().degrees() - step_deg).abs();
-    candidates
-        .iter()
-        .copied()
-        .min_by(|a, b| distance(a).total_cmp(&distance(b)))
-        .unwrap_or(Variant::FOV180_RES1)
+    Variant::nearest(msg.ranges.len(), f64::from(msg.angle_increment))
 }
 
 /// Centimetres (whose 81.83 m cover most lidars), or millimetres when the

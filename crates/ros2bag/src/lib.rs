@@ -24,7 +24,7 @@
 //! angle (reversed when `angle_increment` is negative). Beam `i` is timed
 //! at stamp + i·`time_increment`. Readings follow REP 117 ([`reading`]).
 //! The variant is the LMS 200 one whose beams match, else the nearest
-//! ([`nearest_variant`]); units are centimetres unless the scan's
+//! ([`scan::Variant::nearest`]); units are centimetres unless the scan's
 //! `range_max` fits in millimetres' 8.183 m. Ranges are delivered as the
 //! bag holds them, not quantised to the units.
 //!
@@ -75,7 +75,7 @@ pub mod msgs;
 mod survey;
 mod tf;
 
-pub use bag::{BagOptions, PoseSourceKind, Ros2Bag, is_ros2_mcap, nearest_variant, reading};
+pub use bag::{BagOptions, PoseSourceKind, Ros2Bag, is_ros2_mcap, reading};
 pub use error::BagError;
 pub use files::{MCAP_MAGIC, relative_file_paths};
 pub use survey::{TF_STATIC_TOPIC, TF_TOPIC, damage_offset};

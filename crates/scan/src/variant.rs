@@ -346,9 +346,67 @@ impl FromStr for Units {
     }
 }
 
+impl Variant {
+    /// The variant nearest to a scan of `n` beams `step_rad` apart (from
+    /// another logger or another lidar): the field (100° or 180°) nearest
+    /// the scan's width, then the nearest resolution that field offers.
+    /// Exact for the LMS 200's own scans; for others (540 or 1081 beams
+    /// over 240° or 270°) only a label: their beams keep their own angles.
+    pub fn nearest(n: usize, step_rad: f64) -> Variant {
+        let step_deg = step_rad.abs().to_degrees();
+        let width_deg = step_deg * n.saturating_sub(1) as f64;
+        let wide = (width_deg - 180.0).abs() <= (width_deg - 100.0).abs();
+        let candidates: &[Variant] = if wide {
+            &[Variant::FOV180_RES1, Variant::FOV180_RES05]
+        } else {
+            &[
+                Variant::FOV100_RES1,
+                Variant::FOV100_RES05,
+                Variant::FOV100_RES025,
+            ]
+        };
+        let distance = |v: &Variant| (v.resolution().degrees() - step_deg).abs();
+        candidates
+            .iter()
+            .copied()
+            .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+            .unwrap_or(Variant::FOV180_RES1)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_lms_beam_counts_get_their_variants() {
+        let one = 1f64.to_radians();
+        assert_eq!(Variant::nearest(180, one), Variant::FOV180_RES1);
+        assert_eq!(Variant::nearest(181, one), Variant::FOV180_RES1);
+        assert_eq!(
+            Variant::nearest(361, 0.5f64.to_radians()),
+            Variant::FOV180_RES05
+        );
+        assert_eq!(Variant::nearest(101, one), Variant::FOV100_RES1);
+        assert_eq!(
+            Variant::nearest(201, 0.5f64.to_radians()),
+            Variant::FOV100_RES05
+        );
+        assert_eq!(
+            Variant::nearest(401, 0.25f64.to_radians()),
+            Variant::FOV100_RES025
+        );
+    }
+
+    #[test]
+    fn odd_scans_get_the_nearest_label() {
+        // A Hokuyo-like 240° at 0.36°: the wide field, the finer step.
+        assert_eq!(
+            Variant::nearest(667, 0.36f64.to_radians()),
+            Variant::FOV180_RES05
+        );
+        assert_eq!(Variant::nearest(0, 0.0), Variant::FOV100_RES025);
+    }
 
     #[test]
     fn value_counts_match_the_telegram_listing() {
