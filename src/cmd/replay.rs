@@ -24,8 +24,9 @@ use serde_json::{Value, json};
 #[derive(clap::Args)]
 pub struct Args {
     /// The recording: an MCAP file from `cowcatcher run --record` or
-    /// `cowcatcher lms200 dump|record --record`, or a CARMEN log (`.log`
-    /// or gzipped), told apart by content.
+    /// `cowcatcher lms200 dump|record --record`, a ROS 2 bag (its folder,
+    /// or a bare `.mcap` with `sensor_msgs/msg/LaserScan`), or a CARMEN
+    /// log (`.log` or gzipped), told apart by content.
     pub file: PathBuf,
     /// Write the report as JSON to PATH (`-` for standard output).
     #[arg(long, value_name = "PATH")]
@@ -66,6 +67,19 @@ pub struct Args {
     /// allocated as it reaches them; beams still reach only the window).
     #[arg(long, value_enum, default_value_t = MapExtent::Window)]
     pub extent: MapExtent,
+    /// A ROS 2 bag's LaserScan topic (default: its only one).
+    #[arg(long, value_name = "TOPIC")]
+    pub scan_topic: Option<String>,
+    /// A ROS 2 bag's Odometry topic to pose the scans by (default: its only
+    /// one; without one, /tf).
+    #[arg(long, value_name = "TOPIC")]
+    pub odom_topic: Option<String>,
+    /// A ROS 2 bag's robot frame (default `base_link`).
+    #[arg(long, value_name = "FRAME")]
+    pub base_frame: Option<String>,
+    /// A ROS 2 bag's laser frame (default: the scans' `frame_id`).
+    #[arg(long, value_name = "FRAME")]
+    pub laser_frame: Option<String>,
 }
 
 /// How much of a replayed map is kept (`--extent`).
@@ -79,8 +93,14 @@ pub enum MapExtent {
 
 /// Runs `cowcatcher replay`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if is_carmen_log(&args.file)? {
-        let report = super::replay_log::map_carmen(&args)?;
+    let log = if args.file.is_dir() || ros2bag::is_ros2_mcap(&args.file) {
+        Some(super::replay_log::map_ros2(&args)?)
+    } else if is_carmen_log(&args.file)? {
+        Some(super::replay_log::map_carmen(&args)?)
+    } else {
+        None
+    };
+    if let Some(report) = log {
         if let Some(path) = &args.json {
             super::run::write_json(&report, path)?;
         }

@@ -1,11 +1,14 @@
-//! `cowcatcher replay LOG` for a CARMEN log: its laser's scans through the
-//! mapper, posed by the log, and the same summary, JSON, figures and
-//! map_server export as a device recording's.
+//! `cowcatcher replay` of a log from elsewhere: a CARMEN log (the Radish
+//! corpus's text format) or a ROS 2 bag (a folder, or a bare MCAP with
+//! `sensor_msgs/msg/LaserScan` in CDR). Its laser's scans go through the
+//! mapper, posed by the log, with the same summary, JSON, figures and
+//! exports as a device recording's.
 
 use anyhow::Context as _;
 use carmen::CarmenLog;
 use figures::Snapshot;
 use record::{MappedReplay, RecordingInfo};
+use ros2bag::{BagOptions, PoseSourceKind, Ros2Bag};
 use scan::{Mount, ScanSource, UntilError};
 use serde_json::{Value, json};
 
@@ -20,27 +23,82 @@ use super::replay::{
 /// height maps the same walls, lethal at that height.
 const ASSUMED_LASER_HEIGHT_M: f64 = 0.30;
 
-/// Maps a CARMEN log; prints its summary and returns the JSON report. A
-/// log cut short (a truncated gzip stream, a malformed line) is mapped up
-/// to the scan before the fault, which is reported, not fatal.
+/// Maps a CARMEN log; prints its summary and returns the JSON report.
 pub fn map_carmen(args: &Args) -> anyhow::Result<Value> {
     let log = CarmenLog::open(&args.file)?;
-    let mount = log_mount(args)?;
+    let source = format!(
+        "carmen {}",
+        log.laser()
+            .map_or("laser".to_string(), |l| format!("{l:?}"))
+    );
+    let mount = given_mount(args, None)?;
+    map_log(args, log, source, mount, |log, fault| {
+        json!({
+            "format": "carmen",
+            "lines_read": log.lines_read(),
+            "messages": log.message_counts(),
+            "skipped_unknown": log.skipped_unknown(),
+            "time_steps_back": log.time_steps_back(),
+            "ended_early": fault,
+        })
+    })
+}
+
+/// Maps a ROS 2 bag; prints its summary and returns the JSON report.
+pub fn map_ros2(args: &Args) -> anyhow::Result<Value> {
+    let mut options = BagOptions {
+        scan_topic: args.scan_topic.clone(),
+        odom_topic: args.odom_topic.clone(),
+        laser_frame: args.laser_frame.clone(),
+        ..BagOptions::default()
+    };
+    if let Some(base) = &args.base_frame {
+        options.base_frame = base.clone();
+    }
+    let bag = Ros2Bag::open(&args.file, &options)?;
+    let source = format!("ros2 {}", bag.scan_topic());
+    let mount = given_mount(args, bag.mount())?;
+    map_log(args, bag, source, mount, |bag, fault| {
+        let poses = match bag.pose_source() {
+            PoseSourceKind::Odometry { topic } => format!("odometry {topic}"),
+            PoseSourceKind::Tf => format!("/tf, {} in {}", options.base_frame, bag.fixed_frame()),
+        };
+        json!({
+            "format": "ros2",
+            "files": bag.files().iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+            "scan_topic": bag.scan_topic(),
+            "laser_frame": bag.laser_frame(),
+            "poses": poses,
+            "mount_from_tf_static": bag.mount().is_some(),
+            "poses_extrapolated": bag.poses_extrapolated(),
+            "time_steps_back": bag.time_steps_back(),
+            "ended_early": fault,
+        })
+    })
+}
+
+/// Maps `log`'s scans for a laser on `mount`: a log cut short (a
+/// truncated file, a malformed line) is mapped up to the scan before the
+/// fault, which is reported, not fatal. `log_json` says what the log held
+/// beside its scans.
+fn map_log<S: ScanSource>(
+    args: &Args,
+    log: S,
+    source: String,
+    mount: Mount,
+    log_json: impl FnOnce(&S, Option<String>) -> Value,
+) -> anyhow::Result<Value> {
     let (variant, units) = log.format();
     let info = RecordingInfo {
-        source: Some(format!(
-            "carmen {}",
-            log.laser()
-                .map_or("laser".to_string(), |l| format!("{l:?}"))
-        )),
+        source: Some(source),
         variant: Some(variant),
         units: Some(units),
         ..RecordingInfo::default()
     };
     let mapper = replay_mapper(map::MapConfig::default(), mount, args)?;
-    let mut source = UntilError::new(log);
-    let mapped = MappedReplay::map_source(&mut source, &args.file, mapper)?;
-    let fault = source.error().map(|e| e.to_string());
+    let mut log = UntilError::new(log);
+    let mapped = MappedReplay::map_source(&mut log, &args.file, mapper)?;
+    let fault = log.error().map(|e| e.to_string());
     if let Some(fault) = &fault {
         eprintln!(
             "warning: {fault}; mapped the {} scans before it",
@@ -61,17 +119,26 @@ pub fn map_carmen(args: &Args) -> anyhow::Result<Value> {
     }
     let mut report = mapped_json(&mapped, &args.file, &info, None);
     report["map"]["whole"] = json!(mapped.mapper.grid().keeps_whole_map());
-    report["log"] = log_json(source.inner(), fault);
+    report["log"] = log_json(log.inner(), fault);
     Ok(report)
 }
 
-/// The mount to map the log with: the one given, else a horizontal laser
-/// at [`ASSUMED_LASER_HEIGHT_M`] (CARMEN logs do not say how high).
-fn log_mount(args: &Args) -> anyhow::Result<Mount> {
-    match args.tilt_deg.zip(args.height_m) {
-        Some((tilt, height)) => Mount::from_tilt_height_deg(tilt, height)
+/// The mount to map a log with: the log's own (`from_log`, a ROS 2 bag's
+/// /tf_static), else the one given, else a horizontal laser at
+/// [`ASSUMED_LASER_HEIGHT_M`].
+fn given_mount(args: &Args, from_log: Option<Mount>) -> anyhow::Result<Mount> {
+    match (from_log, args.tilt_deg.zip(args.height_m)) {
+        (Some(mount), None) => Ok(mount),
+        (Some(mount), Some(_)) => anyhow::bail!(
+            "{} says how its laser is mounted ({:.3}° at {:.3} m): \
+             --tilt-deg and --height-m are for logs that do not",
+            args.file.display(),
+            mount.tilt_deg(),
+            mount.height_m
+        ),
+        (None, Some((tilt, height))) => Mount::from_tilt_height_deg(tilt, height)
             .with_context(|| format!("--tilt-deg {tilt} --height-m {height}")),
-        None => {
+        (None, None) => {
             eprintln!(
                 "note: {} does not say how its laser is mounted: mapping it level at {ASSUMED_LASER_HEIGHT_M:.2} m \
                  (a horizontal laser maps walls at its own height; set --tilt-deg and --height-m)",
@@ -80,16 +147,4 @@ fn log_mount(args: &Args) -> anyhow::Result<Mount> {
             Ok(Mount::from_tilt_height_deg(0.0, ASSUMED_LASER_HEIGHT_M)?)
         }
     }
-}
-
-/// What the log held beside its scans, for the JSON report.
-fn log_json(log: &CarmenLog, fault: Option<String>) -> Value {
-    json!({
-        "format": "carmen",
-        "lines_read": log.lines_read(),
-        "messages": log.message_counts(),
-        "skipped_unknown": log.skipped_unknown(),
-        "time_steps_back": log.time_steps_back(),
-        "ended_early": fault,
-    })
 }

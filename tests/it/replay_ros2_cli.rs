@@ -1,0 +1,143 @@
+//! `cowcatcher replay` of a ROS 2 bag written by the MCAP project's own
+//! Python writer with CDR laid out by hand (`tests/data/write_ros2_bag.py`,
+//! none of this project's code): a robot driving 1 m along x, posed by /tf,
+//! its laser on /tf_static 0.2 m ahead, 0.5 m up and 10° down, every beam
+//! ending on a flat floor. Skipped, loudly, where Python's `mcap` is not
+//! installed; a failure under CI (`CI` set), where it must be.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn python_with_mcap() -> Option<&'static str> {
+    ["python3", "python"].into_iter().find(|python| {
+        Command::new(python)
+            .args(["-c", "import mcap"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
+}
+
+/// A bag folder written by the script with `extra` arguments; `None`
+/// (skipped) without Python's `mcap` outside CI.
+fn written_bag(name: &str, extra: &[&str]) -> Option<PathBuf> {
+    let Some(python) = python_with_mcap() else {
+        let message =
+            "python3 with the `mcap` package is not installed (python3 -m pip install mcap)";
+        assert!(std::env::var_os("CI").is_none(), "{message}");
+        eprintln!("SKIPPED the ROS 2 bag replay: {message}");
+        return None;
+    };
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("replay_ros2_cli")
+        .join(std::process::id().to_string())
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/write_ros2_bag.py");
+    let out = Command::new(python)
+        .arg(script)
+        .arg(&dir)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    Some(dir)
+}
+
+fn replay(args: &[&str], bag: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cowcatcher"))
+        .arg("replay")
+        .arg(bag)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn json_of(out: &Output) -> Value {
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", stderr(out)))
+}
+
+#[test]
+fn a_ros2_bag_maps_its_floor_where_the_tf_tree_puts_the_laser() {
+    let Some(bag) = written_bag("drive", &[]) else {
+        return;
+    };
+    let elevation = bag.with_file_name("drive-elevation.yaml");
+    let out = replay(
+        &[
+            "--json",
+            "-",
+            "--export-elevation",
+            elevation.to_str().unwrap(),
+        ],
+        &bag,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report = json_of(&out);
+    assert_eq!(report["scans"], 37);
+    let log = &report["log"];
+    assert_eq!(log["format"], "ros2");
+    assert_eq!(log["scan_topic"], "/scan");
+    assert_eq!(log["poses"], "/tf, base_link in odom");
+    assert_eq!(log["mount_from_tf_static"], true);
+    assert!(
+        stderr(&out).contains("mount 10.00° at 0.50 m"),
+        "{}",
+        stderr(&out)
+    );
+
+    // The scan plane meets the floor 0.5 / tan 10° = 2.836 m ahead of the
+    // laser, 3.036 m ahead of base_link, which drives from x = 0.01 to
+    // 0.968 m while scanning: the floor is known from 3.05 to 4.00 m (to a
+    // cell: a cell needs two hits).
+    let extent = &report["map"]["extent"];
+    let x = |key: &str| extent[key].as_f64().unwrap();
+    assert!((3.0..=3.1).contains(&x("min_x_m")), "{extent}");
+    assert!((3.95..=4.05).contains(&x("max_x_m")), "{extent}");
+    assert_eq!(report["map"]["lethal_cells"], 0);
+    // And it is the floor: every height within a millimetre of z = 0.
+    let yaml = std::fs::read_to_string(&elevation).unwrap();
+    for key in ["min_m", "max_m"] {
+        let line = yaml.lines().find(|l| l.starts_with(key)).unwrap();
+        let z: f64 = line[key.len() + 2..].parse().unwrap();
+        assert!(z.abs() < 1e-3, "{line}");
+    }
+
+    // The bare MCAP file of the bag reads the same.
+    let bare = replay(&["--json", "-"], &bag.join("drive_0.mcap"));
+    assert!(bare.status.success(), "{}", stderr(&bare));
+    assert_eq!(json_of(&bare)["map"], report["map"]);
+
+    // The bag says how its laser is mounted: a mount given as well is refused.
+    let both = replay(&["--tilt-deg", "12", "--height-m", "1.1"], &bag);
+    assert!(!both.status.success());
+    assert!(
+        stderr(&both).contains("says how its laser is mounted"),
+        "{}",
+        stderr(&both)
+    );
+}
+
+#[test]
+fn a_bag_with_two_scan_topics_asks_which_one() {
+    let Some(bag) = written_bag("two-topics", &["--second-scan-topic"]) else {
+        return;
+    };
+    let out = replay(&[], &bag);
+    assert!(!out.status.success());
+    let text = stderr(&out);
+    assert!(
+        text.contains("/scan") && text.contains("/scan_rear") && text.contains("--scan-topic"),
+        "{text}"
+    );
+    let chosen = replay(&["--scan-topic", "/scan_rear", "--json", "-"], &bag);
+    assert!(chosen.status.success(), "{}", stderr(&chosen));
+    let report = json_of(&chosen);
+    assert_eq!(report["log"]["scan_topic"], "/scan_rear");
+    assert_eq!(report["scans"], 37);
+}
