@@ -5,37 +5,13 @@
 
 use std::collections::HashSet;
 use std::io::Read as _;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 use serde_json::Value;
 
+use crate::common::{cowcatcher, json_of, scratch_dir, stderr};
+
 const EXCERPT: &str = "crates/carmen/tests/data/aces-excerpt.log.gz";
-
-fn cowcatcher() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_cowcatcher"));
-    command.current_dir(Path::new(env!("CARGO_MANIFEST_DIR")));
-    command
-}
-
-/// A fresh folder of this process's own.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("replay_log_cli")
-        .join(std::process::id().to_string())
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn json_of(out: &Output) -> Value {
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", stderr(out)))
-}
 
 /// The excerpt's text, unzipped here (not by the reader under test).
 fn excerpt_text() -> String {
@@ -114,7 +90,7 @@ fn share_near(cells: &HashSet<(i64, i64)>, others: &HashSet<(i64, i64)>, reach: 
 
 #[test]
 fn a_real_carmen_log_maps_whole_to_its_own_walls() {
-    let dir = scratch("whole");
+    let dir = scratch_dir("replay_log_cli", "whole");
     let yaml = dir.join("aces.yaml");
     let out = cowcatcher()
         .args([
@@ -187,7 +163,7 @@ fn a_real_carmen_log_maps_whole_to_its_own_walls() {
 #[test]
 fn a_log_cut_short_is_mapped_up_to_the_cut_and_says_where() {
     let gz = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join(EXCERPT)).unwrap();
-    let dir = scratch("cut");
+    let dir = scratch_dir("replay_log_cli", "cut");
     // No `.gz` in the name: the reader goes by content.
     let cut = dir.join("aces-cut.log");
     std::fs::write(&cut, &gz[..gz.len() * 6 / 10]).unwrap();

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use serde_json::Value;
+use crate::common::{cowcatcher, json_of, scratch_dir, stderr};
 
 fn python_with_mcap() -> Option<&'static str> {
     ["python3", "python"].into_iter().find(|python| {
@@ -29,11 +29,7 @@ fn written_bag(name: &str, extra: &[&str]) -> Option<PathBuf> {
         eprintln!("SKIPPED the ROS 2 bag replay: {message}");
         return None;
     };
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("replay_ros2_cli")
-        .join(std::process::id().to_string())
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = scratch_dir("replay_ros2_cli", name);
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/write_ros2_bag.py");
     let out = Command::new(python)
         .arg(script)
@@ -46,20 +42,12 @@ fn written_bag(name: &str, extra: &[&str]) -> Option<PathBuf> {
 }
 
 fn replay(args: &[&str], bag: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cowcatcher"))
+    cowcatcher()
         .arg("replay")
         .arg(bag)
         .args(args)
         .output()
         .unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn json_of(out: &Output) -> Value {
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", stderr(out)))
 }
 
 #[test]

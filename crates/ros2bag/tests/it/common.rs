@@ -295,3 +295,12 @@ pub fn write_folder(dir: &Path, files: Vec<(&str, Vec<Msg>)>) -> PathBuf {
     std::fs::write(dir.join("metadata.yaml"), yaml).unwrap();
     dir.to_path_buf()
 }
+
+/// Options for a bag without poses: the laser is its own fixed frame.
+pub fn laser_only_options() -> ros2bag::BagOptions {
+    ros2bag::BagOptions {
+        base_frame: "laser".into(),
+        fixed_frame: Some("laser".into()),
+        ..ros2bag::BagOptions::default()
+    }
+}

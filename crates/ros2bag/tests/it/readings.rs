@@ -2,7 +2,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use ros2bag::{BagOptions, Ros2Bag};
+use ros2bag::Ros2Bag;
 use scan::{Reading, Scan, ScanSource, Units, Variant};
 
 use crate::common::*;
@@ -37,11 +37,7 @@ fn expected() -> Vec<Reading> {
 fn one_scan(name: &str, msg: ScanMsg) -> Scan {
     let dir = temp_dir(name);
     let path = write_bare(&dir, "scan.mcap", vec![scan_msg("/scan", &msg)]);
-    let options = BagOptions {
-        base_frame: "laser".into(),
-        fixed_frame: Some("laser".into()),
-        ..BagOptions::default()
-    };
+    let options = laser_only_options();
     let mut bag = Ros2Bag::open(&path, &options).unwrap();
     let mut scan = Scan::with_variant(Variant::FOV180_RES1, Units::Cm);
     assert!(bag.next_scan(&mut scan).unwrap());

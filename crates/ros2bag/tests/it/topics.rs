@@ -118,11 +118,7 @@ fn a_malformed_scan_names_topic_message_and_offset() {
     let mut bad = scan_msg("/scan", &ScanMsg::lms200(2.0));
     bad.data.truncate(40);
     let path = write_bare(&dir, "bag.mcap", vec![good, bad]);
-    let options = BagOptions {
-        base_frame: "laser".into(),
-        fixed_frame: Some("laser".into()),
-        ..BagOptions::default()
-    };
+    let options = laser_only_options();
     let mut bag = Ros2Bag::open(&path, &options).unwrap();
     let mut scan = Scan::with_variant(Variant::FOV180_RES1, Units::Cm);
     assert!(bag.next_scan(&mut scan).unwrap());
