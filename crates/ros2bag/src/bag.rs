@@ -123,7 +123,7 @@ impl Ros2Bag {
             .clone()
             .unwrap_or_else(|| message.header.frame_id.clone());
         let t0 = message.header.stamp_s;
-        let mount = mount_from_static_tf(&survey.tf, &options.base_frame, &laser_frame, t0);
+        let mount = survey.tf.static_mount(&options.base_frame, &laser_frame, t0);
         let odom_topic = choose_odom_topic(&survey, options)?;
         let (pose_source, poses, fixed_frame) = match odom_topic {
             Some(topic) => odometry_poses(&survey, topic, options)?,
@@ -460,29 +460,6 @@ fn tf_poses(
         base,
     };
     Ok((PoseSourceKind::Tf, poses, fixed))
-}
-
-/// The mount of the laser on the base frame from fixed transforms: ROS's
-/// x, y, z are forward, lateral and height; its roll, pitch and yaw (R =
-/// Rz(yaw)·Ry(pitch)·Rx(roll), the composition [`Mount`] uses) are roll,
-/// tilt and yaw: a positive pitch about +y turns the laser's x axis down,
-/// as a positive tilt does.
-fn mount_from_static_tf(tree: &TfTree, base: &str, laser: &str, t_s: f64) -> Option<Mount> {
-    let (t, _, all_static) = tree.lookup(base, laser, t_s).ok()?;
-    if !all_static {
-        return None;
-    }
-    let (roll, pitch, yaw) = t.rotation.rpy();
-    Mount {
-        tilt_rad: pitch,
-        height_m: t.translation.z,
-        forward_m: t.translation.x,
-        lateral_m: t.translation.y,
-        roll_rad: roll,
-        yaw_rad: yaw,
-    }
-    .validated()
-    .ok()
 }
 
 /// True when the MCAP file (or a bag folder's files) at `path` has a

@@ -204,6 +204,26 @@ impl Transform {
         }
     }
 
+    /// This transform of a laser's frame in a robot's as the laser's
+    /// mount: x, y, z are forward, lateral and height; roll, pitch and yaw
+    /// (R = Rz(yaw)·Ry(pitch)·Rx(roll), the composition [`scan::Mount`]
+    /// uses) are roll, tilt and yaw: a positive pitch about +y turns the
+    /// laser's x axis down, as a positive tilt does. `None` when that is
+    /// no mount (a tilt of 90° or more, a height not above the floor).
+    pub fn to_mount(&self) -> Option<scan::Mount> {
+        let (roll, pitch, yaw) = self.rotation.rpy();
+        scan::Mount {
+            tilt_rad: pitch,
+            height_m: self.translation.z,
+            forward_m: self.translation.x,
+            lateral_m: self.translation.y,
+            roll_rad: roll,
+            yaw_rad: yaw,
+        }
+        .validated()
+        .ok()
+    }
+
     /// The transform as a pose on the floor: x, y and yaw.
     pub fn to_pose2(&self) -> scan::Pose2 {
         let (_, _, yaw) = self.rotation.rpy();

@@ -73,7 +73,7 @@ mod files;
 pub mod geometry;
 pub mod msgs;
 mod survey;
-mod tf;
+pub mod tf;
 
 pub use bag::{BagOptions, PoseSourceKind, Ros2Bag, is_ros2_mcap, reading};
 pub use error::BagError;

@@ -3,6 +3,8 @@
 
 use std::collections::{BTreeSet, HashMap};
 
+use scan::Mount;
+
 use crate::geometry::Transform;
 
 /// How many frames a chain may hold before it is taken for a loop.
@@ -176,6 +178,17 @@ impl TfTree {
             at = &edge.parent;
         }
         (pose, extrapolated, all_static)
+    }
+
+    /// The mount of the laser frame `laser` on `base` when every link
+    /// between them is fixed ([`Transform::to_mount`]); `None` when one
+    /// moves, when they are not linked, or when the result is no mount.
+    pub fn static_mount(&self, base: &str, laser: &str, t_s: f64) -> Option<Mount> {
+        let (t, _, all_static) = self.lookup(base, laser, t_s).ok()?;
+        if !all_static {
+            return None;
+        }
+        t.to_mount()
     }
 
     /// The pose of `frame` in `target` at `t_s`, through their nearest
