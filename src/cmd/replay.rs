@@ -25,8 +25,9 @@ use serde_json::{Value, json};
 pub struct Args {
     /// The recording: an MCAP file from `cowcatcher run --record` or
     /// `cowcatcher lms200 dump|record --record`, a ROS 2 bag (its folder,
-    /// or a bare `.mcap` with `sensor_msgs/msg/LaserScan`), or a CARMEN
-    /// log (`.log` or gzipped), told apart by content.
+    /// or a bare `.mcap` with `sensor_msgs/msg/LaserScan`), an MCAP from
+    /// another tool with `foxglove.LaserScan` and `foxglove.FrameTransforms`,
+    /// or a CARMEN log (`.log` or gzipped), told apart by content.
     pub file: PathBuf,
     /// Write the report as JSON to PATH (`-` for standard output).
     #[arg(long, value_name = "PATH")]
@@ -67,14 +68,15 @@ pub struct Args {
     /// allocated as it reaches them; beams still reach only the window).
     #[arg(long, value_enum, default_value_t = MapExtent::Window)]
     pub extent: MapExtent,
-    /// A ROS 2 bag's LaserScan topic (default: its only one).
+    /// A ROS 2 bag's LaserScan topic, or a foreign MCAP's
+    /// `foxglove.LaserScan` topic (default: its only one).
     #[arg(long, value_name = "TOPIC")]
     pub scan_topic: Option<String>,
     /// A ROS 2 bag's Odometry topic to pose the scans by (default: its only
     /// one; without one, /tf).
     #[arg(long, value_name = "TOPIC")]
     pub odom_topic: Option<String>,
-    /// A ROS 2 bag's robot frame (default `base_link`).
+    /// A ROS 2 bag's or a foreign MCAP's robot frame (default `base_link`).
     #[arg(long, value_name = "FRAME")]
     pub base_frame: Option<String>,
     /// A ROS 2 bag's laser frame (default: the scans' `frame_id`).
@@ -106,7 +108,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    let replay = Replay::open(&args.file)?;
+    let replay = match Replay::open(&args.file) {
+        Ok(replay) => replay,
+        Err(_) if record::has_foxglove_scans(&args.file) => {
+            let report = super::replay_log::map_foxglove(&args)?;
+            if let Some(path) = &args.json {
+                super::run::write_json(&report, path)?;
+            }
+            return Ok(ExitCode::SUCCESS);
+        }
+        Err(e) => return Err(e.into()),
+    };
     let truncation = replay.truncation().cloned();
     if let Some(t) = &truncation {
         eprintln!(

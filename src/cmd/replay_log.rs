@@ -1,13 +1,14 @@
 //! `cowcatcher replay` of a log from elsewhere: a CARMEN log (the Radish
-//! corpus's text format) or a ROS 2 bag (a folder, or a bare MCAP with
-//! `sensor_msgs/msg/LaserScan` in CDR). Its laser's scans go through the
+//! corpus's text format), a ROS 2 bag (a folder, or a bare MCAP with
+//! `sensor_msgs/msg/LaserScan` in CDR) or an MCAP from another tool
+//! (`foxglove.LaserScan` and `foxglove.FrameTransforms`). Its laser's scans go through the
 //! mapper, posed by the log, with the same summary, JSON, figures and
 //! exports as a device recording's.
 
 use anyhow::Context as _;
 use carmen::CarmenLog;
 use figures::Snapshot;
-use record::{MappedReplay, RecordingInfo};
+use record::{ForeignScans, MappedReplay, RecordingInfo};
 use ros2bag::{BagOptions, PoseSourceKind, Ros2Bag};
 use scan::{Mount, ScanSource, UntilError};
 use serde_json::{Value, json};
@@ -72,6 +73,25 @@ pub fn map_ros2(args: &Args) -> anyhow::Result<Value> {
             "mount_from_tf_static": bag.mount().is_some(),
             "poses_extrapolated": bag.poses_extrapolated(),
             "time_steps_back": bag.time_steps_back(),
+            "ended_early": fault,
+        })
+    })
+}
+
+/// Maps an MCAP from another tool (`foxglove.LaserScan` posed by
+/// `foxglove.FrameTransforms`); prints its summary and returns the JSON
+/// report.
+pub fn map_foxglove(args: &Args) -> anyhow::Result<Value> {
+    let base = args.base_frame.as_deref().unwrap_or("base_link");
+    let scans = ForeignScans::open(&args.file, args.scan_topic.as_deref(), base)?;
+    let source = format!("foxglove {}", scans.topic());
+    let mount = given_mount(args, scans.mount())?;
+    map_log(args, scans, source, mount, |scans, fault| {
+        json!({
+            "format": "foxglove",
+            "scan_topic": scans.topic(),
+            "poses": format!("{base} in {}", scans.fixed_frame()),
+            "mount_from_transforms": scans.mount().is_some(),
             "ended_early": fault,
         })
     })

@@ -7,7 +7,7 @@ mod map_cli;
 mod record_cli;
 mod render_cli;
 mod replay_log_cli;
-mod replay_ros2_cli;
+mod replay_foreign_cli;
 mod run_cli;
 mod scan_cli;
 mod scenarios;

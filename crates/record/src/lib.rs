@@ -8,7 +8,8 @@
 //! one, in zstd-compressed chunks with a summary and indexes. A [`Replay`]
 //! reads a recording back as a [`scan::ScanSource`], so the mapper (and the
 //! judge, when the recording holds ground truth) runs over it exactly as
-//! it ran live.
+//! it ran live. [`ForeignScans`] reads the scans of an MCAP from another
+//! tool (`foxglove.LaserScan`, posed by `foxglove.FrameTransform(s)`).
 //!
 //! ```
 //! use map::{MapConfig, Mapper, synth::Scene};
@@ -189,6 +190,7 @@ pub mod channels;
 pub mod convert;
 mod device;
 mod file;
+mod foreign;
 pub mod grid;
 mod info;
 mod judged_replay;
@@ -204,6 +206,7 @@ mod target;
 pub use channels::{ChannelSpec, Topic};
 pub use device::{DeviceRecording, DeviceTap};
 pub use file::{FileError, MAX_CHUNK_BYTES, Truncation, is_mcap_file};
+pub use foreign::{ForeignError, ForeignScans, has_foxglove_scans};
 pub use grid::{CELL_STRIDE, CLASS_CODES, MapSnapshot, class_code};
 pub use info::{
     FORMAT, REPORT_ATTACHMENT, RUN_METADATA, RunInfo, SCENARIO_ATTACHMENT, TOTALS_METADATA,

@@ -123,7 +123,9 @@ impl Ros2Bag {
             .clone()
             .unwrap_or_else(|| message.header.frame_id.clone());
         let t0 = message.header.stamp_s;
-        let mount = survey.tf.static_mount(&options.base_frame, &laser_frame, t0);
+        let mount = survey
+            .tf
+            .static_mount(&options.base_frame, &laser_frame, t0);
         let odom_topic = choose_odom_topic(&survey, options)?;
         let (pose_source, poses, fixed_frame) = match odom_topic {
             Some(topic) => odometry_poses(&survey, topic, options)?,

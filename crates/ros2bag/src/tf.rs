@@ -140,6 +140,12 @@ impl TfTree {
     }
 
     /// `frame` and its ancestors, nearest first.
+    /// The frame at the top of `frame`'s chain of parents (`frame` itself
+    /// when it has none).
+    pub fn root_of<'a>(&'a self, frame: &'a str) -> &'a str {
+        self.ancestors(frame).last().copied().unwrap_or(frame)
+    }
+
     fn ancestors<'a>(&'a self, frame: &'a str) -> Vec<&'a str> {
         let mut chain = vec![frame];
         let mut at = frame;

@@ -2,6 +2,7 @@
 
 mod common;
 mod faults;
+mod foreign;
 mod independent_reader;
 mod live;
 mod replay_equals_live;

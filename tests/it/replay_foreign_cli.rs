@@ -1,12 +1,16 @@
-//! `cowcatcher replay` of a ROS 2 bag written by the MCAP project's own
-//! Python writer with CDR laid out by hand (`tests/data/write_ros2_bag.py`,
-//! none of this project's code): a robot driving 1 m along x, posed by /tf,
-//! its laser on /tf_static 0.2 m ahead, 0.5 m up and 10° down, every beam
-//! ending on a flat floor. Skipped, loudly, where Python's `mcap` is not
-//! installed; a failure under CI (`CI` set), where it must be.
+//! `cowcatcher replay` of files from other tools, written by the MCAP
+//! project's own Python writer (none of this project's code): a ROS 2 bag
+//! with CDR laid out by hand (`tests/data/write_ros2_bag.py`: a robot
+//! driving 1 m along x, posed by /tf, its laser on /tf_static 0.2 m ahead,
+//! 0.5 m up and 10° down, every beam ending on a flat floor), and a
+//! recording stripped to its Foxglove channels
+//! (`tests/data/strip_to_foxglove.py`). Skipped, loudly, where Python's
+//! `mcap` is not installed; a failure under CI (`CI` set), where it must be.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+use serde_json::Value;
 
 use crate::common::{cowcatcher, json_of, scratch_dir, stderr};
 
@@ -29,7 +33,7 @@ fn written_bag(name: &str, extra: &[&str]) -> Option<PathBuf> {
         eprintln!("SKIPPED the ROS 2 bag replay: {message}");
         return None;
     };
-    let dir = scratch_dir("replay_ros2_cli", name);
+    let dir = scratch_dir("replay_foreign_cli", name);
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/write_ros2_bag.py");
     let out = Command::new(python)
         .arg(script)
@@ -128,4 +132,63 @@ fn a_bag_with_two_scan_topics_asks_which_one() {
     let report = json_of(&chosen);
     assert_eq!(report["log"]["scan_topic"], "/scan_rear");
     assert_eq!(report["scans"], 37);
+}
+
+#[test]
+fn a_recording_stripped_to_its_foxglove_channels_maps_as_the_whole_one_does() {
+    let Some(python) = python_with_mcap() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "python3 with `mcap` is needed"
+        );
+        return;
+    };
+    let dir = scratch_dir("replay_foreign_cli", "stripped");
+    let whole = dir.join("device.mcap");
+    // A device recording from the virtual LMS 200 (no truth, so the whole
+    // recording is mapped, not judged).
+    let served = crate::lms200_cli::Served::start("stripped", &["--baud", "500000"]);
+    let recorded = cowcatcher()
+        .args([
+            "lms200", "record", "--baud", "500000", "--scans", "30", "--port",
+        ])
+        .arg(served.port())
+        .args(["--tilt-deg", "12", "--height-m", "1.1", "--record"])
+        .arg(&whole)
+        .output()
+        .unwrap();
+    assert!(recorded.status.success(), "{}", stderr(&recorded));
+    let stripped = dir.join("foreign.mcap");
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/strip_to_foxglove.py"
+    );
+    let out = Command::new(python)
+        .arg(script)
+        .arg(&whole)
+        .arg(&stripped)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+
+    let foreign = replay(&["--json", "-"], &stripped);
+    assert!(foreign.status.success(), "{}", stderr(&foreign));
+    let foreign = json_of(&foreign);
+    assert_eq!(foreign["log"]["format"], "foxglove");
+    assert_eq!(foreign["log"]["scan_topic"], "/scan");
+    assert_eq!(foreign["log"]["mount_from_transforms"], true);
+    let own = replay(&["--json", "-"], &whole);
+    assert!(own.status.success(), "{}", stderr(&own));
+    let own = json_of(&own);
+    assert_eq!(foreign["scans"], own["scans"]);
+    // The same scans from the same poses (the Foxglove scan is stamped at
+    // the scan's start and its beams all then, the project's own carries
+    // each beam's time): maps within a few cells of each other.
+    let known = |r: &Value| r["map"]["known_cells"].as_f64().unwrap();
+    let (a, b) = (known(&foreign), known(&own));
+    assert!(
+        b > 100.0 && (a - b).abs() < 0.1 * b,
+        "{a} against {b} known cells"
+    );
+    served.interrupt();
 }
