@@ -1,8 +1,10 @@
-//! Scans per second replayed from a real log: the ACES excerpt of the
-//! Radish corpus (300 FLASER scans of 180 beams, gzipped CARMEN text,
-//! `crates/carmen/tests/data/`), read alone and read and mapped into a
-//! whole map (level at 0.30 m, 16 m window of 5 cm cells, every cell kept),
-//! as `cowcatcher replay LOG --extent whole` does.
+//! Scans per second replayed from logs: the ACES excerpt of the Radish
+//! corpus (300 FLASER scans of 180 beams, gzipped CARMEN text,
+//! `crates/carmen/tests/data/`), and a ROS 2 bag (`data/ros2_drive_bag`,
+//! written by `tests/data/write_ros2_bag.py`: 37 LaserScans of 181 beams
+//! in CDR, posed by /tf, zstd chunks), each read alone and read and mapped
+//! into a whole map (16 m window of 5 cm cells, every cell kept), as
+//! `cowcatcher replay LOG --extent whole` does.
 //!
 //! `cargo bench -p benches --bench log_replay`
 
@@ -12,22 +14,37 @@ use std::path::{Path, PathBuf};
 use carmen::{CARMEN_UNITS, CarmenLog};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use map::{MapConfig, Mapper};
+use ros2bag::{BagOptions, Ros2Bag};
 use scan::{Mount, Scan, ScanSource, Variant};
 
 fn excerpt() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/carmen/tests/data/aces-excerpt.log.gz")
 }
 
-/// Reads every scan of the excerpt, handing each to `each`; how many.
-fn read_all(mut each: impl FnMut(&Scan)) -> u64 {
-    let mut log = CarmenLog::open(excerpt()).expect("the excerpt opens");
+fn bag() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/ros2_drive_bag")
+}
+
+/// Hands every scan of `source` to `each`; how many.
+fn drain(mut source: impl ScanSource, mut each: impl FnMut(&Scan)) -> u64 {
     let mut scan = Scan::with_variant(Variant::FOV180_RES1, CARMEN_UNITS);
     let mut scans = 0;
-    while log.next_scan(&mut scan).expect("the excerpt reads") {
+    while source.next_scan(&mut scan).expect("the log reads") {
         each(&scan);
         scans += 1;
     }
     scans
+}
+
+/// Reads every scan of the excerpt, handing each to `each`; how many.
+fn read_all(each: impl FnMut(&Scan)) -> u64 {
+    drain(CarmenLog::open(excerpt()).expect("the excerpt opens"), each)
+}
+
+/// Reads every scan of the bag, handing each to `each`; how many.
+fn read_bag(each: impl FnMut(&Scan)) -> u64 {
+    let bag = Ros2Bag::open(bag(), &BagOptions::default()).expect("the bag opens");
+    drain(bag, each)
 }
 
 fn log_replay(c: &mut Criterion) {
@@ -48,6 +65,29 @@ fn log_replay(c: &mut Criterion) {
             let mut mapper = Mapper::new(MapConfig::default(), mount).expect("default map");
             mapper.keep_whole_map();
             read_all(|scan| {
+                black_box(mapper.integrate(scan));
+            });
+            black_box(mapper.grid().census())
+        });
+    });
+    let scans = read_bag(|_| {});
+    group.throughput(Throughput::Elements(scans));
+    group.bench_function("ros2_bag_read", |b| {
+        b.iter(|| {
+            black_box(read_bag(|scan| {
+                black_box(scan);
+            }))
+        });
+    });
+    let bag_mount = Ros2Bag::open(bag(), &BagOptions::default())
+        .expect("the bag opens")
+        .mount()
+        .expect("the bag's /tf_static mount");
+    group.bench_function("ros2_bag_read_and_map_whole", |b| {
+        b.iter(|| {
+            let mut mapper = Mapper::new(MapConfig::default(), bag_mount).expect("default map");
+            mapper.keep_whole_map();
+            read_bag(|scan| {
                 black_box(mapper.integrate(scan));
             });
             black_box(mapper.grid().census())
