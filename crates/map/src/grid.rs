@@ -194,7 +194,8 @@ pub struct Grid {
     /// Slot of `window_min` along x and y.
     base: (usize, usize),
     placed: bool,
-    /// The known cells that left the window, when the whole map is kept.
+    /// The cells that left the window holding anything, when the whole map
+    /// is kept.
     archive: Option<Archive>,
 }
 
