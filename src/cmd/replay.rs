@@ -62,6 +62,13 @@ pub struct Args {
     /// mapped without its scenario (default: the recording's, else 16).
     #[arg(long, value_name = "M")]
     pub window_m: Option<f64>,
+    /// The longest range the mapper trusts, metres, for a recording mapped
+    /// without its scenario (default: the recording's, else 8.183, the
+    /// LMS 200's millimetre mode; a log of centimetre-mode scans reaches
+    /// 81.83). Beams still end at the window's edge: with a range R, a
+    /// window of 2R keeps every trusted return.
+    #[arg(long, value_name = "M")]
+    pub range_m: Option<f64>,
     /// How much of the map to keep, for a recording mapped without its
     /// scenario: `window` (the scrolling window around the vehicle, as a
     /// robot keeps it) or `whole` (every cell the drive visits, in tiles
@@ -151,9 +158,9 @@ fn judge(
     args: &Args,
     truncation: Option<&Truncation>,
 ) -> anyhow::Result<(Value, bool)> {
-    if args.window_m.is_some() || args.extent != MapExtent::Window {
+    if args.window_m.is_some() || args.range_m.is_some() || args.extent != MapExtent::Window {
         anyhow::bail!(
-            "{} is judged again with its scenario's map: --window-m and --extent are for recordings mapped without one",
+            "{} is judged again with its scenario's map: --window-m, --range-m and --extent are for recordings mapped without one",
             args.file.display()
         );
     }
@@ -234,6 +241,9 @@ pub fn replay_mapper(
 ) -> anyhow::Result<map::Mapper> {
     if let Some(window_m) = args.window_m {
         config.size_m = window_m;
+    }
+    if let Some(range_m) = args.range_m {
+        config.sensor.range_limit_m = range_m;
     }
     let mut mapper = map::Mapper::new(config, mount).context("the map's configuration")?;
     if args.extent == MapExtent::Whole {

@@ -144,6 +144,27 @@ fn a_real_carmen_log_maps_whole_to_its_own_walls() {
     let pgm = std::fs::read(dir.join("aces-elevation.pgm")).unwrap();
     assert!(pgm.starts_with(b"P5\n#"));
 
+    // Trusting ranges to 20 m (in a 40 m window) maps the walls seen from
+    // afar too.
+    let far_yaml = dir.join("aces-far.yaml");
+    let far = cowcatcher()
+        .args(["replay", EXCERPT, "--extent", "whole", "--range-m", "20"])
+        .args(["--window-m", "40", "--json", "-", "--export-grid"])
+        .arg(&far_yaml)
+        .output()
+        .unwrap();
+    assert!(far.status.success(), "{}", stderr(&far));
+    let (far_black, _) = black_cells(&far_yaml);
+    assert!(
+        far_black.len() > black.len(),
+        "{} against {}",
+        far_black.len(),
+        black.len()
+    );
+    let far_recall = share_near(&endpoint_cells(&text, res, 19.0), &far_black, 2);
+    assert!(far_recall > 0.85, "recall within 19 m {far_recall}");
+    assert!(share_near(&far_black, &all_ends, 2) > 0.99);
+
     // The scrolling window alone keeps only the end of the drive.
     let window = cowcatcher()
         .args(["replay", EXCERPT, "--json", "-"])
