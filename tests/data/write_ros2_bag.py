@@ -6,7 +6,10 @@ second, posed by /tf (odom -> base_link at 50 Hz), its laser on /tf_static
 (37.5 a second, as an LMS 200 sends) of 181 beams over 180 degrees, each range where the beam meets a flat
 floor (z = 0), +inf where that is beyond range_max (8 m).
 
-usage: write_ros2_bag.py OUT_FOLDER [--second-scan-topic]
+With --wide, the laser is a 270-degree one of 1081 beams (0.25 degrees
+apart), as many lidars other than the LMS 200 are.
+
+usage: write_ros2_bag.py OUT_FOLDER [--second-scan-topic] [--wide]
 """
 
 import math
@@ -50,16 +53,19 @@ class Cdr:
         return b"\x00\x01\x00\x00" + bytes(self.b)
 
 
+WIDE = "--wide" in sys.argv
+
+
 def laser_scan(t):
     c = Cdr()
     c.header(t, "laser")
-    n = 181
-    step = math.pi / (n - 1)
-    for v in (-math.pi / 2, math.pi / 2, step, 0.0, 0.0266, 0.05, 8.0):
+    n, field = (1081, 1.5 * math.pi) if WIDE else (181, math.pi)
+    step = field / (n - 1)
+    for v in (-field / 2, field / 2, step, 0.0, 0.0266, 0.05, 8.0):
         c.pack("f", 4, v)
     c.pack("I", 4, n)
     for i in range(n):
-        phi = -math.pi / 2 + i * step
+        phi = -field / 2 + i * step
         down = math.sin(PITCH) * math.cos(phi)
         r = LASER[2] / down if down > 1e-9 else math.inf
         c.pack("f", 4, r if r <= 8.0 else math.inf)

@@ -116,6 +116,28 @@ fn a_ros2_bag_maps_its_floor_where_the_tf_tree_puts_the_laser() {
 }
 
 #[test]
+fn a_270_degree_lidar_of_1081_beams_maps_as_it_comes() {
+    let Some(bag) = written_bag("wide", &["--wide"]) else {
+        return;
+    };
+    let out = replay(&["--json", "-"], &bag);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report = json_of(&out);
+    assert_eq!(report["scans"], 37);
+    // The beams past ±90° point up and back at a downward pitch and meet
+    // nothing; the rest meet the floor in the band 3.04 to 4.00 m ahead
+    // of base_link, now with more beams in it (to a cell either way).
+    let extent = &report["map"]["extent"];
+    let x = |key: &str| extent[key].as_f64().unwrap();
+    assert!((2.95..=3.1).contains(&x("min_x_m")), "{extent}");
+    assert!((3.95..=4.1).contains(&x("max_x_m")), "{extent}");
+    let narrow = replay(&["--json", "-"], &written_bag("narrow", &[]).unwrap());
+    let known = |r: &Value| r["map"]["known_cells"].as_u64().unwrap();
+    assert!(known(&report) > known(&json_of(&narrow)), "{report}");
+    assert_eq!(report["map"]["lethal_cells"], 0);
+}
+
+#[test]
 fn a_bag_with_two_scan_topics_asks_which_one() {
     let Some(bag) = written_bag("two-topics", &["--second-scan-topic"]) else {
         return;
