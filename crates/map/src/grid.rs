@@ -190,6 +190,10 @@ pub struct Grid {
     /// last reset (−∞ for none), so that [`Grid::cells_seen_since`] skips
     /// rows no beam reached.
     row_seen_s: Vec<f64>,
+    /// Per slot: at least its cell's `last_seen_s` (equal but where a test
+    /// wrote the cell by hand), kept apart from the cells so that a pass
+    /// over what changed since some time reads 8 bytes a slot, not a cell.
+    slot_seen_s: Vec<f64>,
     window_min: CellIndex,
     /// Slot of `window_min` along x and y.
     base: (usize, usize),
@@ -210,6 +214,7 @@ impl Grid {
             reached: vec![0; n * n + 1],
             reached_len: 0,
             row_seen_s: vec![f64::NEG_INFINITY; n],
+            slot_seen_s: vec![f64::NEG_INFINITY; n * n],
             window_min: CellIndex::default(),
             base: (0, 0),
             placed: false,
@@ -273,7 +278,11 @@ impl Grid {
             .flat_map(move |dy| {
                 (0..window.width).filter_map(move |dx| {
                     let c = CellIndex::new(window.min.x + dx as i64, window.min.y + dy as i64);
-                    let cell = &self.cells[self.slot(c)?];
+                    let slot = self.slot(c)?;
+                    if self.slot_seen_s[slot] < since_s {
+                        return None;
+                    }
+                    let cell = &self.cells[slot];
                     (cell.last_seen_s >= since_s).then_some((c, cell))
                 })
             })
@@ -353,6 +362,7 @@ impl Grid {
         self.cells.fill(Cell::default());
         self.marks.fill(0);
         self.row_seen_s.fill(f64::NEG_INFINITY);
+        self.slot_seen_s.fill(f64::NEG_INFINITY);
         self.cells.len()
     }
 
@@ -363,6 +373,7 @@ impl Grid {
         let slot = self.slot(c)?;
         // Whatever the test writes, the row may have been seen.
         self.row_seen_s[slot / self.n] = f64::INFINITY;
+        self.slot_seen_s[slot] = f64::INFINITY;
         Some(&mut self.cells[slot])
     }
 
@@ -417,6 +428,7 @@ impl Grid {
                 self.marks[slot] = spans_bit(&cell);
                 let row = &mut self.row_seen_s[slot / self.n];
                 *row = row.max(cell.last_seen_s);
+                self.slot_seen_s[slot] = cell.last_seen_s;
                 self.cells[slot] = cell;
             }
         });
@@ -443,6 +455,7 @@ impl Grid {
             if !entering_rows.contains(&(self.window_min.y + offset as i64)) {
                 self.cells[sy * n + sx] = Cell::default();
                 self.marks[sy * n + sx] = 0;
+                self.slot_seen_s[sy * n + sx] = f64::NEG_INFINITY;
                 reset += 1;
             }
         }
@@ -452,7 +465,8 @@ impl Grid {
     fn reset_row(&mut self, sy: usize) -> usize {
         let row = sy * self.n..(sy + 1) * self.n;
         self.cells[row.clone()].fill(Cell::default());
-        self.marks[row].fill(0);
+        self.marks[row.clone()].fill(0);
+        self.slot_seen_s[row].fill(f64::NEG_INFINITY);
         self.row_seen_s[sy] = f64::NEG_INFINITY;
         self.n
     }
@@ -626,6 +640,7 @@ impl CellStore for Grid {
             let beam = (*mark >> 1) as usize - 1;
             let t_s = beams[beam].t_s;
             self.cells[slot as usize].last_seen_s = t_s;
+            self.slot_seen_s[slot as usize] = t_s;
             *mark &= SPANS;
             let row_seen = &mut self.row_seen_s[slot as usize / self.n];
             *row_seen = row_seen.max(t_s);
