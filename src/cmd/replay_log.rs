@@ -118,7 +118,7 @@ fn map_log<S: ScanSource>(
     let mapper = replay_mapper(map::MapConfig::default(), mount, args)?;
     let mut log = UntilError::new(log);
     let mapped = MappedReplay::map_source(&mut log, &args.file, mapper)?;
-    let fault = log.error().map(|e| e.to_string());
+    let fault = log.error().map(|e| with_causes(e));
     if let Some(fault) = &fault {
         eprintln!(
             "warning: {fault}; mapped the {} scans before it",
@@ -167,4 +167,16 @@ fn given_mount(args: &Args, from_log: Option<Mount>) -> anyhow::Result<Mount> {
             Ok(Mount::from_tilt_height_deg(0.0, ASSUMED_LASER_HEIGHT_M)?)
         }
     }
+}
+
+/// An error and the errors beneath it, as one line.
+fn with_causes(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
 }

@@ -8,7 +8,7 @@
 #[derive(Debug, thiserror::Error)]
 pub enum CarmenError {
     /// The file could not be opened.
-    #[error("{name}: cannot open: {source}")]
+    #[error("{name}: cannot open")]
     Open {
         /// The log's name (its path).
         name: String,
@@ -16,7 +16,7 @@ pub enum CarmenError {
         source: std::io::Error,
     },
     /// Reading (or decompressing) failed, e.g. a gzip stream cut short.
-    #[error("{name}:{line}: reading failed at uncompressed byte {offset}: {source}")]
+    #[error("{name}:{line}: reading failed at uncompressed byte {offset}")]
     Read {
         /// The log's name.
         name: String,

@@ -8,7 +8,7 @@ use crate::cdr::CdrError;
 #[derive(Debug, thiserror::Error)]
 pub enum BagError {
     /// A file or folder could not be opened or read.
-    #[error("{}: cannot read: {source}", path.display())]
+    #[error("{}: cannot read", path.display())]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -21,6 +21,14 @@ pub enum BagError {
         /// The file.
         path: PathBuf,
     },
+    /// A bag folder's `metadata.yaml` lists a file outside the folder.
+    #[error("{}: metadata.yaml lists {listed}, which is not a file inside the bag folder", path.display())]
+    OutsideBag {
+        /// The folder.
+        path: PathBuf,
+        /// The entry of `relative_file_paths`.
+        listed: String,
+    },
     /// A bag folder holds no `.mcap` file.
     #[error("{}: a bag folder without .mcap files", path.display())]
     NoMcapFiles {
@@ -28,7 +36,7 @@ pub enum BagError {
         path: PathBuf,
     },
     /// The mcap reader failed (a file cut short, a damaged chunk).
-    #[error("{}: MCAP read failed {}: {source}", path.display(), at_offset(*offset))]
+    #[error("{}: MCAP read failed {}", path.display(), at_offset(*offset))]
     Mcap {
         /// The file.
         path: PathBuf,
@@ -100,7 +108,7 @@ pub enum BagError {
         fixed: String,
     },
     /// A message could not be decoded.
-    #[error("{topic} message {index} (log time {log_time_ns} ns): {source}")]
+    #[error("{topic} message {index} (log time {log_time_ns} ns)")]
     Cdr {
         /// The topic.
         topic: String,

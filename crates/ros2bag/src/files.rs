@@ -42,6 +42,12 @@ pub fn bag_files(path: &Path) -> Result<Vec<PathBuf>, BagError> {
         return Ok(vec![path.to_path_buf()]);
     }
     let listed = listed_files(path)?;
+    if let Some(outside) = listed.iter().find(|name| !inside_the_folder(name)) {
+        return Err(BagError::OutsideBag {
+            path: path.to_path_buf(),
+            listed: outside.clone(),
+        });
+    }
     let files = if listed.is_empty() {
         mcap_files_by_name(path)?
     } else {
@@ -58,6 +64,15 @@ pub fn bag_files(path: &Path) -> Result<Vec<PathBuf>, BagError> {
         }
     }
     Ok(files)
+}
+
+/// True when `name` is a relative path that stays inside its folder (no
+/// root, no `..`).
+fn inside_the_folder(name: &str) -> bool {
+    use std::path::Component;
+    Path::new(name)
+        .components()
+        .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
 }
 
 /// The `.mcap` files of a folder, sorted by name.

@@ -1,4 +1,5 @@
-//! A bag cut short: the scans before the cut, then the error.
+//! A bag cut short (the scans before the cut, then the error), and a bag
+//! folder whose metadata points outside it.
 
 use ros2bag::{BagError, BagOptions, Ros2Bag};
 use scan::{Scan, ScanSource, Units, Variant};
@@ -58,4 +59,24 @@ fn a_file_that_is_not_mcap_is_refused() {
     assert!(matches!(err, BagError::NotMcap { .. }), "{err}");
     let err = Ros2Bag::open(dir.join("absent"), &BagOptions::default()).unwrap_err();
     assert!(matches!(err, BagError::Io { .. }), "{err}");
+}
+
+#[test]
+fn a_metadata_file_listing_files_outside_its_folder_is_refused() {
+    for listed in ["../elsewhere.mcap", "/etc/passwd", "sub/../../x.mcap"] {
+        let dir = temp_dir("outside");
+        std::fs::write(
+            dir.join("metadata.yaml"),
+            format!("rosbag2_bagfile_information:\n  relative_file_paths:\n    - {listed}\n"),
+        )
+        .unwrap();
+        let err = Ros2Bag::open(&dir, &BagOptions::default())
+            .err()
+            .expect("refused");
+        assert!(
+            matches!(err, BagError::OutsideBag { .. }),
+            "{listed}: {err}"
+        );
+        assert!(err.to_string().contains(listed), "{err}");
+    }
 }

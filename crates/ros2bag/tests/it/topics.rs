@@ -126,8 +126,9 @@ fn a_malformed_scan_names_topic_message_and_offset() {
     // "laser" + NUL ends at payload byte 18, padded to 20: angle_min at
     // payload 20 .. scan_time at payload 36, i.e. message byte 40, where
     // the 40 bytes kept end.
+    let cause = std::error::Error::source(&err).expect("the CDR error underneath");
     assert_eq!(
-        err.to_string(),
+        format!("{err}: {cause}"),
         "/scan message 1 (log time 2000000000 ns): CDR ended at byte 40 reading float32 scan_time"
     );
     assert!(!bag.next_scan(&mut scan).unwrap());
