@@ -70,9 +70,7 @@ fn a_metadata_file_listing_files_outside_its_folder_is_refused() {
             format!("rosbag2_bagfile_information:\n  relative_file_paths:\n    - {listed}\n"),
         )
         .unwrap();
-        let err = Ros2Bag::open(&dir, &BagOptions::default())
-            .err()
-            .expect("refused");
+        let err = Ros2Bag::open(&dir, &BagOptions::default()).expect_err("refused");
         assert!(
             matches!(err, BagError::OutsideBag { .. }),
             "{listed}: {err}"
