@@ -14,6 +14,7 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use serde_json::Value;
 
 use super::lms200_cli::Served;
+use crate::common::{json_of, stderr};
 
 const BIN: &str = env!("CARGO_BIN_EXE_cowcatcher");
 const SHORT_HALLWAY: &str = "tests/data/short_hallway.toml";
@@ -54,15 +55,6 @@ fn map(args: &[&str]) -> Output {
         .args(args)
         .output()
         .unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn json_of(out: &Output) -> Value {
-    serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("{e}: stdout {:?}\nstderr {}", out.stdout, stderr(out)))
 }
 
 /// Maps `scans` scans of `served` posed by `odom`; the session's summary.

@@ -7,11 +7,12 @@
 use std::io::{BufRead, BufReader};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Output, Stdio};
 use std::sync::OnceLock;
 use std::sync::mpsc;
 use std::time::Duration;
 
+use crate::common::{cowcatcher, json_of, stderr};
 use lms200::{Baud, DeviceSettings, Telegram};
 use lms200_serial::{RoomSource, VirtualOptions, spawn};
 use record::{RawReplay, Replay};
@@ -22,12 +23,6 @@ use tungstenite::{Message, WebSocket};
 
 const WARD: &str = "tests/data/record_ward.toml";
 const HALLWAY: &str = "tests/data/record_hallway.toml";
-
-fn cowcatcher() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_cowcatcher"));
-    command.current_dir(Path::new(env!("CARGO_MANIFEST_DIR")));
-    command
-}
 
 /// A fresh path for `name`, in a directory of this process's own (test
 /// runners that run each test in a process of its own would otherwise
@@ -41,20 +36,6 @@ fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&path);
     let _ = std::fs::remove_file(&path);
     path
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn json_of(out: &Output) -> Value {
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "{e}: {}\n{}",
-            String::from_utf8_lossy(&out.stdout),
-            stderr(out)
-        )
-    })
 }
 
 /// The ward scenario run once with `--record`: the recording and the live

@@ -8,15 +8,10 @@
 use std::collections::HashMap;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
+use crate::common::cowcatcher;
 use render::{Palette, Rgba8, RgbaImage};
-
-fn cowcatcher() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_cowcatcher"));
-    command.current_dir(Path::new(env!("CARGO_MANIFEST_DIR")));
-    command
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("cowcatcher-render-{}-{name}", std::process::id()));

@@ -1,13 +1,6 @@
 //! `cowcatcher run` end to end: the table, the JSON report, the exit code.
 
-use std::path::Path;
-use std::process::Command;
-
-fn cowcatcher() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_cowcatcher"));
-    command.current_dir(Path::new(env!("CARGO_MANIFEST_DIR")));
-    command
-}
+use crate::common::cowcatcher;
 
 #[test]
 fn a_passing_scenario_prints_its_table_and_writes_the_report() {
