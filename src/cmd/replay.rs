@@ -89,6 +89,25 @@ pub struct Args {
     /// A ROS 2 bag's laser frame (default: the scans' `frame_id`).
     #[arg(long, value_name = "FRAME")]
     pub laser_frame: Option<String>,
+    /// A CARMEN log's laser: `front` (FLASER, ROBOTLASER1 or RAWLASER1,
+    /// whichever comes first), `rear` (RLASER, ROBOTLASER2 or RAWLASER2),
+    /// or `raw1` to `raw4` (RAWLASERn).
+    #[arg(long, value_name = "LASER", default_value = "front", value_parser = parse_laser)]
+    pub laser: carmen::LaserChoice,
+}
+
+/// `--laser`: front, rear or raw1..raw4.
+fn parse_laser(text: &str) -> Result<carmen::LaserChoice, String> {
+    match text {
+        "front" => Ok(carmen::LaserChoice::Front),
+        "rear" => Ok(carmen::LaserChoice::Rear),
+        _ => text
+            .strip_prefix("raw")
+            .and_then(|n| n.parse::<u8>().ok())
+            .filter(|n| (1..=4).contains(n))
+            .map(carmen::LaserChoice::Raw)
+            .ok_or_else(|| format!("`{text}` is not a laser: use front, rear or raw1..raw4")),
+    }
 }
 
 /// How much of a replayed map is kept (`--extent`).

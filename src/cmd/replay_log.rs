@@ -6,7 +6,7 @@
 //! exports as a device recording's.
 
 use anyhow::Context as _;
-use carmen::CarmenLog;
+use carmen::{CarmenLog, CarmenOptions};
 use figures::Snapshot;
 use record::{ForeignScans, MappedReplay, RecordingInfo};
 use ros2bag::{BagOptions, PoseSourceKind, Ros2Bag};
@@ -26,7 +26,24 @@ const ASSUMED_LASER_HEIGHT_M: f64 = 0.30;
 
 /// Maps a CARMEN log; prints its summary and returns the JSON report.
 pub fn map_carmen(args: &Args) -> anyhow::Result<Value> {
-    let log = CarmenLog::open(&args.file)?;
+    let options = CarmenOptions {
+        laser: args.laser,
+        ..CarmenOptions::default()
+    };
+    let log = CarmenLog::open_with(&args.file, options)?;
+    if log.laser().is_none() {
+        let held: Vec<String> = log
+            .message_counts()
+            .iter()
+            .map(|(kind, n)| format!("{kind} × {n}"))
+            .collect();
+        anyhow::bail!(
+            "{} holds no scans of the {:?} laser (it holds {}): pick one with --laser",
+            args.file.display(),
+            args.laser,
+            held.join(", ")
+        );
+    }
     let source = format!(
         "carmen {}",
         log.laser()

@@ -207,3 +207,26 @@ fn a_log_cut_short_is_mapped_up_to_the_cut_and_says_where() {
     );
     assert!(report["map"]["known_cells"].as_u64().unwrap() > 0);
 }
+
+#[test]
+fn a_laser_the_log_does_not_hold_is_refused_with_what_it_holds() {
+    let out = cowcatcher()
+        .args(["replay", EXCERPT, "--laser", "rear"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let text = stderr(&out);
+    assert!(
+        text.contains("no scans of the Rear laser") && text.contains("FLASER × 300"),
+        "{text}"
+    );
+    let bad = cowcatcher()
+        .args(["replay", EXCERPT, "--laser", "raw7"])
+        .output()
+        .unwrap();
+    assert!(
+        stderr(&bad).contains("use front, rear or raw1..raw4"),
+        "{}",
+        stderr(&bad)
+    );
+}
