@@ -121,27 +121,37 @@ pub enum MapExtent {
 
 /// Runs `cowcatcher replay`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let log = if args.file.is_dir() || ros2bag::is_ros2_mcap(&args.file) {
-        Some(super::replay_log::map_ros2(&args)?)
-    } else if is_carmen_log(&args.file)? {
-        Some(super::replay_log::map_carmen(&args)?)
+    let (report, passed) = replay_by_content(&args)?;
+    if let Some(path) = &args.json {
+        super::run::write_json(&report, path)?;
+    }
+    Ok(if passed {
+        ExitCode::SUCCESS
     } else {
-        None
-    };
-    if let Some(report) = log {
-        if let Some(path) = &args.json {
-            super::run::write_json(&report, path)?;
-        }
-        return Ok(ExitCode::SUCCESS);
+        ExitCode::FAILURE
+    })
+}
+
+/// Replays FILE as what it holds: a folder is a ROS 2 bag, a file that
+/// starts as a CARMEN log is one; an MCAP file is this project's own
+/// recording unless it lacks the project's channels, when it is a ROS 2
+/// bag's or another tool's Foxglove MCAP (so that the project's own
+/// recordings are read once). Returns the JSON report and whether it
+/// passed (a log has nothing to fail).
+fn replay_by_content(args: &Args) -> anyhow::Result<(Value, bool)> {
+    if args.file.is_dir() {
+        return Ok((super::replay_log::map_ros2(args)?, true));
+    }
+    if is_carmen_log(&args.file)? {
+        return Ok((super::replay_log::map_carmen(args)?, true));
     }
     let replay = match Replay::open(&args.file) {
         Ok(replay) => replay,
+        Err(_) if ros2bag::is_ros2_mcap(&args.file) => {
+            return Ok((super::replay_log::map_ros2(args)?, true));
+        }
         Err(_) if record::has_foxglove_scans(&args.file) => {
-            let report = super::replay_log::map_foxglove(&args)?;
-            if let Some(path) = &args.json {
-                super::run::write_json(&report, path)?;
-            }
-            return Ok(ExitCode::SUCCESS);
+            return Ok((super::replay_log::map_foxglove(args)?, true));
         }
         Err(e) => return Err(e.into()),
     };
@@ -154,19 +164,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             t.at_byte
         );
     }
-    let (report, passed) = if JudgedReplay::can_judge(&replay) {
-        judge(replay, &args, truncation.as_ref())?
+    if JudgedReplay::can_judge(&replay) {
+        judge(replay, args, truncation.as_ref())
     } else {
-        map_only(replay, &args, truncation.as_ref())?
-    };
-    if let Some(path) = &args.json {
-        super::run::write_json(&report, path)?;
+        map_only(replay, args, truncation.as_ref())
     }
-    Ok(if passed {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
 }
 
 /// Judges a simulated run's recording again: prints the table and verdict
@@ -220,7 +222,11 @@ fn map_only(
         );
     }
     let info = replay.info().clone();
-    let mount = mapping_mount(&info, args)?;
+    let mount = mapping_mount(args, info.mount, || {
+        anyhow::bail!(
+            "the recording does not say how its scanner was mounted: pass --tilt-deg and --height-m"
+        )
+    })?;
     let path = replay.path().to_path_buf();
     let mapper = replay_mapper(info.map.clone().unwrap_or_default(), mount, args)?;
     let mapped = MappedReplay::map_source(replay, &path, mapper)?;
@@ -366,22 +372,26 @@ pub fn write_figures(snapshot: &Snapshot, dir: &Path, file: &Path) -> anyhow::Re
     Ok(())
 }
 
-/// The mount to map with: the recording's, or the one given for a
-/// recording that does not say.
-fn mapping_mount(info: &RecordingInfo, args: &Args) -> anyhow::Result<Mount> {
-    match (info.mount, args.tilt_deg.zip(args.height_m)) {
+/// The mount to map with: the file's own (`recorded`), else the one
+/// given (`--tilt-deg`, `--height-m`), else what `unsaid` decides. A file
+/// that says refuses a mount given as well.
+pub fn mapping_mount(
+    args: &Args,
+    recorded: Option<Mount>,
+    unsaid: impl FnOnce() -> anyhow::Result<Mount>,
+) -> anyhow::Result<Mount> {
+    match (recorded, args.tilt_deg.zip(args.height_m)) {
         (Some(mount), None) => Ok(mount),
         (Some(mount), Some(_)) => anyhow::bail!(
-            "the recording says how its scanner was mounted ({:.3}° at {:.3} m): \
-             --tilt-deg and --height-m are for recordings that do not",
+            "{} says how its laser is mounted ({:.3}° at {:.3} m): \
+             --tilt-deg and --height-m are for files that do not",
+            args.file.display(),
             mount.tilt_deg(),
             mount.height_m
         ),
         (None, Some((tilt, height))) => Mount::from_tilt_height_deg(tilt, height)
             .with_context(|| format!("--tilt-deg {tilt} --height-m {height}")),
-        (None, None) => anyhow::bail!(
-            "the recording does not say how its scanner was mounted: pass --tilt-deg and --height-m"
-        ),
+        (None, None) => unsaid(),
     }
 }
 

@@ -5,7 +5,6 @@
 //! mapper, posed by the log, with the same summary, JSON, figures and
 //! exports as a device recording's.
 
-use anyhow::Context as _;
 use carmen::{CarmenLog, CarmenOptions};
 use figures::Snapshot;
 use record::{ForeignScans, MappedReplay, RecordingInfo};
@@ -14,8 +13,8 @@ use scan::{Mount, ScanSource, UntilError};
 use serde_json::{Value, json};
 
 use super::replay::{
-    Args, export_maps, json_to_stdout, mapped_json, mapped_summary, recording_stem, replay_mapper,
-    write_figures,
+    Args, export_maps, json_to_stdout, mapped_json, mapped_summary, mapping_mount, recording_stem,
+    replay_mapper, write_figures,
 };
 
 /// The height a log's laser is taken to be at when nothing says: a SICK
@@ -49,7 +48,7 @@ pub fn map_carmen(args: &Args) -> anyhow::Result<Value> {
         log.laser()
             .map_or("laser".to_string(), |l| format!("{l:?}"))
     );
-    let mount = given_mount(args, None)?;
+    let mount = log_mount(args, None)?;
     map_log(args, log, source, mount, |log, fault| {
         json!({
             "format": "carmen",
@@ -75,7 +74,7 @@ pub fn map_ros2(args: &Args) -> anyhow::Result<Value> {
     }
     let bag = Ros2Bag::open(&args.file, &options)?;
     let source = format!("ros2 {}", bag.scan_topic());
-    let mount = given_mount(args, bag.mount())?;
+    let mount = log_mount(args, bag.mount())?;
     map_log(args, bag, source, mount, |bag, fault| {
         let poses = match bag.pose_source() {
             PoseSourceKind::Odometry { topic } => format!("odometry {topic}"),
@@ -102,7 +101,7 @@ pub fn map_foxglove(args: &Args) -> anyhow::Result<Value> {
     let base = args.base_frame.as_deref().unwrap_or("base_link");
     let scans = ForeignScans::open(&args.file, args.scan_topic.as_deref(), base)?;
     let source = format!("foxglove {}", scans.topic());
-    let mount = given_mount(args, scans.mount())?;
+    let mount = log_mount(args, scans.mount())?;
     map_log(args, scans, source, mount, |scans, fault| {
         json!({
             "format": "foxglove",
@@ -163,27 +162,15 @@ fn map_log<S: ScanSource>(
 /// The mount to map a log with: the log's own (`from_log`, a ROS 2 bag's
 /// /tf_static), else the one given, else a horizontal laser at
 /// [`ASSUMED_LASER_HEIGHT_M`].
-fn given_mount(args: &Args, from_log: Option<Mount>) -> anyhow::Result<Mount> {
-    match (from_log, args.tilt_deg.zip(args.height_m)) {
-        (Some(mount), None) => Ok(mount),
-        (Some(mount), Some(_)) => anyhow::bail!(
-            "{} says how its laser is mounted ({:.3}° at {:.3} m): \
-             --tilt-deg and --height-m are for logs that do not",
-            args.file.display(),
-            mount.tilt_deg(),
-            mount.height_m
-        ),
-        (None, Some((tilt, height))) => Mount::from_tilt_height_deg(tilt, height)
-            .with_context(|| format!("--tilt-deg {tilt} --height-m {height}")),
-        (None, None) => {
-            eprintln!(
-                "note: {} does not say how its laser is mounted: mapping it level at {ASSUMED_LASER_HEIGHT_M:.2} m \
-                 (a horizontal laser maps walls at its own height; set --tilt-deg and --height-m)",
-                args.file.display()
-            );
-            Ok(Mount::from_tilt_height_deg(0.0, ASSUMED_LASER_HEIGHT_M)?)
-        }
-    }
+fn log_mount(args: &Args, from_log: Option<Mount>) -> anyhow::Result<Mount> {
+    mapping_mount(args, from_log, || {
+        eprintln!(
+            "note: {} does not say how its laser is mounted: mapping it level at {ASSUMED_LASER_HEIGHT_M:.2} m \
+             (a horizontal laser maps walls at its own height; set --tilt-deg and --height-m)",
+            args.file.display()
+        );
+        Ok(Mount::from_tilt_height_deg(0.0, ASSUMED_LASER_HEIGHT_M)?)
+    })
 }
 
 /// An error and the errors beneath it, as one line.

@@ -100,13 +100,8 @@ pub struct ForeignScans {
 
 /// True when the MCAP at `path` has a `foxglove.LaserScan` channel.
 pub fn has_foxglove_scans(path: &Path) -> bool {
-    std::fs::read(path).is_ok_and(|bytes| {
-        mcap::MessageStream::new(&bytes).is_ok_and(|stream| {
-            stream
-                .take_while(Result::is_ok)
-                .flatten()
-                .any(|m| schema_name(&m) == Some(LASER_SCAN))
-        })
+    ros2bag::mcap_has_channel(path, |c| {
+        c.schema.as_ref().is_some_and(|s| s.name == LASER_SCAN)
     })
 }
 
@@ -264,7 +259,6 @@ fn choose_topic(
     asked: Option<&str>,
 ) -> Result<String, ForeignError> {
     let mut topics: Vec<&str> = scans.iter().map(|(t, _)| t.as_str()).collect();
-    topics.dedup();
     topics.sort_unstable();
     topics.dedup();
     let no_scans = |hint: String| ForeignError::NoScans {
@@ -290,24 +284,32 @@ fn seconds(t: Option<&Timestamp>) -> f64 {
     t.map_or(0.0, |t| f64::from(t.sec()) + f64::from(t.nsec()) * 1e-9)
 }
 
-fn add_transform(tree: &mut TfTree, t: &FrameTransform) {
-    let translation = t.translation.as_ref().map_or(Vec3::default(), |v| Vec3 {
+/// A Foxglove vector (absent: zero).
+fn vec3(v: Option<&foxglove::messages::Vector3>) -> Vec3 {
+    v.map_or(Vec3::default(), |v| Vec3 {
         x: v.x,
         y: v.y,
         z: v.z,
-    });
-    let rotation = t
-        .rotation
-        .as_ref()
-        .map_or(Quaternion::IDENTITY, |q| Quaternion {
+    })
+}
+
+/// A Foxglove quaternion, normalised (absent: no rotation).
+fn rotation(q: Option<&foxglove::messages::Quaternion>) -> Quaternion {
+    q.map_or(Quaternion::IDENTITY, |q| {
+        Quaternion {
             x: q.x,
             y: q.y,
             z: q.z,
             w: q.w,
-        });
+        }
+        .normalized()
+    })
+}
+
+fn add_transform(tree: &mut TfTree, t: &FrameTransform) {
     let transform = Transform {
-        translation,
-        rotation: rotation.normalized(),
+        translation: vec3(t.translation.as_ref()),
+        rotation: rotation(t.rotation.as_ref()),
     };
     tree.add_dynamic(
         &t.parent_frame_id,
@@ -324,31 +326,14 @@ fn laser_mount(tree: &TfTree, base: &str, first: &LaserScan) -> Result<Option<Mo
     let (frame_in_base, _, _) = tree
         .lookup(base, &first.frame_id, t)
         .map_err(|e| e.frames_seen.join(", "))?;
-    let identity = Transform {
-        translation: Vec3::default(),
-        rotation: Quaternion::IDENTITY,
-    };
-    let scan_in_frame = first.pose.as_ref().map_or(identity, pose_transform);
+    let scan_in_frame = pose_transform(first.pose.as_ref().unwrap_or(&Pose::default()));
     Ok(frame_in_base.compose(&scan_in_frame).to_mount())
 }
 
 fn pose_transform(p: &Pose) -> Transform {
-    let position = p.position.as_ref();
-    let orientation = p.orientation.as_ref();
     Transform {
-        translation: position.map_or(Vec3::default(), |v| Vec3 {
-            x: v.x,
-            y: v.y,
-            z: v.z,
-        }),
-        rotation: orientation
-            .map_or(Quaternion::IDENTITY, |q| Quaternion {
-                x: q.x,
-                y: q.y,
-                z: q.z,
-                w: q.w,
-            })
-            .normalized(),
+        translation: vec3(p.position.as_ref()),
+        rotation: rotation(p.orientation.as_ref()),
     }
 }
 

@@ -475,20 +475,25 @@ pub fn is_ros2_mcap(path: impl AsRef<Path>) -> bool {
 }
 
 fn file_has_ros2_scans(path: &Path) -> bool {
+    mcap_has_channel(path, |c| {
+        c.message_encoding == "cdr" && c.schema.as_ref().is_some_and(|s| s.name == LASER_SCAN)
+    })
+}
+
+/// True when the MCAP file at `path` has a channel `wanted` accepts: from
+/// its summary when it has one, else from its messages up to any damage.
+pub fn mcap_has_channel(path: &Path, wanted: impl Fn(&mcap::Channel<'_>) -> bool) -> bool {
     let Ok(bytes) = read_file(path) else {
         return false;
     };
     if !bytes.starts_with(MCAP_MAGIC) {
         return false;
     }
-    let is_scan = |c: &mcap::Channel<'_>| {
-        c.message_encoding == "cdr" && c.schema.as_ref().is_some_and(|s| s.name == LASER_SCAN)
-    };
     if let Ok(Some(summary)) = mcap::read::Summary::read(&bytes) {
-        return summary.channels.values().any(|c| is_scan(c));
+        return summary.channels.values().any(|c| wanted(c));
     }
     let Ok(stream) = MessageStream::new(&bytes) else {
         return false;
     };
-    stream.map_while(Result::ok).any(|m| is_scan(&m.channel))
+    stream.map_while(Result::ok).any(|m| wanted(&m.channel))
 }

@@ -75,7 +75,7 @@ pub mod msgs;
 mod survey;
 pub mod tf;
 
-pub use bag::{BagOptions, PoseSourceKind, Ros2Bag, is_ros2_mcap, reading};
+pub use bag::{BagOptions, PoseSourceKind, Ros2Bag, is_ros2_mcap, mcap_has_channel, reading};
 pub use error::BagError;
 pub use files::{MCAP_MAGIC, relative_file_paths};
 pub use survey::{TF_STATIC_TOPIC, TF_TOPIC, damage_offset};
