@@ -6,6 +6,9 @@
 //! counts the terminating NUL, then the bytes; sequences a `u32` count,
 //! then the elements.
 //!
+//! [`CdrWriter`] writes the same encoding, little-endian, as ROS 2's
+//! default middleware does on the machines this runs on.
+//!
 //! Every failure names the byte offset where it happened, counted from the
 //! start of the message (the encapsulation header is bytes 0–3), and what
 //! was being read. Lengths are checked against the bytes that remain before
@@ -222,6 +225,130 @@ impl<'a> CdrReader<'a> {
     }
 }
 
+/// Writes the fields of one CDR message (XCDR1, little-endian) in order:
+/// the encapsulation header `00 01 00 00`, then each primitive aligned to
+/// its own size relative to the end of the header, strings with their
+/// NUL, sequences after a `u32` count.
+///
+/// A string or sequence longer than `u32::MAX` cannot be written in CDR;
+/// no message of this project comes near (a map of 4 G cells).
+#[derive(Clone, Debug)]
+pub struct CdrWriter {
+    bytes: Vec<u8>,
+}
+
+impl Default for CdrWriter {
+    fn default() -> CdrWriter {
+        CdrWriter::with_capacity(256)
+    }
+}
+
+impl CdrWriter {
+    /// A message of about `capacity` bytes, its header written.
+    pub fn with_capacity(capacity: usize) -> CdrWriter {
+        let mut bytes = Vec::with_capacity(capacity.max(ENCAPSULATION_LEN));
+        bytes.extend_from_slice(&[0, 1, 0, 0]);
+        CdrWriter { bytes }
+    }
+
+    fn align(&mut self, size: usize) {
+        let rel = self.bytes.len() - ENCAPSULATION_LEN;
+        let pad = (size - rel % size) % size;
+        self.bytes.resize(self.bytes.len() + pad, 0);
+    }
+
+    fn put<const N: usize>(&mut self, le: [u8; N]) -> &mut CdrWriter {
+        self.align(N);
+        self.bytes.extend_from_slice(&le);
+        self
+    }
+
+    /// A `uint8` (or `byte`).
+    pub fn u8(&mut self, v: u8) -> &mut CdrWriter {
+        self.bytes.push(v);
+        self
+    }
+
+    /// A `bool`: one byte, 0 or 1.
+    pub fn bool(&mut self, v: bool) -> &mut CdrWriter {
+        self.u8(u8::from(v))
+    }
+
+    /// A `uint16`.
+    pub fn u16(&mut self, v: u16) -> &mut CdrWriter {
+        self.put(v.to_le_bytes())
+    }
+
+    /// A `uint32`.
+    pub fn u32(&mut self, v: u32) -> &mut CdrWriter {
+        self.put(v.to_le_bytes())
+    }
+
+    /// An `int32`.
+    pub fn i32(&mut self, v: i32) -> &mut CdrWriter {
+        self.put(v.to_le_bytes())
+    }
+
+    /// A `float32`.
+    pub fn f32(&mut self, v: f32) -> &mut CdrWriter {
+        self.put(v.to_le_bytes())
+    }
+
+    /// A `float64`.
+    pub fn f64(&mut self, v: f64) -> &mut CdrWriter {
+        self.put(v.to_le_bytes())
+    }
+
+    /// A sequence's element count (or a string's length word).
+    pub fn len(&mut self, count: usize) -> &mut CdrWriter {
+        self.u32(u32::try_from(count).unwrap_or(u32::MAX))
+    }
+
+    /// A `string`: its length with the NUL, its bytes, the NUL.
+    pub fn string(&mut self, s: &str) -> &mut CdrWriter {
+        self.len(s.len() + 1);
+        self.bytes.extend_from_slice(s.as_bytes());
+        self.bytes.push(0);
+        self
+    }
+
+    /// A `string[]`.
+    pub fn strings<S: AsRef<str>>(&mut self, items: &[S]) -> &mut CdrWriter {
+        self.len(items.len());
+        for s in items {
+            self.string(s.as_ref());
+        }
+        self
+    }
+
+    /// A `float32[]`.
+    pub fn f32_sequence(&mut self, values: &[f32]) -> &mut CdrWriter {
+        self.len(values.len());
+        self.bytes.reserve(values.len() * 4);
+        for v in values {
+            self.bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        self
+    }
+
+    /// A `uint8[]` (or `int8[]` as its bytes).
+    pub fn byte_sequence(&mut self, values: &[u8]) -> &mut CdrWriter {
+        self.len(values.len());
+        self.bytes.extend_from_slice(values);
+        self
+    }
+
+    /// The message so far, header included.
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    /// The whole message.
+    pub fn into_bytes(self) -> Vec<u8> {
+        self.bytes
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -235,6 +362,25 @@ mod tests {
         assert_eq!(r.u32("a").unwrap(), 7);
         assert_eq!(r.f64("b").unwrap(), 2.5);
         assert_eq!(r.position(), 20);
+    }
+
+    #[test]
+    fn the_writer_pads_as_the_reader_expects() {
+        let mut w = CdrWriter::default();
+        w.u8(9).u32(7).u8(1).f64(2.5).string("ab").u16(3);
+        let bytes = w.into_bytes();
+        // Header 0..4, u8 at 4, pad to 8, u32 8..12, u8 12, pad to 20,
+        // f64 20..28, string length 28..32 and "ab\0" 32..35, pad, u16 36..38.
+        assert_eq!(bytes.len(), 38);
+        assert_eq!(&bytes[..5], &[0, 1, 0, 0, 9]);
+        let mut r = CdrReader::new(&bytes).unwrap();
+        r.align(1);
+        r.pos += 1;
+        assert_eq!(r.u32("a").unwrap(), 7);
+        r.pos += 1;
+        assert_eq!(r.f64("b").unwrap(), 2.5);
+        assert_eq!(r.string("c").unwrap(), "ab");
+        assert_eq!(&bytes[36..38], &3u16.to_le_bytes());
     }
 
     #[test]

@@ -1,5 +1,7 @@
 //! ROS 2 bags in MCAP storage read as a stream of [`scan::Scan`]s, each
-//! posed by odometry or by /tf.
+//! posed by odometry or by /tf; and the pieces a bag is written with: CDR
+//! ([`cdr::CdrWriter`], [`encode`]), the `ros2msg` definitions
+//! ([`schema`]) and `metadata.yaml` ([`metadata`]).
 //!
 //! # What it reads
 //!
@@ -38,6 +40,16 @@
 //! is counted ([`Ros2Bag::poses_extrapolated`]). The laser's mount comes
 //! from /tf_static ([`Ros2Bag::mount`]).
 //!
+//! # What it writes
+//!
+//! [`encode`] turns `sensor_msgs/msg/LaserScan`, `PointCloud2`,
+//! `tf2_msgs/msg/TFMessage`, `nav_msgs/msg/Odometry`, `OccupancyGrid` and
+//! `grid_map_msgs/msg/GridMap` into CDR (XCDR1, little-endian);
+//! [`schema::definition`] gives each type's complete definition for the
+//! MCAP schema record, [`schema::offered_qos_profiles`] its topic's QoS,
+//! and [`metadata::BagMetadata`] the folder's `metadata.yaml`. Putting
+//! them into an MCAP file is the recorder's job (the `record` crate).
+//!
 //! # Limitations
 //!
 //! - Each `.mcap` file is read into memory whole, twice: once at open for
@@ -68,10 +80,13 @@
 
 mod bag;
 pub mod cdr;
+pub mod encode;
 mod error;
 mod files;
 pub mod geometry;
+pub mod metadata;
 pub mod msgs;
+pub mod schema;
 mod survey;
 pub mod tf;
 

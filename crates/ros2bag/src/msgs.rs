@@ -1,4 +1,5 @@
-//! The ROS 2 messages this crate reads, decoded from CDR.
+//! The ROS 2 messages this crate reads, decoded from CDR, and those it
+//! writes (see [`crate::encode`]).
 
 use crate::cdr::{CdrError, CdrReader};
 use crate::geometry::{Quaternion, Transform, Vec3};
@@ -107,7 +108,17 @@ fn covariance(r: &mut CdrReader<'_>, reading: &'static str) -> Result<(), CdrErr
     Ok(())
 }
 
-/// `nav_msgs/msg/Odometry`: the pose part (twist and covariances are read past).
+/// `geometry_msgs/msg/Twist`: a velocity.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct Twist {
+    /// Linear velocity, m/s.
+    pub linear: Vec3,
+    /// Angular velocity, rad/s.
+    pub angular: Vec3,
+}
+
+/// `nav_msgs/msg/Odometry`: the pose and the twist (covariances are read
+/// past, and written as zeros: not known).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct OdometryMsg {
     /// Its header: the stamp and the frame the pose is in.
@@ -116,6 +127,8 @@ pub struct OdometryMsg {
     pub child_frame_id: String,
     /// The pose of `child_frame_id` in `header.frame_id`.
     pub pose: Transform,
+    /// The velocity of `child_frame_id`, in its own axes.
+    pub twist: Twist,
 }
 
 impl OdometryMsg {
@@ -142,7 +155,7 @@ impl OdometryMsg {
             ],
         )?;
         covariance(&mut r, "float64[36] pose.covariance")?;
-        vector3(
+        let linear = vector3(
             &mut r,
             [
                 "float64 twist.twist.linear.x",
@@ -150,7 +163,7 @@ impl OdometryMsg {
                 "float64 twist.twist.linear.z",
             ],
         )?;
-        vector3(
+        let angular = vector3(
             &mut r,
             [
                 "float64 twist.twist.angular.x",
@@ -166,6 +179,7 @@ impl OdometryMsg {
                 translation,
                 rotation,
             },
+            twist: Twist { linear, angular },
         })
     }
 }

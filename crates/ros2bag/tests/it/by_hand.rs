@@ -82,6 +82,26 @@ fn a_big_endian_laser_scan_written_by_hand_decodes() {
 }
 
 #[test]
+fn the_encoder_writes_the_hand_worked_bytes() {
+    let msg = LaserScanMsg {
+        header: ros2bag::msgs::Header {
+            stamp_s: 12.5,
+            frame_id: "laser".into(),
+        },
+        angle_min: -1.5,
+        angle_max: 1.5,
+        angle_increment: 1.5,
+        time_increment: 0.001,
+        scan_time: 0.0133,
+        range_min: 0.05,
+        range_max: 80.0,
+        ranges: vec![1.0, 2.5, f32::INFINITY],
+        intensities: Vec::new(),
+    };
+    assert_eq!(msg.encode(), by_hand(false));
+}
+
+#[test]
 fn every_truncation_is_an_error() {
     for big in [false, true] {
         let bytes = by_hand(big);
