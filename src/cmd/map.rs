@@ -86,9 +86,12 @@ pub struct Args {
     /// Record the session as MCAP: the scans with their odometry, the map
     /// and the raw telegrams; with --judge, instead what `run --record`
     /// writes (the scans, the map, the world, the ground truth and the
-    /// report), so that `replay` judges it again.
-    #[arg(long, value_name = "OUT.mcap")]
+    /// report), so that `replay` judges it again. With --profile ros2, a
+    /// ROS 2 bag folder of the scans, their poses and the map.
+    #[arg(long, value_name = "OUT.mcap|BAG")]
     pub record: Option<PathBuf>,
+    #[command(flatten)]
+    pub profile: super::recording::ProfileArgs,
     /// Serve the map to Foxglove as it grows (ws://127.0.0.1:8765).
     #[arg(long)]
     pub live: bool,
@@ -205,10 +208,13 @@ fn mapped(args: &Args, scenario: Option<&Scenario>) -> anyhow::Result<ExitCode> 
     let mut mapper = Mapper::new(config, mount).context("the map")?;
     let (pending, tap) = match &args.record {
         Some(path) => {
-            record::check_target(path, &[])?;
+            args.profile.check_target(path, &[])?;
             let (pending, tap) =
                 DeviceTap::new(path, mount).context("the map for the recording")?;
-            (Some(pending), Some(tap))
+            (
+                Some(pending.with_options(args.profile.options())),
+                Some(tap),
+            )
         }
         None => (None, None),
     };
@@ -282,7 +288,7 @@ fn mapped(args: &Args, scenario: Option<&Scenario>) -> anyhow::Result<ExitCode> 
 /// session, with the report `cowcatcher run` writes.
 fn judged(args: &Args, scenario: &Scenario) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.record {
-        record::check_target(path, &[])?;
+        args.profile.check_target(path, &[])?;
     }
     let session = open_session(args, Some(scenario), None)?;
     let handle = session.snapshot_handle();
@@ -291,7 +297,7 @@ fn judged(args: &Args, scenario: &Scenario) -> anyhow::Result<ExitCode> {
     let mut recorder = args
         .record
         .as_deref()
-        .map(|path| RunRecorder::start(path, scenario, &program()))
+        .map(|path| RunRecorder::start_with(path, scenario, &program(), args.profile.options()))
         .transpose()?;
     let mut progress = JudgedProgress {
         line: ProgressLine::new(),

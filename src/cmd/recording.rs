@@ -1,6 +1,6 @@
-//! The options of `run --record`, `run --live` and `lms200 dump|record
-//! --record`, and what the program says as it records: where the
-//! recordings go, what they hold, where the live view is.
+//! The options of `run --record`, `run --live`, `lms200 dump|record
+//! --record` and `--profile`, and what the program says as it records:
+//! where the recordings go, what they hold, where the live view is.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -9,7 +9,8 @@ use std::time::Duration;
 use anyhow::Context as _;
 use lms200_serial::TelegramTap;
 use record::{
-    DeviceTap, LiveObserver, LiveOptions, LiveView, RecordError, RecordTotals, RunTargets, Target,
+    DeviceTap, LiveObserver, LiveOptions, LiveView, Profile, RecordError, RecordOptions,
+    RecordTotals, RunTargets, Target,
 };
 use scan::Mount;
 use scenario::Scenario;
@@ -17,6 +18,39 @@ use scenario::Scenario;
 /// The program and its version, as recordings name it.
 pub fn program() -> String {
     format!("cowcatcher {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// What `--record` writes (`--profile`), for every command that records.
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct ProfileArgs {
+    /// What --record writes: `foxglove` (one MCAP file with Foxglove's
+    /// schemas and this project's channels, which replay judges again) or
+    /// `ros2` (a ROS 2 bag folder, metadata.yaml and MCAP, CDR: /scan,
+    /// /points, /tf, /tf_static, /odom, /map, /elevation).
+    #[arg(
+        long,
+        value_name = "PROFILE",
+        default_value = "foxglove",
+        requires = "record"
+    )]
+    pub profile: Profile,
+}
+
+impl ProfileArgs {
+    /// The recorder's options for this profile.
+    pub fn options(self) -> RecordOptions {
+        RecordOptions {
+            profile: self.profile,
+            ..RecordOptions::default()
+        }
+    }
+
+    /// Checks that a recording of this profile may be written at `path`
+    /// (not over any of `inputs`) and says when it replaces an earlier one.
+    pub fn check_target(self, path: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
+        say_target(path, record::check_target_for(self.profile, path, inputs)?);
+        Ok(())
+    }
 }
 
 /// Says that the recording at `path` replaces an earlier one, when it does.
@@ -28,8 +62,12 @@ fn say_target(path: &Path, target: Target) {
 
 /// Where the recordings of `run --record OUT` go (see [`RunTargets::plan`]),
 /// checked before anything runs; says what it made and what it replaces.
-pub fn plan_recordings(out: &Path, scenarios: &[Scenario]) -> anyhow::Result<Vec<PathBuf>> {
-    let plan = RunTargets::plan(out, scenarios)?;
+pub fn plan_recordings(
+    out: &Path,
+    scenarios: &[Scenario],
+    profile: Profile,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let plan = RunTargets::plan(out, scenarios, profile)?;
     if let Some(folder) = &plan.created_folder {
         eprintln!("created the folder {} for the recordings", folder.display());
     }
@@ -139,9 +177,12 @@ impl Live {
 /// The options of `lms200 dump|record` that record.
 #[derive(clap::Args, Clone, Debug)]
 pub struct DeviceRecordArgs {
-    /// Record the scans, the map and the raw telegrams to this MCAP file.
-    #[arg(long, value_name = "OUT.mcap")]
+    /// Record the scans, the map and the raw telegrams to this MCAP file
+    /// (with --profile ros2, the scans and the map to this bag folder).
+    #[arg(long, value_name = "OUT.mcap|BAG")]
     pub record: Option<PathBuf>,
+    #[command(flatten)]
+    pub profile: ProfileArgs,
     /// The scanner's downward tilt on the vehicle, degrees (for the map).
     #[arg(long, value_name = "DEG", default_value_t = 12.0)]
     pub tilt_deg: f64,
@@ -157,12 +198,15 @@ impl DeviceRecordArgs {
         let Some(path) = &self.record else {
             return Ok((None, None));
         };
-        say_target(path, record::check_target(path, &[])?);
+        self.profile.check_target(path, &[])?;
         let mount =
             Mount::from_tilt_height_deg(self.tilt_deg, self.height_m).with_context(|| {
                 format!("--tilt-deg {} --height-m {}", self.tilt_deg, self.height_m)
             })?;
         let (pending, tap) = DeviceTap::new(path, mount).context("the map for the recording")?;
-        Ok((Some(pending), Some(tap)))
+        Ok((
+            Some(pending.with_options(self.profile.options())),
+            Some(tap),
+        ))
     }
 }

@@ -14,10 +14,13 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use figures::Snapshot;
-use record::{JudgedReplay, MappedReplay, RecordingInfo, Replay, Truncation};
+use map::Mapper;
+use record::{JudgedReplay, MappedReplay, Recorder, RecordingInfo, Replay, RunInfo, Truncation};
 use render::{Renderer, Style};
-use scan::Mount;
+use scan::{Mount, ScanSource};
 use scenario::Report;
+
+use super::recording::{ProfileArgs, program, say_recorded};
 use serde_json::{Value, json};
 
 /// Arguments of `cowcatcher replay`.
@@ -42,6 +45,14 @@ pub struct Args {
     /// The scanner's height, metres, for a recording that does not say.
     #[arg(long, value_name = "M", requires = "tilt_deg")]
     pub height_m: Option<f64>,
+    /// Record the replay: each scan again with the map it makes, to
+    /// OUT.mcap (a simulated run's also with its world and truth, as
+    /// `run --record` writes), or with --profile ros2 to the ROS 2 bag
+    /// folder OUT: a log or another tool's file converted.
+    #[arg(long, value_name = "OUT.mcap|BAG")]
+    pub record: Option<PathBuf>,
+    #[command(flatten)]
+    pub profile: ProfileArgs,
     /// Write the replayed map's figures (top, 3d, scan) into DIR, as
     /// `DIR/<recording>-top.png`, `-3d.png` and `-scan.png`.
     #[arg(long, value_name = "DIR")]
@@ -139,6 +150,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// recordings are read once). Returns the JSON report and whether it
 /// passed (a log has nothing to fail).
 fn replay_by_content(args: &Args) -> anyhow::Result<(Value, bool)> {
+    if let Some(out) = &args.record {
+        args.profile.check_target(out, &[&args.file])?;
+    }
     if args.file.is_dir() {
         return Ok((super::replay_log::map_ros2(args)?, true));
     }
@@ -185,7 +199,15 @@ fn judge(
             args.file.display()
         );
     }
-    let judged = JudgedReplay::run(replay)?;
+    let judged = match &args.record {
+        None => JudgedReplay::run(replay)?,
+        Some(out) => {
+            let (judged, recorded) =
+                JudgedReplay::run_recorded(replay, out, args.profile.options(), &program())?;
+            say_recorded(out, recorded)?;
+            judged
+        }
+    };
     say_how_it_compares(&judged);
     let text = Report {
         scenarios: vec![judged.outcome.report.clone()],
@@ -229,7 +251,7 @@ fn map_only(
     })?;
     let path = replay.path().to_path_buf();
     let mapper = replay_mapper(info.map.clone().unwrap_or_default(), mount, args)?;
-    let mapped = MappedReplay::map_source(replay, &path, mapper)?;
+    let mapped = map_replayed(args, replay, &path, mapper)?;
     export_maps(mapped.mapper.grid(), args)?;
     if let (Some(dir), Some(last_scan)) = (&args.render, &mapped.last_scan) {
         let label = recording_stem(&args.file);
@@ -245,6 +267,31 @@ fn map_only(
         print!("{text}");
     }
     Ok((mapped_json(&mapped, &args.file, &info, truncation), true))
+}
+
+/// Maps `source` (read from `path`) into `mapper`; with --record, records
+/// each scan with its map as a replay of `args.file`.
+pub fn map_replayed<S: ScanSource>(
+    args: &Args,
+    source: S,
+    path: &Path,
+    mapper: Mapper,
+) -> anyhow::Result<MappedReplay> {
+    let Some(out) = &args.record else {
+        return Ok(MappedReplay::map_source(source, path, mapper)?);
+    };
+    let (variant, units) = source.format();
+    let mut info = RunInfo::new("replay", variant, units, *mapper.mount());
+    info.map = Some(mapper.config().clone());
+    info.program = program();
+    info.extra
+        .insert("replayed".into(), args.file.display().to_string());
+    let mut recorder = Recorder::create(out, &info, args.profile.options())?;
+    let mapped = MappedReplay::map_source_recorded(source, path, mapper, &mut recorder);
+    let totals = recorder.finish::<()>(None);
+    let mapped = mapped?;
+    say_recorded(out, totals)?;
+    Ok(mapped)
 }
 
 /// True when `file` starts as a CARMEN log does rather than as MCAP.

@@ -7,14 +7,14 @@
 
 use carmen::{CarmenLog, CarmenOptions};
 use figures::Snapshot;
-use record::{ForeignScans, MappedReplay, RecordingInfo};
+use record::{ForeignScans, RecordingInfo};
 use ros2bag::{BagOptions, PoseSourceKind, Ros2Bag};
 use scan::{Mount, ScanSource, UntilError};
 use serde_json::{Value, json};
 
 use super::replay::{
-    Args, export_maps, json_to_stdout, mapped_json, mapped_summary, mapping_mount, recording_stem,
-    replay_mapper, write_figures,
+    Args, export_maps, json_to_stdout, map_replayed, mapped_json, mapped_summary, mapping_mount,
+    recording_stem, replay_mapper, write_figures,
 };
 
 /// The height a log's laser is taken to be at when nothing says: a SICK
@@ -133,7 +133,7 @@ fn map_log<S: ScanSource>(
     };
     let mapper = replay_mapper(map::MapConfig::default(), mount, args)?;
     let mut log = UntilError::new(log);
-    let mapped = MappedReplay::map_source(&mut log, &args.file, mapper)?;
+    let mapped = map_replayed(args, &mut log, &args.file, mapper)?;
     let fault = log.error().map(|e| with_causes(e));
     if let Some(fault) = &fault {
         eprintln!(

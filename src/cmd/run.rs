@@ -29,9 +29,12 @@ pub struct Args {
     #[arg(long, short)]
     pub quiet: bool,
     /// Record the run to OUT.mcap (one scenario) or into the folder DIR
-    /// (one NAME.mcap per scenario), to replay with `cowcatcher replay`.
+    /// (one NAME.mcap per scenario), to replay with `cowcatcher replay`;
+    /// with --profile ros2, a ROS 2 bag folder OUT (or DIR/NAME per scenario).
     #[arg(long, value_name = "OUT.mcap|DIR")]
     pub record: Option<PathBuf>,
+    #[command(flatten)]
+    pub profile: super::recording::ProfileArgs,
     #[command(flatten)]
     pub live: super::recording::LiveArgs,
     /// Write each scenario's figures (top, 3d, scan) into DIR at the end of its run.
@@ -121,6 +124,8 @@ impl Observer for Progress {
 #[derive(Clone, Copy)]
 struct Extras<'a> {
     recordings: Option<&'a [PathBuf]>,
+    /// How the recordings are written.
+    record: record::RecordOptions,
     live: Option<&'a Live>,
     figures: Option<&'a FigureWriter>,
 }
@@ -166,7 +171,7 @@ fn run_one(
     let mut progress = Progress::new(multi, &scenario.name);
     let mut recorder = extras
         .recordings
-        .map(|paths| RunRecorder::start(&paths[i], scenario, &program()));
+        .map(|paths| RunRecorder::start_with(&paths[i], scenario, &program(), extras.record));
     let mut observers = (
         &mut progress,
         (
@@ -236,7 +241,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let recordings = args
         .record
         .as_deref()
-        .map(|out| plan_recordings(out, &scenarios))
+        .map(|out| plan_recordings(out, &scenarios, args.profile.profile))
         .transpose()?;
     let live = args
         .live
@@ -246,6 +251,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let figures = args.figures.as_deref().map(FigureWriter::new).transpose()?;
     let extras = Extras {
         recordings: recordings.as_deref(),
+        record: args.profile.options(),
         live: live.as_ref(),
         figures: figures.as_ref(),
     };

@@ -40,3 +40,23 @@ pub fn json_of(out: &Output) -> Value {
         )
     })
 }
+
+/// A Python that imports `module`; `None` outside CI when there is none
+/// (the caller skips, saying why), a failure in CI (where `.ci/run`
+/// installs it).
+pub fn python_with(module: &str) -> Option<&'static str> {
+    let found = ["python3", "python"].into_iter().find(|python| {
+        Command::new(python)
+            .args(["-c", &format!("import {module}")])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    });
+    if found.is_none() {
+        let message = format!(
+            "python3 with the `{module}` package is not installed (python3 -m pip install {module})"
+        );
+        assert!(std::env::var_os("CI").is_none(), "{message}");
+        eprintln!("SKIPPED: {message}");
+    }
+    found
+}

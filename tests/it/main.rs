@@ -8,6 +8,7 @@ mod record_cli;
 mod render_cli;
 mod replay_foreign_cli;
 mod replay_log_cli;
+mod ros2_out_cli;
 mod run_cli;
 mod scan_cli;
 mod scenarios;

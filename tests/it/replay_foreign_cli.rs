@@ -12,27 +12,12 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-use crate::common::{cowcatcher, json_of, scratch_dir, stderr};
-
-fn python_with_mcap() -> Option<&'static str> {
-    ["python3", "python"].into_iter().find(|python| {
-        Command::new(python)
-            .args(["-c", "import mcap"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    })
-}
+use crate::common::{cowcatcher, json_of, python_with, scratch_dir, stderr};
 
 /// A bag folder written by the script with `extra` arguments; `None`
 /// (skipped) without Python's `mcap` outside CI.
 fn written_bag(name: &str, extra: &[&str]) -> Option<PathBuf> {
-    let Some(python) = python_with_mcap() else {
-        let message =
-            "python3 with the `mcap` package is not installed (python3 -m pip install mcap)";
-        assert!(std::env::var_os("CI").is_none(), "{message}");
-        eprintln!("SKIPPED the ROS 2 bag replay: {message}");
-        return None;
-    };
+    let python = python_with("mcap")?;
     let dir = scratch_dir("replay_foreign_cli", name);
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/write_ros2_bag.py");
     let out = Command::new(python)
@@ -158,11 +143,7 @@ fn a_bag_with_two_scan_topics_asks_which_one() {
 
 #[test]
 fn a_recording_stripped_to_its_foxglove_channels_maps_as_the_whole_one_does() {
-    let Some(python) = python_with_mcap() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "python3 with `mcap` is needed"
-        );
+    let Some(python) = python_with("mcap") else {
         return;
     };
     let dir = scratch_dir("replay_foreign_cli", "stripped");

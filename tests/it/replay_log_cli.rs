@@ -11,10 +11,10 @@ use serde_json::Value;
 
 use crate::common::{cowcatcher, json_of, scratch_dir, stderr};
 
-const EXCERPT: &str = "crates/carmen/tests/data/aces-excerpt.log.gz";
+pub const EXCERPT: &str = "crates/carmen/tests/data/aces-excerpt.log.gz";
 
 /// The excerpt's text, unzipped here (not by the reader under test).
-fn excerpt_text() -> String {
+pub fn excerpt_text() -> String {
     let gz = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join(EXCERPT)).unwrap();
     let mut text = String::new();
     flate2::read::GzDecoder::new(&gz[..])

@@ -28,6 +28,7 @@ pub struct DeviceTap {
     mount: Mount,
     mapper: Mapper,
     telegrams: Telegrams,
+    options: RecordOptions,
 }
 
 impl DeviceTap {
@@ -45,15 +46,22 @@ impl DeviceTap {
             mount,
             mapper,
             telegrams,
+            options: RecordOptions::default(),
         };
         Ok((pending, tap))
+    }
+
+    /// Records with these options instead of the defaults (another
+    /// profile, say).
+    pub fn with_options(self, options: RecordOptions) -> DeviceTap {
+        DeviceTap { options, ..self }
     }
 
     /// Starts the recording once the driver has found and set up the
     /// device, written by `program`.
     pub fn start(self, lms: &Lms200, program: &str) -> Result<DeviceRecording, RecordError> {
         let info = device_info(lms, self.mount, program);
-        let recorder = Recorder::create(&self.path, &info, RecordOptions::default())?;
+        let recorder = Recorder::create(&self.path, &info, self.options)?;
         let mut recording = DeviceRecording {
             path: self.path,
             recorder: Some(recorder),

@@ -11,13 +11,16 @@ use std::rc::Rc;
 
 use scan::{Pose2, Scan, ScanSource};
 use scenario::{
-    JudgedSource, NoObserver, Outcome, ReportDiff, RunError, RunOptions, Scenario, ScenarioError,
-    ScenarioReport,
+    JudgedSource, NoObserver, Observer, Outcome, ReportDiff, RunError, RunOptions, Scenario,
+    ScenarioError, ScenarioReport,
 };
 use sim::Drive;
 use world::{World, WorldError};
 
-use crate::replay::Replay;
+use crate::info::RunInfo;
+use crate::recorder::{RecordError, RecordOptions, RecordTotals};
+use crate::replay::{RecordingInfo, Replay};
+use crate::run::RunRecorder;
 
 /// Why a recording could not be judged again.
 #[derive(Debug, thiserror::Error)]
@@ -49,6 +52,9 @@ pub enum JudgeReplayError {
     /// The scenario's path cannot be driven.
     #[error(transparent)]
     Path(RunError),
+    /// The replay's own recording could not be started.
+    #[error("recording the replay")]
+    Record(#[source] RecordError),
     /// The replay stopped: the recording could not be read on, say.
     #[error("replaying scenario {file}")]
     Run {
@@ -149,6 +155,36 @@ impl JudgedReplay {
 
     /// Maps and judges the recording's scans as its scenario says.
     pub fn run(replay: Replay) -> Result<JudgedReplay, JudgeReplayError> {
+        Ok(JudgedReplay::run_observed(replay, |_, _| Ok(NoObserver))?.0)
+    }
+
+    /// [`JudgedReplay::run`], recorded again to `path` as `program`'s
+    /// replay of the recorded run (its scenario, world and seed), with
+    /// `options`; what the recording holds, or why it failed, beside.
+    pub fn run_recorded(
+        replay: Replay,
+        path: &Path,
+        options: RecordOptions,
+        program: &str,
+    ) -> Result<(JudgedReplay, Result<RecordTotals, RecordError>), JudgeReplayError> {
+        let (judged, recorder) = JudgedReplay::run_observed(replay, |scenario, recorded| {
+            let mut info = RunInfo::new("replay", scenario.variant, scenario.units, scenario.mount);
+            info.map = Some(scenario::map_config(scenario));
+            info.scenario = recorded.scenario.clone();
+            info.world = recorded.world.clone();
+            info.seed = recorded.seed;
+            info.program = program.to_string();
+            RunRecorder::with_info(path, &info, options).map_err(JudgeReplayError::Record)
+        })?;
+        Ok((judged, recorder.finished()))
+    }
+
+    /// [`JudgedReplay::run`], with the observer `observer_for` makes for
+    /// the recorded scenario shown each scan as the runner is.
+    pub fn run_observed<O: Observer>(
+        replay: Replay,
+        observer_for: impl FnOnce(&Scenario, &RecordingInfo) -> Result<O, JudgeReplayError>,
+    ) -> Result<(JudgedReplay, O), JudgeReplayError> {
         let info = replay.info().clone();
         let (Some(scenario_file), Some(world_file), true) =
             (&info.scenario, &info.world, replay.has_truth())
@@ -176,6 +212,7 @@ impl JudgedReplay {
             })?;
         let drive = scenario::drive(&scenario).map_err(JudgeReplayError::Path)?;
         let path_duration_s = drive.duration_s();
+        let mut observer = observer_for(&scenario, &info)?;
         let pose_disagreement_m = Rc::new(Cell::new(0.0));
         let source = ReplaySource {
             replay,
@@ -183,23 +220,24 @@ impl JudgedReplay {
             drive,
             pose_disagreement_m: Rc::clone(&pose_disagreement_m),
         };
-        let outcome = scenario::run_with(&scenario, source, RunOptions::default(), &mut NoObserver)
+        let outcome = scenario::run_with(&scenario, source, RunOptions::default(), &mut observer)
             .map_err(|source| JudgeReplayError::Run {
-                file: scenario.file.display().to_string(),
-                source,
-            })?;
+            file: scenario.file.display().to_string(),
+            source,
+        })?;
         let recorded_report = info
             .report_json
             .as_deref()
             .and_then(|text| serde_json::from_str(text).ok());
-        Ok(JudgedReplay {
+        let judged = JudgedReplay {
             scenario,
             outcome,
             path_duration_s,
             scans,
             pose_disagreement_m: pose_disagreement_m.get(),
             recorded_report,
-        })
+        };
+        Ok((judged, observer))
     }
 
     /// Where the replay ended: the end of its last scan, seconds into the run.

@@ -199,6 +199,7 @@ mod mapped_replay;
 mod recorder;
 mod records;
 mod replay;
+pub mod ros2;
 mod run;
 mod schedule;
 mod target;
@@ -215,7 +216,10 @@ pub use info::{
 pub use judged_replay::{JudgeReplayError, JudgedReplay, ReplaySource};
 pub use live::{LIVE_HOST, LIVE_TOPICS, LiveError, LiveOptions, LiveView, Pace};
 pub use mapped_replay::{MapReplayError, MappedReplay};
-pub use recorder::{Frame, RecordError, RecordOptions, RecordTotals, Recorder};
+pub use recorder::{Frame, Profile, RecordError, RecordOptions, RecordTotals, Recorder};
 pub use replay::{RawReplay, RawTelegram, RecordingCounts, RecordingInfo, Replay, ReplayError};
+pub use ros2::Ros2Topic;
 pub use run::{LiveObserver, RunRecorder};
-pub use target::{RunTargets, Target, TargetError, check_target};
+pub use target::{
+    RunTargets, Target, TargetError, check_bag_target, check_target, check_target_for,
+};

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use map::{Census, MapConfigError, Mapper};
 use scan::{Mount, Scan, ScanSource};
 
+use crate::recorder::{Frame, RecordError, Recorder};
 use crate::replay::Replay;
 
 /// Why a recording could not be mapped.
@@ -25,6 +26,9 @@ pub enum MapReplayError {
         #[source]
         source: Box<dyn std::error::Error + Send + Sync>,
     },
+    /// The replay's own recording failed.
+    #[error("recording the replay")]
+    Record(#[source] RecordError),
 }
 
 /// What mapping a recording gave.
@@ -54,9 +58,30 @@ impl MappedReplay {
     /// Maps every scan of `source` (read from `path`, which errors name)
     /// into `mapper`. The scans' own motion poses them.
     pub fn map_source<S: ScanSource>(
+        source: S,
+        path: &Path,
+        mapper: Mapper,
+    ) -> Result<MappedReplay, MapReplayError> {
+        MappedReplay::map_and_record(source, path, mapper, None)
+    }
+
+    /// [`MappedReplay::map_source`], recording each scan with its map
+    /// to `recorder` (and the final map at the end); the recorder is left
+    /// to be finished by the caller.
+    pub fn map_source_recorded<S: ScanSource>(
+        source: S,
+        path: &Path,
+        mapper: Mapper,
+        recorder: &mut Recorder,
+    ) -> Result<MappedReplay, MapReplayError> {
+        MappedReplay::map_and_record(source, path, mapper, Some(recorder))
+    }
+
+    fn map_and_record<S: ScanSource>(
         mut source: S,
         path: &Path,
         mut mapper: Mapper,
+        mut recorder: Option<&mut Recorder>,
     ) -> Result<MappedReplay, MapReplayError> {
         let (variant, units) = source.format();
         // Read into one buffer and keep the last scan mapped in the other: a
@@ -76,12 +101,26 @@ impl MappedReplay {
                 break;
             }
             mapper.integrate(&scan);
+            if let Some(recorder) = recorder.as_deref_mut() {
+                let frame = Frame {
+                    grid: Some(mapper.grid()),
+                    ..Frame::scan(&scan)
+                };
+                recorder.scan(&frame).map_err(MapReplayError::Record)?;
+            }
             if scans == 0 {
                 first_s = scan.t_s;
             }
             last_s = scan.motion.end.t_s.max(scan.t_s);
             scans += 1;
             std::mem::swap(&mut scan, &mut last);
+        }
+        if let Some(recorder) = recorder
+            && scans > 0
+        {
+            recorder
+                .map(mapper.grid(), last_s)
+                .map_err(MapReplayError::Record)?;
         }
         Ok(MappedReplay {
             census: mapper.grid().census(),

@@ -1,8 +1,8 @@
 //! The recorder: the run's thread hands copies of what it saw to a bounded
-//! queue; a writer thread turns them into Foxglove messages and MCAP.
+//! queue; a writer thread turns them into messages of the recording's
+//! profile (Foxglove's, or ROS 2's) and MCAP.
 
 use std::borrow::Cow;
-use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -17,7 +17,7 @@ use scan::{Mount, Pose2, Scan};
 use serde::Serialize;
 use world::World;
 
-use crate::channels::Topic;
+use crate::channels::{ChannelSpec, Topic};
 use crate::convert::{
     SceneObstacle, frame_transforms, laser_scan, nanos, point_cloud, scene_update,
 };
@@ -27,7 +27,46 @@ use crate::info::{
     WORLD_ATTACHMENT,
 };
 use crate::records::{RawRecord, ScanRecord, TruthRecord, to_hex};
+use crate::ros2::{self, Ros2Map, Ros2Topic};
 use crate::schedule::{SceneDue, Schedule};
+
+/// What a recording is written as.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub enum Profile {
+    /// One MCAP file with Foxglove's schemas and the project's own
+    /// channels (see the crate documentation): what replay and the judge
+    /// read back whole.
+    #[default]
+    Foxglove,
+    /// A ROS 2 bag: a folder with `metadata.yaml` and one MCAP file of CDR
+    /// messages with `ros2msg` schemas, on the standard topics (see
+    /// [`Ros2Topic`]). It holds no ground truth, obstacles or raw
+    /// telegrams.
+    Ros2,
+}
+
+impl Profile {
+    /// Its name on the command line: `foxglove` or `ros2`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::Foxglove => "foxglove",
+            Profile::Ros2 => "ros2",
+        }
+    }
+}
+
+impl std::str::FromStr for Profile {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Profile, String> {
+        match s {
+            "foxglove" => Ok(Profile::Foxglove),
+            "ros2" => Ok(Profile::Ros2),
+            _ => Err(format!(
+                "`{s}`: the profiles are foxglove (one MCAP file, the default) and ros2 (a ROS 2 bag folder)"
+            )),
+        }
+    }
+}
 
 /// How a recording is written.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -46,6 +85,8 @@ pub struct RecordOptions {
     pub chunk_size_bytes: u64,
     /// zstd level (default 3).
     pub zstd_level: u32,
+    /// What the recording is written as (default [`Profile::Foxglove`]).
+    pub profile: Profile,
 }
 
 impl Default for RecordOptions {
@@ -57,6 +98,7 @@ impl Default for RecordOptions {
             queue_capacity: 64,
             chunk_size_bytes: 1 << 20,
             zstd_level: 3,
+            profile: Profile::Foxglove,
         }
     }
 }
@@ -193,13 +235,28 @@ impl RecordTotals {
 
 enum Event {
     Scan(Box<ScanEvent>),
-    Map(Box<MapSnapshot>),
+    Map(Box<MapFrame>),
     Scene(Box<SceneEvent>),
     Raw(RawRecord),
     Finish {
         report_json: Option<String>,
         map_frames_dropped: u64,
     },
+}
+
+/// The map's layers packed on the run's thread for the recording's profile.
+enum MapFrame {
+    Foxglove(MapSnapshot),
+    Ros2(Ros2Map),
+}
+
+impl MapFrame {
+    fn of(profile: Profile, grid: &Grid, t_s: f64) -> MapFrame {
+        match profile {
+            Profile::Foxglove => MapFrame::Foxglove(MapSnapshot::of(grid, t_s)),
+            Profile::Ros2 => MapFrame::Ros2(Ros2Map::of(grid, t_s)),
+        }
+    }
 }
 
 struct ScanEvent {
@@ -224,6 +281,7 @@ struct SceneEvent {
 /// [`RecordError::Stopped`] and [`Recorder::finish`] the error itself.
 pub struct Recorder {
     path: PathBuf,
+    profile: Profile,
     tx: Option<SyncSender<Event>>,
     thread: Option<JoinHandle<Result<RecordTotals, RecordError>>>,
     schedule: Schedule,
@@ -231,17 +289,26 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Creates (or replaces) the file at `path` and writes the run's
-    /// description to it.
+    /// Creates (or replaces) the recording at `path` and writes the run's
+    /// description to it: a file, or for [`Profile::Ros2`] a bag folder
+    /// (made if missing; an earlier bag's files are removed first).
     pub fn create(
         path: &Path,
         info: &RunInfo,
         options: RecordOptions,
     ) -> Result<Recorder, RecordError> {
-        let file = File::create(path).map_err(|source| RecordError::Create {
+        let create_error = |source| RecordError::Create {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        let bag = match options.profile {
+            Profile::Foxglove => None,
+            Profile::Ros2 => Some(BagFolder::prepare(path).map_err(create_error)?),
+        };
+        let file_path = bag
+            .as_ref()
+            .map_or_else(|| path.to_path_buf(), BagFolder::file_path);
+        let file = File::create(&file_path).map_err(create_error)?;
         let write_error = |source| RecordError::Write {
             path: path.to_path_buf(),
             source,
@@ -251,7 +318,8 @@ impl Recorder {
             .map_err(write_error)?;
         write_run_info(&mut writer, info).map_err(write_error)?;
         let (tx, rx) = sync_channel(options.queue_capacity.max(1));
-        let state = WriterState::new(path.to_path_buf(), writer, info.mount, options);
+        let mut state = WriterState::new(path.to_path_buf(), writer, info.mount, options);
+        state.bag = bag;
         let thread = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || state.run(rx))
@@ -261,6 +329,7 @@ impl Recorder {
             })?;
         Ok(Recorder {
             path: path.to_path_buf(),
+            profile: options.profile,
             tx: Some(tx),
             thread: Some(thread),
             schedule: Schedule::new(options.map_period_s, options.scene_period_s),
@@ -289,14 +358,18 @@ impl Recorder {
         if let Some(grid) = frame.grid
             && self.schedule.map_due(end_s)
         {
-            self.offer_map(MapSnapshot::of(grid, end_s))?;
+            self.offer_map(MapFrame::of(self.profile, grid, end_s))?;
         }
         Ok(())
     }
 
     /// Records the world's obstacles when due: all of them every scene
     /// period (the first call always), the moving ones every map period.
+    /// A ROS 2 bag holds no obstacles.
     pub fn world(&mut self, world: &World, t_s: f64) -> Result<(), RecordError> {
+        if self.profile == Profile::Ros2 {
+            return Ok(());
+        }
         let ids = self
             .schedule
             .first_scene()
@@ -318,12 +391,16 @@ impl Recorder {
     /// Records the map now, whatever the map period (e.g. the final map).
     /// Waits for room in the queue.
     pub fn map(&mut self, grid: &Grid, t_s: f64) -> Result<(), RecordError> {
-        self.send(Event::Map(Box::new(MapSnapshot::of(grid, t_s))))
+        self.send(Event::Map(Box::new(MapFrame::of(self.profile, grid, t_s))))
     }
 
     /// Records a telegram as the host received it (`/lms200/raw`): `t_s` is
-    /// when its last byte arrived, on the scans' clock.
+    /// when its last byte arrived, on the scans' clock. A ROS 2 bag holds
+    /// no raw telegrams.
     pub fn raw_telegram(&mut self, t_s: f64, bytes: &[u8]) -> Result<(), RecordError> {
+        if self.profile == Profile::Ros2 {
+            return Ok(());
+        }
         self.send(Event::Raw(RawRecord {
             t_s,
             data_hex: to_hex(bytes),
@@ -363,7 +440,7 @@ impl Recorder {
             .unwrap_or(RecordError::Stopped { path })
     }
 
-    fn offer_map(&mut self, snapshot: MapSnapshot) -> Result<(), RecordError> {
+    fn offer_map(&mut self, snapshot: MapFrame) -> Result<(), RecordError> {
         let Some(tx) = &self.tx else {
             return Err(self.stopped());
         };
@@ -419,7 +496,12 @@ impl Drop for Recorder {
 }
 
 fn mcap_options(options: &RecordOptions) -> WriteOptions {
+    let profile = match options.profile {
+        Profile::Foxglove => "",
+        Profile::Ros2 => "ros2",
+    };
     WriteOptions::new()
+        .profile(profile)
         .compression(Some(Compression::Zstd))
         .compression_level(options.zstd_level)
         // Compress on the writer thread itself: deterministic, and no
@@ -458,14 +540,88 @@ fn write_run_info<W: Write + std::io::Seek>(
     Ok(())
 }
 
+/// A ROS 2 bag's folder and the MCAP file in it.
+struct BagFolder {
+    folder: PathBuf,
+    file_name: String,
+}
+
+impl BagFolder {
+    /// Makes the folder (or empties an earlier bag in it: its
+    /// `metadata.yaml` and the files that lists) and names its file as
+    /// rosbag2 does, after the folder.
+    fn prepare(folder: &Path) -> std::io::Result<BagFolder> {
+        std::fs::create_dir_all(folder)?;
+        let metadata = folder.join(BAG_METADATA);
+        if let Ok(text) = std::fs::read_to_string(&metadata) {
+            for listed in ros2bag::relative_file_paths(&text) {
+                let inside = Path::new(&listed).components().count() == 1;
+                if inside && listed.ends_with(".mcap") {
+                    let _ = std::fs::remove_file(folder.join(listed));
+                }
+            }
+            std::fs::remove_file(&metadata)?;
+        }
+        let name = folder
+            .canonicalize()?
+            .file_name()
+            .map_or_else(|| "bag".to_string(), |n| n.to_string_lossy().into_owned());
+        Ok(BagFolder {
+            folder: folder.to_path_buf(),
+            file_name: ros2bag::metadata::first_file_name(&name),
+        })
+    }
+
+    fn file_path(&self) -> PathBuf {
+        self.folder.join(&self.file_name)
+    }
+
+    /// Writes `metadata.yaml` (through a temporary file, so that a bag
+    /// never has half of one).
+    fn write_metadata(&self, metadata: &ros2bag::metadata::BagMetadata) -> std::io::Result<()> {
+        let tmp = self.folder.join(format!(".{BAG_METADATA}.tmp"));
+        std::fs::write(&tmp, metadata.to_yaml())?;
+        std::fs::rename(&tmp, self.folder.join(BAG_METADATA))
+    }
+}
+
+/// The file a ROS 2 bag folder is described by.
+pub(crate) const BAG_METADATA: &str = "metadata.yaml";
+
+/// A channel of either profile.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Channel {
+    Foxglove(Topic),
+    Ros2(Ros2Topic),
+}
+
+impl Channel {
+    fn spec(self) -> ChannelSpec {
+        match self {
+            Channel::Foxglove(t) => t.spec(),
+            Channel::Ros2(t) => t.spec(),
+        }
+    }
+}
+
+/// What the writer knows of a channel it added.
+struct ChannelState {
+    id: u16,
+    sequence: u32,
+    messages: u64,
+}
+
 /// The writer thread's state.
 struct WriterState {
     path: PathBuf,
     writer: Writer<BufWriter<File>>,
     mount: Mount,
     options: RecordOptions,
-    channels: BTreeMap<Topic, u16>,
-    sequences: BTreeMap<Topic, u32>,
+    /// The bag folder, for the ROS 2 profile.
+    bag: Option<BagFolder>,
+    /// The channels in the order they were added.
+    channels: Vec<(Channel, ChannelState)>,
+    first_log_ns: Option<u64>,
     last_log_ns: u64,
     next_flush_s: f64,
     obstacle_ids: Vec<String>,
@@ -485,8 +641,9 @@ impl WriterState {
             writer,
             mount,
             options,
-            channels: BTreeMap::new(),
-            sequences: BTreeMap::new(),
+            bag: None,
+            channels: Vec::new(),
+            first_log_ns: None,
             last_log_ns: 0,
             next_flush_s: f64::NEG_INFINITY,
             obstacle_ids: Vec::new(),
@@ -500,7 +657,7 @@ impl WriterState {
         for event in rx.iter() {
             match event {
                 Event::Scan(e) => self.write_scan(&e.scan, e.true_pose)?,
-                Event::Map(snapshot) => self.write_map(*snapshot)?,
+                Event::Map(frame) => self.write_map(*frame)?,
                 Event::Scene(e) => self.write_scene(*e)?,
                 Event::Raw(raw) => self.write_raw(&raw)?,
                 Event::Finish {
@@ -517,14 +674,10 @@ impl WriterState {
 
     fn write_scan(&mut self, scan: &Scan, true_pose: Option<Pose2>) -> Result<(), RecordError> {
         let t = scan.t_s;
-        self.write_proto(Topic::Tf, t, &frame_transforms(scan, &self.mount))?;
-        self.write_proto(Topic::Scan, t, &laser_scan(scan))?;
-        self.write_json(Topic::Lms200Scan, t, &ScanRecord::of(scan))?;
-        if scan.has_truth() {
-            let truth = TruthRecord::of(scan, true_pose, &self.obstacle_ids);
-            self.write_json(Topic::Truth, t, &truth)?;
+        match self.options.profile {
+            Profile::Foxglove => self.write_foxglove_scan(scan, true_pose)?,
+            Profile::Ros2 => self.write_ros2_scan(scan)?,
         }
-        self.write_proto(Topic::Points, t, &point_cloud(scan, &self.mount))?;
         self.totals.scans += 1;
         if t >= self.next_flush_s {
             if self.next_flush_s.is_finite() {
@@ -535,9 +688,51 @@ impl WriterState {
         Ok(())
     }
 
-    fn write_map(&mut self, snapshot: MapSnapshot) -> Result<(), RecordError> {
-        let t = snapshot.t_s;
-        self.write_proto(Topic::Map, t, &snapshot.into_message())?;
+    fn write_foxglove_scan(
+        &mut self,
+        scan: &Scan,
+        true_pose: Option<Pose2>,
+    ) -> Result<(), RecordError> {
+        let t = scan.t_s;
+        self.write_proto(Topic::Tf, t, &frame_transforms(scan, &self.mount))?;
+        self.write_proto(Topic::Scan, t, &laser_scan(scan))?;
+        self.write_json(Topic::Lms200Scan, t, &ScanRecord::of(scan))?;
+        if scan.has_truth() {
+            let truth = TruthRecord::of(scan, true_pose, &self.obstacle_ids);
+            self.write_json(Topic::Truth, t, &truth)?;
+        }
+        self.write_proto(Topic::Points, t, &point_cloud(scan, &self.mount))
+    }
+
+    /// The mount on `/tf_static` before the first scan, then the scan's
+    /// pose (`/tf`, `/odom`), the scan and its points.
+    fn write_ros2_scan(&mut self, scan: &Scan) -> Result<(), RecordError> {
+        use ros2bag::encode::encode_tf_message;
+        let t = scan.t_s;
+        if self.totals.scans == 0 {
+            let mount = ros2::mount_transform(&self.mount, t);
+            self.write_cdr(Ros2Topic::TfStatic, t, encode_tf_message(&[mount]))?;
+        }
+        let vehicle = ros2::vehicle_transform(scan);
+        self.write_cdr(Ros2Topic::Tf, t, encode_tf_message(&[vehicle]))?;
+        self.write_cdr(Ros2Topic::Odom, t, ros2::odometry(scan).encode())?;
+        self.write_cdr(Ros2Topic::Scan, t, ros2::laser_scan(scan).encode())?;
+        let points = ros2::point_cloud2(scan, &self.mount);
+        self.write_cdr(Ros2Topic::Points, t, points.encode())
+    }
+
+    fn write_map(&mut self, frame: MapFrame) -> Result<(), RecordError> {
+        match frame {
+            MapFrame::Foxglove(snapshot) => {
+                let t = snapshot.t_s;
+                self.write_proto(Topic::Map, t, &snapshot.into_message())?;
+            }
+            MapFrame::Ros2(map) => {
+                let t = map.t_s;
+                self.write_cdr(Ros2Topic::Map, t, map.occupancy_grid().encode())?;
+                self.write_cdr(Ros2Topic::Elevation, t, map.grid_map().encode())?;
+            }
+        }
         self.totals.map_frames += 1;
         Ok(())
     }
@@ -569,7 +764,12 @@ impl WriterState {
         message
             .encode(&mut self.buf)
             .map_err(|e| self.encode_error(topic, e.to_string()))?;
-        self.write_buf(topic, t_s)
+        self.write_buf(Channel::Foxglove(topic), t_s)
+    }
+
+    fn write_cdr(&mut self, topic: Ros2Topic, t_s: f64, bytes: Vec<u8>) -> Result<(), RecordError> {
+        self.buf = bytes;
+        self.write_buf(Channel::Ros2(topic), t_s)
     }
 
     fn write_json<M: Serialize>(
@@ -581,20 +781,22 @@ impl WriterState {
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, message)
             .map_err(|e| self.encode_error(topic, e.to_string()))?;
-        self.write_buf(topic, t_s)
+        self.write_buf(Channel::Foxglove(topic), t_s)
     }
 
     /// Writes the encoded message in `buf`; log times never go back (a
     /// message stamped before the last one is logged at the last one's time).
-    fn write_buf(&mut self, topic: Topic, t_s: f64) -> Result<(), RecordError> {
-        let channel_id = self.channel(topic)?;
+    fn write_buf(&mut self, channel: Channel, t_s: f64) -> Result<(), RecordError> {
+        let index = self.channel(channel)?;
         let log_time = nanos(t_s).max(self.last_log_ns);
         self.last_log_ns = log_time;
-        let sequence = self.sequences.entry(topic).or_insert(0);
-        *sequence = sequence.wrapping_add(1);
+        self.first_log_ns.get_or_insert(log_time);
+        let state = &mut self.channels[index].1;
+        state.sequence = state.sequence.wrapping_add(1);
+        state.messages += 1;
         let header = MessageHeader {
-            channel_id,
-            sequence: *sequence,
+            channel_id: state.id,
+            sequence: state.sequence,
             log_time,
             publish_time: log_time,
         };
@@ -605,12 +807,13 @@ impl WriterState {
         Ok(())
     }
 
-    /// The channel of `topic`, added to the file at its first message.
-    fn channel(&mut self, topic: Topic) -> Result<u16, RecordError> {
-        if let Some(&id) = self.channels.get(&topic) {
-            return Ok(id);
+    /// The index in `channels` of `channel`, added to the file at its
+    /// first message.
+    fn channel(&mut self, channel: Channel) -> Result<usize, RecordError> {
+        if let Some(i) = self.channels.iter().position(|(c, _)| *c == channel) {
+            return Ok(i);
         }
-        let spec = topic.spec();
+        let spec = channel.spec();
         let schema_id = self
             .writer
             .add_schema(&spec.schema_name, &spec.schema_encoding, &spec.schema_data)
@@ -624,8 +827,36 @@ impl WriterState {
                 &spec.metadata,
             )
             .map_err(|e| self.write_error(e))?;
-        self.channels.insert(topic, id);
-        Ok(id)
+        let state = ChannelState {
+            id,
+            sequence: 0,
+            messages: 0,
+        };
+        self.channels.push((channel, state));
+        Ok(self.channels.len() - 1)
+    }
+
+    /// What the bag's `metadata.yaml` says: each ROS 2 channel and its count.
+    fn bag_metadata(&self, bag: &BagFolder) -> ros2bag::metadata::BagMetadata {
+        let topics = self
+            .channels
+            .iter()
+            .filter_map(|(channel, state)| match channel {
+                Channel::Ros2(t) => Some(ros2bag::metadata::TopicInfo {
+                    name: t.name().to_string(),
+                    type_name: t.type_name().to_string(),
+                    offered_qos_profiles: ros2bag::schema::offered_qos_profiles(t.durability()),
+                    message_count: state.messages,
+                }),
+                Channel::Foxglove(_) => None,
+            })
+            .collect();
+        ros2bag::metadata::BagMetadata {
+            file: bag.file_name.clone(),
+            start_ns: self.first_log_ns.unwrap_or(0),
+            end_ns: self.last_log_ns,
+            topics,
+        }
     }
 
     fn close(
@@ -658,6 +889,7 @@ impl WriterState {
             })
             .map_err(|e| self.write_error(e))?;
         self.writer.finish().map_err(|e| self.write_error(e))?;
+        let bag = self.bag.as_ref().map(|bag| (bag, self.bag_metadata(bag)));
         let path = self.path.clone();
         let close_error = |source| RecordError::Close {
             path: path.clone(),
@@ -669,6 +901,9 @@ impl WriterState {
             .into_inner()
             .map_err(|e| close_error(e.into_error()))?;
         file.sync_all().map_err(close_error)?;
+        if let Some((bag, metadata)) = bag {
+            bag.write_metadata(&metadata).map_err(close_error)?;
+        }
         Ok(self.totals)
     }
 

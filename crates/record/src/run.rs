@@ -81,12 +81,31 @@ impl RunRecorder {
         scenario: &Scenario,
         program: &str,
     ) -> Result<RunRecorder, RecordError> {
+        RunRecorder::start_with(path, scenario, program, RecordOptions::default())
+    }
+
+    /// [`RunRecorder::start`] with other options (another profile, say).
+    pub fn start_with(
+        path: &Path,
+        scenario: &Scenario,
+        program: &str,
+        options: RecordOptions,
+    ) -> Result<RunRecorder, RecordError> {
         let info =
             RunInfo::of_scenario(scenario, program).map_err(|source| RecordError::Create {
                 path: path.to_path_buf(),
                 source,
             })?;
-        let recorder = Recorder::create(path, &info, RecordOptions::default())?;
+        RunRecorder::with_info(path, &info, options)
+    }
+
+    /// A recorder of a run described by `info` (a replay's, say).
+    pub fn with_info(
+        path: &Path,
+        info: &RunInfo,
+        options: RecordOptions,
+    ) -> Result<RunRecorder, RecordError> {
+        let recorder = Recorder::create(path, info, options)?;
         Ok(RunRecorder {
             path: path.to_path_buf(),
             recorder: Some(recorder),

@@ -1,12 +1,14 @@
 //! Where a recording may be written: never over one of the run's inputs,
-//! never over a file that is not an MCAP recording; and where the
-//! recordings of several scenario runs go.
+//! never over a file that is not an MCAP recording (or, for a ROS 2 bag,
+//! into a folder that holds something else); and where the recordings of
+//! several scenario runs go.
 
 use std::path::{Path, PathBuf};
 
 use scenario::Scenario;
 
 use crate::file::is_mcap_file;
+use crate::recorder::{BAG_METADATA, Profile};
 
 /// Why a recording may not be written where asked.
 #[derive(Debug, thiserror::Error)]
@@ -30,6 +32,20 @@ pub enum TargetError {
         "refusing to record to {path}: it exists and is not an MCAP recording (not overwriting it)"
     )]
     NotARecording {
+        /// The target.
+        path: PathBuf,
+    },
+    /// A ROS 2 bag was to be written where a file is.
+    #[error("refusing to record a ROS 2 bag to {path}: it exists and is a file, not a bag folder")]
+    NotAFolder {
+        /// The target.
+        path: PathBuf,
+    },
+    /// A ROS 2 bag was to be written into a folder that holds other things.
+    #[error(
+        "refusing to record a ROS 2 bag to {path}: the folder holds other files and no {BAG_METADATA} (not writing into it)"
+    )]
+    NotABag {
         /// The target.
         path: PathBuf,
     },
@@ -73,20 +89,63 @@ pub enum Target {
     Replaces,
 }
 
-/// Checks that a recording may be written at `path`: never over one of
-/// `inputs`, never over a file that is not an MCAP recording. Says whether
-/// it replaces an earlier recording.
-pub fn check_target(path: &Path, inputs: &[&Path]) -> Result<Target, TargetError> {
+fn refuse_inputs(path: &Path, inputs: &[&Path]) -> Result<(), TargetError> {
     let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
         (Ok(a), Ok(b)) => a == b,
         _ => a == b,
     };
-    if let Some(input) = inputs.iter().find(|i| same(path, i)) {
-        return Err(TargetError::Input {
+    match inputs.iter().find(|i| same(path, i)) {
+        Some(input) => Err(TargetError::Input {
             path: path.to_path_buf(),
             input: input.to_path_buf(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that a recording of `profile` may be written at `path`: a
+/// file ([`check_target`]) or a ROS 2 bag folder ([`check_bag_target`]).
+pub fn check_target_for(
+    profile: Profile,
+    path: &Path,
+    inputs: &[&Path],
+) -> Result<Target, TargetError> {
+    match profile {
+        Profile::Foxglove => check_target(path, inputs),
+        Profile::Ros2 => check_bag_target(path, inputs),
+    }
+}
+
+/// Checks that a ROS 2 bag may be written at the folder `path`: not one
+/// of `inputs`, not a file, not a folder of other things (an empty one is
+/// used). Says whether it replaces an earlier bag (a folder with
+/// `metadata.yaml`).
+pub fn check_bag_target(path: &Path, inputs: &[&Path]) -> Result<Target, TargetError> {
+    refuse_inputs(path, inputs)?;
+    let Ok(meta) = std::fs::metadata(path) else {
+        return Ok(Target::New);
+    };
+    if !meta.is_dir() {
+        return Err(TargetError::NotAFolder {
+            path: path.to_path_buf(),
         });
     }
+    if path.join(BAG_METADATA).is_file() {
+        return Ok(Target::Replaces);
+    }
+    match std::fs::read_dir(path).map(|mut d| d.next().is_none()) {
+        Ok(true) => Ok(Target::New),
+        _ => Err(TargetError::NotABag {
+            path: path.to_path_buf(),
+        }),
+    }
+}
+
+/// Checks that a recording may be written at `path`: never over one of
+/// `inputs`, never over a file that is not an MCAP recording. Says whether
+/// it replaces an earlier recording.
+pub fn check_target(path: &Path, inputs: &[&Path]) -> Result<Target, TargetError> {
+    refuse_inputs(path, inputs)?;
     let Ok(meta) = std::fs::metadata(path) else {
         return Ok(Target::New);
     };
@@ -115,13 +174,22 @@ pub struct RunTargets {
 
 impl RunTargets {
     /// Where the recordings of `scenarios` go when asked to record to
-    /// `out`: `out` itself for one scenario (unless it is a folder), else
-    /// one `NAME.mcap` per scenario in the folder `out` (made if missing).
-    /// Each is checked with [`check_target`] against its scenario's and
-    /// world's files.
-    pub fn plan(out: &Path, scenarios: &[Scenario]) -> Result<RunTargets, TargetError> {
+    /// `out`: `out` itself for one scenario (unless it is a folder; for a
+    /// ROS 2 bag, a folder that is not a bag), else one `NAME.mcap` (a
+    /// bag folder `NAME` for ROS 2) per scenario in the folder `out` (made
+    /// if missing). Each is checked with [`check_target_for`] against its
+    /// scenario's and world's files.
+    pub fn plan(
+        out: &Path,
+        scenarios: &[Scenario],
+        profile: Profile,
+    ) -> Result<RunTargets, TargetError> {
         let mut created_folder = None;
-        let paths = if scenarios.len() == 1 && !out.is_dir() {
+        let holds_recordings = match profile {
+            Profile::Foxglove => out.is_dir(),
+            Profile::Ros2 => out.is_dir() && !out.join(BAG_METADATA).is_file(),
+        };
+        let paths = if scenarios.len() == 1 && !holds_recordings {
             vec![out.to_path_buf()]
         } else {
             if !out.exists() {
@@ -136,10 +204,11 @@ impl RunTargets {
                     path: out.to_path_buf(),
                 });
             }
-            scenarios
-                .iter()
-                .map(|s| out.join(format!("{}.mcap", s.name)))
-                .collect()
+            let name = |s: &Scenario| match profile {
+                Profile::Foxglove => format!("{}.mcap", s.name),
+                Profile::Ros2 => s.name.clone(),
+            };
+            scenarios.iter().map(|s| out.join(name(s))).collect()
         };
         let mut targets = Vec::with_capacity(paths.len());
         for (i, path) in paths.iter().enumerate() {
@@ -152,7 +221,7 @@ impl RunTargets {
                 });
             }
             let s = &scenarios[i];
-            let target = check_target(path, &[s.file.as_path(), s.world.as_path()])?;
+            let target = check_target_for(profile, path, &[s.file.as_path(), s.world.as_path()])?;
             targets.push((path.clone(), target));
         }
         Ok(RunTargets {
@@ -199,6 +268,26 @@ mod tests {
         let err = check_target(&text, &[]).unwrap_err();
         assert!(matches!(err, TargetError::NotARecording { .. }), "{err}");
         assert_eq!(std::fs::read(&text).unwrap(), b"not a recording");
+    }
+
+    #[test]
+    fn a_bag_goes_to_a_new_or_empty_folder_or_over_an_earlier_bag() {
+        let new = scratch("new_bag");
+        assert_eq!(check_bag_target(&new, &[]).unwrap(), Target::New);
+        std::fs::create_dir_all(&new).unwrap();
+        assert_eq!(check_bag_target(&new, &[]).unwrap(), Target::New);
+        std::fs::write(new.join(BAG_METADATA), "rosbag2_bagfile_information:\n").unwrap();
+        assert_eq!(check_bag_target(&new, &[]).unwrap(), Target::Replaces);
+        let other = scratch("photos");
+        std::fs::create_dir_all(&other).unwrap();
+        std::fs::write(other.join("a.jpg"), "x").unwrap();
+        let err = check_bag_target(&other, &[]).unwrap_err();
+        assert!(matches!(err, TargetError::NotABag { .. }), "{err}");
+        let file = scratch("file.mcap");
+        std::fs::write(&file, b"\x89MCAP0\r\n").unwrap();
+        let err = check_bag_target(&file, &[]).unwrap_err();
+        assert!(matches!(err, TargetError::NotAFolder { .. }), "{err}");
+        assert_eq!(std::fs::read(&file).unwrap(), b"\x89MCAP0\r\n");
     }
 
     #[test]
