@@ -251,7 +251,12 @@ fn map_only(
     })?;
     let path = replay.path().to_path_buf();
     let mapper = replay_mapper(info.map.clone().unwrap_or_default(), mount, args)?;
-    let mapped = map_replayed(args, replay, &path, mapper)?;
+    let clock_unix_s = info
+        .metadata
+        .get(record::RUN_METADATA)
+        .and_then(|run| run.get("opened_at_unix_s"))
+        .and_then(|t| t.parse().ok());
+    let mapped = map_replayed(args, replay, &path, mapper, clock_unix_s)?;
     export_maps(mapped.mapper.grid(), args)?;
     if let (Some(dir), Some(last_scan)) = (&args.render, &mapped.last_scan) {
         let label = recording_stem(&args.file);
@@ -270,12 +275,14 @@ fn map_only(
 }
 
 /// Maps `source` (read from `path`) into `mapper`; with --record, records
-/// each scan with its map as a replay of `args.file`.
+/// each scan with its map as a replay of `args.file`, its clock's zero at
+/// `clock_unix_s` when that is a wall clock's.
 pub fn map_replayed<S: ScanSource>(
     args: &Args,
     source: S,
     path: &Path,
     mapper: Mapper,
+    clock_unix_s: Option<f64>,
 ) -> anyhow::Result<MappedReplay> {
     let Some(out) = &args.record else {
         return Ok(MappedReplay::map_source(source, path, mapper)?);
@@ -284,6 +291,7 @@ pub fn map_replayed<S: ScanSource>(
     let mut info = RunInfo::new("replay", variant, units, *mapper.mount());
     info.map = Some(mapper.config().clone());
     info.program = program();
+    info.clock_unix_s = clock_unix_s;
     info.extra
         .insert("replayed".into(), args.file.display().to_string());
     let mut recorder = Recorder::create(out, &info, args.profile.options())?;

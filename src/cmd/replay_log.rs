@@ -133,7 +133,8 @@ fn map_log<S: ScanSource>(
     };
     let mapper = replay_mapper(map::MapConfig::default(), mount, args)?;
     let mut log = UntilError::new(log);
-    let mapped = map_replayed(args, &mut log, &args.file, mapper)?;
+    // A log's stamps are its own clock's, already the wall clock's.
+    let mapped = map_replayed(args, &mut log, &args.file, mapper, None)?;
     let fault = log.error().map(|e| with_causes(e));
     if let Some(fault) = &fault {
         eprintln!(

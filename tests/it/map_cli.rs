@@ -321,6 +321,46 @@ fn a_pulled_odometry_feed_ends_the_session_with_a_finished_recording() {
     served.interrupt();
 }
 
+#[test]
+fn a_session_recorded_as_a_ros2_bag_is_posed_by_the_feed() {
+    let Some(python) = crate::common::python_with("rosbags") else {
+        return;
+    };
+    let served = Served::start("map-ros2", &["--baud", "500000"]);
+    let (port, feed) = pulled_tcp_feed(2.0);
+    let bag = dir("ros2").join("session");
+    let started = wall_now();
+    let out = map(&[
+        "--port",
+        served.port(),
+        "--odom",
+        &format!("tcp://127.0.0.1:{port}"),
+        "--record",
+        bag.to_str().unwrap(),
+        "--profile",
+        "ros2",
+    ]);
+    feed.join().unwrap();
+    served.interrupt();
+    assert!(stderr(&out).contains("recorded "), "{}", stderr(&out));
+    let read = crate::ros2_out_cli::read_bag(python, &bag);
+    let scans = read["topics"]["/scan"]["count"].as_u64().unwrap();
+    assert!(scans > 20, "{scans} scans");
+    assert_eq!(read["topics"]["/odom"]["count"].as_u64(), Some(scans));
+    // Stamped on this host's clock, posed by the feed: 0.2 m/s along x.
+    let odom = read["odom"].as_array().unwrap();
+    let (first, last) = (&odom[0], &odom[odom.len() - 1]);
+    let t = |o: &Value| o["stamp_s"].as_f64().unwrap();
+    let x = |o: &Value| o["x"].as_f64().unwrap();
+    assert!(
+        (t(first) - started).abs() < 10.0,
+        "{} against {started}",
+        t(first)
+    );
+    let speed = (x(last) - x(first)) / (t(last) - t(first));
+    assert!((speed - 0.2).abs() < 0.02, "{speed} m/s");
+}
+
 /// Who gets the signal in a fault case.
 #[derive(Clone, Copy)]
 enum Target {

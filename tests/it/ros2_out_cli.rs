@@ -15,7 +15,7 @@ use serde_json::Value;
 use crate::common::{cowcatcher, json_of, python_with, scratch_dir, stderr};
 
 /// What the independent reader says of the bag at `bag`.
-fn read_bag(python: &str, bag: &Path) -> Value {
+pub fn read_bag(python: &str, bag: &Path) -> Value {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/read_ros2_bag.py");
     let out = Command::new(python).arg(script).arg(bag).output().unwrap();
     assert!(

@@ -86,6 +86,7 @@ fn device_info(lms: &Lms200, mount: Mount, program: &str) -> RunInfo {
             "opened_at_unix_s".into(),
             format!("{:.6}", t0.as_secs_f64()),
         );
+        info.clock_unix_s = Some(t0.as_secs_f64());
     }
     info
 }

@@ -63,6 +63,11 @@ pub struct RunInfo {
     pub program: String,
     /// Anything else worth keeping (device serial number, port, baud…).
     pub extra: BTreeMap<String, String>,
+    /// The Unix time of the scans' clock's zero, when it is a wall clock
+    /// (a device's: when its port was opened). A ROS 2 bag is stamped on
+    /// the wall clock, as ROS stamps; a simulated run's clock starts at 0
+    /// (ROS's simulated time).
+    pub clock_unix_s: Option<f64>,
 }
 
 impl RunInfo {
@@ -80,6 +85,7 @@ impl RunInfo {
             seed: None,
             program: String::new(),
             extra: BTreeMap::new(),
+            clock_unix_s: None,
         }
     }
 

@@ -1,5 +1,5 @@
 //! Recording and replay of cowcatcher runs as MCAP files that Foxglove
-//! opens as they are.
+//! opens as they are, and recording as ROS 2 bags.
 //!
 //! A [`Recorder`] writes what a run saw — scans, the vehicle's frames, the
 //! scan points in the world, the map a few times a second, the world's
@@ -88,6 +88,25 @@
 //! `scenario.toml` and `world.toml` (their texts); at the end the
 //! attachment `report.json` (the final report) and the metadata record
 //! `cowcatcher.recording` (the totals, including map frames dropped).
+//!
+//! # The ROS 2 profile
+//!
+//! With [`RecordOptions::profile`] [`Profile::Ros2`] the recording is a
+//! ROS 2 bag: the folder given, with `metadata.yaml` (rosbag2 version 5)
+//! and `<folder>_0.mcap` (MCAP profile `ros2`), CDR messages whose schemas
+//! are the types' complete `ros2msg` definitions, each channel's
+//! `offered_qos_profiles` in its metadata. Frames follow REP 105 (`odom`
+//! → `base_link` → `laser`). See [`Ros2Topic`] for the topics:
+//! `/scan` (`sensor_msgs/msg/LaserScan`), `/points`
+//! (`sensor_msgs/msg/PointCloud2`), `/tf` and `/tf_static`
+//! (`tf2_msgs/msg/TFMessage`), `/odom` (`nav_msgs/msg/Odometry`), `/map`
+//! (`nav_msgs/msg/OccupancyGrid`: 100 lethal, 0 free, −1 unknown) and
+//! `/elevation` (`grid_map_msgs/msg/GridMap`, the layers of
+//! [`ros2::ELEVATION_LAYERS`]). The run's metadata record and attachments
+//! are in the MCAP file as in the Foxglove profile. A device's bag is
+//! stamped on the wall clock ([`RunInfo::clock_unix_s`]); a simulated
+//! run's from 0. No ground truth, obstacles or raw telegrams are written,
+//! so [`Replay`] does not read a bag: `ros2bag` does.
 //!
 //! # Recording a scenario run
 //!

@@ -282,6 +282,9 @@ struct SceneEvent {
 pub struct Recorder {
     path: PathBuf,
     profile: Profile,
+    /// Added to every time before it is written: the wall clock's time of
+    /// the scans' zero in a ROS 2 bag of a device, else 0.
+    clock_offset_s: f64,
     tx: Option<SyncSender<Event>>,
     thread: Option<JoinHandle<Result<RecordTotals, RecordError>>>,
     schedule: Schedule,
@@ -330,6 +333,10 @@ impl Recorder {
         Ok(Recorder {
             path: path.to_path_buf(),
             profile: options.profile,
+            clock_offset_s: match options.profile {
+                Profile::Ros2 => info.clock_unix_s.unwrap_or(0.0),
+                Profile::Foxglove => 0.0,
+            },
             tx: Some(tx),
             thread: Some(thread),
             schedule: Schedule::new(options.map_period_s, options.scene_period_s),
@@ -351,14 +358,19 @@ impl Recorder {
         if let Some(world) = frame.world {
             self.world(world, scan.t_s)?;
         }
+        let mut copy = scan.clone();
+        if self.clock_offset_s != 0.0 {
+            copy.shift_time(self.clock_offset_s);
+        }
         self.send(Event::Scan(Box::new(ScanEvent {
-            scan: scan.clone(),
+            scan: copy,
             true_pose: frame.true_pose,
         })))?;
         if let Some(grid) = frame.grid
             && self.schedule.map_due(end_s)
         {
-            self.offer_map(MapFrame::of(self.profile, grid, end_s))?;
+            let t_s = end_s + self.clock_offset_s;
+            self.offer_map(MapFrame::of(self.profile, grid, t_s))?;
         }
         Ok(())
     }
@@ -391,6 +403,7 @@ impl Recorder {
     /// Records the map now, whatever the map period (e.g. the final map).
     /// Waits for room in the queue.
     pub fn map(&mut self, grid: &Grid, t_s: f64) -> Result<(), RecordError> {
+        let t_s = t_s + self.clock_offset_s;
         self.send(Event::Map(Box::new(MapFrame::of(self.profile, grid, t_s))))
     }
 

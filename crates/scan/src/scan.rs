@@ -118,4 +118,15 @@ impl Scan {
     pub fn has_truth(&self) -> bool {
         !self.truth.is_empty() && self.truth.len() == self.beams.len()
     }
+
+    /// Moves the scan to another clock: `dt_s` later, its beams and its
+    /// motion with it.
+    pub fn shift_time(&mut self, dt_s: f64) {
+        self.t_s += dt_s;
+        self.motion.start.t_s += dt_s;
+        self.motion.end.t_s += dt_s;
+        for beam in &mut self.beams {
+            beam.t_s += dt_s;
+        }
+    }
 }
