@@ -199,7 +199,7 @@ pub use map_server::{
 };
 pub use mapper::{GRAZE_DISTANCE_M, IntegrateStats, MAX_POSITION_M, Mapper};
 pub use transform::{SensorRig, beam_endpoint_world, sensor_pose_in_world};
-pub use traverse::{MAX_SEGMENT_CELLS, for_each_cell_on_segment};
+pub use traverse::{MAX_SEGMENT_CELLS, for_each_cell_on_segment, for_each_index_on_segment};
 
 #[cfg(test)]
 mod scroll_tests;

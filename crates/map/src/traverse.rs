@@ -193,6 +193,59 @@ pub fn for_each_cell_on_segment(
     }
 }
 
+/// [`for_each_cell_on_segment`] over a rectangle of cells: visits the same
+/// cells in the same order, but only those inside `rect`, each as its
+/// row-major index in it (`dy · width + dx`), stepped along with the walk
+/// rather than worked out at every cell: what a bitmap over the rectangle
+/// needs.
+pub fn for_each_index_on_segment(
+    res: f64,
+    a: (f64, f64),
+    b: (f64, f64),
+    rect: CellRect,
+    mut visit: impl FnMut(usize),
+) {
+    if !([a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) && res > 0.0) {
+        return;
+    }
+    let end = CellIndex::containing(b.0, b.1, res);
+    let start = CellIndex::containing(a.0, a.1, res);
+    let walk = Walk::new(res, a, (b.0 - a.0, b.1 - a.1), start);
+    let (width, height) = (rect.width as i64, rect.height as i64);
+    let (mut dx, mut dy) = (
+        start.x.wrapping_sub(rect.min.x),
+        start.y.wrapping_sub(rect.min.y),
+    );
+    let (end_dx, end_dy) = (
+        end.x.wrapping_sub(rect.min.x),
+        end.y.wrapping_sub(rect.min.y),
+    );
+    let mut index = dy.wrapping_mul(width).wrapping_add(dx);
+    let (step_x, step_y) = walk.step;
+    let row_step = step_y.wrapping_mul(width);
+    let (mut next_x, mut next_y) = walk.next;
+    let (delta_x, delta_y) = walk.delta;
+    // The walk of `Walk`, its choice of axis made without a branch (a
+    // diagonal beam's steps alternate unpredictably): the same additions
+    // in the same order (−0.0 added to the other axis leaves it as it
+    // is), so the same cells.
+    for _ in 0..MAX_SEGMENT_CELLS {
+        if (dx as u64) < width as u64 && (dy as u64) < height as u64 {
+            visit(index as usize);
+        }
+        let along_x = next_x < next_y;
+        let exit = if along_x { next_x } else { next_y };
+        if (dx == end_dx && dy == end_dy) || exit > 1.0 {
+            return;
+        }
+        dx += if along_x { step_x } else { 0 };
+        dy += if along_x { 0 } else { step_y };
+        index += if along_x { step_x } else { row_step };
+        next_x += if along_x { delta_x } else { -0.0 };
+        next_y += if along_x { -0.0 } else { delta_y };
+    }
+}
+
 /// The DDA's state: the cell it is in, and the segment parameters (0 at
 /// the start, 1 at the end) at which the segment crosses the next cell
 /// boundary on each axis.
@@ -333,6 +386,33 @@ fn windowed_start(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn indices_are_the_cells_of_the_segment_inside_the_rectangle() {
+        let rect = CellRect {
+            min: CellIndex::new(-3, -2),
+            width: 7,
+            height: 5,
+        };
+        for (a, b) in [
+            ((-0.31, -0.17), (0.42, 0.26)),
+            ((0.5, 0.05), (-0.6, -0.4)),
+            ((-0.05, 0.3), (-0.05, -0.9)),
+            ((0.9, 0.11), (-0.9, 0.19)),
+        ] {
+            let mut cells = Vec::new();
+            for_each_cell_on_segment(0.1, a, b, |c| {
+                if rect.contains(c) {
+                    let (dx, dy) = (c.x - rect.min.x, c.y - rect.min.y);
+                    cells.push((dy * 7 + dx) as usize);
+                }
+            });
+            let mut indices = Vec::new();
+            for_each_index_on_segment(0.1, a, b, rect, |i| indices.push(i));
+            assert!(!cells.is_empty());
+            assert_eq!(indices, cells, "{a:?} → {b:?}");
+        }
+    }
     use proptest::prelude::*;
 
     /// The reference: the windowed walk as it was before its loop was

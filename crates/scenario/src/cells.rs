@@ -1,9 +1,9 @@
 //! A set of world cells over a bounded area, as a bitmap: cheap to mark a
 //! beam's whole trace into, and independent of the map's scrolling window.
 //! Cells are the map's ([`CellIndex`]), and so is the line traversal
-//! ([`map::for_each_cell_on_segment`]).
+//! ([`map::for_each_index_on_segment`]).
 
-use map::{CellIndex, for_each_cell_on_segment};
+use map::{CellIndex, CellRect, for_each_index_on_segment};
 
 /// A set of cells inside a rectangle of cells; cells outside it are never
 /// members (marking them is a no-op).
@@ -67,10 +67,18 @@ impl CellSet {
     }
 
     /// Adds every cell the segment from `a` to `b` (world xy) passes through,
-    /// both ends included ([`map::for_each_cell_on_segment`]).
+    /// both ends included ([`map::for_each_cell_on_segment`]'s cells).
     pub fn insert_segment(&mut self, a: [f64; 2], b: [f64; 2], res: f64) {
-        for_each_cell_on_segment(res, (a[0], a[1]), (b[0], b[1]), |c| {
-            self.insert(c);
+        let rect = CellRect {
+            min: self.min,
+            width: self.width,
+            height: self.height,
+        };
+        let (bits, count) = (&mut self.bits, &mut self.count);
+        for_each_index_on_segment(res, (a[0], a[1]), (b[0], b[1]), rect, |slot| {
+            let (word, bit) = (slot / 64, 1u64 << (slot % 64));
+            *count += u64::from(bits[word] & bit == 0);
+            bits[word] |= bit;
         });
     }
 }

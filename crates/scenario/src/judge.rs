@@ -25,7 +25,7 @@
 //! then on, only ever seen over from higher up, which cannot tell it from a
 //! 0.1 m obstacle.
 
-use map::{CellIndex, Grid};
+use map::{CellIndex, CellRect, Grid};
 use nalgebra::{Isometry3, Point3};
 use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
 use world::{Kind, ObstacleIndex, World};
@@ -47,6 +47,15 @@ pub trait MapView {
     /// beam last reached it, in an order that does not change between calls.
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64));
 
+    /// Whether each cell of `rect` is held and lethal, row by row from its
+    /// lowest y, each row from its lowest x, into `out` (cleared first):
+    /// [`MapView::is_lethal`] of every cell, which a map may answer faster
+    /// in bulk.
+    fn lethal_in(&self, rect: CellRect, out: &mut Vec<bool>) {
+        out.clear();
+        out.extend(rect.iter().map(|c| self.is_lethal(c)));
+    }
+
     /// [`MapView::for_each_known`], in the same order, but free to skip the
     /// cells a beam last reached before `since_s`: a map that stamps every
     /// change with the time of the beam that made it (as [`Grid`] does)
@@ -60,6 +69,14 @@ pub trait MapView {
 impl MapView for Grid {
     fn is_lethal(&self, c: CellIndex) -> bool {
         self.get(c).is_some_and(|cell| cell.is_lethal())
+    }
+
+    fn lethal_in(&self, rect: CellRect, out: &mut Vec<bool>) {
+        out.clear();
+        out.extend(
+            rect.iter()
+                .map(|c| self.get(c).is_some_and(|cell| cell.is_lethal())),
+        );
     }
 
     fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)> {
@@ -248,6 +265,15 @@ pub struct Judge {
     /// The earliest beam observed since the last evaluation: every cell
     /// the map changed since then was reached at that time or later.
     earliest_beam_since_evaluation_s: Option<f64>,
+    /// Room for an evaluation's look-ups, kept between evaluations.
+    scratch: Scratch,
+}
+
+/// What [`swept_and_marked`] works in.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    swept: Vec<CellIndex>,
+    lethal: Vec<bool>,
 }
 
 impl Judge {
@@ -301,6 +327,7 @@ impl Judge {
             ghosts: CellSet::covering(lo, hi, res),
             evaluations: 0,
             earliest_beam_since_evaluation_s: None,
+            scratch: Scratch::default(),
         }
     }
 
@@ -372,7 +399,8 @@ impl Judge {
                 track.hazard = hazard_cells(world, track.index, &config);
                 moving_near.extend(track.hazard.iter().copied());
             }
-            let (swept, marked) = swept_and_marked(&track.hazard, &self.swept, grid);
+            let (swept, marked) =
+                swept_and_marked(&track.hazard, &self.swept, grid, &mut self.scratch);
             if swept == 0 {
                 continue;
             }
@@ -569,13 +597,43 @@ fn lethal_near(grid: &dyn MapView, c: CellIndex) -> bool {
     around(c).any(|n| grid.is_lethal(n))
 }
 
-fn swept_and_marked(hazard: &[CellIndex], swept: &CellSet, grid: &dyn MapView) -> (usize, usize) {
-    hazard
+/// How many of `hazard`'s cells are swept, and how many of those have a
+/// lethal cell among the 3 × 3 around them ([`lethal_near`]). Where the
+/// swept cells are many for their bounding box, the map is asked once per
+/// cell of the box (grown by one) instead of nine times per swept cell.
+fn swept_and_marked(
+    hazard: &[CellIndex],
+    swept: &CellSet,
+    grid: &dyn MapView,
+    scratch: &mut Scratch,
+) -> (usize, usize) {
+    scratch.swept.clear();
+    scratch
+        .swept
+        .extend(hazard.iter().copied().filter(|&c| swept.contains(c)));
+    let cells = &scratch.swept;
+    let Some(first) = cells.first() else {
+        return (0, 0);
+    };
+    let (mut lo, mut hi) = (*first, *first);
+    for c in cells {
+        (lo.x, lo.y) = (lo.x.min(c.x), lo.y.min(c.y));
+        (hi.x, hi.y) = (hi.x.max(c.x), hi.y.max(c.y));
+    }
+    let (width, height) = ((hi.x - lo.x + 3) as usize, (hi.y - lo.y + 3) as usize);
+    if width * height >= 9 * cells.len() {
+        let marked = cells.iter().filter(|&&c| lethal_near(grid, c)).count();
+        return (cells.len(), marked);
+    }
+    let min = CellIndex::new(lo.x - 1, lo.y - 1);
+    grid.lethal_in(CellRect { min, width, height }, &mut scratch.lethal);
+    let lethal = &scratch.lethal;
+    let at = |x: i64, y: i64| lethal[(y - min.y) as usize * width + (x - min.x) as usize];
+    let marked = cells
         .iter()
-        .filter(|&&c| swept.contains(c))
-        .fold((0, 0), |(s, m), &c| {
-            (s + 1, m + usize::from(lethal_near(grid, c)))
-        })
+        .filter(|c| around(**c).any(|n| at(n.x, n.y)))
+        .count();
+    (cells.len(), marked)
 }
 
 /// The distance from the robot's footprint to the nearest of `cells`.
@@ -630,17 +688,20 @@ mod tests {
         (first, best)
     }
 
-    #[test]
-    fn grouped_evaluations_detect_as_every_evaluation_would() {
-        let config = config();
-        // A small linear congruential generator: uniform in [0, 1).
-        let mut state = 7u64;
-        let mut uniform = move || {
+    /// A small linear congruential generator: uniform in [0, 1).
+    fn uniform_draws(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
             state = state
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
             (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    #[test]
+    fn grouped_evaluations_detect_as_every_evaluation_would() {
+        let config = config();
+        let mut uniform = uniform_draws(7);
         for trial in 0..200 {
             let mut track = Track {
                 index: 0,
@@ -682,6 +743,57 @@ mod tests {
                 track.by_swept.len() < samples.len() / 4,
                 "{} groups, {most_swept}",
                 track.by_swept.len()
+            );
+        }
+    }
+
+    /// A map whose lethal cells are a given set.
+    struct LethalCells(std::collections::HashSet<CellIndex>);
+
+    impl MapView for LethalCells {
+        fn is_lethal(&self, c: CellIndex) -> bool {
+            self.0.contains(&c)
+        }
+        fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)> {
+            Some((self.is_lethal(c), 0.0))
+        }
+        fn for_each_known(&self, _: &mut dyn FnMut(CellIndex, bool, f64)) {}
+    }
+
+    #[test]
+    fn swept_and_marked_counts_as_nine_look_ups_a_cell_would() {
+        let c = CellIndex::new;
+        let mut uniform = uniform_draws(11);
+        let mut scratch = Scratch::default();
+        for trial in 0..50 {
+            // A wall-like footprint (dense: the bounding box is read once)
+            // or a scattered one (sparse: nine look-ups a swept cell).
+            let hazard: Vec<CellIndex> = if trial % 2 == 0 {
+                (0..40).flat_map(|x| (0..3).map(move |y| c(x, y))).collect()
+            } else {
+                (0..12).map(|i| c(i * 7 % 40, i * 5 % 30)).collect()
+            };
+            let mut swept = CellSet::covering([-1.0, -1.0], [3.0, 3.0], 0.05);
+            for &h in &hazard {
+                if uniform() < 0.7 {
+                    swept.insert(h);
+                }
+            }
+            let lethal = (-1..42)
+                .flat_map(|x| (-1..32).map(move |y| c(x, y)))
+                .filter(|_| uniform() < 0.05)
+                .collect();
+            let map = LethalCells(lethal);
+            let naive = hazard
+                .iter()
+                .filter(|&&h| swept.contains(h))
+                .fold((0, 0), |(s, m), &h| {
+                    (s + 1, m + usize::from(lethal_near(&map, h)))
+                });
+            assert_eq!(
+                swept_and_marked(&hazard, &swept, &map, &mut scratch),
+                naive,
+                "trial {trial}"
             );
         }
     }
