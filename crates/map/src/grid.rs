@@ -67,6 +67,30 @@ impl CellRect {
         )
     }
 
+    /// True when every cell of `other` lies inside (an empty `other` does).
+    pub fn contains_rect(&self, other: CellRect) -> bool {
+        let (max, other_max) = (self.max_exclusive(), other.max_exclusive());
+        other.width == 0
+            || other.height == 0
+            || (other.min.x >= self.min.x
+                && other.min.y >= self.min.y
+                && other_max.x <= max.x
+                && other_max.y <= max.y)
+    }
+
+    /// True when the two share a cell.
+    pub fn overlaps(&self, other: CellRect) -> bool {
+        let (max, other_max) = (self.max_exclusive(), other.max_exclusive());
+        self.width > 0
+            && self.height > 0
+            && other.width > 0
+            && other.height > 0
+            && other.min.x < max.x
+            && self.min.x < other_max.x
+            && other.min.y < max.y
+            && self.min.y < other_max.y
+    }
+
     /// Every index inside, row by row (y outer, x inner).
     pub fn iter(&self) -> impl Iterator<Item = CellIndex> + use<> {
         let r = *self;

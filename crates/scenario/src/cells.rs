@@ -67,19 +67,85 @@ impl CellSet {
     }
 
     /// Adds every cell the segment from `a` to `b` (world xy) passes through,
-    /// both ends included ([`map::for_each_cell_on_segment`]'s cells).
-    pub fn insert_segment(&mut self, a: [f64; 2], b: [f64; 2], res: f64) {
+    /// both ends included ([`map::for_each_cell_on_segment`]'s cells),
+    /// calling `added` with each that was not in the set yet.
+    pub fn insert_segment(
+        &mut self,
+        a: [f64; 2],
+        b: [f64; 2],
+        res: f64,
+        mut added: impl FnMut(CellIndex),
+    ) {
         let rect = CellRect {
             min: self.min,
             width: self.width,
             height: self.height,
         };
-        let (bits, count) = (&mut self.bits, &mut self.count);
+        let (bits, count, width) = (&mut self.bits, &mut self.count, self.width);
         for_each_index_on_segment(res, (a[0], a[1]), (b[0], b[1]), rect, |slot| {
             let (word, bit) = (slot / 64, 1u64 << (slot % 64));
-            *count += u64::from(bits[word] & bit == 0);
-            bits[word] |= bit;
+            if bits[word] & bit == 0 {
+                bits[word] |= bit;
+                *count += 1;
+                let (dx, dy) = ((slot % width) as i64, (slot / width) as i64);
+                added(CellIndex::new(rect.min.x + dx, rect.min.y + dy));
+            }
         });
+    }
+}
+
+/// For each cell of a bounded area, a list of numbers (which footprints
+/// look at it, say), laid out flat: built once, then looked up by cell
+/// without hashing.
+#[derive(Clone, Debug)]
+pub struct CellLists {
+    set: CellSet,
+    /// Per cell slot, where its numbers start in `items` (and, one slot
+    /// on, where they end).
+    offsets: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl CellLists {
+    /// The lists of the cells of `[min, max]` (world metres) at `res`,
+    /// from `(cell, number)` pairs (in any order; a pair given twice is
+    /// listed twice); cells outside the area are left out.
+    pub fn new(min: [f64; 2], max: [f64; 2], res: f64, pairs: &[(CellIndex, u32)]) -> CellLists {
+        let mut set = CellSet::covering(min, max, res);
+        let slots = set.width * set.height;
+        let mut offsets = vec![0u32; slots + 1];
+        for (c, _) in pairs {
+            if let Some(slot) = set.slot(*c) {
+                offsets[slot + 1] += 1;
+                set.insert(*c);
+            }
+        }
+        for i in 0..slots {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut next = offsets.clone();
+        let mut items = vec![0u32; offsets[slots] as usize];
+        for &(c, n) in pairs {
+            if let Some(slot) = set.slot(c) {
+                items[next[slot] as usize] = n;
+                next[slot] += 1;
+            }
+        }
+        CellLists {
+            set,
+            offsets,
+            items,
+        }
+    }
+
+    /// The numbers listed for `c` (none outside the area).
+    pub fn get(&self, c: CellIndex) -> &[u32] {
+        match self.set.slot(c) {
+            Some(slot) if self.set.contains(c) => {
+                &self.items[self.offsets[slot] as usize..self.offsets[slot + 1] as usize]
+            }
+            _ => &[],
+        }
     }
 }
 
@@ -94,9 +160,28 @@ mod tests {
         assert!(set.insert(c(0, 0)));
         assert!(!set.insert(c(0, 0)));
         assert!(!set.insert(c(50, 0)));
-        set.insert_segment([-0.9, -0.9], [0.9, -0.9], 0.5);
+        let mut added = Vec::new();
+        set.insert_segment([-0.9, -0.9], [0.9, -0.9], 0.5, |c| added.push(c));
         assert_eq!(set.len(), 5);
         assert!(set.contains(c(-2, -2)) && set.contains(c(1, -2)));
         assert!(!set.contains(c(1, 1)));
+        // The segment's four cells, once each; (0, 0) was there already.
+        assert_eq!(added, [c(-2, -2), c(-1, -2), c(0, -2), c(1, -2)]);
+        added.clear();
+        // Through (−2, −2), (−1, −2), (−1, −1), (0, −1) to (0, 0): x = −0.5
+        // at t = 0.36, y = −0.5 at 0.42, x = 0 at 0.82, y = 0 at 0.95.
+        set.insert_segment([-0.9, -0.9], [0.2, 0.05], 0.5, |c| added.push(c));
+        assert_eq!(added, [c(-1, -1), c(0, -1)]);
+    }
+
+    #[test]
+    fn cell_lists_give_each_cell_its_numbers() {
+        let c = CellIndex::new;
+        let pairs = [(c(0, 0), 3), (c(1, 0), 4), (c(0, 0), 5), (c(90, 0), 6)];
+        let lists = CellLists::new([-1.0, -1.0], [1.0, 1.0], 0.5, &pairs);
+        assert_eq!(lists.get(c(0, 0)), [3, 5]);
+        assert_eq!(lists.get(c(1, 0)), [4]);
+        assert!(lists.get(c(-1, 0)).is_empty());
+        assert!(lists.get(c(90, 0)).is_empty());
     }
 }

@@ -30,7 +30,7 @@ use nalgebra::{Isometry3, Point3};
 use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
 use world::{Kind, ObstacleIndex, World};
 
-use crate::cells::CellSet;
+use crate::cells::{CellLists, CellSet};
 use crate::spec::RobotSpec;
 
 /// How many false-positive cells a report lists by position.
@@ -46,6 +46,14 @@ pub trait MapView {
     /// Calls `f` with every known cell, whether it is lethal, and when a
     /// beam last reached it, in an order that does not change between calls.
     fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64));
+
+    /// The cells the map holds, when it is a window over the world (every
+    /// cell outside it unknown, or kept as it was when it left): what a
+    /// move of the window can have changed. `None` (the default): the
+    /// judge cannot tell, and looks at every footprint at every evaluation.
+    fn window(&self) -> Option<CellRect> {
+        None
+    }
 
     /// Whether each cell of `rect` is held and lethal, row by row from its
     /// lowest y, each row from its lowest x, into `out` (cleared first):
@@ -77,6 +85,10 @@ impl MapView for Grid {
             rect.iter()
                 .map(|c| self.get(c).is_some_and(|cell| cell.is_lethal())),
         );
+    }
+
+    fn window(&self) -> Option<CellRect> {
+        Some(Grid::window(self))
     }
 
     fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)> {
@@ -199,6 +211,12 @@ struct Track {
     index: ObstacleIndex,
     moving: bool,
     hazard: Vec<CellIndex>,
+    /// The footprint's bounding box grown by a cell: every cell its
+    /// evaluation looks at (a static footprint's).
+    reach: CellRect,
+    /// The swept and marked cells of the last evaluation, while nothing
+    /// they rest on has changed (a static footprint's).
+    cached: Option<(usize, usize)>,
     echoes: u64,
     /// The evaluations, grouped by how many hazard cells were swept.
     by_swept: std::collections::BTreeMap<u32, SweptGroup>,
@@ -267,6 +285,11 @@ pub struct Judge {
     earliest_beam_since_evaluation_s: Option<f64>,
     /// Room for an evaluation's look-ups, kept between evaluations.
     scratch: Scratch,
+    /// For each cell of a static footprint grown by a cell, the tracks
+    /// whose evaluation looks at it.
+    owners: CellLists,
+    /// The map's window at the last evaluation.
+    last_window: Option<CellRect>,
 }
 
 /// What [`swept_and_marked`] works in.
@@ -274,6 +297,8 @@ pub struct Judge {
 struct Scratch {
     swept: Vec<CellIndex>,
     lethal: Vec<bool>,
+    /// The known cells the map changed since the last evaluation.
+    changed: Vec<(CellIndex, bool, f64)>,
 }
 
 impl Judge {
@@ -291,6 +316,7 @@ impl Judge {
         let mut static_near_hazard = CellSet::covering(lo, hi, res);
         let mut tracks = Vec::new();
         let mut track_of = vec![None; world.obstacles().len()];
+        let mut owners = Vec::new();
         for (i, obstacle) in world.obstacles().iter().enumerate() {
             let index = i as ObstacleIndex;
             let hazard = hazard_cells(world, index, &config);
@@ -304,10 +330,18 @@ impl Judge {
                 }
             }
             track_of[i] = Some(tracks.len());
+            if !moving {
+                let mut reach: Vec<CellIndex> = hazard.iter().flat_map(|&c| around(c)).collect();
+                reach.sort_unstable_by_key(|c| (c.x, c.y));
+                reach.dedup();
+                owners.extend(reach.into_iter().map(|c| (c, tracks.len() as u32)));
+            }
             tracks.push(Track {
                 index,
                 moving,
+                reach: reach_of(&hazard),
                 hazard,
+                cached: None,
                 echoes: 0,
                 by_swept: std::collections::BTreeMap::new(),
             });
@@ -328,6 +362,8 @@ impl Judge {
             evaluations: 0,
             earliest_beam_since_evaluation_s: None,
             scratch: Scratch::default(),
+            owners: CellLists::new(lo, hi, res, &owners),
+            last_window: None,
         }
     }
 
@@ -377,8 +413,11 @@ impl Judge {
 
     /// Marks the cells under a beam's trace in plan as swept.
     pub fn sweep(&mut self, from: [f64; 2], to: [f64; 2]) {
+        let (tracks, owners) = (&mut self.tracks, &self.owners);
         self.swept
-            .insert_segment(from, to, self.config.resolution_m);
+            .insert_segment(from, to, self.config.resolution_m, |c| {
+                forget(tracks, owners, c);
+            });
     }
 
     /// Compares the map with the truth at time `t_s`, the robot truly at
@@ -391,16 +430,29 @@ impl Judge {
     /// when a moving obstacle's grace period over it ended; so the judge
     /// looks at those alone. With no scan observed since the last
     /// evaluation it looks at every cell.
+    ///
+    /// A static footprint is evaluated again only when something it rests
+    /// on changed since: a cell of it newly swept, a cell around it that
+    /// the map changed, or the map's window moving across it; otherwise
+    /// its last evaluation's counts stand.
     pub fn evaluate(&mut self, grid: &dyn MapView, world: &World, robot: &Pose2, t_s: f64) {
         let config = self.config;
+        self.take_changes(grid);
         let mut moving_near = Vec::new();
         for track in &mut self.tracks {
             if track.moving {
                 track.hazard = hazard_cells(world, track.index, &config);
                 moving_near.extend(track.hazard.iter().copied());
             }
-            let (swept, marked) =
-                swept_and_marked(&track.hazard, &self.swept, grid, &mut self.scratch);
+            let (swept, marked) = match track.cached {
+                Some(counts) if !track.moving => counts,
+                _ => {
+                    let counts =
+                        swept_and_marked(&track.hazard, &self.swept, grid, &mut self.scratch);
+                    track.cached = (!track.moving).then_some(counts);
+                    counts
+                }
+            };
             if swept == 0 {
                 continue;
             }
@@ -431,6 +483,43 @@ impl Judge {
         self.evaluations += 1;
     }
 
+    /// Collects the known cells the map changed since the last evaluation
+    /// (every known cell when no scan was observed since), and forgets
+    /// the counts of the footprints they, or a move of the map's window,
+    /// may have changed.
+    fn take_changes(&mut self, grid: &dyn MapView) {
+        let since = self
+            .earliest_beam_since_evaluation_s
+            .unwrap_or(f64::NEG_INFINITY);
+        let window = grid.window();
+        let everything = window.is_none() || since == f64::NEG_INFINITY;
+        if everything {
+            for track in &mut self.tracks {
+                track.cached = None;
+            }
+        } else if window != self.last_window {
+            let (old, new) = (self.last_window, window);
+            for track in &mut self.tracks {
+                if window_move_reaches(old, new, track.reach) {
+                    track.cached = None;
+                }
+            }
+        }
+        self.last_window = window;
+        let changed = &mut self.scratch.changed;
+        changed.clear();
+        grid.for_each_known_seen_since(since, &mut |c, lethal, last_seen_s| {
+            changed.push((c, lethal, last_seen_s));
+        });
+        if !everything {
+            for &(c, _, _) in changed.iter() {
+                if self.static_near_hazard.contains(c) {
+                    forget(&mut self.tracks, &self.owners, c);
+                }
+            }
+        }
+    }
+
     fn count_cells(&mut self, grid: &dyn MapView, t_s: f64) {
         let mut moving = std::collections::HashSet::new();
         for (_, cells) in &self.recent_moving {
@@ -452,9 +541,10 @@ impl Judge {
             ghosts: &mut self.ghosts,
             sample: &mut self.false_positive_sample,
         };
-        grid.for_each_known_seen_since(since, &mut |c, lethal, last_seen_s| {
+        let _ = since;
+        for &(c, lethal, last_seen_s) in &self.scratch.changed {
             cells.count(c, lethal, last_seen_s);
-        });
+        }
         // Where a person's grace period ended, an unchanged lethal cell
         // now counts (as a ghost: every such cell is in `ever_moving`).
         for &c in self.moving_before.difference(&moving) {
@@ -587,6 +677,45 @@ fn around(c: CellIndex) -> impl Iterator<Item = CellIndex> {
     (-1..=1).flat_map(move |dx| (-1..=1).map(move |dy| CellIndex::new(c.x + dx, c.y + dy)))
 }
 
+/// Forgets the counts of the static footprints whose evaluation looks at `c`.
+fn forget(tracks: &mut [Track], owners: &CellLists, c: CellIndex) {
+    for &t in owners.get(c) {
+        tracks[t as usize].cached = None;
+    }
+}
+
+/// The bounding box of `cells` grown by a cell.
+fn reach_of(cells: &[CellIndex]) -> CellRect {
+    let Some(first) = cells.first() else {
+        return CellRect {
+            min: CellIndex::default(),
+            width: 0,
+            height: 0,
+        };
+    };
+    let (mut lo, mut hi) = (*first, *first);
+    for c in cells {
+        (lo.x, lo.y) = (lo.x.min(c.x), lo.y.min(c.y));
+        (hi.x, hi.y) = (hi.x.max(c.x), hi.y.max(c.y));
+    }
+    CellRect {
+        min: CellIndex::new(lo.x - 1, lo.y - 1),
+        width: (hi.x - lo.x + 3) as usize,
+        height: (hi.y - lo.y + 3) as usize,
+    }
+}
+
+/// Whether the map's window moving from `old` to `new` can have changed
+/// a cell of `reach`: unless it lies inside both windows, or outside both.
+fn window_move_reaches(old: Option<CellRect>, new: Option<CellRect>, reach: CellRect) -> bool {
+    let (Some(old), Some(new)) = (old, new) else {
+        return true;
+    };
+    let inside = |w: CellRect| w.contains_rect(reach);
+    let apart = |w: CellRect| !w.overlaps(reach);
+    !((inside(old) && inside(new)) || (apart(old) && apart(new)))
+}
+
 fn insert_grown(set: &mut CellSet, c: CellIndex) {
     for n in around(c) {
         set.insert(n);
@@ -707,6 +836,8 @@ mod tests {
                 index: 0,
                 moving: trial % 2 == 0,
                 hazard: Vec::new(),
+                reach: reach_of(&[]),
+                cached: None,
                 echoes: 0,
                 by_swept: std::collections::BTreeMap::new(),
             };

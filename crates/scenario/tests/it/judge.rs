@@ -229,3 +229,116 @@ fn a_lethal_cell_away_from_every_hazard_is_a_false_positive_and_one_beside_it_is
     judge.evaluate(&stale, &w, &Pose2::default(), 1.2);
     assert_eq!(judge.false_positive_cells(), 1);
 }
+
+/// A map over a window of cells that stands still: every cell it marks was
+/// reached at time 0, so no evaluation after that finds a change in it.
+struct StillWindow {
+    map: FakeMap,
+    window: map::CellRect,
+}
+
+impl MapView for StillWindow {
+    fn is_lethal(&self, c: CellIndex) -> bool {
+        self.window.contains(c) && self.map.is_lethal(c)
+    }
+    fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)> {
+        self.map
+            .cell_state(c)
+            .filter(|_| self.window.contains(c))
+            .map(|(lethal, _)| (lethal, 0.0))
+    }
+    fn for_each_known(&self, f: &mut dyn FnMut(CellIndex, bool, f64)) {
+        for &c in self.map.known.iter().filter(|&&c| self.window.contains(c)) {
+            f(c, self.map.lethal.contains(&c), 0.0);
+        }
+    }
+    fn for_each_known_seen_since(&self, since_s: f64, f: &mut dyn FnMut(CellIndex, bool, f64)) {
+        if since_s <= 0.0 {
+            self.for_each_known(f);
+        }
+    }
+    fn window(&self) -> Option<map::CellRect> {
+        Some(self.window)
+    }
+}
+
+/// A scan at `t_s` from a horizontal sensor at (2, 0) facing +x, every
+/// beam `range_m` long: 181 beams over 180°, the one ahead along y = 0.
+fn scan_from_2_0(t_s: f64, range_m: f64) -> (scan::Scan, nalgebra::Isometry3<f64>) {
+    use scan::{Beam, BeamTruth, Reading, Scan, Units, Variant};
+    let variant = Variant::FOV180_RES1;
+    let mut scan = Scan::with_variant(variant, Units::Cm);
+    scan.reset(0, variant, Units::Cm, t_s);
+    for i in 0..variant.values() {
+        scan.beams.push(Beam {
+            angle_rad: variant.angle_rad(i),
+            t_s,
+            reading: Reading::Range(range_m),
+        });
+        scan.truth.push(BeamTruth::default());
+    }
+    let sensor = scan::Mount::from_tilt_height_deg(0.0, 0.5)
+        .unwrap()
+        .sensor_to_vehicle();
+    let at = Pose2::new(2.0, 0.0, 0.0).to_isometry3() * sensor;
+    (scan, at)
+}
+
+/// The window of cells x 0..=99, y −50..=49 (the box inside), or the
+/// same shifted 8 m back (the box outside).
+fn window(box_inside: bool) -> map::CellRect {
+    map::CellRect {
+        min: CellIndex::new(if box_inside { 0 } else { -80 }, -50),
+        width: 100,
+        height: 100,
+    }
+}
+
+#[test]
+fn a_footprint_swept_anew_is_judged_anew_though_the_map_stands_still() {
+    let w = world();
+    let mut map = FakeMap::default();
+    map.mark(crate_cells());
+    let still = StillWindow {
+        map,
+        window: window(true),
+    };
+    let mut judge = Judge::new(&w, config());
+    judge.record_echo(0);
+    let robot_at = Pose2::new(2.0, 0.0, 0.0);
+    // Beams of 1 m reach nothing of the box, then beams of 6 m cross it.
+    for (t, range) in [(1.0, 1.0), (2.0, 6.0)] {
+        let (scan, sensor) = scan_from_2_0(t, range);
+        judge.observe(&scan, |_| sensor, 8.0);
+        judge.evaluate(&still, &w, &robot_at, t);
+    }
+    let v = &judge.verdicts(&w)[0];
+    assert_eq!(v.status, Status::Detected);
+    assert_eq!(v.first_detected_s, Some(2.0));
+}
+
+#[test]
+fn a_footprint_the_window_moves_over_is_judged_anew() {
+    let w = world();
+    let mut map = FakeMap::default();
+    map.mark(crate_cells());
+    let mut still = StillWindow {
+        map,
+        window: window(false),
+    };
+    let mut judge = Judge::new(&w, config());
+    judge.record_echo(0);
+    sweep_all(&mut judge);
+    let robot_at = Pose2::new(2.0, 0.0, 0.0);
+    // The box is outside the window, then the window moves over it: the
+    // cells it brings in were reached long before.
+    for (t, inside) in [(1.0, false), (2.0, true)] {
+        still.window = window(inside);
+        let (scan, sensor) = scan_from_2_0(t, 0.5);
+        judge.observe(&scan, |_| sensor, 8.0);
+        judge.evaluate(&still, &w, &robot_at, t);
+    }
+    let v = &judge.verdicts(&w)[0];
+    assert_eq!(v.status, Status::Detected);
+    assert_eq!(v.first_detected_s, Some(2.0));
+}
