@@ -21,6 +21,11 @@ impl CellSet {
     pub fn covering(min: [f64; 2], max: [f64; 2], res: f64) -> CellSet {
         let lo = CellIndex::containing(min[0], min[1], res);
         let hi = CellIndex::containing(max[0], max[1], res);
+        CellSet::of_cells(lo, hi)
+    }
+
+    /// An empty set able to hold the cells from `lo` to `hi`, both included.
+    pub fn of_cells(lo: CellIndex, hi: CellIndex) -> CellSet {
         let width = usize::try_from(hi.x - lo.x + 1).unwrap_or(0).min(1 << 15);
         let height = usize::try_from(hi.y - lo.y + 1).unwrap_or(0).min(1 << 15);
         CellSet {
@@ -107,11 +112,11 @@ pub struct CellLists {
 }
 
 impl CellLists {
-    /// The lists of the cells of `[min, max]` (world metres) at `res`,
-    /// from `(cell, number)` pairs (in any order; a pair given twice is
-    /// listed twice); cells outside the area are left out.
-    pub fn new(min: [f64; 2], max: [f64; 2], res: f64, pairs: &[(CellIndex, u32)]) -> CellLists {
-        let mut set = CellSet::covering(min, max, res);
+    /// The lists of the cells from `lo` to `hi` (both included), from
+    /// `(cell, number)` pairs (in any order; a pair given twice is listed
+    /// twice); cells outside the area are left out.
+    pub fn new(lo: CellIndex, hi: CellIndex, pairs: &[(CellIndex, u32)]) -> CellLists {
+        let mut set = CellSet::of_cells(lo, hi);
         let slots = set.width * set.height;
         let mut offsets = vec![0u32; slots + 1];
         for (c, _) in pairs {
@@ -178,7 +183,7 @@ mod tests {
     fn cell_lists_give_each_cell_its_numbers() {
         let c = CellIndex::new;
         let pairs = [(c(0, 0), 3), (c(1, 0), 4), (c(0, 0), 5), (c(90, 0), 6)];
-        let lists = CellLists::new([-1.0, -1.0], [1.0, 1.0], 0.5, &pairs);
+        let lists = CellLists::new(c(-2, -2), c(1, 1), &pairs);
         assert_eq!(lists.get(c(0, 0)), [3, 5]);
         assert_eq!(lists.get(c(1, 0)), [4]);
         assert!(lists.get(c(-1, 0)).is_empty());

@@ -285,8 +285,8 @@ pub struct Judge {
     earliest_beam_since_evaluation_s: Option<f64>,
     /// Room for an evaluation's look-ups, kept between evaluations.
     scratch: Scratch,
-    /// For each cell of a static footprint grown by a cell, the tracks
-    /// whose evaluation looks at it.
+    /// For each block of cells ([`block_of`]), the static tracks whose
+    /// footprint's reach overlaps it.
     owners: CellLists,
     /// The map's window at the last evaluation.
     last_window: Option<CellRect>,
@@ -331,10 +331,13 @@ impl Judge {
             }
             track_of[i] = Some(tracks.len());
             if !moving {
-                let mut reach: Vec<CellIndex> = hazard.iter().flat_map(|&c| around(c)).collect();
-                reach.sort_unstable_by_key(|c| (c.x, c.y));
-                reach.dedup();
-                owners.extend(reach.into_iter().map(|c| (c, tracks.len() as u32)));
+                let reach = reach_of(&hazard);
+                let (lo, hi) = (block_of(reach.min), block_of(reach.max_exclusive()));
+                for x in lo.x..=hi.x {
+                    for y in lo.y..=hi.y {
+                        owners.push((CellIndex::new(x, y), tracks.len() as u32));
+                    }
+                }
             }
             tracks.push(Track {
                 index,
@@ -362,7 +365,11 @@ impl Judge {
             evaluations: 0,
             earliest_beam_since_evaluation_s: None,
             scratch: Scratch::default(),
-            owners: CellLists::new(lo, hi, res, &owners),
+            owners: CellLists::new(
+                block_of(CellIndex::containing(lo[0], lo[1], res)),
+                block_of(CellIndex::containing(hi[0], hi[1], res)),
+                &owners,
+            ),
             last_window: None,
         }
     }
@@ -677,11 +684,20 @@ fn around(c: CellIndex) -> impl Iterator<Item = CellIndex> {
     (-1..=1).flat_map(move |dx| (-1..=1).map(move |dy| CellIndex::new(c.x + dx, c.y + dy)))
 }
 
-/// Forgets the counts of the static footprints whose evaluation looks at `c`.
+/// Forgets the counts of the static footprints whose evaluation may look
+/// at `c` (those whose reach holds it).
 fn forget(tracks: &mut [Track], owners: &CellLists, c: CellIndex) {
-    for &t in owners.get(c) {
-        tracks[t as usize].cached = None;
+    for &t in owners.get(block_of(c)) {
+        let track = &mut tracks[t as usize];
+        if track.reach.contains(c) {
+            track.cached = None;
+        }
     }
+}
+
+/// The block of 16 × 16 cells `c` lies in, as a cell of blocks.
+fn block_of(c: CellIndex) -> CellIndex {
+    CellIndex::new(c.x >> 4, c.y >> 4)
 }
 
 /// The bounding box of `cells` grown by a cell.
