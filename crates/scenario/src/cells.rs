@@ -55,6 +55,18 @@ impl CellSet {
         new
     }
 
+    /// Takes a cell out; true when it was in.
+    pub fn remove(&mut self, c: CellIndex) -> bool {
+        let Some(slot) = self.slot(c) else {
+            return false;
+        };
+        let (word, bit) = (slot / 64, 1u64 << (slot % 64));
+        let was = self.bits[word] & bit != 0;
+        self.bits[word] &= !bit;
+        self.count -= u64::from(was);
+        was
+    }
+
     /// Whether the cell is in the set.
     pub fn contains(&self, c: CellIndex) -> bool {
         self.slot(c)
@@ -96,6 +108,49 @@ impl CellSet {
                 added(CellIndex::new(rect.min.x + dx, rect.min.y + dy));
             }
         });
+    }
+}
+
+/// A [`CellSet`] that also lists its cells in the order they came, so
+/// that it is gone through, and emptied, in the time its cells take.
+#[derive(Clone, Debug)]
+pub struct ListedCells {
+    set: CellSet,
+    list: Vec<CellIndex>,
+}
+
+impl ListedCells {
+    /// An empty set able to hold the cells of `[min, max]` (world metres) at `res`.
+    pub fn covering(min: [f64; 2], max: [f64; 2], res: f64) -> ListedCells {
+        ListedCells {
+            set: CellSet::covering(min, max, res),
+            list: Vec::new(),
+        }
+    }
+
+    /// Adds a cell it can hold (once).
+    pub fn insert(&mut self, c: CellIndex) {
+        if self.set.insert(c) {
+            self.list.push(c);
+        }
+    }
+
+    /// Whether the cell is in the set.
+    pub fn contains(&self, c: CellIndex) -> bool {
+        self.set.contains(c)
+    }
+
+    /// The cells, each once, in the order they came.
+    pub fn cells(&self) -> &[CellIndex] {
+        &self.list
+    }
+
+    /// Empties the set.
+    pub fn clear(&mut self) {
+        for &c in &self.list {
+            self.set.remove(c);
+        }
+        self.list.clear();
     }
 }
 
@@ -177,6 +232,21 @@ mod tests {
         // at t = 0.36, y = −0.5 at 0.42, x = 0 at 0.82, y = 0 at 0.95.
         set.insert_segment([-0.9, -0.9], [0.2, 0.05], 0.5, |c| added.push(c));
         assert_eq!(added, [c(-1, -1), c(0, -1)]);
+    }
+
+    #[test]
+    fn listed_cells_list_each_cell_once_and_empty_whole() {
+        let c = CellIndex::new;
+        let mut cells = ListedCells::covering([-1.0, -1.0], [1.0, 1.0], 0.5);
+        for x in [c(0, 0), c(1, -1), c(0, 0), c(70, 0)] {
+            cells.insert(x);
+        }
+        assert_eq!(cells.cells(), [c(0, 0), c(1, -1)]);
+        assert!(cells.contains(c(1, -1)) && !cells.contains(c(70, 0)));
+        cells.clear();
+        assert!(cells.cells().is_empty() && !cells.contains(c(0, 0)));
+        cells.insert(c(0, 0));
+        assert_eq!(cells.cells(), [c(0, 0)]);
     }
 
     #[test]

@@ -30,7 +30,7 @@ use nalgebra::{Isometry3, Point3};
 use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
 use world::{Kind, ObstacleIndex, World};
 
-use crate::cells::{CellLists, CellSet};
+use crate::cells::{CellLists, CellSet, ListedCells};
 use crate::spec::RobotSpec;
 
 /// How many false-positive cells a report lists by position.
@@ -275,7 +275,9 @@ pub struct Judge {
     ever_moving: CellSet,
     /// The cells (grown by one) moving obstacles covered within the grace
     /// period at the last evaluation.
-    moving_before: std::collections::HashSet<CellIndex>,
+    moving_before: ListedCells,
+    /// The same, being gathered at this evaluation.
+    moving_now: ListedCells,
     /// Lethal cells where a moving obstacle had been but no longer was.
     ghosts: CellSet,
     /// Evaluations so far.
@@ -360,7 +362,8 @@ impl Judge {
             false_positive_sample: Vec::new(),
             recent_moving: std::collections::VecDeque::new(),
             ever_moving: CellSet::covering(lo, hi, res),
-            moving_before: std::collections::HashSet::new(),
+            moving_before: ListedCells::covering(lo, hi, res),
+            moving_now: ListedCells::covering(lo, hi, res),
             ghosts: CellSet::covering(lo, hi, res),
             evaluations: 0,
             earliest_beam_since_evaluation_s: None,
@@ -528,10 +531,11 @@ impl Judge {
     }
 
     fn count_cells(&mut self, grid: &dyn MapView, t_s: f64) {
-        let mut moving = std::collections::HashSet::new();
+        let moving = &mut self.moving_now;
+        moving.clear();
         for (_, cells) in &self.recent_moving {
             for &c in cells {
-                moving.extend(around(c));
+                around(c).for_each(|n| moving.insert(n));
             }
         }
         let since = self
@@ -540,7 +544,7 @@ impl Judge {
             .unwrap_or(f64::NEG_INFINITY);
         let mut cells = CellCounts {
             fresh_since: t_s - self.config.grace_s,
-            moving: &moving,
+            moving: &self.moving_now,
             near_hazard: &self.static_near_hazard,
             ever_moving: &self.ever_moving,
             observed: &mut self.observed,
@@ -554,12 +558,15 @@ impl Judge {
         }
         // Where a person's grace period ended, an unchanged lethal cell
         // now counts (as a ghost: every such cell is in `ever_moving`).
-        for &c in self.moving_before.difference(&moving) {
+        for &c in self.moving_before.cells() {
+            if cells.moving.contains(c) {
+                continue;
+            }
             if let Some((lethal, last_seen_s)) = grid.cell_state(c) {
                 cells.count(c, lethal, last_seen_s);
             }
         }
-        self.moving_before = moving;
+        std::mem::swap(&mut self.moving_before, &mut self.moving_now);
     }
 
     /// The verdicts so far.
@@ -623,7 +630,7 @@ impl Judge {
 /// What one evaluation counts the map's known cells into.
 struct CellCounts<'a> {
     fresh_since: f64,
-    moving: &'a std::collections::HashSet<CellIndex>,
+    moving: &'a ListedCells,
     near_hazard: &'a CellSet,
     ever_moving: &'a CellSet,
     observed: &'a mut CellSet,
@@ -641,7 +648,7 @@ impl CellCounts<'_> {
         let unexplained = lethal
             && last_seen_s >= self.fresh_since
             && !self.near_hazard.contains(c)
-            && !self.moving.contains(&c);
+            && !self.moving.contains(c);
         if !unexplained {
             return;
         }
