@@ -764,21 +764,16 @@ fn swept_and_marked(
         .swept
         .extend(hazard.iter().copied().filter(|&c| swept.contains(c)));
     let cells = &scratch.swept;
-    let Some(first) = cells.first() else {
+    if cells.is_empty() {
         return (0, 0);
-    };
-    let (mut lo, mut hi) = (*first, *first);
-    for c in cells {
-        (lo.x, lo.y) = (lo.x.min(c.x), lo.y.min(c.y));
-        (hi.x, hi.y) = (hi.x.max(c.x), hi.y.max(c.y));
     }
-    let (width, height) = ((hi.x - lo.x + 3) as usize, (hi.y - lo.y + 3) as usize);
-    if width * height >= 9 * cells.len() {
+    let reach = reach_of(cells);
+    let (min, width) = (reach.min, reach.width);
+    if width * reach.height >= 9 * cells.len() {
         let marked = cells.iter().filter(|&&c| lethal_near(grid, c)).count();
         return (cells.len(), marked);
     }
-    let min = CellIndex::new(lo.x - 1, lo.y - 1);
-    grid.lethal_in(CellRect { min, width, height }, &mut scratch.lethal);
+    grid.lethal_in(reach, &mut scratch.lethal);
     let lethal = &scratch.lethal;
     let at = |x: i64, y: i64| lethal[(y - min.y) as usize * width + (x - min.x) as usize];
     let marked = cells
