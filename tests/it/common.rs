@@ -13,6 +13,17 @@ pub fn cowcatcher() -> Command {
     command
 }
 
+/// `cowcatcher lms200 record` of `scans` scans from the device at `port`
+/// (500 kBd, no probing), with `extra` options.
+pub fn lms200_record(port: &str, scans: u32, extra: &[&str]) -> Output {
+    cowcatcher()
+        .args(["lms200", "record", "--baud", "500000", "--port", port])
+        .args(["--scans", &scans.to_string()])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
 /// A fresh, empty folder `group/<this process>/name` under the tests'
 /// temporary folder.
 pub fn scratch_dir(group: &str, name: &str) -> PathBuf {

@@ -297,20 +297,31 @@ fn assert_finished_recording(path: &Path, at_least: u64) {
     assert!(scans >= at_least, "{scans} scans: {replay}");
 }
 
-#[test]
-fn a_pulled_odometry_feed_ends_the_session_with_a_finished_recording() {
-    let served = Served::start("map-pulled", &["--baud", "500000"]);
+/// A session on the virtual device `name` over 2 s of a TCP odometry
+/// feed that is then pulled, recorded to `record` with `extra` options.
+fn session_on_a_pulled_feed(name: &str, record: &Path, extra: &[&str]) -> Output {
+    let served = Served::start(name, &["--baud", "500000"]);
     let (port, feed) = pulled_tcp_feed(2.0);
-    let recording = dir("pulled").join("pulled.mcap");
-    let out = map(&[
+    let odom = format!("tcp://127.0.0.1:{port}");
+    let mut args = vec![
         "--port",
         served.port(),
         "--odom",
-        &format!("tcp://127.0.0.1:{port}"),
+        &odom,
         "--record",
-        recording.to_str().unwrap(),
-    ]);
+        record.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let out = map(&args);
     feed.join().unwrap();
+    served.interrupt();
+    out
+}
+
+#[test]
+fn a_pulled_odometry_feed_ends_the_session_with_a_finished_recording() {
+    let recording = dir("pulled").join("pulled.mcap");
+    let out = session_on_a_pulled_feed("map-pulled", &recording, &[]);
     assert!(!out.status.success());
     let text = stderr(&out);
     assert!(
@@ -318,7 +329,6 @@ fn a_pulled_odometry_feed_ends_the_session_with_a_finished_recording() {
         "{text}"
     );
     assert_finished_recording(&recording, 20);
-    served.interrupt();
 }
 
 #[test]
@@ -326,22 +336,9 @@ fn a_session_recorded_as_a_ros2_bag_is_posed_by_the_feed() {
     let Some(python) = crate::common::python_with("rosbags") else {
         return;
     };
-    let served = Served::start("map-ros2", &["--baud", "500000"]);
-    let (port, feed) = pulled_tcp_feed(2.0);
     let bag = dir("ros2").join("session");
     let started = wall_now();
-    let out = map(&[
-        "--port",
-        served.port(),
-        "--odom",
-        &format!("tcp://127.0.0.1:{port}"),
-        "--record",
-        bag.to_str().unwrap(),
-        "--profile",
-        "ros2",
-    ]);
-    feed.join().unwrap();
-    served.interrupt();
+    let out = session_on_a_pulled_feed("map-ros2", &bag, &["--profile", "ros2"]);
     assert!(stderr(&out).contains("recorded "), "{}", stderr(&out));
     let read = crate::ros2_out_cli::read_bag(python, &bag);
     let scans = read["topics"]["/scan"]["count"].as_u64().unwrap();

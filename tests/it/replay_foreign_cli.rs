@@ -12,7 +12,7 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-use crate::common::{cowcatcher, json_of, python_with, scratch_dir, stderr};
+use crate::common::{cowcatcher, json_of, lms200_record, python_with, scratch_dir, stderr};
 
 /// A bag folder written by the script with `extra` arguments; `None`
 /// (skipped) without Python's `mcap` outside CI.
@@ -151,15 +151,18 @@ fn a_recording_stripped_to_its_foxglove_channels_maps_as_the_whole_one_does() {
     // A device recording from the virtual LMS 200 (no truth, so the whole
     // recording is mapped, not judged).
     let served = crate::lms200_cli::Served::start("stripped", &["--baud", "500000"]);
-    let recorded = cowcatcher()
-        .args([
-            "lms200", "record", "--baud", "500000", "--scans", "30", "--port",
-        ])
-        .arg(served.port())
-        .args(["--tilt-deg", "12", "--height-m", "1.1", "--record"])
-        .arg(&whole)
-        .output()
-        .unwrap();
+    let recorded = lms200_record(
+        served.port(),
+        30,
+        &[
+            "--tilt-deg",
+            "12",
+            "--height-m",
+            "1.1",
+            "--record",
+            whole.to_str().unwrap(),
+        ],
+    );
     assert!(recorded.status.success(), "{}", stderr(&recorded));
     let stripped = dir.join("foreign.mcap");
     let script = concat!(

@@ -12,7 +12,7 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-use crate::common::{cowcatcher, json_of, python_with, scratch_dir, stderr};
+use crate::common::{cowcatcher, json_of, lms200_record, python_with, scratch_dir, stderr};
 
 /// What the independent reader says of the bag at `bag`.
 pub fn read_bag(python: &str, bag: &Path) -> Value {
@@ -380,16 +380,21 @@ fn a_device_recorded_as_a_ros2_bag_holds_every_scan_it_read() {
     };
     let bag = scratch_dir("ros2_out_cli", "device").join("lms200");
     let served = crate::lms200_cli::Served::start("ros2_device", &["--baud", "500000"]);
-    let out = cowcatcher()
-        .args([
-            "lms200", "record", "--baud", "500000", "--scans", "20", "--port",
-        ])
-        .arg(served.port())
-        .args(["--tilt-deg", "10", "--height-m", "0.8", "--record"])
-        .arg(&bag)
-        .args(["--profile", "ros2"])
-        .output()
-        .unwrap();
+    let bag_arg = bag.to_str().unwrap();
+    let out = lms200_record(
+        served.port(),
+        20,
+        &[
+            "--tilt-deg",
+            "10",
+            "--height-m",
+            "0.8",
+            "--record",
+            bag_arg,
+            "--profile",
+            "ros2",
+        ],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(recorded_scans(&out), 20);
     let read = read_bag(python, &bag);
