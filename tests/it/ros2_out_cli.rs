@@ -405,3 +405,26 @@ fn a_device_recorded_as_a_ros2_bag_holds_every_scan_it_read() {
     let pitch = 2.0 * f(&mount["rotation"][1]).asin();
     assert!((pitch - 10f64.to_radians()).abs() < 1e-9, "{pitch}");
 }
+
+#[test]
+fn several_scenarios_record_one_bag_each_in_a_folder() {
+    let dir = scratch_dir("ros2_out_cli", "several").join("bags");
+    let out = cowcatcher()
+        .args([
+            "run",
+            "tests/data/short_hallway.toml",
+            "tests/data/record_hallway.toml",
+            "-q",
+            "--record",
+        ])
+        .arg(&dir)
+        .args(["--profile", "ros2"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    for name in ["short_hallway", "record_hallway"] {
+        let bag = dir.join(name);
+        assert!(bag.join("metadata.yaml").is_file(), "{}", bag.display());
+        assert!(bag.join(format!("{name}_0.mcap")).is_file());
+    }
+}
