@@ -784,18 +784,26 @@ fn swept_and_marked(
 }
 
 /// The distance from the robot's footprint to the nearest of `cells`.
+///
+/// A cell is measured only when it may be nearer than the nearest so far:
+/// `hypot(dx, dy)` is never below `max(dx, dy)` (the square root rounds
+/// to a neighbour of a value at least that large, and the larger is
+/// representable), so a cell whose larger offset is already no nearer
+/// cannot change the result.
 pub fn distance_to_cells(robot: &Pose2, spec: &RobotSpec, cells: &[CellIndex], res: f64) -> f64 {
     let inverse = robot.inverse();
-    cells
-        .iter()
-        .map(|&c| {
-            let (x, y) = c.centre(res);
-            let (px, py) = inverse.transform_point(x, y);
-            let dx = ((px - spec.footprint_offset_m).abs() - spec.length_m / 2.0).max(0.0);
-            let dy = (py.abs() - spec.width_m / 2.0).max(0.0);
-            (dx.hypot(dy) - res / 2.0).max(0.0)
-        })
-        .fold(f64::INFINITY, f64::min)
+    let mut nearest = f64::INFINITY;
+    for &c in cells {
+        let (x, y) = c.centre(res);
+        let (px, py) = inverse.transform_point(x, y);
+        let dx = ((px - spec.footprint_offset_m).abs() - spec.length_m / 2.0).max(0.0);
+        let dy = (py.abs() - spec.width_m / 2.0).max(0.0);
+        if (dx.max(dy) - res / 2.0).max(0.0) >= nearest {
+            continue;
+        }
+        nearest = nearest.min((dx.hypot(dy) - res / 2.0).max(0.0));
+    }
+    nearest
 }
 
 #[cfg(test)]
@@ -944,6 +952,30 @@ mod tests {
                 naive,
                 "trial {trial}"
             );
+        }
+    }
+
+    #[test]
+    fn the_nearest_cell_is_found_without_measuring_every_cell() {
+        let spec = config().robot;
+        let mut uniform = uniform_draws(5);
+        for _ in 0..200 {
+            let robot = Pose2::new(
+                uniform() * 4.0 - 2.0,
+                uniform() * 4.0 - 2.0,
+                uniform() * 6.3,
+            );
+            let cells: Vec<CellIndex> = (0..60)
+                .map(|_| {
+                    let x = (uniform() * 160.0) as i64 - 80;
+                    CellIndex::new(x, (uniform() * 160.0) as i64 - 80)
+                })
+                .collect();
+            let every = cells
+                .iter()
+                .map(|&c| distance_to_cells(&robot, &spec, &[c], 0.05))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(distance_to_cells(&robot, &spec, &cells, 0.05), every);
         }
     }
 }
