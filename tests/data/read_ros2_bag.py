@@ -5,8 +5,12 @@ its own metadata.yaml, MCAP and CDR code) and prints what it holds as JSON.
 Every message of every topic is decoded twice: with types built from the
 bag's own `ros2msg` schemas alone, and, for the standard types, with the
 reader's own definitions of ROS 2 Humble; the two must agree field for
-field. The script fails (exit 1, the reason on stderr) when a message does
-not decode, the two disagree, or metadata.yaml's counts are not the file's.
+field. Then the first and the last message of every topic are decoded
+once more by the MCAP project's own ROS 2 decoder (`mcap-ros2-support`,
+the schema parser of Foxglove's tools), from the schemas alone (all of
+them would take seconds a bag), and it counts every message. The script fails (exit 1, the reason on
+stderr) when a message does not decode, two decodings disagree, or
+metadata.yaml's counts are not the file's.
 
 Usage: read_ros2_bag.py BAG_FOLDER
 """
@@ -15,6 +19,8 @@ import json
 import math
 import sys
 
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
@@ -69,7 +75,41 @@ def main():
     for name, topic in out["topics"].items():
         if topic["count"] != topic["metadata_count"]:
             fail(f"{name}: metadata.yaml says {topic['metadata_count']}, the file holds {topic['count']}")
+    for name, count in decoded_by_mcap_ros2(listed_files(folder)).items():
+        if count != out["topics"][name]["count"]:
+            fail(f"{name}: the MCAP decoder read {count} messages, rosbags {out['topics'][name]['count']}")
     print(json.dumps(out))
+
+
+def listed_files(folder):
+    """The MCAP files metadata.yaml lists, read with the YAML parser rosbags
+    itself depends on."""
+    from pathlib import Path
+
+    from ruamel.yaml import YAML
+
+    info = YAML(typ="safe").load(Path(folder, "metadata.yaml"))["rosbag2_bagfile_information"]
+    return [Path(folder, name) for name in info["relative_file_paths"]]
+
+
+def decoded_by_mcap_ros2(paths):
+    """The first and last message of each topic of the bag's files decoded
+    by the MCAP project's ROS 2 decoder; how many messages per topic."""
+    counts, firsts, lasts = {}, {}, {}
+    for path in paths:
+        with open(path, "rb") as f:
+            for schema, channel, message in make_reader(f).iter_messages():
+                topic = channel.topic
+                counts[topic] = counts.get(topic, 0) + 1
+                firsts.setdefault(topic, (schema, channel, message))
+                lasts[topic] = message
+    factory = DecoderFactory()
+    for topic, (schema, channel, first) in firsts.items():
+        decode = factory.decoder_for(channel.message_encoding, schema)
+        for message in (first, lasts[topic]):
+            if decode is None or decode(message.data) is None:
+                fail(f"{topic}: the MCAP decoder cannot decode it")
+    return counts
 
 
 def transform(t):

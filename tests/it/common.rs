@@ -52,19 +52,20 @@ pub fn json_of(out: &Output) -> Value {
     })
 }
 
-/// A Python that imports `module`; `None` outside CI when there is none
-/// (the caller skips, saying why), a failure in CI (where `.ci/run`
-/// installs it).
-pub fn python_with(module: &str) -> Option<&'static str> {
+/// A Python that imports `modules` (comma-separated, as `import` takes
+/// them); `None` outside CI when there is none (the caller skips, saying
+/// why), a failure in CI (where `.ci/run` installs them). `packages` is
+/// what pip installs them as.
+pub fn python_with(modules: &str, packages: &str) -> Option<&'static str> {
     let found = ["python3", "python"].into_iter().find(|python| {
         Command::new(python)
-            .args(["-c", &format!("import {module}")])
+            .args(["-c", &format!("import {modules}")])
             .output()
             .is_ok_and(|o| o.status.success())
     });
     if found.is_none() {
         let message = format!(
-            "python3 with the `{module}` package is not installed (python3 -m pip install {module})"
+            "python3 with `{modules}` is not installed (python3 -m pip install {packages})"
         );
         assert!(std::env::var_os("CI").is_none(), "{message}");
         eprintln!("SKIPPED: {message}");

@@ -333,7 +333,8 @@ fn a_pulled_odometry_feed_ends_the_session_with_a_finished_recording() {
 
 #[test]
 fn a_session_recorded_as_a_ros2_bag_is_posed_by_the_feed() {
-    let Some(python) = crate::common::python_with("rosbags") else {
+    let (modules, packages) = crate::ros2_out_cli::ROS2_READERS;
+    let Some(python) = crate::common::python_with(modules, packages) else {
         return;
     };
     let bag = dir("ros2").join("session");

@@ -17,7 +17,7 @@ use crate::common::{cowcatcher, json_of, lms200_record, python_with, scratch_dir
 /// A bag folder written by the script with `extra` arguments; `None`
 /// (skipped) without Python's `mcap` outside CI.
 fn written_bag(name: &str, extra: &[&str]) -> Option<PathBuf> {
-    let python = python_with("mcap")?;
+    let python = python_with("mcap", "mcap")?;
     let dir = scratch_dir("replay_foreign_cli", name);
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/write_ros2_bag.py");
     let out = Command::new(python)
@@ -143,7 +143,7 @@ fn a_bag_with_two_scan_topics_asks_which_one() {
 
 #[test]
 fn a_recording_stripped_to_its_foxglove_channels_maps_as_the_whole_one_does() {
-    let Some(python) = python_with("mcap") else {
+    let Some(python) = python_with("mcap", "mcap") else {
         return;
     };
     let dir = scratch_dir("replay_foreign_cli", "stripped");

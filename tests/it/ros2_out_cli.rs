@@ -2,10 +2,12 @@
 //! by an independent ROS 2 bag reader (`tests/data/read_ros2_bag.py`, the
 //! `rosbags` package: its own metadata.yaml, MCAP and CDR code), every
 //! message decoded from the bag's own schemas and, for the standard
-//! types, checked against the reader's ROS 2 Humble definitions. What the
+//! types, checked against the reader's ROS 2 Humble definitions; each
+//! topic's first and last message decoded again by the MCAP project's
+//! ROS 2 decoder (`mcap-ros2-support`). What the
 //! bags hold is checked against the scenario file, the CARMEN log's own
 //! lines, and grid_map's and map_server's documented layouts. Skipped,
-//! loudly, where `rosbags` is not installed; a failure under CI.
+//! loudly, where those are not installed; a failure under CI.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -13,6 +15,10 @@ use std::process::{Command, Output};
 use serde_json::Value;
 
 use crate::common::{cowcatcher, json_of, lms200_record, python_with, scratch_dir, stderr};
+
+/// The Python modules `tests/data/read_ros2_bag.py` reads with, and
+/// their pip packages.
+pub const ROS2_READERS: (&str, &str) = ("rosbags, mcap_ros2", "rosbags mcap-ros2-support");
 
 /// What the independent reader says of the bag at `bag`.
 pub fn read_bag(python: &str, bag: &Path) -> Value {
@@ -59,7 +65,7 @@ fn record_short_hallway(bag: &Path) -> Output {
 
 #[test]
 fn a_run_recorded_as_a_ros2_bag_is_read_whole_by_an_independent_reader() {
-    let Some(python) = python_with("rosbags") else {
+    let Some(python) = python_with(ROS2_READERS.0, ROS2_READERS.1) else {
         return;
     };
     let bag = scratch_dir("ros2_out_cli", "run").join("short");
@@ -254,7 +260,7 @@ fn excerpt_scans() -> (u64, u64) {
 
 #[test]
 fn a_carmen_log_replayed_becomes_a_ros2_bag() {
-    let Some(python) = python_with("rosbags") else {
+    let Some(python) = python_with(ROS2_READERS.0, ROS2_READERS.1) else {
         return;
     };
     let bag = scratch_dir("ros2_out_cli", "carmen").join("aces");
@@ -280,7 +286,7 @@ fn a_carmen_log_replayed_becomes_a_ros2_bag() {
 
 #[test]
 fn a_recording_replayed_is_recorded_again_as_a_ros2_bag() {
-    let Some(python) = python_with("rosbags") else {
+    let Some(python) = python_with(ROS2_READERS.0, ROS2_READERS.1) else {
         return;
     };
     let dir = scratch_dir("ros2_out_cli", "again");
@@ -375,7 +381,7 @@ fn an_earlier_bag_is_replaced_whole() {
 
 #[test]
 fn a_device_recorded_as_a_ros2_bag_holds_every_scan_it_read() {
-    let Some(python) = python_with("rosbags") else {
+    let Some(python) = python_with(ROS2_READERS.0, ROS2_READERS.1) else {
         return;
     };
     let bag = scratch_dir("ros2_out_cli", "device").join("lms200");
