@@ -225,12 +225,19 @@ pub fn for_each_index_on_segment(
     let row_step = step_y.wrapping_mul(width);
     let (mut next_x, mut next_y) = walk.next;
     let (delta_x, delta_y) = walk.delta;
+    // The walk stays within the cells from its start to its end, and one
+    // more where rounding puts the end in a neighbour: when those all lie
+    // in the rectangle, no cell needs its own check.
+    let clear_of_the_edges =
+        |from: i64, to: i64, n: i64| (1..n - 1).contains(&from) && (1..n - 1).contains(&to);
+    let all_inside =
+        clear_of_the_edges(dx, end_dx, width) && clear_of_the_edges(dy, end_dy, height);
     // The walk of `Walk`, its choice of axis made without a branch (a
     // diagonal beam's steps alternate unpredictably): the same additions
     // in the same order (−0.0 added to the other axis leaves it as it
     // is), so the same cells.
     for _ in 0..MAX_SEGMENT_CELLS {
-        if (dx as u64) < width as u64 && (dy as u64) < height as u64 {
+        if all_inside || ((dx as u64) < width as u64 && (dy as u64) < height as u64) {
             visit(index as usize);
         }
         let along_x = next_x < next_y;
@@ -399,6 +406,9 @@ mod tests {
             ((0.5, 0.05), (-0.6, -0.4)),
             ((-0.05, 0.3), (-0.05, -0.9)),
             ((0.9, 0.11), (-0.9, 0.19)),
+            // Clear of the rectangle's edges: no cell checked on its own.
+            ((-0.15, -0.05), (0.25, 0.15)),
+            ((0.2, 0.1), (-0.2, -0.1)),
         ] {
             let mut cells = Vec::new();
             for_each_cell_on_segment(0.1, a, b, |c| {
