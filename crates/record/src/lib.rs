@@ -205,6 +205,7 @@
 //!   backlog), never slows the run. It serves the Foxglove channels only,
 //!   not `/lms200/scan`, `/truth` or `/lms200/raw`.
 
+mod bag_folder;
 pub mod channels;
 pub mod convert;
 mod device;

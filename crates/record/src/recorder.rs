@@ -17,6 +17,7 @@ use scan::{Mount, Pose2, Scan};
 use serde::Serialize;
 use world::World;
 
+use crate::bag_folder::BagFolder;
 use crate::channels::{ChannelSpec, Topic};
 use crate::convert::{
     SceneObstacle, frame_transforms, laser_scan, nanos, point_cloud, scene_update,
@@ -552,54 +553,6 @@ fn write_run_info<W: Write + std::io::Seek>(
     }
     Ok(())
 }
-
-/// A ROS 2 bag's folder and the MCAP file in it.
-struct BagFolder {
-    folder: PathBuf,
-    file_name: String,
-}
-
-impl BagFolder {
-    /// Makes the folder (or empties an earlier bag in it: its
-    /// `metadata.yaml` and the files that lists) and names its file as
-    /// rosbag2 does, after the folder.
-    fn prepare(folder: &Path) -> std::io::Result<BagFolder> {
-        std::fs::create_dir_all(folder)?;
-        let metadata = folder.join(BAG_METADATA);
-        if let Ok(text) = std::fs::read_to_string(&metadata) {
-            for listed in ros2bag::relative_file_paths(&text) {
-                let inside = Path::new(&listed).components().count() == 1;
-                if inside && listed.ends_with(".mcap") {
-                    let _ = std::fs::remove_file(folder.join(listed));
-                }
-            }
-            std::fs::remove_file(&metadata)?;
-        }
-        let name = folder
-            .canonicalize()?
-            .file_name()
-            .map_or_else(|| "bag".to_string(), |n| n.to_string_lossy().into_owned());
-        Ok(BagFolder {
-            folder: folder.to_path_buf(),
-            file_name: ros2bag::metadata::first_file_name(&name),
-        })
-    }
-
-    fn file_path(&self) -> PathBuf {
-        self.folder.join(&self.file_name)
-    }
-
-    /// Writes `metadata.yaml` (through a temporary file, so that a bag
-    /// never has half of one).
-    fn write_metadata(&self, metadata: &ros2bag::metadata::BagMetadata) -> std::io::Result<()> {
-        let tmp = self.folder.join(format!(".{BAG_METADATA}.tmp"));
-        std::fs::write(&tmp, metadata.to_yaml())?;
-        std::fs::rename(&tmp, self.folder.join(BAG_METADATA))
-    }
-}
-
-/// The file a ROS 2 bag folder is described by.
-pub(crate) const BAG_METADATA: &str = "metadata.yaml";
 
 /// A channel of either profile.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]

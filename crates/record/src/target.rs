@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 
 use scenario::Scenario;
 
+use crate::bag_folder::BAG_METADATA;
 use crate::file::is_mcap_file;
-use crate::recorder::{BAG_METADATA, Profile};
+use crate::recorder::Profile;
 
 /// Why a recording may not be written where asked.
 #[derive(Debug, thiserror::Error)]
