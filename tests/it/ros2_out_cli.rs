@@ -434,3 +434,30 @@ fn several_scenarios_record_one_bag_each_in_a_folder() {
         assert!(bag.join(format!("{name}_0.mcap")).is_file());
     }
 }
+
+#[test]
+fn a_recording_replayed_with_the_default_profile_is_judged_again_alike() {
+    let dir = scratch_dir("ros2_out_cli", "again_foxglove");
+    let (first, second) = (dir.join("first.mcap"), dir.join("second.mcap"));
+    let out = cowcatcher()
+        .args(["run", "tests/data/short_hallway.toml", "-q", "--record"])
+        .arg(&first)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let replayed = |file: &Path, record: Option<&Path>| {
+        let mut command = cowcatcher();
+        command.arg("replay").arg(file).args(["--json", "-"]);
+        if let Some(out) = record {
+            command.arg("--record").arg(out);
+        }
+        let out = command.output().unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        json_of(&out)
+    };
+    let once = replayed(&first, Some(&second));
+    let twice = replayed(&second, None);
+    assert_eq!(twice["recording"]["judged"], true);
+    assert_eq!(twice["recording"]["scans"], once["recording"]["scans"]);
+    assert_eq!(twice["scenarios"], once["scenarios"]);
+}
