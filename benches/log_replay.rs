@@ -42,6 +42,17 @@ fn read_all(each: impl FnMut(&Scan)) -> u64 {
 }
 
 /// Reads every scan of the bag, handing each to `each`; how many.
+/// A fresh mapper for a laser on `mount`, keeping the whole map, fed
+/// every scan `read` gives; the map's census.
+fn map_whole(mount: Mount, read: impl FnOnce(&mut dyn FnMut(&Scan)) -> u64) -> map::Census {
+    let mut mapper = Mapper::new(MapConfig::default(), mount).expect("default map");
+    mapper.keep_whole_map();
+    read(&mut |scan| {
+        black_box(mapper.integrate(scan));
+    });
+    mapper.grid().census()
+}
+
 fn read_bag(each: impl FnMut(&Scan)) -> u64 {
     let bag = Ros2Bag::open(bag(), &BagOptions::default()).expect("the bag opens");
     drain(bag, each)
@@ -61,14 +72,7 @@ fn log_replay(c: &mut Criterion) {
     });
     let mount = Mount::from_tilt_height_deg(0.0, 0.30).expect("a level mount");
     group.bench_function("carmen_aces_read_and_map_whole", |b| {
-        b.iter(|| {
-            let mut mapper = Mapper::new(MapConfig::default(), mount).expect("default map");
-            mapper.keep_whole_map();
-            read_all(|scan| {
-                black_box(mapper.integrate(scan));
-            });
-            black_box(mapper.grid().census())
-        });
+        b.iter(|| black_box(map_whole(mount, |each| read_all(each))));
     });
     let scans = read_bag(|_| {});
     group.throughput(Throughput::Elements(scans));
@@ -84,14 +88,7 @@ fn log_replay(c: &mut Criterion) {
         .mount()
         .expect("the bag's /tf_static mount");
     group.bench_function("ros2_bag_read_and_map_whole", |b| {
-        b.iter(|| {
-            let mut mapper = Mapper::new(MapConfig::default(), bag_mount).expect("default map");
-            mapper.keep_whole_map();
-            read_bag(|scan| {
-                black_box(mapper.integrate(scan));
-            });
-            black_box(mapper.grid().census())
-        });
+        b.iter(|| black_box(map_whole(bag_mount, |each| read_bag(each))));
     });
     group.finish();
 }

@@ -128,14 +128,11 @@ pub fn frame_transforms(scan: &Scan, mount: &Mount) -> FrameTransforms {
     }
 }
 
-/// Bytes per point of `/points`: x, y, z, range as FLOAT32.
-pub const POINT_STRIDE: usize = 16;
-
-/// The scan's returns in the world frame: each beam placed from the
-/// vehicle pose at its own time (`scan.motion.pose_at(beam.t_s)`) through
-/// the mount; beams without a range are left out. Fields `x`, `y`, `z`,
-/// `range` (metres, FLOAT32).
-pub fn point_cloud(scan: &Scan, mount: &Mount) -> PointCloud {
+/// The scan's returns in the world as [`point_cloud`] packs them: for each
+/// beam with a range, placed from the pose at its own time, x, y, z and
+/// range as little-endian FLOAT32 ([`POINT_STRIDE`] bytes a point). Both
+/// profiles' `/points` carry these bytes.
+pub fn point_data(scan: &Scan, mount: &Mount) -> Vec<u8> {
     let mut data = Vec::with_capacity(scan.beams.len() * POINT_STRIDE);
     for beam in &scan.beams {
         let Some(range) = beam.reading.range_m() else {
@@ -147,6 +144,18 @@ pub fn point_cloud(scan: &Scan, mount: &Mount) -> PointCloud {
             data.extend_from_slice(&(v as f32).to_le_bytes());
         }
     }
+    data
+}
+
+/// Bytes per point of `/points`: x, y, z, range as FLOAT32.
+pub const POINT_STRIDE: usize = 16;
+
+/// The scan's returns in the world frame: each beam placed from the
+/// vehicle pose at its own time (`scan.motion.pose_at(beam.t_s)`) through
+/// the mount; beams without a range are left out. Fields `x`, `y`, `z`,
+/// `range` (metres, FLOAT32).
+pub fn point_cloud(scan: &Scan, mount: &Mount) -> PointCloud {
+    let data = point_data(scan, mount);
     let field = |name: &str, offset: u32| PackedElementField {
         name: name.into(),
         offset,

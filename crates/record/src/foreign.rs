@@ -25,7 +25,7 @@ use foxglove::Decode as _;
 use foxglove::messages::{FrameTransform, FrameTransforms, LaserScan, Pose, Timestamp};
 use ros2bag::geometry::{Quaternion, Transform, Vec3};
 use ros2bag::tf::TfTree;
-use scan::{Beam, Motion, Mount, Reading, Scan, ScanSource, Units, Variant};
+use scan::{Beam, Motion, Mount, Scan, ScanSource, Units, Variant};
 
 /// The schema name of a scan.
 const LASER_SCAN: &str = "foxglove.LaserScan";
@@ -354,22 +354,11 @@ fn to_scan(index: u64, s: &LaserScan, pose_at: &impl Fn(f64) -> scan::Pose2) -> 
         .extend(s.ranges.iter().enumerate().map(|(i, &r)| Beam {
             angle_rad: s.start_angle + i as f64 * step + FRAC_PI_2,
             t_s,
-            reading: reading(r),
+            reading: ros2bag::reading(r, 0.0, f64::MAX),
         }));
     if step < 0.0 {
         scan.beams.reverse();
     }
     scan.motion = Motion::stationary(pose_at(t_s), t_s);
     scan
-}
-
-/// A LaserScan range as a reading (the inverse of what this project writes).
-fn reading(r: f64) -> Reading {
-    if r.is_finite() && r >= 0.0 {
-        Reading::Range(r)
-    } else if r == f64::INFINITY {
-        Reading::NoEcho
-    } else {
-        Reading::Invalid
-    }
 }

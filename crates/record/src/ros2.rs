@@ -217,8 +217,8 @@ pub fn laser_scan(scan: &Scan) -> LaserScanMsg {
 /// FLOAT32, one row), each beam placed from the pose at its own time as
 /// in the Foxglove profile's `/points`.
 pub fn point_cloud2(scan: &Scan, mount: &Mount) -> PointCloud2Msg {
-    let packed = crate::convert::point_cloud(scan, mount);
-    let width = (packed.data.len() / POINT_STRIDE) as u32;
+    let data = crate::convert::point_data(scan, mount);
+    let width = (data.len() / POINT_STRIDE) as u32;
     let field = |name: &str, offset: u32| PointFieldMsg {
         name: name.to_string(),
         offset,
@@ -238,7 +238,7 @@ pub fn point_cloud2(scan: &Scan, mount: &Mount) -> PointCloud2Msg {
         is_bigendian: false,
         point_step: POINT_STRIDE as u32,
         row_step: width * POINT_STRIDE as u32,
-        data: packed.data.to_vec(),
+        data,
         is_dense: true,
     }
 }

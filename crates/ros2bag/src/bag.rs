@@ -323,7 +323,11 @@ fn beams(msg: &LaserScanMsg) -> impl Iterator<Item = Beam> + '_ {
     msg.ranges.iter().enumerate().map(move |(i, &r)| Beam {
         angle_rad: min + i as f64 * step + FRAC_PI_2,
         t_s: msg.header.stamp_s + i as f64 * dt,
-        reading: reading(r, msg.range_min, msg.range_max),
+        reading: reading(
+            f64::from(r),
+            f64::from(msg.range_min),
+            f64::from(msg.range_max),
+        ),
     })
 }
 
@@ -334,13 +338,14 @@ fn beams(msg: &LaserScanMsg) -> impl Iterator<Item = Beam> + '_ {
 /// about where the beam went: [`Reading::Invalid`], not `NoEcho` (which a
 /// mapper takes for free space along the beam) nor `Dazzled` (the LMS 200's
 /// own report of a bright light, which a ROS driver does not pass on).
-pub fn reading(range: f32, range_min: f32, range_max: f32) -> Reading {
+/// A scan that gives no limits (Foxglove's) reads with 0 and `f64::MAX`.
+pub fn reading(range: f64, range_min: f64, range_max: f64) -> Reading {
     if range.is_nan() || range < range_min {
         Reading::Invalid
     } else if range > range_max {
         Reading::NoEcho
     } else {
-        Reading::Range(f64::from(range))
+        Reading::Range(range)
     }
 }
 

@@ -331,10 +331,17 @@ impl CdrWriter {
         self
     }
 
-    /// A `uint8[]` (or `int8[]` as its bytes).
+    /// A `uint8[]`.
     pub fn byte_sequence(&mut self, values: &[u8]) -> &mut CdrWriter {
         self.len(values.len());
         self.bytes.extend_from_slice(values);
+        self
+    }
+
+    /// An `int8[]`: each value as its two's-complement byte.
+    pub fn i8_sequence(&mut self, values: &[i8]) -> &mut CdrWriter {
+        self.len(values.len());
+        self.bytes.extend(values.iter().map(|&v| v as u8));
         self
     }
 

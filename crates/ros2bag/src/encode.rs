@@ -197,8 +197,7 @@ impl OccupancyGridMsg {
             .u32(self.info.width)
             .u32(self.info.height);
         pose(&mut w, &self.info.origin);
-        let bytes: Vec<u8> = self.data.iter().map(|&v| v as u8).collect();
-        w.byte_sequence(&bytes);
+        w.i8_sequence(&self.data);
         w.into_bytes()
     }
 }

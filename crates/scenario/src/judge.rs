@@ -500,6 +500,7 @@ impl Judge {
     fn take_changes(&mut self, grid: &dyn MapView) {
         let since = self
             .earliest_beam_since_evaluation_s
+            .take()
             .unwrap_or(f64::NEG_INFINITY);
         let window = grid.window();
         let everything = window.is_none() || since == f64::NEG_INFINITY;
@@ -538,10 +539,6 @@ impl Judge {
                 around(c).for_each(|n| moving.insert(n));
             }
         }
-        let since = self
-            .earliest_beam_since_evaluation_s
-            .take()
-            .unwrap_or(f64::NEG_INFINITY);
         let mut cells = CellCounts {
             fresh_since: t_s - self.config.grace_s,
             moving: &self.moving_now,
@@ -552,7 +549,6 @@ impl Judge {
             ghosts: &mut self.ghosts,
             sample: &mut self.false_positive_sample,
         };
-        let _ = since;
         for &(c, lethal, last_seen_s) in &self.scratch.changed {
             cells.count(c, lethal, last_seen_s);
         }
