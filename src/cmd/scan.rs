@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use scan::{HitTruth, Mount, Pose2, Reading, Scan, ScanSource, Units, Variant};
 use serde_json::json;
-use sim::{Drive, LaserConfig, NoiseModel, OdometryModel, SimSource};
+use sim::{Drive, EchoModel, LaserConfig, NoiseModel, OdometryModel, SimSource};
 use world::World;
 
 /// Arguments of `cowcatcher scan`.
@@ -49,9 +49,17 @@ pub struct Args {
     /// Range noise (σ 5 mm, systematic error within ±15 mm): on or off.
     #[arg(long, default_value = "on", value_parser = ["on", "off"])]
     pub noise: String,
-    /// Glass returns, passes and mirrors at random: on, or off (panes opaque).
+    /// Glass returns, passes and mirrors (by where and at what angle a beam meets a pane): on, or off (panes opaque).
     #[arg(long, default_value = "on", value_parser = ["on", "off"])]
     pub glass: String,
+    /// Thin rays that every surface answers as at normal incidence, instead
+    /// of the real beam (a 4.4 mrad spot whose echoes merge at edges, and
+    /// echoes that weaken with the angle of incidence).
+    #[arg(long)]
+    pub ideal: bool,
+    /// The beam's full divergence, milliradians (the LMS 200's: 4.4).
+    #[arg(long, default_value_t = 4.4)]
+    pub divergence_mrad: f64,
     /// The time of the scan, seconds (people walk).
     #[arg(long, default_value_t = 0.0)]
     pub t_s: f64,
@@ -76,6 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         laser.noise = NoiseModel::off();
     }
     laser.glass = args.glass == "on";
+    laser.echo = echo_model(args.ideal, args.divergence_mrad)?;
     let scan = measure(world.clone(), laser, pose, args.t_s);
     if args.json {
         println!(
@@ -86,6 +95,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         print!("{}", summary(&scan, &world, &args, pose));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The beam `--ideal` and `--divergence-mrad` ask for.
+fn echo_model(ideal: bool, divergence_mrad: f64) -> anyhow::Result<EchoModel> {
+    if !(divergence_mrad.is_finite() && (0.0..=100.0).contains(&divergence_mrad)) {
+        anyhow::bail!("--divergence-mrad must be between 0 and 100, not {divergence_mrad}");
+    }
+    Ok(if ideal {
+        EchoModel::IDEAL
+    } else {
+        EchoModel {
+            divergence_rad: divergence_mrad * 1e-3,
+            ..EchoModel::LMS200
+        }
+    })
 }
 
 fn parse_pose(text: &str) -> anyhow::Result<Pose2> {
@@ -145,6 +169,8 @@ fn scan_json(scan: &Scan, world: &World, args: &Args, pose: Pose2) -> serde_json
         "seed": args.seed,
         "noise": args.noise == "on",
         "glass": args.glass == "on",
+        "ideal": args.ideal,
+        "divergence_mrad": if args.ideal { 0.0 } else { args.divergence_mrad },
         "angles_deg": scan.beams.iter().map(|b| r6(b.angle_rad.to_degrees())).collect::<Vec<_>>(),
         "ranges_m": scan.beams.iter().map(|b| b.reading.range_m()).collect::<Vec<_>>(),
         "status": scan.beams.iter().map(|b| b.reading.status()).collect::<Vec<_>>(),
@@ -152,6 +178,8 @@ fn scan_json(scan: &Scan, world: &World, args: &Args, pose: Pose2) -> serde_json
         "hit": scan.truth.iter().map(|t| hit_id(t.hit, world)).collect::<Vec<_>>(),
         "hit_kind": scan.truth.iter().map(|t| hit_kind(t.hit)).collect::<Vec<_>>(),
         "true_range_m": scan.truth.iter().map(|t| t.range_m.map(r6)).collect::<Vec<_>>(),
+        "mixed": scan.truth.iter().map(|t| t.mixed).collect::<Vec<_>>(),
+        "echo": scan.truth.iter().map(|t| r6(t.echo)).collect::<Vec<_>>(),
     })
 }
 

@@ -53,9 +53,9 @@ fn floor_beams(scan: &Value) -> Vec<(f64, Option<f64>, Option<f64>)> {
 }
 
 #[test]
-fn without_noise_every_beam_reads_the_hand_worked_floor_range() {
+fn without_noise_every_ideal_beam_reads_the_hand_worked_floor_range() {
     let mut args = EMPTY_12_DEG.to_vec();
-    args.extend(["--noise", "off"]);
+    args.extend(["--noise", "off", "--ideal"]);
     let s = scan_json(&args);
     assert_eq!(s["variant"], "180/0.5");
     let beams = floor_beams(&s);
@@ -164,4 +164,52 @@ fn nonsensical_mounts_and_missing_worlds_are_refused_clearly() {
         assert_eq!(out.status.code(), Some(1));
         assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
     }
+}
+
+#[test]
+fn the_real_beam_loses_the_grazed_floor_where_its_echo_falls_below_the_devices_threshold() {
+    // The empty world's vinyl floor: remission 0.45, specular share 0.2.
+    // At range r from a height H the beam meets the floor at incidence
+    // cos φ = H / r, so its echo, relative to a 10 % surface at 10 m
+    // (the weakest detected), is 0.45 · 0.8 · (H / r) / r² / 0.001 (the
+    // specular lobe is nil this far from the normal): 1 at
+    // r = (360 · 1.1)^(1/3) = 7.35 m, short of mm mode's 8.183 m.
+    let mut args = EMPTY_12_DEG.to_vec();
+    args.extend(["--noise", "off"]);
+    let s = scan_json(&args);
+    let echo = s["echo"].as_array().unwrap();
+    let mixed = s["mixed"].as_array().unwrap();
+    let h = 1.1;
+    let relative = |r: f64| 0.45 * 0.8 * (h / r) / (r * r) / 0.001;
+    let (mut lost, mut kept) = (0, 0);
+    for (i, (angle, expected, reading)) in floor_beams(&s).into_iter().enumerate() {
+        assert_eq!(mixed[i], false, "{angle}°: one surface only");
+        let Some(e) = expected else { continue };
+        if e < 7.30 {
+            let r = reading.unwrap_or_else(|| panic!("{angle}°: no echo at {e}"));
+            assert!((r - e).abs() <= 0.002, "{angle}°: {r} vs {e}");
+            let got = echo[i].as_f64().unwrap();
+            assert!(
+                (got / relative(e) - 1.0).abs() < 0.01,
+                "{angle}°: echo {got}"
+            );
+            kept += 1;
+        } else if e > 7.40 {
+            assert_eq!(reading, None, "{angle}°: an echo at {e}");
+            lost += 1;
+        }
+    }
+    // The centre beam's echo, worked out: 0.45 · 0.8 · sin 12° / 5.2907² / 0.001.
+    let centre = echo[180].as_f64().unwrap();
+    assert!((centre - 2.674).abs() < 0.02, "{centre}");
+    assert!(kept > 150 && lost > 15, "{kept} kept, {lost} lost");
+    // --ideal reaches the floor out to the geometric limit.
+    args.push("--ideal");
+    let ideal = scan_json(&args);
+    assert_eq!(ideal["ideal"], true);
+    let far = floor_beams(&ideal)
+        .into_iter()
+        .filter(|(_, e, r)| e.is_some_and(|e| e > 7.40 && e < 8.18) && r.is_some())
+        .count();
+    assert!(far > 15, "{far}");
 }

@@ -95,6 +95,7 @@ impl RoomSource {
             out.truth.push(BeamTruth {
                 hit,
                 range_m: Some(range),
+                ..BeamTruth::default()
             });
         }
         out.motion = Motion::stationary(Pose2::default(), t_s);

@@ -133,6 +133,14 @@ pub(crate) struct TruthRecord {
     pub obstacle_id: Vec<Option<String>>,
     /// Noise-free range, metres; `null` when nothing was hit.
     pub range_m: Vec<Option<f64>>,
+    /// Whether the beam's range mixes two surfaces, per beam (absent in
+    /// recordings made before the beam's spot was simulated).
+    #[serde(default)]
+    pub mixed: Vec<bool>,
+    /// The echo's strength relative to the weakest detected, per beam
+    /// (absent in older recordings).
+    #[serde(default)]
+    pub echo: Vec<f64>,
 }
 
 impl TruthRecord {
@@ -159,6 +167,8 @@ impl TruthRecord {
                 .map(|t| index(t).and_then(|i| ids.get(i as usize).cloned()))
                 .collect(),
             range_m: scan.truth.iter().map(|t| t.range_m).collect(),
+            mixed: scan.truth.iter().map(|t| t.mixed).collect(),
+            echo: scan.truth.iter().map(|t| t.echo).collect(),
         }
     }
 
@@ -187,6 +197,8 @@ impl TruthRecord {
             scan.truth.push(BeamTruth {
                 hit,
                 range_m: self.range_m[i],
+                mixed: self.mixed.get(i).copied().unwrap_or(false),
+                echo: self.echo.get(i).copied().unwrap_or(0.0),
             });
         }
         Ok(())
@@ -280,7 +292,9 @@ pub(crate) const TRUTH_SCHEMA: &str = r##"{
     "hit": {"type": "array", "items": {"type": "string", "enum": ["nothing", "floor", "obstacle"]}},
     "obstacle_index": {"type": "array", "items": {"type": ["integer", "null"]}},
     "obstacle_id": {"type": "array", "items": {"type": ["string", "null"]}},
-    "range_m": {"type": "array", "items": {"type": ["number", "null"]}}
+    "range_m": {"type": "array", "items": {"type": ["number", "null"]}},
+    "mixed": {"type": "array", "items": {"type": "boolean"}, "description": "the range mixes two surfaces (the spot straddled a depth step)"},
+    "echo": {"type": "array", "items": {"type": "number"}, "description": "echo strength relative to the weakest the device detects"}
   }
 }"##;
 

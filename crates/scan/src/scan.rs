@@ -67,8 +67,18 @@ pub struct BeamTruth {
     /// What the beam's return came from.
     pub hit: HitTruth,
     /// The noise-free distance the light travelled to it (through glass and
-    /// mirrors included), metres; `None` when nothing was hit.
+    /// mirrors included), metres; `None` when nothing was hit. Where the
+    /// beam's spot met several surfaces whose echoes merged, the range the
+    /// merged echo gives (between theirs).
     pub range_m: Option<f64>,
+    /// Whether the range mixes two surfaces: the spot straddled a depth
+    /// step shallower than the pulse, and the device read between them.
+    #[serde(default)]
+    pub mixed: bool,
+    /// The echo's strength relative to the weakest the device detects (1.0
+    /// is just detected; 0 when no echo came back).
+    #[serde(default)]
+    pub echo: f64,
 }
 
 /// One full scan, values in ascending angle as the device sends them.

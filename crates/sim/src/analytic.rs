@@ -191,10 +191,7 @@ fn intersect_cylinder(
 mod tests {
     use super::*;
 
-    const PAINT: Optics = Optics {
-        remission: 0.8,
-        glass: None,
-    };
+    const PAINT: Optics = Optics::matt(0.8);
 
     #[test]
     fn a_box_ahead_is_hit_on_its_near_face() {

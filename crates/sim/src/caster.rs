@@ -81,6 +81,20 @@ pub struct Optics {
     pub remission: f64,
     /// Set for glass.
     pub glass: Option<GlassOptics>,
+    /// The share of the returned light that is specular (returned only near
+    /// the normal), 0..1; 0 for a matt (Lambertian) surface.
+    pub specular: f64,
+}
+
+impl Optics {
+    /// A matt surface of this remission.
+    pub const fn matt(remission: f64) -> Optics {
+        Optics {
+            remission,
+            glass: None,
+            specular: 0.0,
+        }
+    }
 }
 
 /// The first surface along a ray.

@@ -73,6 +73,106 @@ pub struct Sun {
     pub probability: f64,
 }
 
+/// How a beam meets what it hits: its spot and the device's echo logic.
+///
+/// The LMS 200's beam is a narrow cone, not a line: its spot grows with
+/// the beam's divergence (4.4 mrad: 2.2 cm across at 5 m, half the 4.4 cm
+/// between 0.5° beams there). The spot is sampled by [`SPOT_RAYS`]
+/// sub-rays, the centre and four on its rim (in and across the scan
+/// plane), weighted as a coarse quadrature of a round Gaussian spot. Each
+/// sub-ray's echo is its share of the light times what its surface
+/// returns towards the sensor over the range squared. The device reads the
+/// first echo strong enough: echoes whose depths lie within one pulse
+/// length of each other merge into one pulse, which reads at their
+/// strength-weighted mean range (a *mixed* range where they come from two
+/// surfaces); a merged echo too weak is passed over for the next.
+///
+/// What a surface returns: its remission times `(1 − s) cos φ + s ·
+/// exp(−(φ / 5°)²)` at incidence φ, for a specular share `s` (a matt
+/// surface follows Lambert's cosine law; a glossy one sends its specular
+/// part back only near the normal, so at grazing incidence a polished
+/// floor answers with its diffuse part alone).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct EchoModel {
+    /// Sample the beam's spot with sub-rays; off: one thin ray per value.
+    pub footprint: bool,
+    /// The beam's full divergence, radians.
+    pub divergence_rad: f64,
+    /// Echoes nearer each other than this (in range) merge into one, metres.
+    pub pulse_depth_m: f64,
+    /// The echo falls with the angle of incidence; off: every surface
+    /// answers as at normal incidence.
+    pub incidence: bool,
+}
+
+/// The LMS 200's divergence, radians (0.25°: SICK's LMS 200 technical
+/// description gives a spot of about 2.2 cm at 5 m, growing linearly).
+pub const LMS200_DIVERGENCE_RAD: f64 = 0.0044;
+
+/// How far apart in range two echoes may be and still merge, metres: half
+/// the light's travel during the device's pulse (about 3.3 ns, an estimate:
+/// SICK publishes no pulse length for the LMS 200).
+pub const LMS200_PULSE_DEPTH_M: f64 = 0.5;
+
+/// Sub-rays per beam when the footprint is on: the spot's centre and four
+/// points on its rim.
+pub const SPOT_RAYS: usize = 5;
+
+/// The weight of the centre sub-ray; each rim sub-ray has a quarter of the rest.
+const SPOT_CENTRE_WEIGHT: f64 = 0.4;
+
+/// The specular lobe's angular width, radians (5°).
+const SPECULAR_WIDTH_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// The echo strength (remission over range squared) of a 10 % surface at
+/// 10 m: the weakest echo the device detects.
+const WEAKEST_ECHO: f64 = 0.1 / (RANGE_AT_10_PERCENT_M * RANGE_AT_10_PERCENT_M);
+
+/// A merged echo counts as mixing two surfaces when its members' ranges
+/// spread over more than this, metres.
+const MIXED_SPREAD_M: f64 = 0.01;
+
+/// How much of a glass pane's answer is drawn afresh per shot; the rest is
+/// fixed by where on the pane and at what angle the beam meets it.
+const GLASS_SHOT_SHARE: f64 = 0.1;
+
+/// The size of the cells of a pane that answer alike, metres.
+const GLASS_CELL_M: f64 = 0.05;
+
+/// The width of the incidence bins that answer alike, radians (1°).
+const GLASS_ANGLE_BIN_RAD: f64 = std::f64::consts::PI / 180.0;
+
+impl EchoModel {
+    /// The real device: a spot of 4.4 mrad, echoes merging within half a
+    /// metre, falling with incidence.
+    pub const LMS200: EchoModel = EchoModel {
+        footprint: true,
+        divergence_rad: LMS200_DIVERGENCE_RAD,
+        pulse_depth_m: LMS200_PULSE_DEPTH_M,
+        incidence: true,
+    };
+
+    /// Thin rays that every surface answers as at normal incidence.
+    pub const IDEAL: EchoModel = EchoModel {
+        footprint: false,
+        divergence_rad: 0.0,
+        pulse_depth_m: 0.0,
+        incidence: false,
+    };
+
+    /// What a surface of `optics` returns at incidence cosine `cos`, as a
+    /// share of its remission.
+    pub fn surface_return(&self, optics_specular: f64, cos_incidence: f64) -> f64 {
+        if !self.incidence {
+            return 1.0;
+        }
+        let cos = cos_incidence.clamp(0.0, 1.0);
+        let phi = cos.acos();
+        (1.0 - optics_specular) * cos
+            + optics_specular * (-(phi / SPECULAR_WIDTH_RAD).powi(2)).exp()
+    }
+}
+
 /// Everything that defines one simulated device on its mount.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct LaserConfig {
@@ -92,10 +192,13 @@ pub struct LaserConfig {
     pub remission_limit: bool,
     /// Sunlight, if any.
     pub sun: Option<Sun>,
+    /// The beam's spot and the echo logic.
+    pub echo: EchoModel,
 }
 
 impl LaserConfig {
-    /// A datasheet device at `mount`: noise on, glass on, no sun.
+    /// A datasheet device at `mount`: noise on, glass on, the real beam
+    /// ([`EchoModel::LMS200`]), no sun.
     pub fn new(variant: Variant, units: Units, mount: Mount, seed: u64) -> LaserConfig {
         LaserConfig {
             variant,
@@ -106,6 +209,7 @@ impl LaserConfig {
             glass: true,
             remission_limit: true,
             sun: None,
+            echo: EchoModel::LMS200,
         }
     }
 }
@@ -148,12 +252,27 @@ pub struct Lms200Sim {
     directions: Vec<Vector3<f64>>,
 }
 
-/// The light's path for one beam, before the device turns it into a reading.
+/// The light's path for one (sub-)ray, before the device turns it into a
+/// reading: how far it went, what returned it, and the echo's strength
+/// (remission, the surface's return at its incidence and the panes' losses
+/// on the way, over the range squared, times the sub-ray's share).
 #[derive(Copy, Clone, Debug, PartialEq)]
-struct Path {
+struct Path<K> {
     range_m: f64,
     truth: HitTruth,
-    remission: f64,
+    strength: f64,
+    key: K,
+}
+
+/// What the device makes of a beam's echoes: the range it reads (noise
+/// free), what returned the strongest part, whether two surfaces mixed,
+/// and the strength relative to the weakest detected.
+#[derive(Copy, Clone, Debug, PartialEq)]
+struct Echo {
+    range_m: f64,
+    truth: HitTruth,
+    mixed: bool,
+    relative: f64,
 }
 
 impl Lms200Sim {
@@ -223,14 +342,18 @@ impl Lms200Sim {
             &mut heap[..]
         };
         let normal = self.beam_rays(t_start_s, pose_at, rays);
-        if let Some(fan) = Fan::covering(rays, normal, self.config.units.max_range_m()) {
+        if let Some(mut fan) = Fan::covering(rays, normal, self.config.units.max_range_m()) {
+            // The spot's rim rays leave the plane by half the divergence.
+            if self.config.echo.footprint {
+                fan.out_of_plane += (0.5 * self.config.echo.divergence_rad).sin();
+            }
             caster.prepare_fan(&fan);
         }
         let turns = variant.resolution().turns();
         for turn in 0..turns {
             caster.set_time(t_start_s + variant.turn_start_offset_s(turn));
             for i in (turn..n).step_by(turns) {
-                let (reading, truth) = self.measure_beam(caster, &rays[i], index, i);
+                let (reading, truth) = self.measure_beam(caster, &rays[i], &normal, index, i);
                 scan.beams[i] = Beam {
                     angle_rad: variant.angle_rad(i),
                     t_s: t_start_s + variant.beam_time_offset_s(i),
@@ -272,29 +395,49 @@ impl Lms200Sim {
         normal
     }
 
-    /// One value: the beam's path through the scene, then the device's
-    /// limits, noise and quantisation.
+    /// One value: the beam's spot through the scene, the echo the device
+    /// makes of it, then the device's limits, noise and quantisation.
     fn measure_beam<C: Caster>(
         &self,
         caster: &C,
         ray: &(Point3<f64>, Vector3<f64>),
+        plane_normal: &Vector3<f64>,
         index: u64,
         beam: usize,
     ) -> (Reading, BeamTruth) {
         let (origin, dir) = *ray;
         let max_range = self.config.units.max_range_m();
-        let path = self.trace(caster, origin, dir, max_range, index, beam);
-        let truth = BeamTruth {
-            hit: path.map_or(HitTruth::Nothing, |p| p.truth),
-            range_m: path.map(|p| p.range_m),
+        let mut paths = [None; SPOT_RAYS];
+        let spot = self.spot(&dir, plane_normal);
+        for (sub, (sub_dir, weight)) in spot.iter().enumerate() {
+            paths[sub] = self.trace(caster, origin, *sub_dir, max_range, index, beam, sub);
+            if let Some(path) = &mut paths[sub] {
+                path.strength *= weight;
+            }
+        }
+        let spot_paths = &mut paths[..spot.len()];
+        let echo = self.echo_of(spot_paths);
+        let mut truth = match (echo, spot_paths[0]) {
+            (Some(e), _) => BeamTruth {
+                hit: e.truth,
+                range_m: Some(e.range_m),
+                mixed: e.mixed,
+                echo: e.relative,
+            },
+            (None, centre) => BeamTruth {
+                hit: centre.map_or(HitTruth::Nothing, |p| p.truth),
+                range_m: centre.map(|p| p.range_m),
+                ..BeamTruth::default()
+            },
         };
         if self.dazzled(&dir, index, beam) {
+            truth.echo = 0.0;
             return (Reading::Dazzled, truth);
         }
-        let Some(path) = path.filter(|p| self.echoes(p)) else {
+        let Some(echo) = echo else {
             return (Reading::NoEcho, truth);
         };
-        let sensed = path.range_m + self.range_error_m(path.range_m, index, beam);
+        let sensed = echo.range_m + self.range_error_m(echo.range_m, index, beam);
         let reading = self
             .config
             .units
@@ -303,8 +446,74 @@ impl Lms200Sim {
         (reading, truth)
     }
 
-    /// Follows the light from the sensor until a surface returns it (or it is
-    /// lost): glass may return it, let it through or mirror it.
+    /// The sub-rays of a beam along `dir` (unit) in the scan plane of
+    /// `plane_normal`, each with its share of the light: the centre and,
+    /// with the footprint on, four on the spot's rim.
+    fn spot(&self, dir: &Vector3<f64>, plane_normal: &Vector3<f64>) -> SpotRays {
+        let model = &self.config.echo;
+        if !model.footprint {
+            return SpotRays::thin(*dir);
+        }
+        let across = plane_normal.cross(dir).normalize();
+        let out = dir.cross(&across);
+        let t = (0.5 * model.divergence_rad).tan();
+        let rim = (1.0 - SPOT_CENTRE_WEIGHT) / 4.0;
+        let tilted = |v: Vector3<f64>| ((dir + v * t).normalize(), rim);
+        SpotRays {
+            rays: [
+                (*dir, SPOT_CENTRE_WEIGHT),
+                tilted(across),
+                tilted(-across),
+                tilted(out),
+                tilted(-out),
+            ],
+            len: SPOT_RAYS,
+        }
+    }
+
+    /// The first echo strong enough among a spot's paths: the paths in
+    /// range order, merged while they lie within a pulse's depth of the
+    /// first of their group; a group too weak is passed over.
+    fn echo_of<K: Copy + Eq>(&self, paths: &mut [Option<Path<K>>]) -> Option<Echo> {
+        let mut hits: [Option<Path<K>>; SPOT_RAYS] = [None; SPOT_RAYS];
+        let mut n = 0;
+        for path in paths.iter().flatten() {
+            hits[n] = Some(*path);
+            n += 1;
+        }
+        let hits = &mut hits[..n];
+        hits.sort_by(|a, b| {
+            let (a, b) = (a.map_or(0.0, |p| p.range_m), b.map_or(0.0, |p| p.range_m));
+            a.total_cmp(&b)
+        });
+        let needed = if self.config.remission_limit {
+            1.0
+        } else {
+            0.0
+        };
+        let mut first = 0;
+        while first < n {
+            let near = hits[first]?.range_m;
+            let depth = self.config.echo.pulse_depth_m;
+            let end = first
+                + hits[first..]
+                    .iter()
+                    .take_while(|p| p.is_some_and(|p| p.range_m - near <= depth))
+                    .count();
+            let group = &hits[first..end];
+            first = end.max(first + 1);
+            let total: f64 = group.iter().flatten().map(|p| p.strength).sum();
+            if total >= needed {
+                return Some(merged(group, total));
+            }
+        }
+        None
+    }
+
+    /// Follows the light of sub-ray `sub` from the sensor until a surface
+    /// returns it (or it is lost): glass may return it, let it through or
+    /// mirror it.
+    #[allow(clippy::too_many_arguments)]
     fn trace<C: Caster>(
         &self,
         caster: &C,
@@ -313,7 +522,8 @@ impl Lms200Sim {
         max_range: f64,
         index: u64,
         beam: usize,
-    ) -> Option<Path> {
+        sub: usize,
+    ) -> Option<Path<C::Key>> {
         let mut travelled = 0.0;
         let mut exclude = None;
         // The echo comes back the way the light went: through each pane
@@ -323,24 +533,27 @@ impl Lms200Sim {
             let hit: CastHit<C::Key> =
                 caster.cast(&origin, &dir, max_range - travelled, exclude)?;
             let range_m = travelled + hit.range_m;
-            // The angle of incidence matters only to glass (worked out there
-            // alone: an acos per beam is a tenth of a beam's cost).
+            let cos_incidence = -dir.dot(&hit.normal);
             let (outcome, incidence) = match hit.optics.glass {
                 Some(glass) if self.config.glass && event < MAX_GLASS_EVENTS => {
-                    let incidence = (-dir.dot(&hit.normal)).clamp(-1.0, 1.0).acos();
-                    let u = Purpose::Glass
-                        .key(self.config.seed, index, beam as u64)
-                        .uniform(u64::from(event));
+                    let incidence = cos_incidence.clamp(-1.0, 1.0).acos();
+                    let u = self.glass_draw(&hit.point, incidence, index, beam, sub, event);
                     (glass.outcome(incidence, u), incidence)
                 }
                 _ => (GlassOutcome::Return, 0.0),
             };
             match outcome {
                 GlassOutcome::Return => {
+                    let surface = self
+                        .config
+                        .echo
+                        .surface_return(hit.optics.specular, cos_incidence);
+                    let remission = hit.optics.remission * echo_share * surface;
                     return Some(Path {
                         range_m,
                         truth: hit.truth,
-                        remission: hit.optics.remission * echo_share,
+                        strength: remission / (range_m * range_m).max(1e-12) / WEAKEST_ECHO,
+                        key: hit.key,
                     });
                 }
                 GlassOutcome::Transmit => echo_share *= 1.0 - schlick_reflectance(incidence),
@@ -356,15 +569,35 @@ impl Lms200Sim {
         None
     }
 
-    /// Whether the echo is strong enough to be seen: dark surfaces return
-    /// only from nearer, and an echo seen through glass or in it is weakened
-    /// by the pane on its way back (the path's remission carries that).
-    fn echoes(&self, path: &Path) -> bool {
-        if !self.config.remission_limit {
-            return true;
-        }
-        let limit = RANGE_AT_10_PERCENT_M * (path.remission.max(0.0) / 0.1).sqrt();
-        path.range_m <= limit
+    /// The uniform draw that decides what a pane does with a beam: mostly
+    /// fixed by where on the pane (cells of [`GLASS_CELL_M`]) and at what
+    /// angle (bins of 1°) the beam meets it, so the same pane seen the same
+    /// way answers alike scan after scan, turned round by a small part
+    /// (a tenth) drawn per shot.
+    fn glass_draw(
+        &self,
+        point: &Point3<f64>,
+        incidence_rad: f64,
+        index: u64,
+        beam: usize,
+        sub: usize,
+        event: u32,
+    ) -> f64 {
+        let cell = |v: f64| ((v / GLASS_CELL_M).floor() as i64) as u64;
+        let place = cell(point.x)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(cell(point.y).wrapping_mul(0xC2B2_AE3D_27D4_EB4F))
+            .wrapping_add(cell(point.z).wrapping_mul(0x1656_67B1_9E37_79F9));
+        let angle = (incidence_rad / GLASS_ANGLE_BIN_RAD) as u64;
+        let fixed = Purpose::GlassSpot
+            .key(self.config.seed, place, angle)
+            .uniform(0);
+        let shot = Purpose::Glass
+            .key(self.config.seed, index, beam as u64)
+            .uniform(u64::from(event) * SPOT_RAYS as u64 + sub as u64);
+        // Turning a uniform draw round the unit interval by any amount
+        // leaves it uniform: the probabilities stay the optics' own.
+        (fixed + GLASS_SHOT_SHARE * shot).fract()
     }
 
     fn dazzled(&self, dir: &Vector3<f64>, index: u64, beam: usize) -> bool {
@@ -389,5 +622,59 @@ impl Lms200Sim {
                 .key(self.config.seed, index, beam as u64)
                 .gaussian();
         self.bias.at(range_m) + shot
+    }
+}
+
+/// A beam's sub-rays (unit directions) and their shares of the light.
+struct SpotRays {
+    rays: [(Vector3<f64>, f64); SPOT_RAYS],
+    len: usize,
+}
+
+impl SpotRays {
+    /// One thin ray carrying all the light.
+    fn thin(dir: Vector3<f64>) -> SpotRays {
+        SpotRays {
+            rays: [(dir, 1.0); SPOT_RAYS],
+            len: 1,
+        }
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &(Vector3<f64>, f64)> {
+        self.rays[..self.len].iter()
+    }
+
+    fn len(&self) -> usize {
+        self.len
+    }
+}
+
+/// One echo from a group of sub-ray paths within a pulse's depth (in
+/// range order, at least one): the strength-weighted mean range, the
+/// strongest member's truth, mixed when the members come from different
+/// surfaces spread over more than [`MIXED_SPREAD_M`].
+fn merged<K: Copy + Eq>(group: &[Option<Path<K>>], total: f64) -> Echo {
+    let mut members = group.iter().flatten();
+    let first = *members.next().expect("a group holds a path");
+    let (mut strongest, mut last, mut weighted) = (first, first, first.range_m * first.strength);
+    for p in members {
+        if p.strength > strongest.strength {
+            strongest = *p;
+        }
+        last = *p;
+        weighted += p.range_m * p.strength;
+    }
+    let range_m = if total > 0.0 {
+        weighted / total
+    } else {
+        strongest.range_m
+    };
+    let mixed = last.range_m - first.range_m > MIXED_SPREAD_M
+        && group.iter().flatten().any(|p| p.key != strongest.key);
+    Echo {
+        range_m,
+        truth: strongest.truth,
+        mixed,
+        relative: total,
     }
 }

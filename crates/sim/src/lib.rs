@@ -19,7 +19,10 @@
 //!   towards grazing), an echo through or off a pane weakened on its way
 //!   back by the pane's transmittance or reflectance; and sunlight that
 //!   dazzles (0x1FFE);
-//! - ground truth per beam: what it hit and the noise-free range.
+//! - the real beam ([`EchoModel::LMS200`], on by default; [`EchoModel::IDEAL`]
+//!   gives thin rays answered as at normal incidence): below;
+//! - ground truth per beam: what it hit, the noise-free range, whether the
+//!   range mixes two surfaces, and the echo's strength.
 //!
 //! Every random draw is a pure function of (seed, scan, beam, purpose): the
 //! same seed gives the same bytes on any machine and thread count.
@@ -29,9 +32,41 @@
 //! virtual device cast against; the rapier colliders of a [`world::World`]
 //! are the reference the scene caster is tested against; an
 //! [`AnalyticScene`] is the closed-form reference of the scanner's own
-//! tests. Beams are thin rays: the 4.4 mrad divergence and the
-//! mixed pixels it causes at edges are not modelled yet (a caster that
-//! returns several sub-ray hits per beam is where they would go).
+//! tests.
+//!
+//! # The real beam
+//!
+//! The LMS 200's beam diverges by 0.25° (4.4 mrad; SICK, *LMS 200 / LMS
+//! 211 / LMS 220 / LMS 221 / LMS 291 Laser Measurement Systems, Technical
+//! Description*): its spot is 2.2 cm across at 5 m, half the 4.4 cm between
+//! 0.5° beams there. [`EchoModel`] samples it with [`SPOT_RAYS`] sub-rays
+//! (the centre with 0.4 of the light, four on the rim in and across the
+//! scan plane with 0.15 each) and turns what they meet into one reading
+//! the way a pulsed time-of-flight receiver does:
+//!
+//! - each sub-ray's echo is its share of the light times the surface's
+//!   remission times what the surface sends back at its incidence φ,
+//!   `(1 − s) cos φ + s exp(−(φ / 5°)²)` for a specular share `s`
+//!   (Lambert's cosine law for the diffuse part, the usual model of lidar
+//!   intensity, see Kashani et al., "A Review of LIDAR Radiometric
+//!   Processing", *Sensors* 15, 2015; a narrow specular lobe for glossy
+//!   surfaces), times the panes' losses on the way, over the range
+//!   squared; relative to the weakest the device detects (a 10 % surface
+//!   at 10 m, at normal incidence, with the whole spot: SICK's figure);
+//! - echoes within one pulse depth (0.5 m, an estimate) of the nearest
+//!   merge into one, read at their strength-weighted mean range: where the
+//!   spot straddles an edge with a surface less than that behind it, the
+//!   range lies between the two — the *mixed pixels* the LMS 200 is known
+//!   for (Ye and Borenstein, "Characterization of a 2-D Laser Scanner for
+//!   Mobile Robot Obstacle Negotiation", ICRA 2002; SICK's later scanners
+//!   carry an "edge filter" against exactly these); the device reads the
+//!   first merged echo strong enough, so a pole thinner than the spot is
+//!   seen when enough of the spot lands on it, and a grazed floor fades
+//!   before the geometric reach (a vinyl floor from 1.1 m at about 7.3 m,
+//!   a polished one nearer);
+//! - a glass pane answers by where (5 cm cells) and at what angle (1° bins)
+//!   a beam meets it: the same pane seen the same way does the same scan
+//!   after scan, with a tenth of the draw made afresh per shot.
 //!
 //! # The scene caster
 //!
@@ -77,7 +112,7 @@
 //! use sim::{AnalyticScene, Drive, LaserConfig, NoiseModel, Optics, OdometryModel, SimSource};
 //!
 //! // A bare floor, the seed paper's mount: 12° down at 1.1 m.
-//! let floor = AnalyticScene { floor: Some(Optics { remission: 0.5, glass: None }), bodies: vec![] };
+//! let floor = AnalyticScene { floor: Some(Optics::matt(0.5)), bodies: vec![] };
 //! let mount = Mount::from_tilt_height_deg(12.0, 1.1).unwrap();
 //! let mut laser = LaserConfig::new(Variant::FOV180_RES05, Units::Mm, mount, 7);
 //! laser.noise = NoiseModel::off();
@@ -107,7 +142,10 @@ pub use caster::{
     CastHit, Caster, Fan, GLASS_R0, GlassOptics, GlassOutcome, Optics, schlick_reflectance,
 };
 pub use drive::{DEFAULT_TURN_RATE_RAD_S, Drive, DriveError, Odometry, OdometryModel};
-pub use laser::{LaserConfig, Lms200Sim, MAX_GLASS_EVENTS, NoiseModel, RANGE_AT_10_PERCENT_M, Sun};
+pub use laser::{
+    EchoModel, LMS200_DIVERGENCE_RAD, LMS200_PULSE_DEPTH_M, LaserConfig, Lms200Sim,
+    MAX_GLASS_EVENTS, NoiseModel, RANGE_AT_10_PERCENT_M, SPOT_RAYS, Sun,
+};
 pub use scene_caster::{PrimKey, SceneCaster};
 pub use scene_world::SceneWorld;
 pub use source::SimSource;

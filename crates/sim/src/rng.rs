@@ -19,6 +19,9 @@ pub enum Purpose {
     Dazzle = 4,
     /// Odometry drift.
     Odometry = 5,
+    /// What a glass pane does at one place and angle (keyed by those, not
+    /// by scan and beam).
+    GlassSpot = 6,
 }
 
 impl Purpose {
@@ -41,6 +44,7 @@ mod tests {
             Purpose::Glass,
             Purpose::Dazzle,
             Purpose::Odometry,
+            Purpose::GlassSpot,
         ];
         for (i, a) in purposes.iter().enumerate() {
             for b in &purposes[i + 1..] {

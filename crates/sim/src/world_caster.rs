@@ -17,6 +17,7 @@ pub fn optics_of(material: &Material) -> Optics {
             diffuse_return: g.diffuse_return,
             mirror_at_grazing: g.mirror_at_grazing,
         }),
+        specular: material.specular,
     }
 }
 

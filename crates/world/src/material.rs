@@ -15,6 +15,10 @@ pub struct Material {
     pub remission: f64,
     /// Set for glass: how the pane treats a beam.
     pub glass: Option<Glass>,
+    /// The share of the returned light that is specular, 0..1: a polished
+    /// surface returns it only near the normal, so at grazing incidence it
+    /// answers with its diffuse share `1 − specular` alone.
+    pub specular: f64,
 }
 
 /// How a glass pane treats a beam: parameters only, the simulator turns them
@@ -53,29 +57,34 @@ impl Default for Glass {
     }
 }
 
-/// The built-in palette: name, remission, glass. Remissions are typical
-/// values at 905 nm for the surfaces a hospital or office holds.
-const PALETTE: &[(&str, f64, Option<Glass>)] = &[
-    ("paint", 0.80, None),
-    ("dark_paint", 0.15, None),
-    ("concrete", 0.35, None),
-    ("wood", 0.45, None),
-    ("metal", 0.50, None),
-    ("vinyl_floor", 0.45, None),
-    ("carpet", 0.25, None),
-    ("dark_rubber", 0.05, None),
-    ("plastic", 0.35, None),
-    ("black_plastic", 0.08, None),
-    ("white_plastic", 0.80, None),
-    ("fabric", 0.40, None),
-    ("linen", 0.80, None),
-    ("cardboard", 0.60, None),
-    ("glass", 0.05, Some(Glass::CLEAR)),
-    ("foliage", 0.45, None),
-    ("bark", 0.25, None),
-    ("skin", 0.50, None),
-    ("clothing", 0.35, None),
-    ("reflector", 2.5, None),
+/// The built-in palette: name, remission, glass, specular share.
+/// Remissions are typical values at 905 nm for the surfaces a hospital or
+/// office holds; specular shares are estimates of how glossy each is (the
+/// polished and brushed ones from their look, not from a measurement).
+const PALETTE: &[(&str, f64, Option<Glass>, f64)] = &[
+    ("paint", 0.80, None, 0.02),
+    ("dark_paint", 0.15, None, 0.05),
+    ("concrete", 0.35, None, 0.0),
+    ("wood", 0.45, None, 0.1),
+    ("metal", 0.50, None, 0.3),
+    ("brushed_steel", 0.55, None, 0.6),
+    ("vinyl_floor", 0.45, None, 0.2),
+    ("polished_floor", 0.40, None, 0.7),
+    ("carpet", 0.25, None, 0.0),
+    ("dark_rubber", 0.05, None, 0.0),
+    ("plastic", 0.35, None, 0.1),
+    ("black_plastic", 0.08, None, 0.2),
+    ("white_plastic", 0.80, None, 0.1),
+    ("fabric", 0.40, None, 0.0),
+    ("dark_fabric", 0.04, None, 0.0),
+    ("linen", 0.80, None, 0.0),
+    ("cardboard", 0.60, None, 0.0),
+    ("glass", 0.05, Some(Glass::CLEAR), 0.0),
+    ("foliage", 0.45, None, 0.0),
+    ("bark", 0.25, None, 0.0),
+    ("skin", 0.50, None, 0.0),
+    ("clothing", 0.35, None, 0.0),
+    ("reflector", 2.5, None, 0.0),
 ];
 
 /// A world's materials: the palette, overridden or extended by the file's
@@ -90,10 +99,11 @@ impl Materials {
     pub(crate) fn palette() -> Materials {
         let list = PALETTE
             .iter()
-            .map(|&(name, remission, glass)| Material {
+            .map(|&(name, remission, glass, specular)| Material {
                 name: name.to_string(),
                 remission,
                 glass,
+                specular,
             })
             .collect();
         Materials { list }
@@ -155,6 +165,7 @@ fn read_material(name: &str, table: &Table<'_>) -> Option<Material> {
         ));
     }
     let remission = table.req_f64("remission", Check::positive_at_most(100.0));
+    let specular = table.f64_or("specular", 0.0, Check::range(0.0, 1.0));
     let glass = table
         .opt_table("glass", format!("`glass` of material `{name}`"))
         .map(|g| {
@@ -177,6 +188,7 @@ fn read_material(name: &str, table: &Table<'_>) -> Option<Material> {
         name: name.to_string(),
         remission: remission?,
         glass,
+        specular,
     })
 }
 

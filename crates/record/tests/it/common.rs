@@ -64,6 +64,7 @@ pub fn scan(scene: &Scene, i: u64) -> Scan {
                 BeamTruth {
                     hit,
                     range_m: Some(r),
+                    ..BeamTruth::default()
                 }
             }
             _ => BeamTruth::default(),

@@ -79,10 +79,12 @@ fn obstacles_are_entities_with_their_ids_kinds_and_shapes() {
         scan.truth[0] = BeamTruth {
             hit: HitTruth::Obstacle(2),
             range_m: Some(3.0),
+            ..BeamTruth::default()
         };
         scan.truth[1] = BeamTruth {
             hit: HitTruth::Floor,
             range_m: Some(5.2),
+            ..BeamTruth::default()
         };
         recorder
             .scan(&Frame {

@@ -4,21 +4,15 @@
 use nalgebra::{Point3, Vector3};
 use scan::{HitTruth, MIRROR_TURN_S, Mount, Pose2, Reading, Scan, ScanSource, Units, Variant};
 use sim::{
-    AnalyticScene, Body, Drive, GlassOptics, LaserConfig, Lms200Sim, NoiseModel, OdometryModel,
-    Optics, Shape, SimSource, Sun,
+    AnalyticScene, Body, Drive, EchoModel, GlassOptics, LaserConfig, Lms200Sim, NoiseModel,
+    OdometryModel, Optics, Shape, SimSource, Sun,
 };
 
-const PAINT: Optics = Optics {
-    remission: 0.8,
-    glass: None,
-};
+const PAINT: Optics = Optics::matt(0.8);
 
 fn floor_only() -> AnalyticScene {
     AnalyticScene {
-        floor: Some(Optics {
-            remission: 0.5,
-            glass: None,
-        }),
+        floor: Some(Optics::matt(0.5)),
         bodies: vec![],
     }
 }
@@ -30,10 +24,7 @@ fn wall_box(x: f64, remission: f64) -> Body {
             max: Point3::new(x + 0.2, 20.0, 3.0),
         },
         truth: HitTruth::Obstacle(0),
-        optics: Optics {
-            remission,
-            glass: None,
-        },
+        optics: Optics::matt(remission),
     }
 }
 
@@ -68,12 +59,12 @@ fn scan_at(scene: AnalyticScene, config: LaserConfig, drive: Drive, skip: usize)
 
 #[test]
 fn on_a_bare_floor_each_beam_reads_h_over_sin_alpha_sin_theta_up_to_the_limit() {
+    // Thin rays answered as at normal incidence: the geometry alone (the
+    // echo's fall at grazing incidence is tested below).
     let (theta, h) = (12f64.to_radians(), 1.1);
-    let scan = one_scan(
-        floor_only(),
-        laser(Variant::FOV180_RES05, Units::Mm, 12.0, h, 1, false),
-        Pose2::default(),
-    );
+    let mut config = laser(Variant::FOV180_RES05, Units::Mm, 12.0, h, 1, false);
+    config.echo = EchoModel::IDEAL;
+    let scan = one_scan(floor_only(), config, Pose2::default());
     assert_eq!(scan.beams.len(), 361);
     let mut echoes = 0;
     for (i, beam) in scan.beams.iter().enumerate() {
@@ -113,11 +104,11 @@ fn a_wall_ahead_of_a_horizontal_scanner_reads_d_over_sin_alpha() {
         floor: Some(PAINT),
         bodies: vec![wall_box(3.0, 0.8)],
     };
-    let scan = one_scan(
-        scene,
-        laser(Variant::FOV180_RES1, Units::Mm, 0.0, 0.5, 1, false),
-        Pose2::new(0.5, 0.0, 0.0),
-    );
+    // Thin rays: the exact range of each beam's line (the spot's own
+    // ranges are tested below).
+    let mut config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 0.5, 1, false);
+    config.echo = EchoModel::IDEAL;
+    let scan = one_scan(scene, config, Pose2::new(0.5, 0.0, 0.0));
     for (i, beam) in scan.beams.iter().enumerate().skip(30).take(121) {
         let alpha = (i as f64).to_radians();
         let expected = 2.5 / alpha.sin();
@@ -283,8 +274,73 @@ fn glass_pane(x: f64, optics: GlassOptics) -> Body {
         optics: Optics {
             remission: 0.05,
             glass: Some(optics),
+            specular: 0.0,
         },
     }
+}
+
+/// One scan from each of `shots` places along a pane at x = 2: the scanner
+/// at (0, y₀) facing +x, y₀ stepped 5 cm from −15 m, in `scene(y₀)`.
+fn shots_along_the_pane(
+    scene: impl Fn(f64) -> AnalyticScene,
+    config: LaserConfig,
+    shots: usize,
+) -> Vec<Scan> {
+    (0..shots)
+        .map(|k| {
+            let y0 = -15.0 + 0.05 * k as f64 + 0.025;
+            one_scan(scene(y0), config, Pose2::new(0.0, y0, 0.0))
+        })
+        .collect()
+}
+
+#[test]
+fn the_same_pane_seen_the_same_way_answers_alike_scan_after_scan() {
+    // A standing scanner sees the same places of a pane at the same angles
+    // in every scan: each beam's outcome repeats but for the small part
+    // drawn per shot, while different places answer differently.
+    let optics = GlassOptics {
+        return_at_normal: 0.0,
+        return_width_rad: 0.1,
+        diffuse_return: 0.5,
+        mirror_at_grazing: 0.0,
+    };
+    let scene = AnalyticScene {
+        floor: None,
+        bodies: vec![glass_pane(2.0, optics), wall_box(5.0, 0.8)],
+    };
+    // Thin rays, each meeting one place of the pane (a spot's sub-rays may
+    // meet two, and the pane returns the beam when either returns it).
+    let mut config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.025, 5, false);
+    config.echo = EchoModel::IDEAL;
+    let mut source = SimSource::new(
+        scene,
+        config,
+        Drive::stationary(Pose2::new(0.0, 0.0125, 0.0)),
+        OdometryModel::default(),
+        Some(1e9),
+    );
+    let mut scan = Scan::with_variant(config.variant, config.units);
+    let shots = 200;
+    // Per beam 60°..120°: how many shots the pane itself returned.
+    let mut returned = [0usize; 61];
+    for _ in 0..shots {
+        source.next_scan(&mut scan).unwrap();
+        for (k, count) in returned.iter_mut().enumerate() {
+            if scan.truth[60 + k].hit == HitTruth::Obstacle(1) {
+                *count += 1;
+            }
+        }
+    }
+    // u = (fixed by place and angle) + 0.1 · (per shot), modulo 1, against
+    // a return probability of 0.5: a beam whose fixed part lies in
+    // [0, 0.4) always returns, one in [0.5, 0.9) never does: 80 % of the
+    // 61 beams are steady, half of them each way.
+    let steady = returned.iter().filter(|&&c| c == 0 || c == shots).count();
+    assert!(steady >= 36, "{returned:?}");
+    let always = returned.iter().filter(|&&c| c == shots).count();
+    let never = returned.iter().filter(|&&c| c == 0).count();
+    assert!(always >= 12 && never >= 12, "{returned:?}");
 }
 
 #[test]
@@ -301,19 +357,14 @@ fn glass_returns_passes_or_mirrors_as_often_as_its_optics_say() {
         floor: None,
         bodies: vec![glass_pane(2.0, optics), wall_box(5.0, 0.8)],
     };
-    let config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 3, false);
-    let mut source = SimSource::new(
-        scene(),
-        config,
-        Drive::stationary(Pose2::default()),
-        OdometryModel::default(),
-        Some(1e9),
-    );
-    let mut scan = Scan::with_variant(config.variant, config.units);
-    let shots = 6000;
+    // A pane answers by where and at what angle a beam meets it: the
+    // shots are one per place, the scanner stepped 5 cm (a pane cell)
+    // along it between them. Thin rays, so each shot meets one place.
+    let mut config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 3, false);
+    config.echo = EchoModel::IDEAL;
+    let shots = 320;
     let mut counts = [[0usize; 3]; 2];
-    for _ in 0..shots {
-        source.next_scan(&mut scan).unwrap();
+    for scan in shots_along_the_pane(|_| scene(), config, shots) {
         for (slot, beam) in [(0, 90usize), (1, 45)] {
             let alpha = (beam as f64).to_radians();
             let to_pane = 2.0 / alpha.sin();
@@ -356,31 +407,23 @@ fn a_mirrored_beam_reports_the_path_length_to_what_it_saw_in_the_mirror() {
         diffuse_return: 0.0,
         mirror_at_grazing: 1.0,
     };
-    let side = Body {
+    let side = |y0: f64| Body {
         shape: Shape::Box {
-            min: Point3::new(-20.0, -3.2, 0.0),
-            max: Point3::new(1.999, -3.0, 3.0),
+            min: Point3::new(-20.0, y0 - 3.2, 0.0),
+            max: Point3::new(1.999, y0 - 3.0, 3.0),
         },
         truth: HitTruth::Obstacle(2),
         optics: PAINT,
     };
-    let scene = AnalyticScene {
+    let scene = |y0| AnalyticScene {
         floor: None,
-        bodies: vec![glass_pane(2.0, optics), side],
+        bodies: vec![glass_pane(2.0, optics), side(y0)],
     };
-    let config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 11, false);
-    let mut source = SimSource::new(
-        scene,
-        config,
-        Drive::stationary(Pose2::default()),
-        OdometryModel::default(),
-        Some(1e9),
-    );
-    let mut scan = Scan::with_variant(config.variant, config.units);
+    let mut config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 11, false);
+    config.echo = EchoModel::IDEAL;
     let mut mirrored = 0;
-    let shots = 6000;
-    for _ in 0..shots {
-        source.next_scan(&mut scan).unwrap();
+    let shots = 600;
+    for scan in shots_along_the_pane(scene, config, shots) {
         if scan.truth[45].hit == HitTruth::Obstacle(2) {
             mirrored += 1;
             let r = scan.truth[45].range_m.unwrap();
@@ -443,4 +486,101 @@ fn cm_units_quantise_to_10_mm_and_reach_81_83_m() {
     );
     assert_eq!(scan.beams[90].reading, Reading::Range(30.0));
     assert_eq!(scan.units, Units::Cm);
+}
+
+#[test]
+fn a_pole_narrower_than_the_beam_spacing_is_hit_as_often_as_the_spot_s_width_predicts() {
+    // A 2 cm pole 5 m ahead of a horizontal scanner at 1°: the beams are
+    // 5 m · 1° = 8.73 cm apart there, the spot 5 m · 4.4 mrad = 2.2 cm
+    // across. Stepped across one beam spacing, the pole is in some beam
+    // (centre or rim) for a share (d + s) / spacing = 4.2 / 8.73 = 0.48 of
+    // the places; a thin ray sees it for d / spacing = 0.23. Its edge
+    // meets a rim sub-ray too obliquely to echo (0.8 · 0.15 · cos φ / 25
+    // below 0.001) only within 2 % of its radius: the share is 0.475.
+    let (d, s, spacing) = (0.02, 5.0 * 0.0044, 5.0 * 1f64.to_radians());
+    let places = 200;
+    let hit_share = |echo: EchoModel| {
+        let mut config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 1, false);
+        config.echo = echo;
+        let hits: usize = (0..places)
+            .map(|k| {
+                let y = spacing * (k as f64 + 0.5) / places as f64;
+                let scene = AnalyticScene {
+                    floor: None,
+                    bodies: vec![Body {
+                        shape: Shape::Cylinder {
+                            x: 5.0,
+                            y,
+                            radius: 0.5 * d,
+                            z_min: 0.0,
+                            z_max: 2.0,
+                        },
+                        truth: HitTruth::Obstacle(9),
+                        optics: PAINT,
+                    }],
+                };
+                let scan = one_scan(scene, config, Pose2::default());
+                (0..scan.beams.len())
+                    .filter(|&i| {
+                        scan.truth[i].hit == HitTruth::Obstacle(9)
+                            && scan.beams[i].reading.range_m().is_some()
+                    })
+                    .count()
+            })
+            .sum();
+        hits as f64 / places as f64
+    };
+    let real = hit_share(EchoModel::LMS200);
+    let thin = hit_share(EchoModel::IDEAL);
+    assert!((real - (d * 0.98 + s) / spacing).abs() < 0.02, "{real}");
+    assert!((thin - d / spacing).abs() < 0.02, "{thin}");
+}
+
+/// A box 0.2 m deep whose front face stands 3 m ahead of a horizontal
+/// scanner at 0.5 m, its top 3 mm above the scan plane, and a wall
+/// `behind_m` behind its front face.
+fn step_edge(behind_m: f64) -> AnalyticScene {
+    AnalyticScene {
+        floor: None,
+        bodies: vec![
+            Body {
+                shape: Shape::Box {
+                    min: Point3::new(3.0, -1.0, 0.0),
+                    max: Point3::new(3.2, 1.0, 0.503),
+                },
+                truth: HitTruth::Obstacle(1),
+                optics: PAINT,
+            },
+            wall_box(3.0 + behind_m, 0.8),
+        ],
+    }
+}
+
+#[test]
+fn a_spot_straddling_a_step_edge_reads_between_the_two_surfaces() {
+    // At 3 m the spot's rim lies 3 m · 2.2 mrad = 6.6 mm off the beam's
+    // axis: the upper rim sub-ray (0.15 of the light) clears the box's top
+    // and meets the wall behind; the other four (0.85) meet the box's
+    // face, all at normal incidence on paint (0.8). Less than a pulse's
+    // depth (0.5 m) apart, the echoes merge at their strength-weighted
+    // range: with the wall 0.3 m behind,
+    // (3.0 · 0.85 / 3.0² + 3.3 · 0.15 / 3.3²) / (0.85 / 3.0² + 0.15 / 3.3²)
+    // = 3.0382 m. A wall 1 m behind is a separate echo: the box reads 3 m.
+    let mut config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 0.5, 1, false);
+    config.echo = EchoModel::LMS200;
+    let (a, b) = (0.85 / 9.0, 0.15 / (3.3 * 3.3));
+    let expected = (3.0 * a + 3.3 * b) / (a + b);
+    let near = one_scan(step_edge(0.3), config, Pose2::default());
+    assert!(near.truth[90].mixed);
+    assert_eq!(near.truth[90].hit, HitTruth::Obstacle(1));
+    assert!((near.truth[90].range_m.unwrap() - expected).abs() < 1e-4);
+    assert!((near.beams[90].reading.range_m().unwrap() - expected).abs() <= 0.0006);
+    let far = one_scan(step_edge(1.0), config, Pose2::default());
+    assert!(!far.truth[90].mixed);
+    assert!((far.beams[90].reading.range_m().unwrap() - 3.0).abs() <= 0.0005);
+    // Thin rays never mix.
+    config.echo = EchoModel::IDEAL;
+    let thin = one_scan(step_edge(0.3), config, Pose2::default());
+    assert!(!thin.truth[90].mixed);
+    assert!((thin.beams[90].reading.range_m().unwrap() - 3.0).abs() <= 0.0005);
 }

@@ -8,7 +8,7 @@ use draw::Key;
 use nalgebra::{Point3, Vector3};
 use scan::{HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
 use sim::{
-    AnalyticScene, Body, CastHit, Caster, Fan, LaserConfig, Lms200Sim, Optics, PrimKey,
+    AnalyticScene, Body, CastHit, Caster, EchoModel, Fan, LaserConfig, Lms200Sim, Optics, PrimKey,
     SceneCaster, Shape,
 };
 use world::{PartShape, RayHit, Target, World};
@@ -360,10 +360,7 @@ fn every_beam_meets_what_rapier_meets_on_every_bundled_world() {
 /// Hand-placed boxes and upright cylinders, as a world file and as the
 /// analytic scene.
 fn boxes_and_cylinders() -> (World, AnalyticScene) {
-    let paint = Optics {
-        remission: 0.8,
-        glass: None,
-    };
+    let paint = Optics::matt(0.8);
     let mut text = String::from("[floor]\nbounds = { min = [-60, -60], max = [60, 60] }\n");
     let mut bodies = Vec::new();
     for i in 0..12u32 {
@@ -520,6 +517,11 @@ struct ScanTally {
     /// other misses (each beam is checked on its own, nudged, by
     /// `every_beam_meets_what_rapier_meets_on_every_bundled_world`).
     gjk: usize,
+    /// Differences on beams whose first surface is glass: a pane answers
+    /// by where the beam meets it (5 cm cells) and at what angle (1°
+    /// bins), so a beam within rapier's error of a cell's edge may be
+    /// answered by the next cell.
+    glass: usize,
     /// Anything else.
     other: Vec<String>,
 }
@@ -538,7 +540,7 @@ fn is_round(world: &World, hit: HitTruth) -> bool {
     })
 }
 
-fn compare_scans(world: &World, a: &Scan, b: &Scan, tally: &mut ScanTally) {
+fn compare_scans(world: &World, a: &Scan, b: &Scan, glass_first: &[bool], tally: &mut ScanTally) {
     assert_eq!(a.beams.len(), b.beams.len());
     for (i, (x, y)) in a.beams.iter().zip(&b.beams).enumerate() {
         tally.values += 1;
@@ -560,6 +562,8 @@ fn compare_scans(world: &World, a: &Scan, b: &Scan, tally: &mut ScanTally) {
         };
         if tx.hit == ty.hit && one_step && diff <= 2e-5 {
             tally.boundary += 1;
+        } else if glass_first[i] {
+            tally.glass += 1;
         } else if (is_round(world, tx.hit) || is_round(world, ty.hit))
             && (tx.hit != ty.hit || diff <= 4.0 * GJK_M)
         {
@@ -581,7 +585,12 @@ fn scans_through_both(mut world: World, seed: u64, tally: &mut ScanTally) {
     for (k, variant) in Variant::ALL.into_iter().enumerate() {
         for units in [Units::Mm, Units::Cm] {
             let s = setup(&world, Key::new(seed, (k as u64, units as u64), 0));
-            let laser = Lms200Sim::new(LaserConfig::new(variant, units, s.mount, 3));
+            // Thin rays: a spot's sub-rays are casts like any other, and
+            // where one grazes an edge the merged range moves with
+            // rapier's own error.
+            let mut config = LaserConfig::new(variant, units, s.mount, 3);
+            config.echo = EchoModel::IDEAL;
+            let laser = Lms200Sim::new(config);
             let mut a = Scan::with_variant(variant, units);
             let mut b = a.clone();
             let pose_at = |t: f64| Pose2::new(s.pose.x + 1.2 * t, s.pose.y, s.pose.yaw + 0.6 * t);
@@ -589,7 +598,17 @@ fn scans_through_both(mut world: World, seed: u64, tally: &mut ScanTally) {
                 let t0 = s.t_s + 0.03 * f64::from(scan);
                 laser.measure(&mut world, u64::from(scan), t0, &pose_at, &mut a);
                 laser.measure(&mut scene, u64::from(scan), t0, &pose_at, &mut b);
-                compare_scans(&world, &a, &b, tally);
+                let glass_first: Vec<bool> = b
+                    .beams
+                    .iter()
+                    .map(|beam| {
+                        let sensor = laser.sensor_pose(&pose_at(beam.t_s));
+                        let dir = sensor * scan::beam_direction_sensor(beam.angle_rad);
+                        let hit = scene.cast(&(sensor * Point3::origin()), &dir, 90.0, None);
+                        hit.is_some_and(|h| h.optics.glass.is_some())
+                    })
+                    .collect();
+                compare_scans(&world, &a, &b, &glass_first, tally);
             }
         }
     }
@@ -598,11 +617,13 @@ fn scans_through_both(mut world: World, seed: u64, tally: &mut ScanTally) {
 fn report_scans(what: &str, tally: &ScanTally) {
     println!(
         "{what}: {} values, {} echoes; {} one step apart at a rounding boundary, {} on \
-         cylinders or balls (rapier's imprecise casts), {} other differences",
+         cylinders or balls (rapier's imprecise casts), {} through glass at a cell's edge, \
+         {} other differences",
         tally.values,
         tally.echoes,
         tally.boundary,
         tally.gjk,
+        tally.glass,
         tally.other.len()
     );
     for m in tally.other.iter().take(10) {
@@ -660,4 +681,6 @@ fn the_scanner_reads_the_same_scans_of_the_bundled_worlds_with_either_caster() {
     }
     report_scans("bundled worlds", &tally);
     assert!(tally.other.is_empty());
+    // A pane's cell edge is within rapier's error of a beam rarely.
+    assert!(tally.glass <= tally.values / 5000, "{}", tally.glass);
 }

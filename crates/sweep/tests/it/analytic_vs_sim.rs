@@ -8,7 +8,7 @@ use scan::{
     HitTruth, Mount, Pose2, Reading, Scan, ScanSource, Units, Variant, beam_direction_sensor,
 };
 use scenario::RobotSpec;
-use sim::{Drive, LaserConfig, NoiseModel, OdometryModel, SimSource};
+use sim::{Drive, EchoModel, LaserConfig, NoiseModel, OdometryModel, SimSource};
 use sweep::{blind_zone_m, lookahead_m};
 use world::World;
 
@@ -35,8 +35,12 @@ fn empty_world() -> World {
 /// heading +x: (beam index, world point) of every beam whose echo the
 /// ground truth says came from the floor.
 fn floor_echoes(world: &World, mount: Mount) -> (Vec<(usize, Point3<f64>)>, Point3<f64>) {
+    // The analytic columns are the beams' geometry: thin rays, answered
+    // as at normal incidence (the real beam's echoes fade before the
+    // geometric reach on a grazed floor).
     let mut laser = LaserConfig::new(VARIANT, Units::Mm, mount, 1);
     laser.noise = NoiseModel::off();
+    laser.echo = EchoModel::IDEAL;
     let drive = Drive::stationary(Pose2::default());
     let mut source = SimSource::new(
         world.clone(),
