@@ -40,6 +40,11 @@ pub struct Args {
     /// Write each scenario's figures (top, 3d, scan) into DIR at the end of its run.
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
+    /// Simulate without errors (as `ideal = true` in every scenario's
+    /// `[errors]`): the scanner exactly where the mapper believes, a body
+    /// that never leans, thin rays answered as at normal incidence.
+    #[arg(long)]
+    pub ideal: bool,
 }
 
 /// The folder of bundled scenarios: `scenarios/` in the working directory,
@@ -237,7 +242,10 @@ pub fn print_report(report: &Report, quiet: bool, to_stderr: bool) {
 
 /// Runs `cowcatcher run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scenarios = load_scenarios(&args.scenarios)?;
+    let mut scenarios = load_scenarios(&args.scenarios)?;
+    if args.ideal {
+        scenarios.iter_mut().for_each(|s| s.errors.ideal = true);
+    }
     let recordings = args
         .record
         .as_deref()

@@ -156,8 +156,16 @@ fn a_run_recorded_as_a_ros2_bag_is_read_whole_by_an_independent_reader() {
         (f(&first["x"]) - 0.5).abs() < 0.05 && f(&first["y"]).abs() < 1e-9,
         "{first}"
     );
-    let speed = (f(&last["x"]) - f(&first["x"])) / (f(&last["stamp_s"]) - f(&first["stamp_s"]));
-    assert!((speed - 1.0).abs() < 0.05, "{speed} m/s");
+    // Cruising at 1 m/s between speeding up and braking (2 s each at the
+    // robot's 0.5 m/s²).
+    let (t0, t1) = (f(&first["stamp_s"]) + 2.5, f(&last["stamp_s"]) - 2.5);
+    let cruise: Vec<&Value> = odom
+        .iter()
+        .filter(|o| (t0..=t1).contains(&f(&o["stamp_s"])))
+        .collect();
+    let (a, b) = (cruise[0], cruise[cruise.len() - 1]);
+    let speed = (f(&b["x"]) - f(&a["x"])) / (f(&b["stamp_s"]) - f(&a["stamp_s"]));
+    assert!((speed - 1.0).abs() < 0.02, "{speed} m/s");
     for (tf, odom) in read["tf"].as_array().unwrap().iter().zip(odom) {
         assert_eq!(
             (tf["parent"].as_str(), tf["child"].as_str()),

@@ -5,7 +5,7 @@ use scan::{Beam, BeamRay, Motion, Mount, Pose2, Reading, Scan};
 use crate::cell::{Cell, EvidenceKind, Observation, Provenance, Rules};
 use crate::config::{MapConfig, MapConfigError};
 use crate::grid::{CellIndex, CellStore, Grid, MARKED_BEAMS};
-use crate::transform::{BeamDirections, SensorRig, Tabled};
+use crate::transform::{BeamDirections, SensorRig, Tabled, tabled_direction};
 
 /// Vehicle positions further than this from the origin (metres) are taken
 /// for garbage: a scan whose poses lie out there is not fused.
@@ -272,8 +272,12 @@ impl Fusion {
 /// lie at their variant's angles, and the heading's sine and cosine kept
 /// while it does not change (a robot driving straight, or standing).
 struct Rays<'a> {
-    fusion: &'a Fusion,
     motion: Motion,
+    /// The rig the beams leave: the mount's, or the mount's tilted by the
+    /// scan's measured attitude.
+    rig: SensorRig,
+    /// The tabled directions when the rig is the mount's own (empty when
+    /// the scan's attitude tilts it: each direction is worked out).
     directions: &'a [Tabled],
     /// The last heading (its bits) and its sine and cosine.
     heading: (u64, (f64, f64)),
@@ -281,10 +285,15 @@ struct Rays<'a> {
 
 impl<'a> Rays<'a> {
     fn new(fusion: &'a Fusion, scan: &Scan) -> Rays<'a> {
+        let own = *fusion.directions.rig();
+        let (rig, directions) = match scan.attitude.filter(|a| a.is_finite()) {
+            Some(attitude) => (own.tilted_by(&attitude), &[][..]),
+            None => (own, fusion.directions.of(scan.variant)),
+        };
         Rays {
-            fusion,
             motion: scan.motion,
-            directions: fusion.directions.of(scan.variant),
+            rig,
+            directions,
             heading: (0.0f64.to_bits(), (0.0, 1.0)),
         }
     }
@@ -301,16 +310,8 @@ impl<'a> Rays<'a> {
         if pose.yaw.to_bits() != self.heading.0 {
             self.heading = (pose.yaw.to_bits(), pose.yaw.sin_cos());
         }
-        let d = self
-            .fusion
-            .directions
-            .direction(self.directions, i, beam.angle_rad);
-        Some(
-            self.fusion
-                .directions
-                .rig()
-                .ray_along(&pose, self.heading.1, d),
-        )
+        let d = tabled_direction(&self.rig, self.directions, i, beam.angle_rad);
+        Some(self.rig.ray_along(&pose, self.heading.1, d))
     }
 }
 

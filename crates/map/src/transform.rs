@@ -4,10 +4,12 @@
 //! ([`Mount::sensor_to_vehicle`]) lifts and tilts the sensor frame; a beam at
 //! angle α runs along [`scan::beam_direction_sensor`]`(α)` in the sensor frame.
 //! Each beam has its own time, so its own vehicle pose
-//! (`scan.motion.pose_at(beam.t_s)`), and so its own sensor pose.
+//! (`scan.motion.pose_at(beam.t_s)`), and so its own sensor pose. A scan
+//! that carries the body's pitch and roll (from an IMU, `scan.attitude`)
+//! tilts the mount by them ([`SensorRig::tilted_by`]).
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use scan::{BeamRay, Mount, Pose2, Variant};
+use scan::{Attitude, BeamRay, Mount, Pose2, Variant};
 
 /// The sensor's pose in the world when the vehicle stands at `vehicle`:
 /// vehicle→world composed with sensor→vehicle.
@@ -48,6 +50,17 @@ impl SensorRig {
             ahead: t.rotation * Vector3::x(),
             left: t.rotation * Vector3::y(),
             offset: t.translation.vector,
+        }
+    }
+
+    /// The rig of the same mount on a body pitched and rolled by
+    /// `attitude` (about the vehicle's reference point on the floor).
+    pub fn tilted_by(&self, attitude: &Attitude) -> SensorRig {
+        let r = attitude.rotation();
+        SensorRig {
+            ahead: r * self.ahead,
+            left: r * self.left,
+            offset: r * self.offset,
         }
     }
 
@@ -128,11 +141,24 @@ impl BeamDirections {
     /// The direction of beam `i` at `angle_rad` of a scan whose variant's
     /// beams are `beams` ([`BeamDirections::of`]): from the table when the
     /// angle is the variant's, else worked out.
+    #[cfg(test)]
     pub(crate) fn direction(&self, beams: &[Tabled], i: usize, angle_rad: f64) -> Vector3<f64> {
-        match beams.get(i) {
-            Some(&(bits, d)) if bits == angle_rad.to_bits() => d,
-            _ => self.rig.direction(angle_rad),
-        }
+        tabled_direction(&self.rig, beams, i, angle_rad)
+    }
+}
+
+/// The direction of beam `i` at `angle_rad` from `rig`: from `beams` (the
+/// rig's table for the scan's variant) when the angle is the variant's,
+/// else worked out.
+pub(crate) fn tabled_direction(
+    rig: &SensorRig,
+    beams: &[Tabled],
+    i: usize,
+    angle_rad: f64,
+) -> Vector3<f64> {
+    match beams.get(i) {
+        Some(&(bits, d)) if bits == angle_rad.to_bits() => d,
+        _ => rig.direction(angle_rad),
     }
 }
 
@@ -254,6 +280,41 @@ mod tests {
         assert!((at(10.75, PI, 2.0) - Point3::new(0.95, 2.0, 0.5)).norm() < 1e-12);
         // The centre beam at t = 10.5, 4 m: (0.7 + 4, 0, 0.5).
         assert!((at(10.5, FRAC_PI_2, 4.0) - Point3::new(4.7, 0.0, 0.5)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_rig_tilted_by_the_body_s_attitude_agrees_with_the_pitched_and_rolled_vehicle() {
+        // The body pitched and rolled about its reference point on the
+        // floor: world ← Pose2 (yaw) ← attitude (roll, then pitch) ← mount.
+        let mount = skewed_mount();
+        let attitude = Attitude {
+            pitch_rad: 0.01,
+            roll_rad: -0.02,
+        };
+        let rig = SensorRig::new(&mount).tilted_by(&attitude);
+        for (i, yaw) in [0.0, 1.0, -2.5].into_iter().enumerate() {
+            let vehicle = Pose2::new(i as f64, -0.5 * i as f64, yaw);
+            let sensor = vehicle.to_isometry3_with(&attitude) * mount.sensor_to_vehicle();
+            for alpha in [0.0, 0.7, FRAC_PI_2, 2.9] {
+                let fast = rig.ray(&vehicle, alpha);
+                let slow = BeamRay::from_sensor(&sensor, alpha);
+                assert!((fast.origin - slow.origin).norm() < 1e-12);
+                assert!((fast.direction - slow.direction).norm() < 1e-12);
+            }
+        }
+        // A pitch of p nose down moves a sensor H above the reference
+        // point forward by H sin p and tilts the centre beam p further down.
+        let level = Mount::from_tilt_height_deg(12.0, 1.1).unwrap();
+        let p = 0.01;
+        let nose_down = Attitude {
+            pitch_rad: p,
+            roll_rad: 0.0,
+        };
+        let ray = SensorRig::new(&level)
+            .tilted_by(&nose_down)
+            .ray(&Pose2::default(), FRAC_PI_2);
+        assert!((ray.origin - Point3::new(1.1 * p.sin(), 0.0, 1.1 * p.cos())).norm() < 1e-12);
+        assert!((ray.direction.z + (12f64.to_radians() + p).sin()).abs() < 1e-12);
     }
 
     #[test]

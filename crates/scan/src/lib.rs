@@ -35,7 +35,7 @@ mod source;
 mod variant;
 
 pub use mount::{Mount, MountError, beam_direction_sensor};
-pub use pose::{Motion, Pose2, StampedPose, wrap_angle};
+pub use pose::{Attitude, Motion, Pose2, StampedPose, wrap_angle};
 pub use ray::BeamRay;
 pub use scan::{Beam, BeamTruth, HitTruth, Reading, Scan};
 pub use source::{ConfigurableSource, FixedFormat, ScanSource, UntilError};

@@ -76,6 +76,46 @@ impl Pose2 {
     }
 }
 
+/// The vehicle body's pitch and roll (REP 103: pitch about y, positive
+/// nose down; roll about x, positive left side up), as an inclinometer or
+/// IMU measures them.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Attitude {
+    /// Pitch, radians (positive nose down).
+    pub pitch_rad: f64,
+    /// Roll, radians (positive left side up).
+    pub roll_rad: f64,
+}
+
+impl Attitude {
+    /// Level.
+    pub const LEVEL: Attitude = Attitude {
+        pitch_rad: 0.0,
+        roll_rad: 0.0,
+    };
+
+    /// The body's rotation relative to a level vehicle frame: roll about x,
+    /// then pitch about y.
+    pub fn rotation(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_euler_angles(self.roll_rad, self.pitch_rad, 0.0)
+    }
+
+    /// True when both angles are finite.
+    pub fn is_finite(&self) -> bool {
+        self.pitch_rad.is_finite() && self.roll_rad.is_finite()
+    }
+}
+
+impl Pose2 {
+    /// The pose of a vehicle standing here with `attitude`: yaw about z,
+    /// then the body's pitch and roll about its reference point on the floor.
+    pub fn to_isometry3_with(&self, attitude: &Attitude) -> Isometry3<f64> {
+        let mut iso = self.to_isometry3();
+        iso.rotation *= attitude.rotation();
+        iso
+    }
+}
+
 /// An angle brought into (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};

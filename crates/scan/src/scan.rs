@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::pose::Motion;
+use crate::pose::{Attitude, Motion};
 use crate::variant::{Units, Variant};
 
 /// What one beam measured.
@@ -96,6 +96,10 @@ pub struct Scan {
     pub beams: Vec<Beam>,
     /// The vehicle's odometry during the scan; stationary for a bare device.
     pub motion: Motion,
+    /// The body's pitch and roll during the scan, when an IMU measured
+    /// them; `None` (the vehicle taken as level) otherwise.
+    #[serde(default)]
+    pub attitude: Option<Attitude>,
     /// Per-beam ground truth, beam for beam; empty when the source has none.
     pub truth: Vec<BeamTruth>,
 }
@@ -110,6 +114,7 @@ impl Scan {
             t_s: 0.0,
             beams: Vec::with_capacity(variant.values()),
             motion: Motion::default(),
+            attitude: None,
             truth: Vec::with_capacity(variant.values()),
         }
     }
@@ -120,6 +125,7 @@ impl Scan {
         self.variant = variant;
         self.units = units;
         self.t_s = t_s;
+        self.attitude = None;
         self.beams.clear();
         self.truth.clear();
     }

@@ -817,6 +817,7 @@ mod tests {
                 step_height_m: 0.02,
                 reaction_time_s: 0.5,
                 braking_mps2: 1.0,
+                accel_mps2: 0.5,
             },
             detect_fraction: 0.5,
             min_swept_share: 0.5,

@@ -9,7 +9,12 @@
 //! `footprint_offset_m`, `height_m`, `step_height_m`), the path
 //! (`[path] waypoints`, `speed_mps`, `turn_rate_deg_s`, `start_yaw_deg`,
 //! `duration_s`, `linger_s`), the `seed`, the noise switches (`[noise]
-//! range`, `glass`, `remission`, `[noise.odometry]`, `[noise.sun]`), the map
+//! range`, `glass`, `remission`, `[noise.odometry]`, `[noise.sun]`), the
+//! errors of the real mount, body and beam (`[errors]`, [`ErrorSpec`]:
+//! `ideal`, the mount's `tilt_deg`, `roll_deg`, `yaw_deg`, `height_m`,
+//! `forward_m` offsets — a number, `{ max = .. }` or `{ sigma = .. }` —,
+//! `pitch_deg_per_mps2`, `roll_deg_per_mps2`, `imu`, `imu_sigma_deg`,
+//! `divergence_mrad`), the map
 //! (`[map] resolution_m`, `size_m`), the judge (`[judge] detect_fraction`,
 //! `evaluate_period_s`) and the expectations (`[expect] others`,
 //! `others_min_warning_m`, `max_false_positive_fraction`,
@@ -32,6 +37,7 @@
 //! ```
 
 pub mod cells;
+mod errors;
 mod expect;
 pub mod judge;
 mod report;
@@ -39,10 +45,12 @@ mod runner;
 mod spec;
 mod stream;
 
+pub use errors::{DEFAULT_IMU_SIGMA_DEG, ErrorSpec, MountErrors, MountOffsets, Offset};
 pub use expect::status_meets;
 pub use judge::{Judge, JudgeConfig, ObstacleVerdict, Status};
 pub use report::{
-    MountReport, ObstacleDiff, ObstacleReport, Report, ReportDiff, ScenarioReport, VerdictField,
+    ErrorsReport, MountReport, ObstacleDiff, ObstacleReport, Report, ReportDiff, ScenarioReport,
+    VerdictField,
 };
 pub use runner::{
     JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive,

@@ -5,6 +5,8 @@
 use std::fmt::{self, Write as _};
 
 use serde::{Deserialize, Serialize};
+
+use crate::errors::MountOffsets;
 use world::Kind;
 
 use crate::judge::Status;
@@ -66,6 +68,23 @@ pub struct ObstacleReport {
     pub echoes: u64,
 }
 
+/// The errors a run was simulated with (`[errors]`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ErrorsReport {
+    /// No errors at all (`ideal = true` or `--ideal`).
+    pub ideal: bool,
+    /// The trial whose draws these are.
+    pub trial: u64,
+    /// How far the true mount was from the nominal one the mapper used.
+    pub mount_offset: MountOffsets,
+    /// The body's pitch per acceleration, degrees per m/s².
+    pub pitch_deg_per_mps2: f64,
+    /// Whether the mapper had an IMU's pitch and roll.
+    pub imu: bool,
+    /// The beam's divergence, milliradians (0: thin rays).
+    pub divergence_mrad: f64,
+}
+
 /// One scenario's report.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScenarioReport {
@@ -81,8 +100,11 @@ pub struct ScenarioReport {
     pub variant: String,
     /// The range units.
     pub units: String,
-    /// The mount.
+    /// The mount (the nominal one, which the mapper is told).
     pub mount: MountReport,
+    /// The errors simulated: the true mount's offsets, the body, the beam.
+    #[serde(default)]
+    pub errors: ErrorsReport,
     /// The robot's height, metres.
     pub robot_height_m: f64,
     /// The robot's speed, m/s.

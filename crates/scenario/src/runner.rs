@@ -221,9 +221,10 @@ pub fn laser_config(scenario: &Scenario) -> LaserConfig {
     let mut laser = LaserConfig::new(
         scenario.variant,
         scenario.units,
-        scenario.mount,
+        scenario.true_mount(),
         scenario.seed,
     );
+    laser.echo = scenario.errors.echo_model();
     if !scenario.noise.range {
         laser.noise = NoiseModel::off();
     }
@@ -241,14 +242,16 @@ pub fn laser_config(scenario: &Scenario) -> LaserConfig {
     laser
 }
 
-/// The vehicle's motion a scenario describes.
+/// The vehicle's motion a scenario describes: each straight leg from
+/// standing to standing at the robot's acceleration.
 pub fn drive(scenario: &Scenario) -> Result<Drive, RunError> {
     let p = &scenario.path;
-    Drive::along(
+    Drive::along_accelerating(
         &p.waypoints,
         p.speed_mps,
         p.turn_rate_rad_s,
         p.start_yaw_rad,
+        scenario.robot.accel_mps2,
     )
     .map_err(|source| RunError::Path {
         at: scenario.locate((1, 1)),
@@ -290,7 +293,9 @@ pub fn sim_source(scenario: &Scenario, world: World) -> Result<SimSource<SceneWo
         drive,
         scenario.noise.odometry,
         Some(end),
-    ))
+    )
+    .with_attitude(scenario.errors.attitude_model())
+    .with_imu(scenario.errors.imu_model()))
 }
 
 fn check_ids(scenario: &Scenario, world: &World) -> Result<(), RunError> {
@@ -416,6 +421,7 @@ fn build_report(
             forward_m: scenario.mount.forward_m,
             lateral_m: scenario.mount.lateral_m,
         },
+        errors: scenario.errors.report(scenario.seed),
         robot_height_m: scenario.robot.height_m,
         speed_mps: scenario.path.speed_mps,
         seed: scenario.seed,

@@ -6,6 +6,7 @@ use scan::{Mount, Units, Variant};
 use sim::OdometryModel;
 use tomlread::{Check, Document, Errors, Table};
 
+use crate::errors::{ErrorSpec, read_errors};
 use crate::judge::JudgeConfig;
 
 /// What an expectation says of one obstacle's status.
@@ -142,6 +143,9 @@ pub struct RobotSpec {
     pub reaction_time_s: f64,
     /// Its braking deceleration.
     pub braking_mps2: f64,
+    /// How fast it speeds up from standing (and brakes to standing at the
+    /// path's corners and end), m/s².
+    pub accel_mps2: f64,
 }
 
 impl RobotSpec {
@@ -247,6 +251,8 @@ pub struct Scenario {
     pub seed: u64,
     /// The device's imperfections.
     pub noise: NoiseSpec,
+    /// How the real mount, body and beam differ from the ideal ones.
+    pub errors: ErrorSpec,
     /// The map.
     pub map: MapSpec,
     /// The judge.
@@ -317,6 +323,13 @@ impl Scenario {
         }
     }
 
+    /// The mount the scanner truly has in this scenario's trial: the
+    /// nominal [`Scenario::mount`] (what the mapper is told) moved by the
+    /// `[errors]` offsets drawn for [`ErrorSpec::trial`].
+    pub fn true_mount(&self) -> Mount {
+        self.errors.true_mount(&self.mount, self.seed)
+    }
+
     /// The stopping distance detections are held to: the robot's at the
     /// path's speed when the expectations ask it to stop in time
     /// (`stop_in_time`), else `None`.
@@ -354,6 +367,7 @@ fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
     let robot = read_robot(top);
     let path = read_path(top);
     let noise = read_noise(top);
+    let errors = read_errors(top);
     let map = read_map(top);
     let judge = read_judge(top);
     let expect = read_expectations(doc, top);
@@ -372,6 +386,7 @@ fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
         path: path?,
         seed,
         noise: noise?,
+        errors: errors?,
         map: map?,
         judge: judge?,
         expect: expect?,
@@ -436,6 +451,7 @@ fn read_robot(top: &Table) -> Option<RobotSpec> {
             step_height_m: 0.03,
             reaction_time_s: 0.5,
             braking_mps2: 0.5,
+            accel_mps2: 0.5,
         });
     };
     let robot = RobotSpec {
@@ -446,6 +462,7 @@ fn read_robot(top: &Table) -> Option<RobotSpec> {
         step_height_m: t.f64_or("step_height_m", 0.03, Check::range(0.0, 1.0)),
         reaction_time_s: t.f64_or("reaction_time_s", 0.5, Check::range(0.0, 10.0)),
         braking_mps2: t.f64_or("braking_mps2", 0.5, Check::positive_at_most(20.0)),
+        accel_mps2: t.f64_or("accel_mps2", 0.5, Check::positive_at_most(20.0)),
     };
     t.finish();
     if robot.step_height_m >= robot.height_m {

@@ -31,17 +31,96 @@ pub enum DriveError {
 enum Leg {
     /// Turning on the spot at (x, y) from one heading to another.
     Turn { x: f64, y: f64, from: f64, by: f64 },
-    /// Driving straight from one point to another.
+    /// Driving straight from one point to another, from standing to
+    /// standing: speeding up at `accel`, cruising at `top`, braking at `accel`.
     Straight {
         from: [f64; 2],
         to: [f64; 2],
         yaw: f64,
+        profile: SpeedProfile,
     },
+}
+
+/// How far along a straight leg the vehicle is when, from standing to
+/// standing: a trapezoid of speed (a triangle when the leg is too short to
+/// reach the top speed), or constant speed with an infinite acceleration.
+#[derive(Copy, Clone, Debug, PartialEq)]
+struct SpeedProfile {
+    length_m: f64,
+    top_mps: f64,
+    accel_mps2: f64,
+    /// How long the speeding up (and the braking) lasts.
+    ramp_s: f64,
+    duration_s: f64,
+}
+
+impl SpeedProfile {
+    fn new(length_m: f64, speed_mps: f64, accel_mps2: f64) -> SpeedProfile {
+        if !accel_mps2.is_finite() {
+            return SpeedProfile {
+                length_m,
+                top_mps: speed_mps,
+                accel_mps2,
+                ramp_s: 0.0,
+                duration_s: length_m / speed_mps,
+            };
+        }
+        let top_mps = speed_mps.min((accel_mps2 * length_m).sqrt());
+        let ramp_s = top_mps / accel_mps2;
+        let cruise_m = length_m - top_mps * ramp_s;
+        SpeedProfile {
+            length_m,
+            top_mps,
+            accel_mps2,
+            ramp_s,
+            duration_s: 2.0 * ramp_s + cruise_m.max(0.0) / top_mps,
+        }
+    }
+
+    /// The distance covered `t_s` into the leg.
+    fn distance_at(&self, t_s: f64) -> f64 {
+        let t = t_s.clamp(0.0, self.duration_s);
+        let a = self.accel_mps2;
+        if t < self.ramp_s {
+            0.5 * a * t * t
+        } else if t <= self.duration_s - self.ramp_s {
+            0.5 * self.top_mps * self.ramp_s + self.top_mps * (t - self.ramp_s)
+        } else {
+            let left = self.duration_s - t;
+            self.length_m - 0.5 * a * left * left
+        }
+    }
+
+    /// The acceleration `t_s` into the leg (negative when braking).
+    fn accel_at(&self, t_s: f64) -> f64 {
+        if self.ramp_s <= 0.0 || !(0.0..=self.duration_s).contains(&t_s) {
+            0.0
+        } else if t_s < self.ramp_s {
+            self.accel_mps2
+        } else if t_s > self.duration_s - self.ramp_s {
+            -self.accel_mps2
+        } else {
+            0.0
+        }
+    }
+
+    fn speed_at(&self, t_s: f64) -> f64 {
+        if !(0.0..=self.duration_s).contains(&t_s) {
+            return 0.0;
+        }
+        if self.ramp_s <= 0.0 {
+            return self.top_mps;
+        }
+        let edge = t_s.min(self.duration_s - t_s);
+        (self.accel_mps2 * edge).min(self.top_mps)
+    }
 }
 
 /// Timed motion along waypoints: straight legs at `speed_mps`, turns on the
 /// spot at `turn_rate_rad_s`. The vehicle starts at the first waypoint facing
-/// the second (or `start_yaw` when given) and stops at the last.
+/// the second (or `start_yaw` when given) and stops at the last. Built with
+/// [`Drive::along`] it changes speed at once; [`Drive::along_accelerating`]
+/// speeds up from standing and brakes to standing on every straight leg.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Drive {
     legs: Vec<(f64, f64, Leg)>,
@@ -66,14 +145,35 @@ impl Drive {
         }
     }
 
-    /// Motion along `waypoints`.
+    /// Motion along `waypoints`, changing speed at once.
     pub fn along(
         waypoints: &[[f64; 2]],
         speed_mps: f64,
         turn_rate_rad_s: f64,
         start_yaw: Option<f64>,
     ) -> Result<Drive, DriveError> {
+        Drive::along_accelerating(
+            waypoints,
+            speed_mps,
+            turn_rate_rad_s,
+            start_yaw,
+            f64::INFINITY,
+        )
+    }
+
+    /// Motion along `waypoints`, each straight leg from standing to standing
+    /// at `accel_mps2` (speeding up and braking alike; infinite: at once).
+    pub fn along_accelerating(
+        waypoints: &[[f64; 2]],
+        speed_mps: f64,
+        turn_rate_rad_s: f64,
+        start_yaw: Option<f64>,
+        accel_mps2: f64,
+    ) -> Result<Drive, DriveError> {
         check_positive("speed", speed_mps)?;
+        if accel_mps2 != f64::INFINITY {
+            check_positive("acceleration", accel_mps2)?;
+        }
         check_positive("turn rate", turn_rate_rad_s)?;
         let first = *waypoints.first().ok_or(DriveError::Empty)?;
         if let Some(index) = waypoints
@@ -108,7 +208,8 @@ impl Drive {
                 ));
                 t += dt;
             }
-            let dt = dist / speed_mps;
+            let profile = SpeedProfile::new(dist, speed_mps, accel_mps2);
+            let dt = profile.duration_s;
             legs.push((
                 t,
                 t + dt,
@@ -116,6 +217,7 @@ impl Drive {
                     from,
                     to,
                     yaw: heading,
+                    profile,
                 },
             ));
             t += dt;
@@ -132,27 +234,63 @@ impl Drive {
         })
     }
 
+    /// The leg under way at `t_s`, with its start and end times.
+    fn leg_at(&self, t_s: f64) -> Option<(f64, f64, Leg)> {
+        if t_s.is_nan() || t_s <= 0.0 {
+            return None;
+        }
+        let i = self.legs.partition_point(|(_, end, _)| *end < t_s);
+        self.legs.get(i).copied()
+    }
+
     /// The true pose at time `t_s` (held at the ends outside the motion).
     pub fn pose_at(&self, t_s: f64) -> Pose2 {
         if self.legs.is_empty() || t_s <= 0.0 || t_s.is_nan() {
             return self.start;
         }
-        let i = self.legs.partition_point(|(_, end, _)| *end < t_s);
-        let Some(&(t0, t1, leg)) = self.legs.get(i) else {
+        let Some((t0, t1, leg)) = self.leg_at(t_s) else {
             return self.end;
         };
-        let f = if t1 > t0 {
-            ((t_s - t0) / (t1 - t0)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
         match leg {
-            Leg::Turn { x, y, from, by } => Pose2::new(x, y, wrap_angle(from + by * f)),
-            Leg::Straight { from, to, yaw } => Pose2::new(
-                from[0] + (to[0] - from[0]) * f,
-                from[1] + (to[1] - from[1]) * f,
+            Leg::Turn { x, y, from, by } => {
+                let f = if t1 > t0 {
+                    ((t_s - t0) / (t1 - t0)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                Pose2::new(x, y, wrap_angle(from + by * f))
+            }
+            Leg::Straight {
+                from,
+                to,
                 yaw,
-            ),
+                profile,
+            } => {
+                let f = (profile.distance_at(t_s - t0) / profile.length_m).clamp(0.0, 1.0);
+                Pose2::new(
+                    from[0] + (to[0] - from[0]) * f,
+                    from[1] + (to[1] - from[1]) * f,
+                    yaw,
+                )
+            }
+        }
+    }
+
+    /// The vehicle's acceleration along its heading at `t_s`, m/s²
+    /// (negative when braking; zero when it changes speed at once, turns
+    /// on the spot or stands).
+    pub fn accel_at(&self, t_s: f64) -> f64 {
+        match self.leg_at(t_s) {
+            Some((t0, _, Leg::Straight { profile, .. })) => profile.accel_at(t_s - t0),
+            _ => 0.0,
+        }
+    }
+
+    /// The vehicle's speed along its heading at `t_s`, m/s.
+    pub fn speed_at(&self, t_s: f64) -> f64 {
+        match self.leg_at(t_s) {
+            Some((t0, _, Leg::Straight { profile, .. })) => profile.speed_at(t_s - t0),
+            _ => 0.0,
         }
     }
 
@@ -311,5 +449,30 @@ mod tests {
         }
         // 2 % long over 10 m.
         assert!((long.pose().x - 10.2).abs() < 1e-9, "{:?}", long.pose());
+    }
+
+    #[test]
+    fn an_accelerating_drive_follows_a_trapezoid_of_speed_and_a_short_leg_a_triangle() {
+        // 10 m at 0.5 m/s, 0.5 m/s²: 1 s and 0.25 m to speed up, the same
+        // to brake, 9.5 m cruising in 19 s: 21 s in all.
+        let d = Drive::along_accelerating(&[[0.0, 0.0], [10.0, 0.0]], 0.5, 1.0, None, 0.5).unwrap();
+        assert!((d.duration_s() - 21.0).abs() < 1e-12);
+        assert!((d.pose_at(0.5).x - 0.0625).abs() < 1e-12);
+        assert!((d.pose_at(1.0).x - 0.25).abs() < 1e-12);
+        assert!((d.pose_at(11.0).x - 5.25).abs() < 1e-12);
+        assert!((d.pose_at(20.5).x - (10.0 - 0.0625)).abs() < 1e-12);
+        assert_eq!(d.accel_at(0.5), 0.5);
+        assert_eq!(d.accel_at(10.0), 0.0);
+        assert_eq!(d.accel_at(20.5), -0.5);
+        assert!((d.speed_at(0.5) - 0.25).abs() < 1e-12);
+        assert!((d.speed_at(10.0) - 0.5).abs() < 1e-12);
+        // 0.2 m never reaches 0.5 m/s: the top is √(0.5 · 0.2) = 0.316 m/s,
+        // reached after 0.632 s, the leg done in twice that.
+        let short =
+            Drive::along_accelerating(&[[0.0, 0.0], [0.2, 0.0]], 0.5, 1.0, None, 0.5).unwrap();
+        let top = 0.1f64.sqrt();
+        assert!((short.duration_s() - 2.0 * top / 0.5).abs() < 1e-12);
+        assert!((short.pose_at(top / 0.5).x - 0.1).abs() < 1e-12);
+        assert!(Drive::along_accelerating(&[[0.0, 0.0], [1.0, 0.0]], 0.5, 1.0, None, 0.0).is_err());
     }
 }

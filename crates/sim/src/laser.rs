@@ -3,7 +3,7 @@
 //! datasheet says.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use scan::{Beam, BeamTruth, HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
+use scan::{Attitude, Beam, BeamTruth, HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
 
 use crate::caster::{CastHit, Caster, Fan, GlassOutcome, schlick_reflectance};
 use crate::rng::Purpose;
@@ -309,9 +309,9 @@ impl Lms200Sim {
     }
 
     /// Measures scan `index`, starting at `t_start_s`, with the vehicle's true
-    /// pose given by `pose_at(t)`. Every value is measured at its own time:
-    /// the interlaced turns one after another, moving things moved to each
-    /// turn's start. Fills `scan` in place (beams, truth, header); the
+    /// pose given by `pose_at(t)`, level. Every value is measured at its own
+    /// time: the interlaced turns one after another, moving things moved to
+    /// each turn's start. Fills `scan` in place (beams, truth, header); the
     /// caller sets `scan.motion`.
     pub fn measure<C: Caster>(
         &self,
@@ -319,6 +319,25 @@ impl Lms200Sim {
         index: u64,
         t_start_s: f64,
         pose_at: &impl Fn(f64) -> Pose2,
+        scan: &mut Scan,
+    ) {
+        self.measure_tilted(
+            caster,
+            index,
+            t_start_s,
+            &|t| (pose_at(t), Attitude::LEVEL),
+            scan,
+        );
+    }
+
+    /// [`Lms200Sim::measure`] from a vehicle whose body also pitches and
+    /// rolls: `pose_at(t)` gives its pose on the floor and its attitude.
+    pub fn measure_tilted<C: Caster>(
+        &self,
+        caster: &mut C,
+        index: u64,
+        t_start_s: f64,
+        pose_at: &impl Fn(f64) -> (Pose2, Attitude),
         scan: &mut Scan,
     ) {
         let variant = self.config.variant;
@@ -371,18 +390,18 @@ impl Lms200Sim {
     fn beam_rays(
         &self,
         t_start_s: f64,
-        pose_at: &impl Fn(f64) -> Pose2,
+        pose_at: &impl Fn(f64) -> (Pose2, Attitude),
         rays: &mut [(Point3<f64>, Vector3<f64>)],
     ) -> Vector3<f64> {
         let variant = self.config.variant;
-        let mut last: Option<(Pose2, Isometry3<f64>)> = None;
+        let mut last: Option<((Pose2, Attitude), Isometry3<f64>)> = None;
         let mut normal = Vector3::z();
         for (i, ray) in rays.iter_mut().enumerate() {
             let pose = pose_at(t_start_s + variant.beam_time_offset_s(i));
             let sensor = match last {
                 Some((p, sensor)) if p == pose => sensor,
                 _ => {
-                    let sensor = self.sensor_pose(&pose);
+                    let sensor = pose.0.to_isometry3_with(&pose.1) * self.sensor_to_vehicle;
                     if last.is_none() {
                         normal = sensor * Vector3::z();
                     }

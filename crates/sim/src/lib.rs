@@ -128,6 +128,7 @@
 //! ```
 
 mod analytic;
+mod attitude;
 mod caster;
 mod drive;
 mod laser;
@@ -138,6 +139,7 @@ mod source;
 mod world_caster;
 
 pub use analytic::{AnalyticScene, Body, Shape};
+pub use attitude::{AttitudeModel, ImuModel, TYPICAL_PITCH_DEG_PER_MPS2};
 pub use caster::{
     CastHit, Caster, Fan, GLASS_R0, GlassOptics, GlassOutcome, Optics, schlick_reflectance,
 };

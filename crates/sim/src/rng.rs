@@ -22,6 +22,8 @@ pub enum Purpose {
     /// What a glass pane does at one place and angle (keyed by those, not
     /// by scan and beam).
     GlassSpot = 6,
+    /// The IMU's error (one draw per angle and scan).
+    Imu = 7,
 }
 
 impl Purpose {
@@ -45,6 +47,7 @@ mod tests {
             Purpose::Dazzle,
             Purpose::Odometry,
             Purpose::GlassSpot,
+            Purpose::Imu,
         ];
         for (i, a) in purposes.iter().enumerate() {
             for b in &purposes[i + 1..] {

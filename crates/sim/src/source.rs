@@ -5,6 +5,7 @@ use std::convert::Infallible;
 
 use scan::{Motion, Pose2, Scan, ScanSource, StampedPose, Units, Variant};
 
+use crate::attitude::{AttitudeModel, ImuModel};
 use crate::caster::Caster;
 use crate::drive::{Drive, Odometry, OdometryModel};
 use crate::laser::{LaserConfig, Lms200Sim};
@@ -15,7 +16,10 @@ use crate::laser::{LaserConfig, Lms200Sim};
 /// streams every scan, as in its continuous mode. The stream ends with the
 /// last scan that starts before the end time (by default when the drive
 /// ends). Each scan's `motion` is the vehicle's odometry at the scan's start
-/// and end; the true pose is [`SimSource::true_pose_at`].
+/// and end; the true pose is [`SimSource::true_pose_at`]. The body leans
+/// as its [`AttitudeModel`] says (rigid unless set with
+/// [`SimSource::with_attitude`]), and with an IMU
+/// ([`SimSource::with_imu`]) each scan carries the attitude it measured.
 #[derive(Clone, Debug)]
 pub struct SimSource<C> {
     caster: C,
@@ -25,6 +29,8 @@ pub struct SimSource<C> {
     odometry_at_next: StampedPose,
     next_index: u64,
     end_s: f64,
+    attitude: AttitudeModel,
+    imu: Option<ImuModel>,
 }
 
 impl<C: Caster> SimSource<C> {
@@ -50,7 +56,27 @@ impl<C: Caster> SimSource<C> {
             laser: Lms200Sim::new(laser),
             drive,
             next_index: 0,
+            attitude: AttitudeModel::RIGID,
+            imu: None,
         }
+    }
+
+    /// The same source with a body that leans as `model` says.
+    pub fn with_attitude(mut self, model: AttitudeModel) -> SimSource<C> {
+        self.attitude = model;
+        self
+    }
+
+    /// The same source with an IMU that reports the body's pitch and roll
+    /// in every scan (`None`: none, the mapper takes the body as level).
+    pub fn with_imu(mut self, imu: Option<ImuModel>) -> SimSource<C> {
+        self.imu = imu;
+        self
+    }
+
+    /// The body's true attitude at `t_s`.
+    pub fn true_attitude_at(&self, t_s: f64) -> scan::Attitude {
+        self.attitude.at(&self.drive, t_s)
     }
 
     /// The scene.
@@ -121,15 +147,19 @@ impl<C: Caster> ScanSource for SimSource<C> {
             scan.reset(self.next_index, variant, units, t_start);
             return Ok(false);
         }
-        let drive = &self.drive;
-        self.laser.measure(
+        let (drive, attitude) = (&self.drive, &self.attitude);
+        self.laser.measure_tilted(
             &mut self.caster,
             self.next_index,
             t_start,
-            &|t| drive.pose_at(t),
+            &|t| (drive.pose_at(t), attitude.at(drive, t)),
             scan,
         );
         let t_end = t_start + self.laser.config().variant.scan_duration_s();
+        scan.attitude = self.imu.map(|imu| {
+            let truth = self.attitude.at(&self.drive, 0.5 * (t_start + t_end));
+            imu.measure(truth, self.laser.config().seed, self.next_index)
+        });
         let end = StampedPose {
             t_s: t_end,
             pose: self.odometry.advance(self.drive.pose_at(t_end)),

@@ -79,6 +79,7 @@ mod tests {
             step_height_m: 0.03,
             reaction_time_s: 0.5,
             braking_mps2: 0.5,
+            accel_mps2: 0.5,
         }
     }
 

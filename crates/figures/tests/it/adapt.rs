@@ -343,11 +343,16 @@ fn a_run_snapshot_has_the_robot_where_the_map_put_it() {
     let snapshot = Snapshot::of_run(&scenario, &outcome);
     let end = outcome.last_scan.motion.end;
     // The odometry pose passes through untouched; without odometry noise
-    // it is the true pose: 0.5 m/s from (0.5, 0) heading +x.
+    // it is the true pose: from (0.5, 0) heading +x, 1 s speeding up at
+    // 0.5 m/s² (0.25 m), then at 0.5 m/s.
     assert_eq!(snapshot.robot.pose.x_m, end.pose.x);
     assert_eq!(snapshot.robot.pose.y_m, end.pose.y);
     assert_eq!(snapshot.robot.pose.yaw_rad, end.pose.yaw);
-    assert!((end.pose.x - (0.5 + 0.5 * end.t_s)).abs() < 1e-6, "{end:?}");
+    assert!(end.t_s > 1.0);
+    assert!(
+        (end.pose.x - (0.75 + 0.5 * (end.t_s - 1.0))).abs() < 1e-6,
+        "{end:?}"
+    );
     assert!((end.pose.x - outcome.true_pose.x).abs() < 1e-9);
     assert_eq!(snapshot.robot.footprint.length_m, 0.6);
     assert_eq!(snapshot.robot.footprint.width_m, 0.5);

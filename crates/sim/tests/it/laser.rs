@@ -584,3 +584,84 @@ fn a_spot_straddling_a_step_edge_reads_between_the_two_surfaces() {
     assert!(!thin.truth[90].mixed);
     assert!((thin.beams[90].reading.range_m().unwrap() - 3.0).abs() <= 0.0005);
 }
+
+#[test]
+fn braking_pitches_the_scan_plane_down_and_speeding_up_lifts_it() {
+    // 4 m at 1 m/s from standing to standing at 0.5 m/s²: 2 s speeding up,
+    // 2 s cruising, 2 s braking. At 0.5° per m/s² the body pitches ∓0.25°
+    // about its reference point on the floor, so a scanner H above it (no
+    // forward offset) sits at height H cos p and looks θ + p down: its
+    // centre beam meets the floor at H cos p / sin(θ + p).
+    use sim::AttitudeModel;
+    let (theta, h) = (12f64.to_radians(), 1.1);
+    let drive = Drive::along_accelerating(&[[0.0, 0.0], [4.0, 0.0]], 1.0, 1.0, None, 0.5).unwrap();
+    assert!((drive.duration_s() - 6.0).abs() < 1e-9);
+    let mut config = laser(Variant::FOV180_RES1, Units::Mm, 12.0, h, 1, false);
+    config.echo = EchoModel::IDEAL;
+    let centre_at = |t: f64| {
+        let mut source = SimSource::new(
+            floor_only(),
+            config,
+            drive.clone(),
+            OdometryModel::default(),
+            Some(10.0),
+        )
+        .with_attitude(AttitudeModel::typical());
+        source.skip_to(t);
+        let mut scan = Scan::with_variant(config.variant, config.units);
+        source.next_scan(&mut scan).unwrap();
+        scan.beams[90].reading.range_m().unwrap()
+    };
+    let expected = |pitch_deg: f64| {
+        let p = pitch_deg.to_radians();
+        h * p.cos() / (theta + p).sin()
+    };
+    assert!((centre_at(0.5) - expected(-0.25)).abs() <= 0.0006);
+    assert!((centre_at(3.0) - expected(0.0)).abs() <= 0.0006);
+    assert!((centre_at(5.0) - expected(0.25)).abs() <= 0.0006);
+    // A rigid body reads the level range throughout.
+    let rigid = SimSource::new(floor_only(), config, drive, OdometryModel::default(), None);
+    assert_eq!(rigid.true_attitude_at(5.0), scan::Attitude::LEVEL);
+    assert!(expected(0.25) < expected(0.0) - 0.1);
+}
+
+#[test]
+fn an_imu_reports_the_body_s_attitude_with_its_own_noise() {
+    use sim::{AttitudeModel, ImuModel};
+    let drive = Drive::along_accelerating(&[[0.0, 0.0], [4.0, 0.0]], 1.0, 1.0, None, 0.5).unwrap();
+    let config = laser(Variant::FOV180_RES1, Units::Mm, 12.0, 1.1, 1, false);
+    let source = |imu| {
+        SimSource::new(
+            floor_only(),
+            config,
+            drive.clone(),
+            OdometryModel::default(),
+            None,
+        )
+        .with_attitude(AttitudeModel::typical())
+        .with_imu(imu)
+    };
+    let mut scan = Scan::with_variant(config.variant, config.units);
+    let mut none = source(None);
+    none.next_scan(&mut scan).unwrap();
+    assert_eq!(scan.attitude, None);
+    let (mut exact, mut noisy) = (
+        source(Some(ImuModel { sigma_rad: 0.0 })),
+        source(Some(ImuModel {
+            sigma_rad: 0.1f64.to_radians(),
+        })),
+    );
+    let mut errors = Vec::new();
+    for k in 0..200 {
+        exact.next_scan(&mut scan).unwrap();
+        let truth = scan.attitude.unwrap();
+        let t_mid = scan.t_s + 0.5 * config.variant.scan_duration_s();
+        assert_eq!(truth, exact.true_attitude_at(t_mid), "scan {k}");
+        noisy.next_scan(&mut scan).unwrap();
+        errors.push(scan.attitude.unwrap().pitch_rad - truth.pitch_rad);
+    }
+    // Speeding up: the nose lifts (negative pitch) by 0.25°.
+    assert!((exact.true_attitude_at(1.0).pitch_rad + 0.25f64.to_radians()).abs() < 1e-12);
+    let sd = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+    assert!((sd.to_degrees() - 0.1).abs() < 0.02, "{}", sd.to_degrees());
+}

@@ -23,6 +23,7 @@ fn robot() -> RobotSpec {
         step_height_m: 0.03,
         reaction_time_s: 0.5,
         braking_mps2: 0.5,
+        accel_mps2: 0.5,
     }
 }
 
