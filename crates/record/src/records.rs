@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use scan::{Beam, BeamTruth, HitTruth, Motion, Pose2, Reading, Scan, Units, Variant};
+use scan::{Attitude, Beam, BeamTruth, HitTruth, Motion, Pose2, Reading, Scan, Units, Variant};
 
 /// A scan exactly as the source delivered it, beam for beam, with its
 /// motion: what replay rebuilds a [`Scan`] from. Columns, one entry per
@@ -24,6 +24,10 @@ pub(crate) struct ScanRecord {
     pub range_m: Vec<Option<f64>>,
     /// `ok`, `no_echo`, `dazzled` or `invalid`.
     pub status: Vec<String>,
+    /// The body's pitch and roll an IMU measured during the scan; absent
+    /// without an IMU (and in older recordings).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<Attitude>,
 }
 
 /// Why a recorded scan cannot be rebuilt.
@@ -71,6 +75,7 @@ impl ScanRecord {
                 .iter()
                 .map(|b| b.reading.status().to_string())
                 .collect(),
+            attitude: scan.attitude,
         }
     }
 
@@ -87,6 +92,7 @@ impl ScanRecord {
         }
         scan.reset(self.index, self.variant, self.units, self.t_s);
         scan.motion = self.motion;
+        scan.attitude = self.attitude;
         for (i, status) in self.status.iter().enumerate() {
             let reading =
                 reading_of(status, self.range_m[i]).ok_or_else(|| RecordShapeError::Reading {
@@ -259,6 +265,11 @@ pub(crate) const SCAN_SCHEMA: &str = r##"{
     "angle_rad": {"type": "array", "items": {"type": "number"}},
     "beam_t_s": {"type": "array", "items": {"type": "number"}},
     "range_m": {"type": "array", "items": {"type": ["number", "null"]}},
+    "attitude": {
+      "type": "object",
+      "description": "the body's pitch (positive nose down) and roll (positive left side up), radians, as an IMU measured them; absent without an IMU",
+      "properties": {"pitch_rad": {"type": "number"}, "roll_rad": {"type": "number"}}
+    },
     "status": {"type": "array", "items": {"type": "string", "enum": ["ok", "no_echo", "dazzled", "invalid"]}}
   },
   "$defs": {
@@ -332,6 +343,24 @@ mod tests {
             let value: serde_json::Value = serde_json::from_str(schema).unwrap();
             assert_eq!(value["type"], "object");
         }
+    }
+
+    #[test]
+    fn a_scan_s_measured_attitude_is_recorded_and_read_back() {
+        let mut scan = Scan::with_variant(Variant::FOV180_RES1, Units::Mm);
+        scan.attitude = Some(Attitude {
+            pitch_rad: 0.004,
+            roll_rad: -0.001,
+        });
+        let json = serde_json::to_string(&ScanRecord::of(&scan)).unwrap();
+        let record: ScanRecord = serde_json::from_str(&json).unwrap();
+        let mut back = Scan::with_variant(Variant::FOV180_RES1, Units::Mm);
+        record.fill(&mut back).unwrap();
+        assert_eq!(back.attitude, scan.attitude);
+        // Without an IMU the key is absent, as in recordings made before it.
+        scan.attitude = None;
+        let json = serde_json::to_string(&ScanRecord::of(&scan)).unwrap();
+        assert!(!json.contains("attitude"));
     }
 
     #[test]
