@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 use scenario::Scenario;
-use sweep::{Axis, Plan, Point, Progress, Shard, UNITS_PER_POINT};
+use sweep::{Axis, Plan, Point, Progress, Shard, TrialErrors, UNITS_PER_POINT};
 
 /// Arguments of `cowcatcher sweep`.
 #[derive(clap::Args)]
@@ -67,6 +67,19 @@ pub struct RunArgs {
     /// The output folder.
     #[arg(long, required = true, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Run every mount N times, each trial with its own draws of the
+    /// scenarios' `[errors]` (seeded: the same N trials on every run and
+    /// shard).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub trials: u32,
+    /// Bounds of the mount's calibration, drawn uniformly per trial in
+    /// place of the scenarios' own: KEY=BOUND,... with keys tilt_deg,
+    /// roll_deg, yaw_deg (degrees), height_m, forward_m (metres).
+    #[arg(long, value_name = "KEY=BOUND,...")]
+    pub tolerance: Option<sweep::Tolerance>,
+    /// Run every mount without errors (as `ideal = true` in `[errors]`).
+    #[arg(long)]
+    pub ideal: bool,
 }
 
 /// `--shard`: a given `K/N`, or `auto` from the environment.
@@ -118,7 +131,11 @@ fn run_sweep(args: RunArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|p| Scenario::load(p).map_err(anyhow::Error::from))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let plan = Plan::new(scenarios, tilts, heights, args.speed_mps)?;
+    let plan = Plan::new(scenarios, tilts, heights, args.speed_mps)?.with_trials(TrialErrors {
+        trials: args.trials,
+        tolerance: args.tolerance.unwrap_or_default(),
+        ideal: args.ideal,
+    })?;
     let shard = match args.shard {
         None => Shard::WHOLE,
         Some(ShardArg::Given(shard)) => shard,

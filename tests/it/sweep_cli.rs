@@ -533,3 +533,104 @@ fn the_slurm_array_and_the_kubernetes_indexed_job_merge_to_the_whole_sweep() {
         "shard 2/3 of 4 points"
     );
 }
+
+#[test]
+fn trials_within_a_tilt_tolerance_rank_the_lower_mount_ahead_on_false_positives() {
+    // A tilt off by δ puts the floor H (1 − sin θ / sin(θ + δ)) off: up
+    // to ±4.3 cm from 1.1 m at ±0.5°, but only ±2 cm from 0.5 m. Tilted
+    // less than the mapper believes, the scanner meets the floor further
+    // out than the mapper expects, where its echo may already have faded:
+    // the mapper takes the silence for missing floor (phantom drop-offs).
+    // So the high mount's map holds false features in some trials and the
+    // low one's far fewer, while both catch the crate in time in every
+    // trial.
+    let scenario = repo("tests/data/crate_ahead.toml");
+    let scenario = scenario.to_str().unwrap();
+    let (whole, one, two, merged) = (
+        scratch("trials-whole"),
+        scratch("trials-1of2"),
+        scratch("trials-2of2"),
+        scratch("trials-merged"),
+    );
+    let path = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let (whole_s, one_s, two_s, merged_s) = (path(&whole), path(&one), path(&two), path(&merged));
+    let trials = ["--trials", "3", "--tolerance", "tilt_deg=0.5"];
+    let with = |extra: &[&'static str]| [trials.as_slice(), extra].concat();
+    succeed(&sweep_args(
+        scenario,
+        "12",
+        "0.5:1.1:0.6",
+        &whole_s,
+        &with(&[]),
+    ));
+    let rows_of = rows(&whole);
+    let at = |h: &str| rows_of.iter().find(|r| r["height_m"] == h).unwrap();
+    let (low, high) = (at("0.500"), at("1.100"));
+    for r in [low, high] {
+        assert_eq!(r["trials"], "3");
+        assert_eq!(r["p_all_detected"], "1.0000");
+        assert_eq!(r["failing_targets"], "");
+    }
+    let fp = |r: &HashMap<String, String>| r["false_positive_fraction_p95"].parse::<f64>().unwrap();
+    assert!(fp(high) > 0.005, "{}", fp(high));
+    assert!(fp(low) < fp(high) / 2.0, "{} vs {}", fp(low), fp(high));
+    // The summary ranks over the trials and says what limits each mount.
+    let summary = std::fs::read_to_string(whole.join("summary.md")).unwrap();
+    assert!(summary.contains("Every mount ran 3 trials"), "{summary}");
+    assert!(
+        summary.contains("mount tolerance tilt_deg=0.5"),
+        "{summary}"
+    );
+    // Seeded: the shards' trials are the whole sweep's.
+    succeed(&sweep_args(
+        scenario,
+        "12",
+        "0.5:1.1:0.6",
+        &one_s,
+        &with(&["--shard", "1/2"]),
+    ));
+    succeed(&sweep_args(
+        scenario,
+        "12",
+        "0.5:1.1:0.6",
+        &two_s,
+        &with(&["--shard", "2/2"]),
+    ));
+    succeed(&["sweep", "merge", &one_s, &two_s, "--out", &merged_s]);
+    let read = |d: &PathBuf| std::fs::read_to_string(d.join("sweep.csv")).unwrap();
+    assert_eq!(read(&whole), read(&merged));
+    // A shard of other trials does not merge with them.
+    let other = scratch("trials-other");
+    let other_s = path(&other);
+    succeed(&sweep_args(
+        scenario,
+        "12",
+        "0.5:1.1:0.6",
+        &other_s,
+        &["--shard", "2/2"],
+    ));
+    let err = fail(&[
+        "sweep",
+        "merge",
+        &one_s,
+        &other_s,
+        "--out",
+        &path(&scratch("trials-bad")),
+    ]);
+    assert!(
+        err.contains("3 trial(s) within tilt_deg=0.5 and 1 trial(s)"),
+        "{err}"
+    );
+    // Without errors neither mount's map holds a false positive.
+    let ideal = scratch("trials-ideal");
+    succeed(&sweep_args(
+        scenario,
+        "12",
+        "0.5:1.1:0.6",
+        &path(&ideal),
+        &["--ideal"],
+    ));
+    for r in rows(&ideal) {
+        assert_eq!(r["false_positive_cells"], "0", "{r:?}");
+    }
+}

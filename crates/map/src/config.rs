@@ -116,6 +116,15 @@ pub struct SensorModel {
     /// A no-echo beam whose floor point lies at least this much closer than
     /// the range limit means the floor is missing there, metres (default 1.0).
     pub no_echo_margin_m: f64,
+    /// The dimmest floor the mapper counts on to echo: a no-echo beam means
+    /// missing floor only where a floor of this diffuse remission, at the
+    /// beam's angle of incidence, would have answered (default 0.3). A
+    /// floor's echo falls as `remission · cos φ / r²` and the LMS 200
+    /// detects down to a 10 % surface at 10 m, so from a height H a floor
+    /// of remission ρ answers out to `(ρ · H / 0.001)^(1/3)`: 6.9 m from
+    /// 1.1 m, 5.3 m from 0.5 m at the default; a no-echo beam further out
+    /// says nothing. 0 never takes a no-echo beam for missing floor.
+    pub floor_echo_remission: f64,
     /// The weight the accumulated elevation carries at most against one
     /// new return (default 20): the elevation mean is the weighted average
     /// `(w · mean + z) / (w + 1)` with `w` counting returns up to this cap.
@@ -137,6 +146,7 @@ impl Default for SensorModel {
             merge_gap_m: 0.10,
             min_pass_fraction: 0.5,
             no_echo_margin_m: 1.0,
+            floor_echo_remission: 0.3,
             elevation_weight_max: 20.0,
         }
     }
@@ -272,6 +282,7 @@ impl SensorModel {
         non_negative("sensor.surface_tolerance_m", self.surface_tolerance_m)?;
         non_negative("sensor.merge_gap_m", self.merge_gap_m)?;
         non_negative("sensor.no_echo_margin_m", self.no_echo_margin_m)?;
+        non_negative("sensor.floor_echo_remission", self.floor_echo_remission)?;
         non_negative("sensor.min_pass_fraction", self.min_pass_fraction)?;
         positive("sensor.elevation_weight_max", self.elevation_weight_max)?;
         if self.elevation_weight_max < 1.0 {

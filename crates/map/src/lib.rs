@@ -114,7 +114,9 @@
 //!   edge) gains drop-off confidence and loses floor confidence; a floor
 //!   return does the opposite. A no-echo beam whose floor point lies
 //!   [`SensorModel::no_echo_margin_m`] within the range limit counts the
-//!   same. No-echo beams also pass (clear) along their length up to their
+//!   same, where a floor of [`SensorModel::floor_echo_remission`] would
+//!   have echoed at that range and angle (a grazed floor fades before the
+//!   range limit: no echo from beyond is no evidence). No-echo beams also pass (clear) along their length up to their
 //!   floor point or the range limit.
 //!
 //! Every confidence rises by [`SensorModel::hit_rise`] per return and falls

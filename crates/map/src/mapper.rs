@@ -111,6 +111,7 @@ pub(crate) struct Fusion {
     directions: BeamDirections,
     range_limit_m: f64,
     no_echo_margin_m: f64,
+    floor_echo_remission: f64,
     drop_tolerance_m: f64,
     min_pass_m: f64,
 }
@@ -122,6 +123,7 @@ impl Fusion {
             directions: BeamDirections::new(SensorRig::new(mount)),
             range_limit_m: config.sensor.range_limit_m,
             no_echo_margin_m: config.sensor.no_echo_margin_m,
+            floor_echo_remission: config.sensor.floor_echo_remission,
             drop_tolerance_m: config.sensor.drop_tolerance_m,
             min_pass_m: config.sensor.min_pass_fraction * config.resolution_m,
         }
@@ -200,8 +202,10 @@ impl Fusion {
             Reading::NoEcho => {
                 stats.no_echo += 1;
                 let reach = floor_range.map_or(range_limit, |fr| fr.min(range_limit));
-                let floor_missing =
-                    floor_range.is_some_and(|fr| fr + self.no_echo_margin_m <= range_limit);
+                let floor_missing = floor_range.is_some_and(|fr| {
+                    fr + self.no_echo_margin_m <= range_limit
+                        && self.floor_would_echo(ray.origin.z, fr)
+                });
                 let what = floor_missing.then_some(Observation::FloorMissing(
                     EvidenceKind::NoEchoFloorMissing,
                     f32::NAN,
@@ -210,6 +214,17 @@ impl Fusion {
             }
             Reading::Range(_) | Reading::Dazzled | Reading::Invalid => stats.rejected += 1,
         }
+    }
+
+    /// Whether a floor of [`SensorModel::floor_echo_remission`] met `fr`
+    /// metres along a beam from `z0` above it would echo: its remission
+    /// times the cosine of incidence (`z0 / fr`) over the range squared,
+    /// against the weakest echo the device detects (a 10 % surface at 10 m).
+    ///
+    /// [`SensorModel::floor_echo_remission`]: crate::SensorModel::floor_echo_remission
+    fn floor_would_echo(&self, z0: f64, fr: f64) -> bool {
+        let cos = (z0 / fr).clamp(0.0, 1.0);
+        self.floor_echo_remission * cos / (fr * fr) >= WEAKEST_ECHO
     }
 
     /// Passes over every cell from the sensor up to the cell of `end`, then
@@ -324,6 +339,10 @@ struct Fused {
     mark: u32,
     provenance: Provenance,
 }
+
+/// The weakest echo the LMS 200 detects, as remission over range squared:
+/// a 10 % surface at 10 m (SICK's figure).
+const WEAKEST_ECHO: f64 = 0.1 / (10.0 * 10.0);
 
 /// A pose the grid can be placed at: finite and within [`MAX_POSITION_M`].
 fn usable(pose: &Pose2) -> bool {

@@ -119,6 +119,17 @@ impl ErrorSpec {
         }
     }
 
+    /// The seed of the simulated device in this trial: the scenario's own
+    /// in trial 0, another for each later trial (each trial a device of
+    /// its own: its systematic error and its noise drawn afresh).
+    pub fn device_seed(&self, seed: u64) -> u64 {
+        if self.trial == 0 {
+            seed
+        } else {
+            Key::new(seed, (self.trial, 0), PURPOSE_DEVICE).bits(0)
+        }
+    }
+
     /// The true mount's offsets in this trial (none when ideal).
     pub fn offsets(&self, seed: u64) -> MountOffsets {
         if self.ideal {
@@ -174,6 +185,7 @@ impl ErrorSpec {
         crate::report::ErrorsReport {
             ideal: self.ideal,
             trial: self.trial,
+            device_seed: self.device_seed(seed),
             mount_offset: self.offsets(seed),
             pitch_deg_per_mps2: self.attitude_model().pitch_rad_per_mps2.to_degrees(),
             imu: self.imu_model().is_some(),
@@ -189,6 +201,8 @@ impl ErrorSpec {
 
 /// The draw purpose of mount errors (apart from the simulator's).
 const PURPOSE_MOUNT: u64 = 101;
+/// The draw purpose of a later trial's device seed.
+const PURPOSE_DEVICE: u64 = 102;
 
 /// Reads `[errors]` (all keys optional).
 pub(crate) fn read_errors(top: &Table) -> Option<ErrorSpec> {

@@ -25,7 +25,7 @@
 //! then on, only ever seen over from higher up, which cannot tell it from a
 //! 0.1 m obstacle.
 
-use map::{CellIndex, CellRect, Grid};
+use map::{CellIndex, CellRect, Class, Grid};
 use nalgebra::{Isometry3, Point3};
 use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
 use world::{Kind, ObstacleIndex, World};
@@ -72,6 +72,13 @@ pub trait MapView {
         let _ = since_s;
         self.for_each_known(f);
     }
+
+    /// Whether the cell is held as a drop-off (missing floor). The default
+    /// cannot tell and says no.
+    fn is_drop_off(&self, c: CellIndex) -> bool {
+        let _ = c;
+        false
+    }
 }
 
 impl MapView for Grid {
@@ -89,6 +96,10 @@ impl MapView for Grid {
 
     fn window(&self) -> Option<CellRect> {
         Some(Grid::window(self))
+    }
+
+    fn is_drop_off(&self, c: CellIndex) -> bool {
+        self.get(c).is_some_and(|cell| cell.class == Class::DropOff)
     }
 
     fn cell_state(&self, c: CellIndex) -> Option<(bool, f64)> {
@@ -268,6 +279,9 @@ pub struct Judge {
     swept: CellSet,
     observed: CellSet,
     false_positive: CellSet,
+    /// Of the false positives, those the map held as drop-offs when they
+    /// were first found: missing floor where there is floor.
+    phantom_drop_offs: CellSet,
     false_positive_sample: Vec<CellIndex>,
     /// Where moving obstacles were at recent evaluations.
     recent_moving: std::collections::VecDeque<(f64, Vec<CellIndex>)>,
@@ -359,6 +373,7 @@ impl Judge {
             swept: CellSet::covering(lo, hi, res),
             observed: CellSet::covering(lo, hi, res),
             false_positive: CellSet::covering(lo, hi, res),
+            phantom_drop_offs: CellSet::covering(lo, hi, res),
             false_positive_sample: Vec::new(),
             recent_moving: std::collections::VecDeque::new(),
             ever_moving: CellSet::covering(lo, hi, res),
@@ -540,12 +555,14 @@ impl Judge {
             }
         }
         let mut cells = CellCounts {
+            grid,
             fresh_since: t_s - self.config.grace_s,
             moving: &self.moving_now,
             near_hazard: &self.static_near_hazard,
             ever_moving: &self.ever_moving,
             observed: &mut self.observed,
             false_positive: &mut self.false_positive,
+            phantom_drop_offs: &mut self.phantom_drop_offs,
             ghosts: &mut self.ghosts,
             sample: &mut self.false_positive_sample,
         };
@@ -604,6 +621,13 @@ impl Judge {
         self.false_positive.len()
     }
 
+    /// Of the false-positive cells, those the map held as drop-offs when
+    /// they were first found: floor the mapper took for missing (a grazed
+    /// floor that returned no echo, a mirror's image below the floor).
+    pub fn phantom_drop_off_cells(&self) -> u64 {
+        self.phantom_drop_offs.len()
+    }
+
     /// Distinct cells the map held as lethal where a moving obstacle had
     /// been more than the grace period before (a person's ghost).
     pub fn ghost_cells(&self) -> u64 {
@@ -625,12 +649,14 @@ impl Judge {
 
 /// What one evaluation counts the map's known cells into.
 struct CellCounts<'a> {
+    grid: &'a dyn MapView,
     fresh_since: f64,
     moving: &'a ListedCells,
     near_hazard: &'a CellSet,
     ever_moving: &'a CellSet,
     observed: &'a mut CellSet,
     false_positive: &'a mut CellSet,
+    phantom_drop_offs: &'a mut CellSet,
     ghosts: &'a mut CellSet,
     sample: &'a mut Vec<CellIndex>,
 }
@@ -650,8 +676,13 @@ impl CellCounts<'_> {
         }
         if self.ever_moving.contains(c) {
             self.ghosts.insert(c);
-        } else if self.false_positive.insert(c) && self.sample.len() < FALSE_POSITIVE_SAMPLE {
-            self.sample.push(c);
+        } else if self.false_positive.insert(c) {
+            if self.grid.is_drop_off(c) {
+                self.phantom_drop_offs.insert(c);
+            }
+            if self.sample.len() < FALSE_POSITIVE_SAMPLE {
+                self.sample.push(c);
+            }
         }
     }
 }

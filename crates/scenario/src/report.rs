@@ -75,6 +75,10 @@ pub struct ErrorsReport {
     pub ideal: bool,
     /// The trial whose draws these are.
     pub trial: u64,
+    /// The simulated device's seed in this trial (the scenario's own in
+    /// trial 0).
+    #[serde(default)]
+    pub device_seed: u64,
     /// How far the true mount was from the nominal one the mapper used.
     pub mount_offset: MountOffsets,
     /// The body's pitch per acceleration, degrees per m/s².
@@ -125,6 +129,10 @@ pub struct ScenarioReport {
     pub false_positive_cells: u64,
     /// False-positive cells as a share of observed cells.
     pub false_positive_fraction: f64,
+    /// Of the false positives, cells the map held as drop-offs (floor it
+    /// took for missing).
+    #[serde(default)]
+    pub phantom_drop_off_cells: u64,
     /// Distinct cells ever lethal where a moving obstacle had been (ghosts).
     pub ghost_cells: u64,
     /// Where the first false-positive cells were (world x, y of their centres; at most 20).

@@ -222,7 +222,7 @@ pub fn laser_config(scenario: &Scenario) -> LaserConfig {
         scenario.variant,
         scenario.units,
         scenario.true_mount(),
-        scenario.seed,
+        scenario.errors.device_seed(scenario.seed),
     );
     laser.echo = scenario.errors.echo_model();
     if !scenario.noise.range {
@@ -437,6 +437,7 @@ fn build_report(
             0.0
         },
         false_positive_sample_xy: judge.false_positive_sample(),
+        phantom_drop_off_cells: judge.phantom_drop_off_cells(),
         ghost_cells: judge.ghost_cells(),
         elevation_rmse_m: elevation_rmse(mapper, world, scenario.mount.height_m),
         failures: Vec::new(),

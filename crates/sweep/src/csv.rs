@@ -144,6 +144,12 @@ mod tests {
             nearest_target: None,
             undetected_targets: vec!["water_fountain".to_string()],
             late_targets: vec![],
+            trials: 8,
+            p_all_detected: 0.625,
+            min_warning_p05_m: Some(0.0),
+            false_positive_fraction_p95: 0.0123,
+            phantom_drop_off_cells: 3,
+            failing_targets: vec![("water_fountain".to_string(), 3)],
         }
     }
 
@@ -229,15 +235,20 @@ mod tests {
 
     #[test]
     fn a_quote_left_open_in_the_last_field_is_an_error() {
-        let good = write(&[row("a", 0.0, 0.5)]);
-        // The row's last field (late_targets) is empty: open a quote in it.
+        let mut last_empty = row("a", 0.0, 0.5);
+        last_empty.failing_targets.clear();
+        let good = write(&[last_empty]);
+        // The row's last field (failing_targets) is empty: open a quote in it.
         let open = format!("{}\"late", good.trim_end());
         let e = read(&open).unwrap_err();
         assert_eq!(
             (e.line, e.reason.as_str()),
             (2, "a quoted field is not closed")
         );
-        let closed = format!("{}\"late\"\n", good.trim_end());
-        assert_eq!(read(&closed).unwrap()[0].late_targets, ["late"]);
+        let closed = format!("{}\"late:2\"\n", good.trim_end());
+        assert_eq!(
+            read(&closed).unwrap()[0].failing_targets,
+            [("late".to_string(), 2)]
+        );
     }
 }

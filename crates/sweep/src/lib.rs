@@ -26,7 +26,8 @@
 //! let level = Mount::from_tilt_height_deg(0.0, 0.25)?;
 //! assert_eq!(lookahead_m(&level, Units::Mm.max_range_m()), None);
 //! # let robot = scenario::RobotSpec { length_m: 0.6, width_m: 0.5, footprint_offset_m: 0.0,
-//! #     height_m: 1.6, step_height_m: 0.03, reaction_time_s: 0.5, braking_mps2: 0.5 };
+//! #     height_m: 1.6, step_height_m: 0.03, reaction_time_s: 0.5, braking_mps2: 0.5,
+//! #     accel_mps2: 0.5 };
 //! assert_eq!(blind_zone_m(&level, Variant::FOV180_RES05, 8.183, &robot), None);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -80,6 +81,28 @@
 //! | `nearest_target` | the detected target that sets `min_warning_distance_m` |
 //! | `undetected_targets` | targets missed or unobservable |
 //! | `late_targets` | targets detected with less than their required warning |
+//! | `trials` | runs of this point, each with its own draws of the errors (see *Trials*); the columns above are the first trial's |
+//! | `p_all_detected` | the share of trials that detected every target in time (four decimals) |
+//! | `min_warning_p05_m` | the 5th percentile (nearest rank) over trials of each trial's least warning over the targets, a trial that left a target undetected counting 0; empty without targets |
+//! | `false_positive_fraction_p95` | the 95th percentile (nearest rank) over trials of the false-positive share of observed cells (four decimals) |
+//! | `phantom_drop_off_cells` | the most false-positive cells any trial's map held as drop-offs (floor taken for missing) |
+//! | `failing_targets` | each target some trial did not detect in time, `id:trials`, joined by `;` |
+//!
+//! # Trials
+//! `--trials N` runs every point N times; trial k draws the scenario's
+//! `[errors]` (the true mount's offsets, fixed, within bounds or with a σ)
+//! with key k, and from trial 1 on a device seed of its own (its
+//! systematic error and noise: each trial is another unit of the same
+//! model), so trial 0 is the plain `cowcatcher run` of the point. A point's
+//! row is the same however the sweep is sharded or how many jobs run it.
+//! `--tolerance tilt_deg=0.5,height_m=0.01` replaces the scenarios'
+//! mount offsets by draws uniform within those bounds (keys `tilt_deg`,
+//! `roll_deg`, `yaw_deg` in degrees, `height_m`, `forward_m` in metres);
+//! `--ideal` runs without errors. With more than one trial the summary
+//! ranks the mounts by `p_all_detected`, then `min_warning_p05_m`, then
+//! `false_positive_fraction_p95`, and says for each which targets failed
+//! in how many trials. The manifest records the trials, the tolerance and
+//! `--ideal`: shards that differ in them do not merge.
 //!
 //! # Figures and summary
 //! Per scenario and speed, two heatmaps over tilt (columns) × height (rows):
@@ -111,7 +134,10 @@
 //! # Limitations
 //! - The analytic columns follow the beams' centre lines over a flat floor
 //!   with the robot standing; the beam's divergence, the robot's pitch when
-//!   braking and the floor's material are left out.
+//!   braking and the floor's material are left out (the simulated runs
+//!   have all three).
+//! - Heatmaps show the first trial; the trials' spread is in the CSV and
+//!   the summary.
 //! - A scenario that expects nothing of named obstacles makes every
 //!   obstacle (walls included) a target; name the obstacles that matter.
 //! - Runs are whole scenarios: a sweep costs as many scenario runs as
@@ -128,6 +154,7 @@ mod row;
 mod run;
 mod shard;
 mod summary;
+mod tolerance;
 
 use std::path::PathBuf;
 
@@ -139,11 +166,12 @@ pub use output::{
     CSV_FILE, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, SUMMARY_FILE, Written, merge,
     read_manifest, write,
 };
-pub use plan::{GridSpec, Plan, Point, ScenarioEntry, file_name_part};
+pub use plan::{GridSpec, MAX_TRIALS, Plan, Point, ScenarioEntry, TrialErrors, file_name_part};
 pub use row::{COLUMNS, FieldError, Geometry, Row, required_warning_m, target_ids};
-pub use run::{NoProgress, Progress, UNITS_PER_POINT, run_point, run_shard};
+pub use run::{NoProgress, Progress, UNITS_PER_POINT, run_point, run_shard, run_trial};
 pub use shard::{AutoShardError, Shard, ShardError, ShardSource};
 pub use summary::{BEST_LISTED, summary};
+pub use tolerance::{Tolerance, ToleranceError};
 
 /// The version written into manifests: shards of different versions do not merge.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

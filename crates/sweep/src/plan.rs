@@ -13,6 +13,7 @@ use crate::SweepError;
 use crate::axis::{Axis, format_value};
 use crate::row::target_ids;
 use crate::shard::Shard;
+use crate::tolerance::Tolerance;
 
 /// What a sweep runs.
 #[derive(Clone, Debug)]
@@ -25,7 +26,33 @@ pub struct Plan {
     tilts_deg: Axis,
     heights_m: Axis,
     speeds_mps: Option<Axis>,
+    errors: TrialErrors,
 }
+
+/// How each point's trials draw their errors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialErrors {
+    /// Runs per point, each with its own draws of the scenario's
+    /// `[errors]` (trial 0 … trials − 1).
+    pub trials: u32,
+    /// Bounds that replace the scenarios' own mount offsets.
+    pub tolerance: Tolerance,
+    /// Every run without errors.
+    pub ideal: bool,
+}
+
+impl Default for TrialErrors {
+    fn default() -> TrialErrors {
+        TrialErrors {
+            trials: 1,
+            tolerance: Tolerance::default(),
+            ideal: false,
+        }
+    }
+}
+
+/// The most trials a point may have.
+pub const MAX_TRIALS: u32 = 10_000;
 
 /// One point of the grid.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -74,6 +101,19 @@ pub struct GridSpec {
     pub speed_mps: Option<Vec<String>>,
     /// How many points the whole grid has.
     pub points: usize,
+    /// Runs per point (1 in manifests written before trials).
+    #[serde(default = "one_trial")]
+    pub trials: u32,
+    /// `--tolerance`, canonical (empty: the scenarios' own `[errors]`).
+    #[serde(default)]
+    pub tolerance: String,
+    /// Every run without errors (`--ideal`).
+    #[serde(default)]
+    pub ideal: bool,
+}
+
+fn one_trial() -> u32 {
+    1
 }
 
 impl GridSpec {
@@ -136,6 +176,23 @@ impl GridSpec {
                 show(&other.speed_mps)
             ));
         }
+        if (self.trials, &self.tolerance, self.ideal)
+            != (other.trials, &other.tolerance, other.ideal)
+        {
+            let show = |g: &GridSpec| {
+                format!(
+                    "{} trial(s){}{}",
+                    g.trials,
+                    if g.tolerance.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" within {}", g.tolerance)
+                    },
+                    if g.ideal { ", ideal" } else { "" }
+                )
+            };
+            return Some(format!("{} and {}", show(self), show(other)));
+        }
         None
     }
 }
@@ -188,7 +245,27 @@ impl Plan {
             tilts_deg,
             heights_m,
             speeds_mps,
+            errors: TrialErrors::default(),
         })
+    }
+
+    /// The same plan with each point run `errors.trials` times, the
+    /// errors drawn per trial (bounded by `errors.tolerance` where given,
+    /// none at all when `errors.ideal`).
+    pub fn with_trials(mut self, errors: TrialErrors) -> Result<Plan, SweepError> {
+        if !(1..=MAX_TRIALS).contains(&errors.trials) {
+            return Err(SweepError::Plan(format!(
+                "--trials must be from 1 to {MAX_TRIALS}, not {}",
+                errors.trials
+            )));
+        }
+        self.errors = errors;
+        Ok(self)
+    }
+
+    /// How each point's trials draw their errors.
+    pub fn trial_errors(&self) -> &TrialErrors {
+        &self.errors
     }
 
     /// The scenarios, sorted by name.
@@ -248,6 +325,16 @@ impl Plan {
         &self.worlds[point.scenario]
     }
 
+    /// The scenario as run in trial `trial` of `point`: [`Plan::scenario_at`]
+    /// with the trial's errors (the tolerance in place, ideal when asked).
+    pub fn scenario_at_trial(&self, point: &Point, trial: u32) -> Result<Scenario, SweepError> {
+        let mut scenario = self.scenario_at(point)?;
+        self.errors.tolerance.apply(&mut scenario.errors.mount);
+        scenario.errors.ideal |= self.errors.ideal;
+        scenario.errors.trial = u64::from(trial);
+        Ok(scenario)
+    }
+
     /// The scenario as run at `point`: its mount's tilt and height and the
     /// path's speed replaced, everything else as in the file.
     pub fn scenario_at(&self, point: &Point) -> Result<Scenario, SweepError> {
@@ -278,6 +365,9 @@ impl Plan {
             height_m: written(&self.heights_m),
             speed_mps: self.speeds_mps.as_ref().map(written),
             points: self.points().len(),
+            trials: self.errors.trials,
+            tolerance: self.errors.tolerance.to_string(),
+            ideal: self.errors.ideal,
         }
     }
 }

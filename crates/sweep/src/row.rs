@@ -68,10 +68,27 @@ pub struct Row {
     pub undetected_targets: Vec<String>,
     /// Targets detected with less than their required warning, sorted.
     pub late_targets: Vec<String>,
+    /// How many trials the point ran, each with its own draws of the
+    /// scenario's errors. The columns above are the first trial's.
+    pub trials: u32,
+    /// The share of trials that detected every target in time.
+    pub p_all_detected: f64,
+    /// The 5th percentile over trials (nearest rank) of each trial's least
+    /// warning over the targets, a trial that left a target undetected
+    /// counting 0; None when the scenario has no target.
+    pub min_warning_p05_m: Option<f64>,
+    /// The 95th percentile over trials (nearest rank) of the share of
+    /// observed cells that were false positives.
+    pub false_positive_fraction_p95: f64,
+    /// The most false-positive cells any trial's map held as drop-offs.
+    pub phantom_drop_off_cells: u64,
+    /// Each target that some trial failed to detect in time, with how many
+    /// trials did, sorted by id.
+    pub failing_targets: Vec<(String, u32)>,
 }
 
 /// The CSV header, in column order.
-pub const COLUMNS: [&str; 22] = [
+pub const COLUMNS: [&str; 28] = [
     "scenario",
     "tilt_deg",
     "height_m",
@@ -94,6 +111,12 @@ pub const COLUMNS: [&str; 22] = [
     "nearest_target",
     "undetected_targets",
     "late_targets",
+    "trials",
+    "p_all_detected",
+    "min_warning_p05_m",
+    "false_positive_fraction_p95",
+    "phantom_drop_off_cells",
+    "failing_targets",
 ];
 
 /// A field that does not hold what its column needs.
@@ -188,6 +211,13 @@ impl Row {
             .collect();
         undetected.sort();
         late.sort();
+        let in_time = undetected.is_empty() && late.is_empty();
+        let mut failing: Vec<(String, u32)> = undetected
+            .iter()
+            .chain(&late)
+            .map(|id| (id.clone(), 1))
+            .collect();
+        failing.sort();
         let nearest = targets
             .iter()
             .filter(is_detected)
@@ -209,14 +239,60 @@ impl Row {
             stopping_distance_m: round3(scenario.robot.stopping_distance_m(speed)),
             targets: targets.len() as u32,
             targets_detected: (targets.len() - undetected.len()) as u32,
-            in_time: undetected.is_empty() && late.is_empty(),
+            in_time,
             passed: report.passed,
             observed_cells: report.observed_cells,
             ghost_cells: report.ghost_cells,
             nearest_target: nearest.map(|(_, id)| id.to_string()),
+            trials: 1,
+            p_all_detected: if in_time { 1.0 } else { 0.0 },
+            min_warning_p05_m: (!targets.is_empty()).then(|| {
+                if undetected.is_empty() {
+                    nearest.map_or(0.0, |(w, _)| w)
+                } else {
+                    0.0
+                }
+            }),
+            false_positive_fraction_p95: round4(report.false_positive_fraction),
+            phantom_drop_off_cells: report.phantom_drop_off_cells,
+            failing_targets: failing,
             undetected_targets: undetected,
             late_targets: late,
         }
+    }
+
+    /// The row of a point run as several trials (each row from
+    /// [`Row::from_run`], the first trial's first): the first trial's
+    /// columns, with the trials' spread.
+    pub fn from_trials(trials: &[Row]) -> Option<Row> {
+        let first = trials.first()?;
+        let n = trials.len();
+        let mut failing: Vec<(String, u32)> = Vec::new();
+        for (id, k) in trials.iter().flat_map(|r| &r.failing_targets) {
+            match failing.iter_mut().find(|(f, _)| f == id) {
+                Some((_, count)) => *count += k,
+                None => failing.push((id.clone(), *k)),
+            }
+        }
+        failing.sort();
+        let warnings: Option<Vec<f64>> = trials.iter().map(|r| r.min_warning_p05_m).collect();
+        let fp: Vec<f64> = trials
+            .iter()
+            .map(|r| r.false_positive_fraction_p95)
+            .collect();
+        Some(Row {
+            trials: n as u32,
+            p_all_detected: round4(trials.iter().filter(|r| r.in_time).count() as f64 / n as f64),
+            min_warning_p05_m: warnings.map(|w| nearest_rank(w, 0.05)),
+            false_positive_fraction_p95: nearest_rank(fp, 0.95),
+            phantom_drop_off_cells: trials
+                .iter()
+                .map(|r| r.phantom_drop_off_cells)
+                .max()
+                .unwrap_or(0),
+            failing_targets: failing,
+            ..first.clone()
+        })
     }
 
     /// The share of obstacles detected, 0–1 (1 when there are none).
@@ -280,6 +356,16 @@ impl Row {
             self.nearest_target.clone().unwrap_or_default(),
             self.undetected_targets.join(";"),
             self.late_targets.join(";"),
+            self.trials.to_string(),
+            format!("{:.4}", self.p_all_detected),
+            opt(self.min_warning_p05_m),
+            format!("{:.4}", self.false_positive_fraction_p95),
+            self.phantom_drop_off_cells.to_string(),
+            self.failing_targets
+                .iter()
+                .map(|(id, k)| format!("{id}:{k}"))
+                .collect::<Vec<_>>()
+                .join(";"),
         ]
     }
 
@@ -309,8 +395,25 @@ impl Row {
             nearest_target: Some(reader.text()?).filter(|s| !s.is_empty()),
             undetected_targets: reader.ids()?,
             late_targets: reader.ids()?,
+            trials: reader.count()? as u32,
+            p_all_detected: reader.number()?,
+            min_warning_p05_m: reader.optional_number()?,
+            false_positive_fraction_p95: reader.number()?,
+            phantom_drop_off_cells: reader.count()?,
+            failing_targets: reader.counted_ids()?,
         })
     }
+}
+
+/// The value at quantile `q` by nearest rank: the ⌈q·n⌉-th smallest.
+fn nearest_rank(mut values: Vec<f64>, q: f64) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let rank = ((q * values.len() as f64).ceil() as usize).clamp(1, values.len().max(1));
+    values.get(rank - 1).copied().unwrap_or(0.0)
+}
+
+fn round4(v: f64) -> f64 {
+    (v * 1e4).round() / 1e4
 }
 
 fn round3(v: f64) -> f64 {
@@ -386,6 +489,28 @@ impl Fields<'_> {
         } else {
             value.split(';').map(str::to_string).collect()
         })
+    }
+}
+
+impl Fields<'_> {
+    /// `id:count;id:count…` (empty: none).
+    fn counted_ids(&mut self) -> Result<Vec<(String, u32)>, FieldError> {
+        let (column, value) = self.next();
+        if value.is_empty() {
+            return Ok(Vec::new());
+        }
+        value
+            .split(';')
+            .map(|part| {
+                part.rsplit_once(':')
+                    .and_then(|(id, k)| Some((id.to_string(), k.parse().ok()?)))
+                    .ok_or_else(|| FieldError {
+                        column,
+                        value: value.to_string(),
+                        wanted: "id:count pairs joined by `;`",
+                    })
+            })
+            .collect()
     }
 }
 

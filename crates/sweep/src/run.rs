@@ -28,15 +28,17 @@ impl Progress for NoProgress {
     fn advance(&self, _units: u64) {}
 }
 
-/// Reports a run's simulated time as progress units.
+/// Reports a run's simulated time as progress units: `budget` for the
+/// whole run.
 struct RunProgress<'a> {
     progress: &'a dyn Progress,
+    budget: u64,
     reported: u64,
 }
 
 impl Observer for RunProgress<'_> {
     fn scan(&mut self, state: &RunState<'_>) {
-        let now = ((state.progress * UNITS_PER_POINT as f64) as u64).min(UNITS_PER_POINT);
+        let now = ((state.progress * self.budget as f64) as u64).min(self.budget);
         if now > self.reported {
             self.progress.advance(now - self.reported);
             self.reported = now;
@@ -44,11 +46,29 @@ impl Observer for RunProgress<'_> {
     }
 }
 
-/// Runs one point and reduces it to its row.
-pub fn run_point(plan: &Plan, point: &Point, progress: &dyn Progress) -> Result<Row, SweepError> {
-    let scenario = plan.scenario_at(point)?;
+/// Progress units trial `trial` of `trials` is worth: the point's units
+/// shared out, the remainder to the last trial.
+fn trial_budget(trial: u32, trials: u32) -> u64 {
+    let share = UNITS_PER_POINT / u64::from(trials);
+    if trial + 1 == trials {
+        UNITS_PER_POINT - share * u64::from(trials - 1)
+    } else {
+        share
+    }
+}
+
+/// Runs trial `trial` of one point and reduces it to its row.
+pub fn run_trial(
+    plan: &Plan,
+    point: &Point,
+    trial: u32,
+    progress: &dyn Progress,
+) -> Result<Row, SweepError> {
+    let scenario = plan.scenario_at_trial(point, trial)?;
+    let trials = plan.trial_errors().trials;
     let mut observer = RunProgress {
         progress,
+        budget: trial_budget(trial, trials),
         reported: 0,
     };
     let failed = |source| SweepError::Run {
@@ -61,8 +81,10 @@ pub fn run_point(plan: &Plan, point: &Point, progress: &dyn Progress) -> Result<
     let source = scenario::sim_source(&scenario, plan.world_at(point).clone()).map_err(failed)?;
     let outcome = scenario::run_with(&scenario, source, RunOptions::default(), &mut observer)
         .map_err(failed)?;
-    progress.advance(UNITS_PER_POINT - observer.reported);
-    progress.point_done(point);
+    progress.advance(observer.budget - observer.reported);
+    if trial + 1 == trials {
+        progress.point_done(point);
+    }
     let max_range = scenario.units.max_range_m();
     let geometry = Geometry {
         lookahead_m: lookahead_m(&scenario.mount, max_range),
@@ -76,9 +98,18 @@ pub fn run_point(plan: &Plan, point: &Point, progress: &dyn Progress) -> Result<
     Ok(Row::from_run(&scenario, &outcome.report, geometry))
 }
 
+/// Runs every trial of one point and reduces them to its row.
+pub fn run_point(plan: &Plan, point: &Point, progress: &dyn Progress) -> Result<Row, SweepError> {
+    let rows = (0..plan.trial_errors().trials)
+        .map(|trial| run_trial(plan, point, trial, progress))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Row::from_trials(&rows).expect("a point runs at least one trial"))
+}
+
 /// Runs the points of `shard` on `jobs` threads (None: one per core) and
-/// returns their rows in the canonical order. Each run depends only on its
-/// scenario and point, so the rows do not depend on `jobs`.
+/// returns their rows in the canonical order. Each trial depends only on
+/// its scenario, point and trial number, so the rows do not depend on
+/// `jobs`; the trials of all points share the threads.
 pub fn run_shard(
     plan: &Plan,
     shard: Shard,
@@ -86,14 +117,23 @@ pub fn run_shard(
     progress: &dyn Progress,
 ) -> Result<Vec<Row>, SweepError> {
     let points = plan.shard_points(shard);
+    let trials = plan.trial_errors().trials;
+    let tasks: Vec<(&Point, u32)> = points
+        .iter()
+        .flat_map(|p| (0..trials).map(move |t| (p, t)))
+        .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
         .build()
         .map_err(|e| SweepError::Threads(e.to_string()))?;
-    pool.install(|| {
-        points
+    let rows: Vec<Row> = pool.install(|| {
+        tasks
             .par_iter()
-            .map(|p| run_point(plan, p, progress))
-            .collect()
-    })
+            .map(|(p, t)| run_trial(plan, p, *t, progress))
+            .collect::<Result<_, _>>()
+    })?;
+    Ok(rows
+        .chunks(trials as usize)
+        .filter_map(Row::from_trials)
+        .collect())
 }

@@ -46,6 +46,23 @@ pub fn summary(grid: &GridSpec, shard: Shard, rows: &[Row]) -> String {
          braking at the speed), and at least the scenario's own minimum warning. The CSV's columns \
          are defined in the `sweep` crate's documentation."
     );
+    if grid.trials > 1 {
+        let _ = writeln!(
+            out,
+            "\nEvery mount ran {} trials, each with its own draws of the scenario's errors{}{}. \
+             Mounts are ranked by the share of trials that detected every target in time \
+             (`p_all_detected`), then by the 5th percentile of the least warning over the trials \
+             (a trial that missed a target counting 0), then by the 95th percentile of the \
+             false-positive share.",
+            grid.trials,
+            if grid.tolerance.is_empty() {
+                String::new()
+            } else {
+                format!(" (mount tolerance {})", grid.tolerance)
+            },
+            if grid.ideal { ", none (ideal)" } else { "" }
+        );
+    }
     for entry in &grid.scenarios {
         let own = vec![entry.speed_mps.clone()];
         for speed in grid.speed_mps.as_ref().unwrap_or(&own) {
@@ -53,13 +70,13 @@ pub fn summary(grid: &GridSpec, shard: Shard, rows: &[Row]) -> String {
                 .iter()
                 .filter(|r| r.scenario == entry.name && format_value(r.speed_mps) == *speed)
                 .collect();
-            section(&mut out, entry, speed, &group);
+            section(&mut out, entry, speed, &group, grid.trials);
         }
     }
     out
 }
 
-fn section(out: &mut String, entry: &ScenarioEntry, speed: &str, rows: &[&Row]) {
+fn section(out: &mut String, entry: &ScenarioEntry, speed: &str, rows: &[&Row], trials: u32) {
     let _ = writeln!(out, "\n## {} at {} m/s\n", entry.name, short_value(speed));
     let Some(first) = rows.first() else {
         let _ = writeln!(out, "No runs of this scenario and speed in this shard.");
@@ -76,8 +93,77 @@ fn section(out: &mut String, entry: &ScenarioEntry, speed: &str, rows: &[&Row]) 
             targets.join(", ")
         }
     );
-    best_mounts(out, rows);
-    limits(out, rows);
+    if trials > 1 {
+        ranked_by_trials(out, rows);
+    } else {
+        best_mounts(out, rows);
+        limits(out, rows);
+    }
+}
+
+/// The mounts in the order that survives errors: the share of trials that
+/// detected every target in time, then the low end of the warning, then
+/// the high end of the false positives; each with what limits it.
+fn ranked_by_trials(out: &mut String, rows: &[&Row]) {
+    let mut ranked: Vec<&Row> = rows.to_vec();
+    ranked.sort_by(|a, b| {
+        let warning = |r: &Row| r.min_warning_p05_m.unwrap_or(f64::INFINITY);
+        b.p_all_detected
+            .total_cmp(&a.p_all_detected)
+            .then(warning(b).total_cmp(&warning(a)))
+            .then(
+                a.false_positive_fraction_p95
+                    .total_cmp(&b.false_positive_fraction_p95),
+            )
+            .then(a.canonical_cmp(b))
+    });
+    let _ = writeln!(
+        out,
+        "Mounts ranked over their trials ({} of {} listed):\n",
+        ranked.len().min(BEST_LISTED),
+        ranked.len()
+    );
+    let _ = writeln!(
+        out,
+        "| tilt (°) | height (m) | p(all in time) | warning p05 (m) | false positives p95 | phantom drop-off cells | what limits it |"
+    );
+    let _ = writeln!(out, "|---:|---:|---:|---:|---:|---:|---|");
+    for r in ranked.iter().take(BEST_LISTED) {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {:.2} | {} | {:.2} % | {} | {} |",
+            short_value(&format_value(r.tilt_deg)),
+            short_value(&format_value(r.height_m)),
+            r.p_all_detected,
+            optional(r.min_warning_p05_m),
+            100.0 * r.false_positive_fraction_p95,
+            r.phantom_drop_off_cells,
+            limit_of(r)
+        );
+    }
+    if ranked.len() > BEST_LISTED {
+        let _ = writeln!(
+            out,
+            "\n… and {} more (see sweep.csv).",
+            ranked.len() - BEST_LISTED
+        );
+    }
+    let _ = writeln!(out);
+}
+
+/// What keeps a mount from detecting every target in time in every trial:
+/// the targets some trials failed, most often first.
+fn limit_of(row: &Row) -> String {
+    if row.failing_targets.is_empty() {
+        return "nothing: every target in time in every trial".to_string();
+    }
+    let mut failing: Vec<&(String, u32)> = row.failing_targets.iter().collect();
+    failing.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    failing
+        .iter()
+        .map(|(id, k)| format!("`{id}` not in time in {k} of {} trials", row.trials))
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 fn best_mounts(out: &mut String, rows: &[&Row]) {

@@ -30,6 +30,9 @@ fn grid() -> GridSpec {
         height_m: vec!["0.500".into(), "1.100".into()],
         speed_mps: None,
         points: 6,
+        trials: 1,
+        tolerance: String::new(),
+        ideal: false,
     }
 }
 
@@ -72,6 +75,18 @@ fn row(tilt_deg: f64, height_m: f64) -> Row {
         },
         late_targets: if late {
             vec!["bench".to_string()]
+        } else {
+            vec![]
+        },
+        trials: 1,
+        p_all_detected: if !level && !late { 1.0 } else { 0.0 },
+        min_warning_p05_m: Some(if level { 0.0 } else { warning.unwrap_or(0.0) }),
+        false_positive_fraction_p95: 0.001,
+        phantom_drop_off_cells: 0,
+        failing_targets: if level {
+            vec![("fountain".to_string(), 1)]
+        } else if late {
+            vec![("bench".to_string(), 1)]
         } else {
             vec![]
         },
