@@ -84,6 +84,8 @@ pub struct Optics {
     /// The share of the returned light that is specular (returned only near
     /// the normal), 0..1; 0 for a matt (Lambertian) surface.
     pub specular: f64,
+    /// A mirror's reflectance, 0..1; 0 for anything but a mirror.
+    pub mirror: f64,
 }
 
 impl Optics {
@@ -93,6 +95,7 @@ impl Optics {
             remission,
             glass: None,
             specular: 0.0,
+            mirror: 0.0,
         }
     }
 }

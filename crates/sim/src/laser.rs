@@ -139,6 +139,15 @@ const GLASS_SHOT_SHARE: f64 = 0.1;
 /// The size of the cells of a pane that answer alike, metres.
 const GLASS_CELL_M: f64 = 0.05;
 
+/// How near its normal a mirror must be met to flash the beam straight
+/// back to the sensor, radians: half the beam's divergence (the spot's
+/// own spread) and a little for the mirror's flatness, 0.5°.
+pub const MIRROR_HEAD_ON_RAD: f64 = 0.5 * std::f64::consts::PI / 180.0;
+
+/// What a mirror met head on returns, as a remission per unit of its
+/// reflectance: the beam comes back whole, like a retro-reflector's.
+const MIRROR_HEAD_ON_REMISSION: f64 = 2.5;
+
 /// The width of the incidence bins that answer alike, radians (1°).
 const GLASS_ANGLE_BIN_RAD: f64 = std::f64::consts::PI / 180.0;
 
@@ -186,7 +195,8 @@ pub struct LaserConfig {
     pub seed: u64,
     /// Range errors.
     pub noise: NoiseModel,
-    /// Simulate glass (return, pass-through, mirror); off treats panes as opaque.
+    /// Simulate glass (return, pass-through, mirror) and mirrors; off treats
+    /// panes and mirrors as opaque.
     pub glass: bool,
     /// Limit the range on dark surfaces.
     pub remission_limit: bool,
@@ -553,31 +563,32 @@ impl Lms200Sim {
                 caster.cast(&origin, &dir, max_range - travelled, exclude)?;
             let range_m = travelled + hit.range_m;
             let cos_incidence = -dir.dot(&hit.normal);
-            let (outcome, incidence) = match hit.optics.glass {
-                Some(glass) if self.config.glass && event < MAX_GLASS_EVENTS => {
-                    let incidence = cos_incidence.clamp(-1.0, 1.0).acos();
-                    let u = self.glass_draw(&hit.point, incidence, index, beam, sub, event);
-                    (glass.outcome(incidence, u), incidence)
-                }
-                _ => (GlassOutcome::Return, 0.0),
-            };
+            let (outcome, share) =
+                self.what_the_surface_does(&hit, cos_incidence, index, beam, sub, event);
             match outcome {
                 GlassOutcome::Return => {
-                    let surface = self
-                        .config
-                        .echo
-                        .surface_return(hit.optics.specular, cos_incidence);
-                    let remission = hit.optics.remission * echo_share * surface;
+                    // A mirror met head on flashes the beam straight back.
+                    let remission = if hit.optics.mirror > 0.0 && share > 0.0 {
+                        MIRROR_HEAD_ON_REMISSION * hit.optics.mirror
+                    } else {
+                        let surface = self
+                            .config
+                            .echo
+                            .surface_return(hit.optics.specular, cos_incidence);
+                        hit.optics.remission * surface
+                    };
                     return Some(Path {
                         range_m,
                         truth: hit.truth,
-                        strength: remission / (range_m * range_m).max(1e-12) / WEAKEST_ECHO,
+                        strength: remission * echo_share
+                            / (range_m * range_m).max(1e-12)
+                            / WEAKEST_ECHO,
                         key: hit.key,
                     });
                 }
-                GlassOutcome::Transmit => echo_share *= 1.0 - schlick_reflectance(incidence),
+                GlassOutcome::Transmit => echo_share *= share,
                 GlassOutcome::Mirror => {
-                    echo_share *= schlick_reflectance(incidence);
+                    echo_share *= share;
                     dir -= 2.0 * dir.dot(&hit.normal) * hit.normal;
                 }
             }
@@ -586,6 +597,46 @@ impl Lms200Sim {
             exclude = Some(hit.key);
         }
         None
+    }
+
+    /// What the surface a ray met does with it, and the share of the light
+    /// that goes on (through a pane, or mirrored; for a return, 1 when a
+    /// mirror flashes it back head on, else 0): glass returns, lets through
+    /// or mirrors as its optics say; a mirror mirrors what meets it
+    /// obliquely and flashes back what meets it within
+    /// [`MIRROR_HEAD_ON_RAD`] of its normal; anything else returns. With
+    /// glass off, panes and mirrors return like any surface.
+    fn what_the_surface_does<K>(
+        &self,
+        hit: &CastHit<K>,
+        cos_incidence: f64,
+        index: u64,
+        beam: usize,
+        sub: usize,
+        event: u32,
+    ) -> (GlassOutcome, f64) {
+        if !self.config.glass || event >= MAX_GLASS_EVENTS {
+            return (GlassOutcome::Return, 0.0);
+        }
+        let incidence = cos_incidence.clamp(-1.0, 1.0).acos();
+        if hit.optics.mirror > 0.0 {
+            return if incidence <= MIRROR_HEAD_ON_RAD {
+                (GlassOutcome::Return, 1.0)
+            } else {
+                (GlassOutcome::Mirror, hit.optics.mirror)
+            };
+        }
+        let Some(glass) = hit.optics.glass else {
+            return (GlassOutcome::Return, 0.0);
+        };
+        let u = self.glass_draw(&hit.point, incidence, index, beam, sub, event);
+        match glass.outcome(incidence, u) {
+            GlassOutcome::Return => (GlassOutcome::Return, 0.0),
+            GlassOutcome::Transmit => {
+                (GlassOutcome::Transmit, 1.0 - schlick_reflectance(incidence))
+            }
+            GlassOutcome::Mirror => (GlassOutcome::Mirror, schlick_reflectance(incidence)),
+        }
     }
 
     /// The uniform draw that decides what a pane does with a beam: mostly

@@ -64,6 +64,10 @@
 //!   seen when enough of the spot lands on it, and a grazed floor fades
 //!   before the geometric reach (a vinyl floor from 1.1 m at about 7.3 m,
 //!   a polished one nearer);
+//! - a mirror (a material with a reflectance) mirrors every beam that meets
+//!   it obliquely, weakened by its reflectance, and flashes back only a beam
+//!   within 0.5° of its normal: the device reads the path to what the
+//!   mirror shows, along the beam's own direction;
 //! - a glass pane answers by where (5 cm cells) and at what angle (1° bins)
 //!   a beam meets it: the same pane seen the same way does the same scan
 //!   after scan, with a tenth of the draw made afresh per shot.

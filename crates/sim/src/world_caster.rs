@@ -18,6 +18,7 @@ pub fn optics_of(material: &Material) -> Optics {
             mirror_at_grazing: g.mirror_at_grazing,
         }),
         specular: material.specular,
+        mirror: material.mirror,
     }
 }
 

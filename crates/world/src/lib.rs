@@ -71,18 +71,19 @@
 //! | `name` | the world's name (default: the file's stem) |
 //! | `description` | free text |
 //! | `[floor]` | `bounds = { min = [x, y], max = [x, y] }` (default: everything plus 10 m), `material` (default `vinyl_floor`) |
-//! | `[materials.NAME]` | `remission` (0..100; above 1 for retro-reflectors), `specular` (0..1, default 0: the share returned only near the normal), optional `glass = { return_at_normal, return_width_deg, diffuse_return, mirror_at_grazing }` (defaults: [`Glass::CLEAR`]). A name from the palette overrides it. |
+//! | `[materials.NAME]` | `remission` (0..100; above 1 for retro-reflectors), `specular` (0..1, default 0: the share returned only near the normal), `mirror` (0..1, default 0: a mirror's reflectance; it mirrors beams and answers only when met head on), optional `glass = { return_at_normal, return_width_deg, diffuse_return, mirror_at_grazing }` (defaults: [`Glass::CLEAR`]). A name from the palette overrides it. |
 //! | `[[obstacle]]` | one per element: `id` (unique; letters, digits, `_`, `-`, `.`), `kind`, the kind's keys below, and `material` (a palette or `[materials]` name) |
 //!
 //! The built-in palette (remission at 905 nm, then the specular share):
 //! `paint` 0.80/0.02, `dark_paint` 0.15/0.05, `concrete` 0.35/0,
 //! `wood` 0.45/0.1, `metal` 0.50/0.3, `brushed_steel` 0.55/0.6,
-//! `vinyl_floor` 0.45/0.2, `polished_floor` 0.40/0.7, `carpet` 0.25/0,
+//! `vinyl_floor` 0.45/0.2, `polished_floor` 0.40/0.5, `carpet` 0.25/0,
 //! `dark_rubber` 0.05/0, `plastic` 0.35/0.1, `black_plastic` 0.08/0.2,
 //! `white_plastic` 0.80/0.1, `fabric` 0.40/0, `dark_fabric` 0.04/0,
 //! `linen` 0.80/0, `cardboard` 0.60/0, `glass` 0.05 (with
 //! [`Glass::CLEAR`]), `foliage` 0.45/0, `bark` 0.25/0, `skin` 0.50/0,
-//! `clothing` 0.35/0, `reflector` 2.5/0. The remission is the diffuse
+//! `clothing` 0.35/0, `reflector` 2.5/0, `mirror` 0.02/0 (a mirror of
+//! reflectance 0.9: silvered glass in the near infrared). The remission is the diffuse
 //! reflectivity a surface shows at normal incidence (SICK's definition: a
 //! white Lambertian target is 1.0; black foam rubber about 0.024, which
 //! `dark_fabric` follows); the specular share is the part of that light a

@@ -19,6 +19,9 @@ pub struct Material {
     /// surface returns it only near the normal, so at grazing incidence it
     /// answers with its diffuse share `1 − specular` alone.
     pub specular: f64,
+    /// A mirror's reflectance, 0..1 (0: not a mirror): the share of a beam
+    /// it sends on, mirrored; the rest it absorbs.
+    pub mirror: f64,
 }
 
 /// How a glass pane treats a beam: parameters only, the simulator turns them
@@ -57,7 +60,8 @@ impl Default for Glass {
     }
 }
 
-/// The built-in palette: name, remission, glass, specular share.
+/// The built-in palette: name, remission, glass, specular share (and
+/// [`MIRRORS`] for the mirrors' reflectance).
 /// Remissions are typical values at 905 nm for the surfaces a hospital or
 /// office holds; specular shares are estimates of how glossy each is (the
 /// polished and brushed ones from their look, not from a measurement).
@@ -69,7 +73,7 @@ const PALETTE: &[(&str, f64, Option<Glass>, f64)] = &[
     ("metal", 0.50, None, 0.3),
     ("brushed_steel", 0.55, None, 0.6),
     ("vinyl_floor", 0.45, None, 0.2),
-    ("polished_floor", 0.40, None, 0.7),
+    ("polished_floor", 0.40, None, 0.5),
     ("carpet", 0.25, None, 0.0),
     ("dark_rubber", 0.05, None, 0.0),
     ("plastic", 0.35, None, 0.1),
@@ -85,7 +89,13 @@ const PALETTE: &[(&str, f64, Option<Glass>, f64)] = &[
     ("skin", 0.50, None, 0.0),
     ("clothing", 0.35, None, 0.0),
     ("reflector", 2.5, None, 0.0),
+    ("mirror", 0.02, None, 0.0),
 ];
+
+/// The palette's mirrors and their reflectance at 905 nm: a silvered glass
+/// mirror reflects about 90 % in the near infrared (aluminium and silver
+/// coatings: 85–97 %).
+const MIRRORS: &[(&str, f64)] = &[("mirror", 0.9)];
 
 /// A world's materials: the palette, overridden or extended by the file's
 /// `[materials.NAME]` tables.
@@ -104,6 +114,7 @@ impl Materials {
                 remission,
                 glass,
                 specular,
+                mirror: MIRRORS.iter().find(|m| m.0 == name).map_or(0.0, |m| m.1),
             })
             .collect();
         Materials { list }
@@ -166,6 +177,7 @@ fn read_material(name: &str, table: &Table<'_>) -> Option<Material> {
     }
     let remission = table.req_f64("remission", Check::positive_at_most(100.0));
     let specular = table.f64_or("specular", 0.0, Check::range(0.0, 1.0));
+    let mirror = table.f64_or("mirror", 0.0, Check::range(0.0, 1.0));
     let glass = table
         .opt_table("glass", format!("`glass` of material `{name}`"))
         .map(|g| {
@@ -189,6 +201,7 @@ fn read_material(name: &str, table: &Table<'_>) -> Option<Material> {
         remission: remission?,
         glass,
         specular,
+        mirror,
     })
 }
 

@@ -113,3 +113,39 @@ fn bad_errors_are_refused_with_their_line_and_column() {
     assert!(err.contains("bad.toml:9:12"), "{err}");
     assert!(err.contains("bad.toml:10:7"), "{err}");
 }
+
+/// A robot that speeds up to 1 m/s and brakes over 4 m at 1 m/s², its
+/// body pitching 3° per m/s², with or without an IMU.
+fn braking(imu: bool) -> scenario::ScenarioReport {
+    let text = format!(
+        "world = \"../tests/data/crate_ahead_world.toml\"\n\
+         [mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+         [robot]\naccel_mps2 = 1.0\n\
+         [path]\nwaypoints = [[0.5, 0.0], [4.5, 0.0]]\nspeed_mps = 1.0\nlinger_s = 1\n\
+         [errors]\npitch_deg_per_mps2 = 3\nimu = {imu}\n"
+    );
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/braking.toml");
+    let scenario = Scenario::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    scenario::run(&scenario, Default::default(), &mut scenario::NoObserver)
+        .unwrap()
+        .report
+}
+
+#[test]
+fn a_pitching_body_smears_the_floor_unless_the_mapper_has_an_imu() {
+    // ±3° while speeding up and braking: the floor 5 m ahead reads
+    // 5 m · sin 3° ≈ 26 cm off, far beyond the map's floor tolerance, so
+    // a mapper that takes the body as level marks floor as obstacles and
+    // drop-offs; with the IMU's pitch (σ 0.1°, 1 cm at 5 m) it does not.
+    let (level, imu) = (braking(false), braking(true));
+    assert!(!level.errors.imu && imu.errors.imu);
+    assert!(
+        level.false_positive_cells > 20 * imu.false_positive_cells.max(1),
+        "{} vs {}",
+        level.false_positive_cells,
+        imu.false_positive_cells
+    );
+    assert!(level.elevation_rmse_m > 3.0 * imu.elevation_rmse_m);
+    assert!(imu.passed, "{}", imu.table());
+    assert!(!level.passed);
+}

@@ -275,6 +275,7 @@ fn glass_pane(x: f64, optics: GlassOptics) -> Body {
             remission: 0.05,
             glass: Some(optics),
             specular: 0.0,
+            mirror: 0.0,
         },
     }
 }
@@ -664,4 +665,95 @@ fn an_imu_reports_the_body_s_attitude_with_its_own_noise() {
     assert!((exact.true_attitude_at(1.0).pitch_rad + 0.25f64.to_radians()).abs() < 1e-12);
     let sd = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
     assert!((sd.to_degrees() - 0.1).abs() < 0.02, "{}", sd.to_degrees());
+}
+
+#[test]
+fn a_mirror_shows_what_it_faces_and_flashes_back_only_head_on() {
+    // A mirror (reflectance 0.9) across x = 2 before a horizontal scanner,
+    // a painted wall behind the scanner at x = −1. The beam at α meets the
+    // mirror after 2 / sin α, is mirrored to (−sin α, −cos α) and meets the
+    // wall 3 / sin α further: the device reads 5 / sin α and the truth is
+    // the wall. Only the beam within 0.5° of the mirror's normal (90°)
+    // comes straight back: it reads the mirror at 2 m.
+    let mirror = Body {
+        shape: Shape::Box {
+            min: Point3::new(2.0, -20.0, 0.0),
+            max: Point3::new(2.01, 20.0, 3.0),
+        },
+        truth: HitTruth::Obstacle(1),
+        optics: Optics {
+            mirror: 0.9,
+            ..Optics::matt(0.02)
+        },
+    };
+    let behind = Body {
+        shape: Shape::Box {
+            min: Point3::new(-1.2, -20.0, 0.0),
+            max: Point3::new(-1.0, 20.0, 3.0),
+        },
+        truth: HitTruth::Obstacle(2),
+        optics: PAINT,
+    };
+    let scene = || AnalyticScene {
+        floor: None,
+        bodies: vec![mirror, behind],
+    };
+    let config = laser(Variant::FOV180_RES1, Units::Mm, 0.0, 1.0, 1, false);
+    let scan = one_scan(scene(), config, Pose2::default());
+    for i in (50..=80).chain(100..=130) {
+        let alpha = (i as f64).to_radians();
+        assert_eq!(scan.truth[i].hit, HitTruth::Obstacle(2), "beam {i}");
+        let r = scan.beams[i].reading.range_m().unwrap();
+        assert!((r - 5.0 / alpha.sin()).abs() < 0.002, "beam {i}: {r}");
+    }
+    assert_eq!(scan.truth[90].hit, HitTruth::Obstacle(1));
+    assert!((scan.beams[90].reading.range_m().unwrap() - 2.0).abs() < 0.001);
+    // With glass (and mirrors) off, the mirror answers like any surface.
+    let mut opaque = config;
+    opaque.glass = false;
+    let scan = one_scan(scene(), opaque, Pose2::default());
+    assert_eq!(scan.truth[60].hit, HitTruth::Obstacle(1));
+    let r = scan.beams[60].reading.range_m().unwrap();
+    assert!((r - 2.0 / 60f64.to_radians().sin()).abs() < 0.002, "{r}");
+}
+
+#[test]
+fn a_polished_floor_loses_its_echo_nearer_than_a_matt_one() {
+    // From 1.1 m a floor of diffuse remission ρ answers while
+    // ρ · (H / r) / r² ≥ 0.001, out to r = (1000 ρ H)^(1/3): a matt floor
+    // of 0.45 to 7.91 m, a polished one (remission 0.40, specular share 0.5,
+    // so 0.20 diffuse) to 6.04 m. Its specular part answers only within a
+    // few degrees of the normal, never on a floor seen from 12° down.
+    let floor = |optics: Optics| AnalyticScene {
+        floor: Some(optics),
+        bodies: vec![],
+    };
+    let (theta, h) = (12f64.to_radians(), 1.1);
+    let config = laser(Variant::FOV180_RES05, Units::Mm, 12.0, h, 1, false);
+    let reach = |rho: f64| (1000.0 * rho * h).powf(1.0 / 3.0);
+    for (optics, diffuse) in [
+        (Optics::matt(0.45), 0.45),
+        (
+            Optics {
+                specular: 0.5,
+                ..Optics::matt(0.40)
+            },
+            0.20,
+        ),
+    ] {
+        let scan = one_scan(floor(optics), config, Pose2::default());
+        let limit = reach(diffuse);
+        for (i, beam) in scan.beams.iter().enumerate() {
+            let alpha = beam.angle_rad;
+            let r = h / (alpha.sin() * theta.sin());
+            if !(alpha.sin() > 1e-9 && r < 8.18) {
+                continue;
+            }
+            match beam.reading {
+                Reading::Range(_) => assert!(r < limit + 0.05, "beam {i}: echo at {r} > {limit}"),
+                _ => assert!(r > limit - 0.05, "beam {i}: none at {r} < {limit}"),
+            }
+        }
+    }
+    assert!((reach(0.20) - 6.04).abs() < 0.01);
 }
