@@ -1,14 +1,15 @@
 //! Simulated beams per second: the LMS 200 at 0.5° (361 beams a scan),
 //! tilted 12° at 1.1 m, scanning the hospital ward (over 150 obstacles) from
 //! poses along its corridor, ray cast against the world's rapier colliders
-//! and against the same parts in the f64 [`SceneCaster`].
+//! and against the same parts in the f64 [`SceneCaster`]: the real beam (a
+//! spot of five sub-rays, the default) and thin rays (`EchoModel::IDEAL`).
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use scan::{Mount, Pose2, Scan, Units, Variant};
-use sim::{Caster, LaserConfig, Lms200Sim, SceneCaster};
+use sim::{Caster, EchoModel, LaserConfig, Lms200Sim, SceneCaster};
 use world::World;
 
 fn hospital() -> World {
@@ -16,11 +17,13 @@ fn hospital() -> World {
     World::load(&path).expect("the bundled hospital world loads")
 }
 
-/// The same 40 scans down the corridor, cast by `caster`.
-fn scans<C: Caster>(c: &mut Criterion, name: &str, caster: &mut C) {
+/// The same 40 scans down the corridor, cast by `caster` with `echo`'s beam.
+fn scans<C: Caster>(c: &mut Criterion, name: &str, caster: &mut C, echo: EchoModel) {
     let mount = Mount::from_tilt_height_deg(12.0, 1.1).expect("a valid mount");
     let variant = Variant::FOV180_RES05;
-    let laser = Lms200Sim::new(LaserConfig::new(variant, Units::Mm, mount, 1));
+    let mut config = LaserConfig::new(variant, Units::Mm, mount, 1);
+    config.echo = echo;
+    let laser = Lms200Sim::new(config);
     let poses: Vec<Pose2> = (0..40)
         .map(|i| Pose2::new(0.5 + i as f64, 0.0, 0.0))
         .collect();
@@ -41,12 +44,28 @@ fn scans<C: Caster>(c: &mut Criterion, name: &str, caster: &mut C) {
 }
 
 fn rapier_beams(c: &mut Criterion) {
-    scans(c, "hospital_scans_361_beams", &mut hospital());
+    scans(
+        c,
+        "hospital_scans_361_beams",
+        &mut hospital(),
+        EchoModel::LMS200,
+    );
 }
 
 fn scene_caster_beams(c: &mut Criterion) {
     let mut caster = SceneCaster::new(&hospital());
-    scans(c, "hospital_scans_361_beams_scene_caster", &mut caster);
+    scans(
+        c,
+        "hospital_scans_361_beams_scene_caster",
+        &mut caster,
+        EchoModel::LMS200,
+    );
+    scans(
+        c,
+        "hospital_scans_361_thin_beams_scene_caster",
+        &mut caster,
+        EchoModel::IDEAL,
+    );
 }
 
 criterion_group!(benches, rapier_beams, scene_caster_beams);

@@ -57,6 +57,17 @@ pub struct Args {
     /// echoes that weaken with the angle of incidence).
     #[arg(long)]
     pub ideal: bool,
+    /// The true mount's extra downward tilt over the one given, degrees:
+    /// the device looks that much further down than `--tilt-deg` says,
+    /// and `points_m` shows where the stated mount puts its returns.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub tilt_error_deg: f64,
+    /// The true mount's extra roll, degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub roll_error_deg: f64,
+    /// The true mount's extra height, metres.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub height_error_m: f64,
     /// The beam's full divergence, milliradians (the LMS 200's: 4.4).
     #[arg(long, default_value_t = 4.4)]
     pub divergence_mrad: f64,
@@ -79,7 +90,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     .validated()?;
     let world = World::load(&args.world)?;
-    let mut laser = LaserConfig::new(variant, args.units, mount, args.seed);
+    let true_mount = true_mount(&mount, &args)?;
+    let mut laser = LaserConfig::new(variant, args.units, true_mount, args.seed);
     if args.noise == "off" {
         laser.noise = NoiseModel::off();
     }
@@ -89,12 +101,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string(&scan_json(&scan, &world, &args, pose))?
+            serde_json::to_string(&scan_json(&scan, &world, &args, pose, &mount))?
         );
     } else {
         print!("{}", summary(&scan, &world, &args, pose));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The mount the device truly has: the stated one moved by the `--*-error`
+/// offsets.
+fn true_mount(stated: &Mount, args: &Args) -> anyhow::Result<Mount> {
+    Ok(Mount {
+        tilt_rad: stated.tilt_rad + args.tilt_error_deg.to_radians(),
+        roll_rad: stated.roll_rad + args.roll_error_deg.to_radians(),
+        height_m: stated.height_m + args.height_error_m,
+        ..*stated
+    }
+    .validated()
+    .context("the mount with its --*-error offsets")?)
 }
 
 /// The beam `--ideal` and `--divergence-mrad` ask for.
@@ -158,8 +183,20 @@ fn hit_kind(hit: HitTruth) -> &'static str {
     }
 }
 
-fn scan_json(scan: &Scan, world: &World, args: &Args, pose: Pose2) -> serde_json::Value {
+fn scan_json(
+    scan: &Scan,
+    world: &World,
+    args: &Args,
+    pose: Pose2,
+    stated: &Mount,
+) -> serde_json::Value {
     let r6 = |x: f64| (x * 1e6).round() / 1e6;
+    let point = |b: &scan::Beam| {
+        b.reading.range_m().map(|r| {
+            let p = map::beam_endpoint_world(&pose, stated, b.angle_rad, r);
+            [r6(p.x), r6(p.y), r6(p.z)]
+        })
+    };
     json!({
         "world": args.world.display().to_string(),
         "variant": scan.variant.to_string(),
@@ -170,6 +207,8 @@ fn scan_json(scan: &Scan, world: &World, args: &Args, pose: Pose2) -> serde_json
         "noise": args.noise == "on",
         "glass": args.glass == "on",
         "ideal": args.ideal,
+        "mount_error": { "tilt_deg": args.tilt_error_deg, "roll_deg": args.roll_error_deg, "height_m": args.height_error_m },
+        "points_m": scan.beams.iter().map(point).collect::<Vec<_>>(),
         "divergence_mrad": if args.ideal { 0.0 } else { args.divergence_mrad },
         "angles_deg": scan.beams.iter().map(|b| r6(b.angle_rad.to_degrees())).collect::<Vec<_>>(),
         "ranges_m": scan.beams.iter().map(|b| b.reading.range_m()).collect::<Vec<_>>(),

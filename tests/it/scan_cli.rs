@@ -213,3 +213,38 @@ fn the_real_beam_loses_the_grazed_floor_where_its_echo_falls_below_the_devices_t
         .count();
     assert!(far > 15, "{far}");
 }
+
+#[test]
+fn a_tilt_error_puts_every_floor_return_at_the_height_worked_out_by_hand() {
+    // Truly 12.5° down, stated 12°: the stated mount puts a floor return at
+    // H (1 − sin 12° / sin 12.5°) = 4.33 cm on every beam.
+    let mut args = EMPTY_12_DEG.to_vec();
+    args.extend(["--noise", "off", "--tilt-error-deg", "0.5"]);
+    let s = scan_json(&args);
+    assert_eq!(s["mount_error"]["tilt_deg"], 0.5);
+    let predicted = 1.1 * (1.0 - 12f64.to_radians().sin() / 12.5f64.to_radians().sin());
+    let points = s["points_m"].as_array().unwrap();
+    let kinds = s["hit_kind"].as_array().unwrap();
+    let floor: Vec<f64> = points
+        .iter()
+        .zip(kinds)
+        .filter(|(p, k)| !p.is_null() && *k == "floor")
+        .map(|(p, _)| p[2].as_f64().unwrap())
+        .collect();
+    assert!(floor.len() > 150, "{}", floor.len());
+    for z in floor {
+        assert!((z - predicted).abs() < 0.0006, "{z} vs {predicted}");
+    }
+    // A height error of 2 cm puts the floor 2 cm low.
+    let mut args = EMPTY_12_DEG.to_vec();
+    args.extend(["--noise", "off", "--height-error-m", "0.02"]);
+    let s = scan_json(&args);
+    for p in s["points_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| !p.is_null())
+    {
+        assert!((p[2].as_f64().unwrap() + 0.02).abs() < 0.0006, "{p}");
+    }
+}
