@@ -112,14 +112,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The mount the device truly has: the stated one moved by the `--*-error`
 /// offsets.
 fn true_mount(stated: &Mount, args: &Args) -> anyhow::Result<Mount> {
-    Ok(Mount {
+    Mount {
         tilt_rad: stated.tilt_rad + args.tilt_error_deg.to_radians(),
         roll_rad: stated.roll_rad + args.roll_error_deg.to_radians(),
         height_m: stated.height_m + args.height_error_m,
         ..*stated
     }
     .validated()
-    .context("the mount with its --*-error offsets")?)
+    .context("the mount with its --*-error offsets")
 }
 
 /// The beam `--ideal` and `--divergence-mrad` ask for.
