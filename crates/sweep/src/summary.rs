@@ -123,31 +123,21 @@ fn ranked_by_trials(out: &mut String, rows: &[&Row]) {
         ranked.len().min(BEST_LISTED),
         ranked.len()
     );
-    let _ = writeln!(
+    mount_table(
         out,
-        "| tilt (°) | height (m) | p(all in time) | warning p05 (m) | false positives p95 | phantom drop-off cells | what limits it |"
+        "| tilt (°) | height (m) | p(all in time) | warning p05 (m) | false positives p95 | phantom drop-off cells | what limits it |\n|---:|---:|---:|---:|---:|---:|---|",
+        &ranked,
+        |r| {
+            format!(
+                "{:.2} | {} | {:.2} % | {} | {}",
+                r.p_all_detected,
+                optional(r.min_warning_p05_m),
+                100.0 * r.false_positive_fraction_p95,
+                r.phantom_drop_off_cells,
+                limit_of(r)
+            )
+        },
     );
-    let _ = writeln!(out, "|---:|---:|---:|---:|---:|---:|---|");
-    for r in ranked.iter().take(BEST_LISTED) {
-        let _ = writeln!(
-            out,
-            "| {} | {} | {:.2} | {} | {:.2} % | {} | {} |",
-            short_value(&format_value(r.tilt_deg)),
-            short_value(&format_value(r.height_m)),
-            r.p_all_detected,
-            optional(r.min_warning_p05_m),
-            100.0 * r.false_positive_fraction_p95,
-            r.phantom_drop_off_cells,
-            limit_of(r)
-        );
-    }
-    if ranked.len() > BEST_LISTED {
-        let _ = writeln!(
-            out,
-            "\n… and {} more (see sweep.csv).",
-            ranked.len() - BEST_LISTED
-        );
-    }
     let _ = writeln!(out);
 }
 
@@ -196,34 +186,24 @@ fn best_mounts(out: &mut String, rows: &[&Row]) {
             .then(a.false_positive_cells.cmp(&b.false_positive_cells))
             .then(a.canonical_cmp(b))
     });
-    let _ = writeln!(
+    mount_table(
         out,
-        "| tilt (°) | height (m) | least warning (m) | nearest target | in time | lookahead (m) | blind zone (m) | false-positive cells |"
+        "| tilt (°) | height (m) | least warning (m) | nearest target | in time | lookahead (m) | blind zone (m) | false-positive cells |\n|---:|---:|---:|---|---|---:|---:|---:|",
+        &best,
+        |r| {
+            format!(
+                "{} | {} | {} | {} | {} | {}",
+                optional(r.min_warning_distance_m),
+                r.nearest_target
+                    .as_ref()
+                    .map_or("–".to_string(), |t| format!("`{t}`")),
+                if r.in_time { "yes" } else { "no" },
+                optional(r.lookahead_m),
+                optional(r.blind_zone_m),
+                r.false_positive_cells
+            )
+        },
     );
-    let _ = writeln!(out, "|---:|---:|---:|---|---|---:|---:|---:|");
-    for r in best.iter().take(BEST_LISTED) {
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
-            short_value(&format_value(r.tilt_deg)),
-            short_value(&format_value(r.height_m)),
-            optional(r.min_warning_distance_m),
-            r.nearest_target
-                .as_ref()
-                .map_or("–".to_string(), |t| format!("`{t}`")),
-            if r.in_time { "yes" } else { "no" },
-            optional(r.lookahead_m),
-            optional(r.blind_zone_m),
-            r.false_positive_cells
-        );
-    }
-    if best.len() > BEST_LISTED {
-        let _ = writeln!(
-            out,
-            "\n… and {} more (see sweep.csv).",
-            best.len() - BEST_LISTED
-        );
-    }
     let mut nearest: BTreeMap<&str, usize> = BTreeMap::new();
     for r in &best {
         if let Some(t) = &r.nearest_target {
@@ -274,6 +254,29 @@ fn limits(out: &mut String, rows: &[&Row]) {
             "- `{target}` is detected too late (less than the stopping distance or its minimum warning) at {}: {}.",
             mounts(rows.len()),
             mount_list(rows)
+        );
+    }
+}
+
+/// A table of mounts: `header` (its two lines), then the first
+/// [`BEST_LISTED`] rows, each its tilt and height and then `columns(row)`,
+/// and how many more there are.
+fn mount_table(out: &mut String, header: &str, rows: &[&Row], columns: impl Fn(&Row) -> String) {
+    let _ = writeln!(out, "{header}");
+    for r in rows.iter().take(BEST_LISTED) {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} |",
+            short_value(&format_value(r.tilt_deg)),
+            short_value(&format_value(r.height_m)),
+            columns(r)
+        );
+    }
+    if rows.len() > BEST_LISTED {
+        let _ = writeln!(
+            out,
+            "\n… and {} more (see sweep.csv).",
+            rows.len() - BEST_LISTED
         );
     }
 }
