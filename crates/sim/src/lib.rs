@@ -113,13 +113,15 @@
 //! ```
 //! use nalgebra::Point3;
 //! use scan::{Mount, Pose2, Reading, Scan, ScanSource, Units, Variant};
-//! use sim::{AnalyticScene, Drive, LaserConfig, NoiseModel, Optics, OdometryModel, SimSource};
+//! use sim::{AnalyticScene, Drive, EchoModel, LaserConfig, NoiseModel, Optics, OdometryModel, SimSource};
 //!
-//! // A bare floor, the seed paper's mount: 12° down at 1.1 m.
+//! // A bare floor, the seed paper's mount: 12° down at 1.1 m; thin rays
+//! // (the real beam's spot averages its floor ranges: a millimetre off).
 //! let floor = AnalyticScene { floor: Some(Optics::matt(0.5)), bodies: vec![] };
 //! let mount = Mount::from_tilt_height_deg(12.0, 1.1).unwrap();
 //! let mut laser = LaserConfig::new(Variant::FOV180_RES05, Units::Mm, mount, 7);
 //! laser.noise = NoiseModel::off();
+//! laser.echo = EchoModel::IDEAL;
 //! let drive = Drive::stationary(Pose2::default());
 //! let mut source = SimSource::new(floor, laser, drive, OdometryModel::default(), Some(0.0));
 //!
