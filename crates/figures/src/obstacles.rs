@@ -167,16 +167,10 @@ pub fn outlines_of(world: &World, o: ObstacleIndex) -> Vec<Outline> {
             [hole.min[0], hole.max[1]],
         ]],
         None => {
-            let motion = world.displacement(o);
-            let hulls: Vec<Vec<[f64; 2]>> = obstacle
-                .parts
+            let hulls: Vec<Vec<[f64; 2]>> = world
+                .parts_now(o)
                 .iter()
-                .map(|part| {
-                    plan_hull(&Part {
-                        pose: motion * part.pose,
-                        ..part.clone()
-                    })
-                })
+                .map(plan_hull)
                 .filter(|hull| hull.len() >= 3)
                 .collect();
             outermost(hulls)

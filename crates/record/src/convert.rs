@@ -195,16 +195,15 @@ pub struct SceneObstacle {
 impl SceneObstacle {
     /// The obstacle `index` of `world`, placed at the world's current time.
     pub fn of(world: &World, index: u32, obstacle: &Obstacle) -> SceneObstacle {
-        let displacement = world.displacement(index);
         let glass = |m| world.material(m).glass.is_some();
         SceneObstacle {
             index,
             id: obstacle.id.clone(),
             kind: obstacle.kind,
-            parts: obstacle
-                .parts
+            parts: world
+                .parts_now(index)
                 .iter()
-                .map(|p| (p.shape, displacement * p.pose, glass(p.material)))
+                .map(|p| (p.shape, p.pose, glass(p.material)))
                 .collect(),
             moving: obstacle.walk.is_some(),
         }

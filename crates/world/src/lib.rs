@@ -163,11 +163,20 @@
 //! - **`box`**: `at`, `yaw_deg`, `size_m` (\[0.4, 0.3, 0.3\]), material
 //!   (`cardboard`).
 //! - **`person`**: `height_m` (1.7), material (`clothing`), `head_material`
-//!   (`skin`); standing: `at`, `yaw_deg`; or walking: `walk = { path = [[x,
-//!   y], ...] (≥ 2 points), speed_mps [1.2], mode ["loop" |
-//!   "back_and_forth"], start_m [0] }` (no `at`: it starts on its path).
-//!   The body (two legs, a torso capsule, two arms, a head) rides a rapier
-//!   kinematic body; see (`Walk`) for where it is when.
+//!   (`skin`); standing: `at`, `yaw_deg`, and optionally `group = { count
+//!   [3] (2–12), radius_m [0.5] }` (that many people in a ring of that
+//!   radius about `at`, each facing its centre, the first on the `yaw_deg`
+//!   side: one obstacle); or walking: `walk = { path = [[x, y], ...] (≥ 2
+//!   points), speed_mps [1.2], mode ["loop" | "back_and_forth"], start_m
+//!   [0], leg_speeds_mps [one per leg: a loop's closing leg last;
+//!   back-and-forth walks each leg back at its own], pause_s [a number for
+//!   every point, or one per point: how long it stands there each time it
+//!   arrives] }` (no `at`: it starts on its path), and `swing_legs` (true:
+//!   its legs swing about the hips at walking cadence, a step of 0.41 of
+//!   its height, so a scanner at shin height sees them part and close;
+//!   false: a rigid body). The body (two legs, a torso capsule, two arms,
+//!   a head) rides a rapier kinematic body, each swinging leg one of its
+//!   own; see (`Walk`) for where it is when.
 //! - **`drop_off`**: an axis-aligned hole in the floor, `min`, `max` (its
 //!   corners), `depth_m` (3), material (`concrete`). It owns its pit: side
 //!   walls under the floor's edge and a bottom `depth_m` down, so beams

@@ -185,9 +185,8 @@ impl World {
         let slabs = self.floor_parts().map(|slab| part_mesh(&slab));
         writer.object("floor", slabs)?;
         for (i, obstacle) in self.obstacles.iter().enumerate() {
-            let motion = self.displacement(i as ObstacleIndex);
-            let meshes = obstacle.parts.iter().map(|p| part_mesh(&p.moved(&motion)));
-            writer.object(&obstacle.id, meshes)?;
+            let parts = self.parts_now(i as ObstacleIndex);
+            writer.object(&obstacle.id, parts.iter().map(part_mesh))?;
         }
         writer.out.flush()
     }

@@ -7,7 +7,7 @@ use rapier3d::parry::shape::Cuboid;
 use rapier3d::prelude::{ColliderHandle, QueryFilter, Ray};
 
 use crate::world::{to_pose, untag};
-use crate::{Material, MaterialIndex, Obstacle, ObstacleIndex, World};
+use crate::{Material, MaterialIndex, Obstacle, ObstacleIndex, Part, World};
 
 /// What a ray hit.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
@@ -224,13 +224,39 @@ impl World {
         (lo[2], hi[2])
     }
 
-    /// How obstacle `o` has moved since t = 0: identity for everything but
-    /// walking people. A part's pose now is `displacement(o) * part.pose`.
+    /// How obstacle `o`'s body has moved since t = 0: identity for
+    /// everything but walking people. A swinging leg moves further
+    /// ([`World::part_motion`]).
     pub fn displacement(&self, o: ObstacleIndex) -> Isometry3<f64> {
         self.movers
             .iter()
             .find(|m| m.obstacle == o)
             .map_or_else(Isometry3::identity, |m| m.displacement())
+    }
+
+    /// How part `p` of obstacle `o` has moved since t = 0: the body's
+    /// [`World::displacement`], and a swinging leg's swing about its hip.
+    /// The part's pose now is `part_motion(o, p) * part.pose`.
+    pub fn part_motion(&self, o: ObstacleIndex, p: usize) -> Isometry3<f64> {
+        match self
+            .obstacles
+            .get(o as usize)
+            .and_then(|ob| ob.walk.as_ref())
+        {
+            Some(walk) => walk.part_motion(p as u32, self.time_s),
+            None => Isometry3::identity(),
+        }
+    }
+
+    /// Obstacle `o`'s parts where they are now.
+    pub fn parts_now(&self, o: ObstacleIndex) -> Vec<Part> {
+        self.obstacles.get(o as usize).map_or_else(Vec::new, |ob| {
+            ob.parts
+                .iter()
+                .enumerate()
+                .map(|(p, part)| part.moved(&self.part_motion(o, p)))
+                .collect()
+        })
     }
 
     /// The true height field at the current time: the highest surface at
@@ -293,11 +319,10 @@ impl World {
 
     /// Axis-aligned bounds of an obstacle's parts where they are now.
     fn aabb_now(&self, o: ObstacleIndex) -> ([f64; 3], [f64; 3]) {
-        let motion = self.displacement(o);
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        for part in &self.obstacles[o as usize].parts {
-            let (a, b) = part.moved(&motion).aabb();
+        for part in self.parts_now(o) {
+            let (a, b) = part.aabb();
             for i in 0..3 {
                 lo[i] = lo[i].min(a[i]);
                 hi[i] = hi[i].max(b[i]);

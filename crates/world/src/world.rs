@@ -64,6 +64,9 @@ pub(crate) struct Mover {
     pose0: Isometry3<f64>,
     /// The body's pose now.
     pub(crate) now: Isometry3<f64>,
+    /// Swinging legs, each on a kinematic body of its own: (part index,
+    /// the leg's body).
+    legs: Vec<(u32, RigidBodyHandle)>,
 }
 
 impl Mover {
@@ -190,13 +193,23 @@ impl World {
         self.time_s = t_s;
         let mut moved = false;
         for mover in &mut self.movers {
-            let Some(walk) = &self.obstacles[mover.obstacle as usize].walk else {
+            let obstacle = &self.obstacles[mover.obstacle as usize];
+            let Some(walk) = &obstacle.walk else {
                 continue;
             };
             mover.now = walk.body_pose_at(t_s);
             if let Some(body) = self.physics.bodies.get_mut(mover.body) {
                 body.set_position(to_pose(&mover.now), false);
                 moved = true;
+            }
+            // Swinging legs, each on its own body, swing about their hips.
+            for &(leg, handle) in &mover.legs {
+                let Some(part) = obstacle.parts.get(leg as usize) else {
+                    continue;
+                };
+                if let Some(body) = self.physics.bodies.get_mut(handle) {
+                    body.set_position(to_pose(&(walk.part_motion(leg, t_s) * part.pose)), false);
+                }
             }
         }
         if moved {
@@ -238,17 +251,31 @@ impl Physics {
         let body = self
             .bodies
             .insert(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&pose0)));
+        let swinging_legs: Vec<u32> = person
+            .walk
+            .as_ref()
+            .and_then(|w| w.gait)
+            .map_or_else(Vec::new, |g| g.legs.to_vec());
+        let swinging = |p: usize| swinging_legs.contains(&(p as u32));
+        let mut legs = Vec::new();
         let handles = person
             .parts
             .iter()
             .enumerate()
             .map(|(p, part)| {
                 let (shape, offset) = part.collision_shape();
+                let data = tag(Some(index), p as u32, part.material);
+                if swinging(p) {
+                    let leg = self.bodies.insert(
+                        RigidBodyBuilder::kinematic_position_based().pose(to_pose(&part.pose)),
+                    );
+                    legs.push((p as u32, leg));
+                    let c = collider(shape, &offset, data);
+                    return self.colliders.insert_with_parent(c, leg, &mut self.bodies);
+                }
                 let relative = pose0.inverse() * part.pose * offset;
-                let collider =
-                    collider(shape, &relative, tag(Some(index), p as u32, part.material));
-                self.colliders
-                    .insert_with_parent(collider, body, &mut self.bodies)
+                let c = collider(shape, &relative, data);
+                self.colliders.insert_with_parent(c, body, &mut self.bodies)
             })
             .collect();
         let mover = Mover {
@@ -256,6 +283,7 @@ impl Physics {
             body,
             pose0,
             now: pose0,
+            legs,
         };
         (mover, handles)
     }

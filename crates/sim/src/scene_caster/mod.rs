@@ -273,10 +273,16 @@ impl Caster for SceneCaster {
             return;
         }
         for walker in &mut self.walkers {
-            let motion = walker.walk.body_pose_at(t_s) * walker.start_inverse;
+            let body = walker.walk.body_pose_at(t_s) * walker.start_inverse;
             let mut all = Aabb::EMPTY;
             for key in walker.keys.clone() {
                 let k = key as usize;
+                let motion = match walker.walk.gait {
+                    Some(g) if g.legs.contains(&self.owners[k].part) => {
+                        walker.walk.part_motion(self.owners[k].part, t_s)
+                    }
+                    _ => body,
+                };
                 let prim = Prim::placed(self.prims[k].solid, &(motion * self.start_poses[k]));
                 all.grow(&bounds(&prim));
                 self.prims[k] = prim;

@@ -3,3 +3,4 @@
 mod bundled;
 mod errors;
 mod geometry;
+mod people;
