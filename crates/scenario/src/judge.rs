@@ -15,6 +15,10 @@
 //! part of the footprint the whole run sweeps has been swept, so that a few
 //! cells seen first (a table's leg) do not stand for the whole.
 //!
+//! The floor's own edge is a drop-off: the cells beyond the world's floor
+//! bounds are a hazard too (a mapper that marks the missing floor there is
+//! right), though no obstacle's.
+//!
 //! A lethal cell more than a cell away from every hazard footprint, that a
 //! beam reached within the last `grace_s` seconds, is a *false positive* —
 //! unless a moving obstacle covered it earlier in the run: then it is a
@@ -323,13 +327,14 @@ impl Judge {
     /// are left out.
     pub fn new(world: &World, config: JudgeConfig) -> Judge {
         let res = config.resolution_m;
-        let (lo, hi) = world.bounds_xy();
+        let floor = world.bounds_xy();
         let margin = 2.0;
         let (lo, hi) = (
-            [lo[0] - margin, lo[1] - margin],
-            [hi[0] + margin, hi[1] + margin],
+            [floor.0[0] - margin, floor.0[1] - margin],
+            [floor.1[0] + margin, floor.1[1] + margin],
         );
         let mut static_near_hazard = CellSet::covering(lo, hi, res);
+        mark_beyond_the_floor(&mut static_near_hazard, floor, (lo, hi), res);
         let mut tracks = Vec::new();
         let mut track_of = vec![None; world.obstacles().len()];
         let mut owners = Vec::new();
@@ -764,6 +769,33 @@ fn window_move_reaches(old: Option<CellRect>, new: Option<CellRect>, reach: Cell
     let inside = |w: CellRect| w.contains_rect(reach);
     let apart = |w: CellRect| !w.overlaps(reach);
     !((inside(old) && inside(new)) || (apart(old) && apart(new)))
+}
+
+/// The floor's own edge is a drop-off: every cell whose centre lies
+/// beyond the floor's bounds (within the judged area `area`), grown by the
+/// one-cell tolerance, is a hazard, so a map that marks the missing floor
+/// there lethal is right.
+fn mark_beyond_the_floor(
+    set: &mut CellSet,
+    floor: ([f64; 2], [f64; 2]),
+    area: ([f64; 2], [f64; 2]),
+    res: f64,
+) {
+    let (lo, hi) = (
+        CellIndex::containing(area.0[0], area.0[1], res),
+        CellIndex::containing(area.1[0], area.1[1], res),
+    );
+    let inside = |v: f64, axis: usize| (floor.0[axis]..=floor.1[axis]).contains(&v);
+    for x in lo.x..=hi.x {
+        let column_on_floor = inside(CellIndex::new(x, lo.y).centre(res).0, 0);
+        for y in lo.y..=hi.y {
+            let c = CellIndex::new(x, y);
+            if column_on_floor && inside(c.centre(res).1, 1) {
+                continue;
+            }
+            insert_grown(set, c);
+        }
+    }
 }
 
 fn insert_grown(set: &mut CellSet, c: CellIndex) {

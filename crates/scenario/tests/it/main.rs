@@ -1,6 +1,7 @@
 //! The `scenario` integration tests, in one binary (one link instead of one per file).
 
 mod errors;
+mod floor_edge;
 mod judge;
 mod judge_incremental;
 mod spec;
