@@ -47,11 +47,17 @@ pub enum Kind {
     Sphere,
     /// Generic capsules placed freely.
     Capsule,
+    /// A ceiling slab over a rectangle.
+    Ceiling,
+    /// A sign hanging on two cables.
+    Sign,
+    /// A cable (or rod) between two points in space.
+    Cable,
 }
 
 impl Kind {
     /// Every kind, in the order reports list them.
-    pub const ALL: [Kind; 18] = [
+    pub const ALL: [Kind; 21] = [
         Kind::Wall,
         Kind::Door,
         Kind::Doorknob,
@@ -70,6 +76,9 @@ impl Kind {
         Kind::Cylinder,
         Kind::Sphere,
         Kind::Capsule,
+        Kind::Ceiling,
+        Kind::Sign,
+        Kind::Cable,
     ];
 
     /// The snake_case name used in world files.
@@ -93,6 +102,9 @@ impl Kind {
             Kind::Cylinder => "cylinder",
             Kind::Sphere => "sphere",
             Kind::Capsule => "capsule",
+            Kind::Ceiling => "ceiling",
+            Kind::Sign => "sign",
+            Kind::Cable => "cable",
         }
     }
 

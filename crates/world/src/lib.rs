@@ -134,7 +134,9 @@
 //!   `rail_radius_m` (0.02), `posts` (true) (`false`: held by a wall or by
 //!   pillars at its ends, whose brackets are not modelled),
 //!   `post_spacing_m` (1.5), `post_radius_m` (0.02), material (`metal`).
-//! - **`table`**: `at`, `yaw_deg`, `size_m` (\[1.2, 0.75\]) (length, width),
+//! - **`table`**: `at`, `yaw_deg`, `top` ("rectangle" | "round": a disc
+//!   `size_m[0]` across, its legs on the square inscribed in it),
+//!   `size_m` (\[1.2, 0.75\]) (length, width),
 //!   `height_m` (0.75) (the top's surface), `top_thickness_m` (0.03),
 //!   `base` ("legs": four square legs 3 cm in from the corners | "pedestal":
 //!   a column on a low round foot | "cantilever": an over-bed table, a
@@ -158,7 +160,7 @@
 //!   `bottom_shelf_m` (0.15) to the top), `post_size_m` (0.025),
 //!   `shelf_thickness_m` (0.02), `castor_height_m` (0.1), material
 //!   (`metal`). Four corner posts on castors; the sides are open.
-//! - **`wastebasket`**: `at`, `shape` ("round" | "square"), `width_m`
+//! - **`wastebasket`**: `at`, `yaw_deg` (a square one turns), `shape` ("round" | "square"), `width_m`
 //!   (0.3), `height_m` (0.4), material (`plastic`).
 //! - **`box`**: `at`, `yaw_deg`, `size_m` (\[0.4, 0.3, 0.3\]), material
 //!   (`cardboard`).
@@ -181,6 +183,17 @@
 //!   corners), `depth_m` (3), material (`concrete`). It owns its pit: side
 //!   walls under the floor's edge and a bottom `depth_m` down, so beams
 //!   into the hole return from below the floor.
+//! - **`ceiling`**: a slab over the rectangle `min`..`max`, its underside
+//!   at `height_m` (2.7), `thickness_m` (0.1), material (`paint`).
+//! - **`sign`**: a board hanging on two cables: `at` (its middle),
+//!   `yaw_deg` (the way its face looks), `width_m` (0.9), `height_m` (0.3)
+//!   (the board's), `thickness_m` (0.02), `bottom_m` (2.1) (its lower edge
+//!   above the floor), `hung_from_m` (2.7) (where the cables, at 0.4 of
+//!   its width either side of the middle, hang from), `cable_radius_m`
+//!   (0.002), material (`white_plastic`), `cable_material` (`metal`).
+//! - **`cable`**: a thin rod between two points in space, `from = [x, y,
+//!   z]`, `to`, `radius_m` (0.005), material (`dark_rubber`): a cable
+//!   hanging from the ceiling, a wire across a doorway.
 //! - **`cuboid`**, **`cylinder`**, **`sphere`**, **`capsule`**: generic
 //!   shapes placed freely, `center = [x, y, z]`, `yaw_deg`, `pitch_deg`,
 //!   `roll_deg` (applied roll about x, then pitch about y, then yaw about

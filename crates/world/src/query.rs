@@ -4,7 +4,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::query::{ShapeCastOptions, intersection_test};
 use rapier3d::parry::shape::Cuboid;
-use rapier3d::prelude::{ColliderHandle, QueryFilter, Ray};
+use rapier3d::prelude::{Collider, ColliderHandle, QueryFilter, Ray};
 
 use crate::world::{to_pose, untag};
 use crate::{Material, MaterialIndex, Obstacle, ObstacleIndex, Part, World};
@@ -262,19 +262,49 @@ impl World {
     /// The true height field at the current time: the highest surface at
     /// (x, y) — 0 on bare floor, an obstacle's top where one stands (a
     /// table top, a person's head), negative over a drop-off (its pit's
-    /// bottom). Off the floor, with nothing there, `f64::NEG_INFINITY`.
+    /// bottom). Ceilings are no part of it (the field is what stands and
+    /// hangs under them). Off the floor, with nothing there,
+    /// `f64::NEG_INFINITY`.
     pub fn surface_height_at(&self, x: f64, y: f64) -> f64 {
-        let origin = Point3::new(x, y, self.top_z);
-        let down = Vector3::new(0.0, 0.0, -1.0);
-        self.cast_ray(&origin, &down, self.top_z - self.bottom_z, None)
-            .map_or(f64::NEG_INFINITY, |hit| hit.point.z)
+        let physics = &self.physics;
+        let under_ceilings = |_: ColliderHandle, c: &Collider| self.in_height_field(c);
+        let filter = QueryFilter {
+            predicate: Some(&under_ceilings),
+            ..QueryFilter::default()
+        };
+        let query = physics.broad_phase.as_query_pipeline(
+            physics.narrow_phase.query_dispatcher(),
+            &physics.bodies,
+            &physics.colliders,
+            filter,
+        );
+        let origin = Vector3::new(x, y, self.top_z);
+        if !origin.iter().all(|v| v.is_finite()) {
+            return f64::NEG_INFINITY;
+        }
+        let ray = Ray::new(to_vector(&origin), Vector::new(0.0, 0.0, -1.0));
+        let fall = (self.top_z - self.bottom_z) as f32;
+        query
+            .cast_ray(&ray, fall, true)
+            .map_or(f64::NEG_INFINITY, |(_, toi)| self.top_z - f64::from(toi))
+    }
+
+    /// Whether a collider belongs to the height field: everything but
+    /// ceilings.
+    fn in_height_field(&self, collider: &Collider) -> bool {
+        let (obstacle, _, _) = untag(collider.user_data);
+        obstacle.is_none_or(|o| {
+            self.obstacles
+                .get(o as usize)
+                .is_none_or(|ob| ob.kind != crate::Kind::Ceiling)
+        })
     }
 
     /// The highest surface over the rectangle `[x0, x1] × [y0, y1]` at the
     /// current time: what [`World::surface_height_at`] gives at the
     /// rectangle's highest point (an obstacle's top that covers any part
     /// of it, the floor, or a drop-off's bottom where the pit covers all
-    /// of it). A thin box of the rectangle's footprint is cast straight
+    /// of it; ceilings left out). A thin box of the rectangle's footprint is cast straight
     /// down (parry's shape cast: exact, even for things thinner than the
     /// rectangle). Touching an edge does not count. An empty or
     /// non-finite rectangle, or one off the floor with nothing there,
@@ -290,11 +320,16 @@ impl World {
             return f64::NEG_INFINITY;
         }
         let physics = &self.physics;
+        let under_ceilings = |_: ColliderHandle, c: &Collider| self.in_height_field(c);
+        let filter = QueryFilter {
+            predicate: Some(&under_ceilings),
+            ..QueryFilter::default()
+        };
         let query = physics.broad_phase.as_query_pipeline(
             physics.narrow_phase.query_dispatcher(),
             &physics.bodies,
             &physics.colliders,
-            QueryFilter::default(),
+            filter,
         );
         let slab = Cuboid::new(Vector::new(hx as f32, hy as f32, SKIN_M as f32));
         let start_z = self.top_z + 2.0 * SKIN_M;

@@ -18,6 +18,14 @@ pub(crate) fn table(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
     let height = t.f64_or("height_m", 0.75, Check::range(0.2, 1.5));
     let top_t = t.f64_or("top_thickness_m", 0.03, length_up_to(0.2));
     let base = t.choice_or("base", &["legs", "pedestal", "cantilever"], "legs");
+    let round = t.choice_or("top", &["rectangle", "round"], "rectangle") == "round";
+    if round && base == "cantilever" {
+        t.error(format!(
+            "{} has a round top: its base is `legs` or `pedestal`",
+            t.context()
+        ));
+        return None;
+    }
     let leg = t.f64_or("leg_size_m", 0.05, length_up_to(0.3));
     let material = cx.material(t, "material", "wood");
     let leg_material = cx.material(t, "leg_material", "metal");
@@ -44,12 +52,32 @@ pub(crate) fn table(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
         ));
         return None;
     }
-    let mut parts = vec![frame.cuboid(
-        [0.0, 0.0, height - top_t / 2.0],
-        [length, width, top_t],
-        0.0,
-        material,
-    )];
+    // A round top is a disc `length` across (its `size_m`'s first value);
+    // its legs stand inside the rim, on the square inscribed in it.
+    let (length, width) = if round {
+        (
+            length / std::f64::consts::SQRT_2,
+            length / std::f64::consts::SQRT_2,
+        )
+    } else {
+        (length, width)
+    };
+    let mut parts = vec![if round {
+        Part::upright_cylinder(
+            frame.xy(0.0, 0.0),
+            height - top_t,
+            height,
+            length / std::f64::consts::SQRT_2,
+            material,
+        )
+    } else {
+        frame.cuboid(
+            [0.0, 0.0, height - top_t / 2.0],
+            [length, width, top_t],
+            0.0,
+            material,
+        )
+    }];
     let square = |x: f64, y: f64, z0: f64, z1: f64, sx: f64, sy: f64| {
         frame.cuboid(
             [x, y, (z0 + z1) / 2.0],

@@ -3,6 +3,7 @@
 mod common;
 mod furniture;
 mod generic;
+mod overhead;
 mod person;
 mod structure;
 
@@ -304,6 +305,9 @@ fn element_parts(t: &Table<'_>, kind: Kind, cx: &Cx<'_>) -> Option<Vec<Part>> {
         Kind::Cuboid | Kind::Cylinder | Kind::Sphere | Kind::Capsule => {
             generic::generic(t, kind, cx)
         }
+        Kind::Ceiling => overhead::ceiling(t, cx),
+        Kind::Sign => overhead::sign(t, cx),
+        Kind::Cable => overhead::cable(t, cx),
         Kind::Wall | Kind::Door | Kind::Doorknob | Kind::Person | Kind::DropOff => None,
     }
 }

@@ -3,4 +3,5 @@
 mod bundled;
 mod errors;
 mod geometry;
+mod overhead;
 mod people;
