@@ -1,7 +1,7 @@
 //! The bundled worlds: they load, hold what worlds/README.md says, and
 //! every obstacle in them can be seen by a beam.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Point3, Vector3};
 use world::{Kind, ObstacleIndex, PartShape, Target, World};
@@ -343,5 +343,21 @@ fn walkers_keep_clear_of_everything_standing() {
                 }
             }
         }
+    }
+}
+
+#[test]
+fn the_example_in_the_worlds_readme_loads() {
+    // The key reference's example must be a world the format accepts.
+    let readme = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds/README.md"),
+    )
+    .unwrap();
+    let start = readme.find("```toml\nname = \"example\"").expect("the example") + 8;
+    let end = start + readme[start..].find("```").unwrap();
+    let w = World::parse(&readme[start..end], Path::new("example.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    for kind in ["sign", "ceiling", "person", "drop_off", "table"] {
+        assert!(w.obstacles().iter().any(|o| o.kind.as_str() == kind), "{kind}");
     }
 }
