@@ -353,11 +353,17 @@ fn the_example_in_the_worlds_readme_loads() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds/README.md"),
     )
     .unwrap();
-    let start = readme.find("```toml\nname = \"example\"").expect("the example") + 8;
+    let start = readme
+        .find("```toml\nname = \"example\"")
+        .expect("the example")
+        + 8;
     let end = start + readme[start..].find("```").unwrap();
     let w = World::parse(&readme[start..end], Path::new("example.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
     for kind in ["sign", "ceiling", "person", "drop_off", "table"] {
-        assert!(w.obstacles().iter().any(|o| o.kind.as_str() == kind), "{kind}");
+        assert!(
+            w.obstacles().iter().any(|o| o.kind.as_str() == kind),
+            "{kind}"
+        );
     }
 }
