@@ -136,7 +136,8 @@ fn export_writes_one_object_per_obstacle_in_world_coordinates() {
         obj.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    assert!(text(&out.stdout).starts_with(&format!("wrote {}: 18 objects", obj.display())));
+    // The floor and the hallway's 18 obstacles (the lab's mesh chair among them).
+    assert!(text(&out.stdout).starts_with(&format!("wrote {}: 19 objects", obj.display())));
     let contents = std::fs::read_to_string(&obj).unwrap();
     assert!(
         contents
@@ -148,9 +149,10 @@ fn export_writes_one_object_per_obstacle_in_world_coordinates() {
         .lines()
         .filter_map(|l| l.strip_prefix("o "))
         .collect();
-    assert_eq!(objects.len(), 18);
+    assert_eq!(objects.len(), 19);
     assert_eq!(objects[0], "floor");
     for id in [
+        "lab_chair",
         "north_wall",
         "double_door",
         "double_door.knob.start",

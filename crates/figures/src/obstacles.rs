@@ -283,6 +283,13 @@ pub fn plan_hull(part: &Part) -> Vec<[f64; 2]> {
             radius,
             half_height,
         } => ball_circles(part, radius, &[-half_height, half_height]),
+        PartShape::Triangle { vertices } => vertices
+            .iter()
+            .map(|v| {
+                let w = part.pose * v;
+                [w.x, w.y]
+            })
+            .collect(),
     };
     convex_hull(points)
 }

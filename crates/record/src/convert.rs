@@ -6,7 +6,7 @@ use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{
     Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, KeyValuePair,
     LaserScan, PackedElementField, PointCloud, Pose, Quaternion, SceneEntity, SceneUpdate,
-    SpherePrimitive, Timestamp, Vector3,
+    SpherePrimitive, Timestamp, TriangleListPrimitive, Vector3,
 };
 use nalgebra::{Isometry3, UnitQuaternion};
 use scan::{Mount, Reading, Scan};
@@ -289,6 +289,25 @@ pub fn scene_entity(o: &SceneObstacle, t_s: f64) -> SceneEntity {
                     let at = iso * Isometry3::translation(0.0, 0.0, end);
                     entity.spheres.push(sphere(&at, radius, color));
                 }
+            }
+            // A mesh's triangles go into one list, in the world frame.
+            PartShape::Triangle { vertices } => {
+                if entity.triangles.is_empty() {
+                    entity.triangles.push(TriangleListPrimitive {
+                        pose: Some(pose(&Isometry3::identity())),
+                        color,
+                        ..TriangleListPrimitive::default()
+                    });
+                }
+                let list = &mut entity.triangles[0];
+                list.points.extend(vertices.iter().map(|v| {
+                    let w = iso * v;
+                    foxglove::messages::Point3 {
+                        x: w.x,
+                        y: w.y,
+                        z: w.z,
+                    }
+                }));
             }
         }
     }

@@ -53,11 +53,13 @@ pub enum Kind {
     Sign,
     /// A cable (or rod) between two points in space.
     Cable,
+    /// A triangle mesh from an OBJ or STL file.
+    Mesh,
 }
 
 impl Kind {
     /// Every kind, in the order reports list them.
-    pub const ALL: [Kind; 21] = [
+    pub const ALL: [Kind; 22] = [
         Kind::Wall,
         Kind::Door,
         Kind::Doorknob,
@@ -79,6 +81,7 @@ impl Kind {
         Kind::Ceiling,
         Kind::Sign,
         Kind::Cable,
+        Kind::Mesh,
     ];
 
     /// The snake_case name used in world files.
@@ -105,6 +108,7 @@ impl Kind {
             Kind::Ceiling => "ceiling",
             Kind::Sign => "sign",
             Kind::Cable => "cable",
+            Kind::Mesh => "mesh",
         }
     }
 

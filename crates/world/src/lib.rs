@@ -92,6 +92,7 @@ mod error;
 mod file;
 mod kind;
 mod material;
+pub mod meshfile;
 mod obj;
 mod obstacle;
 mod part;

@@ -127,6 +127,22 @@ fn cuboid(h: &Vector3<f64>) -> Mesh {
     mesh
 }
 
+/// One triangle, its normal by its corners' order.
+fn triangle(vertices: &[Point3<f64>; 3]) -> Mesh {
+    let n = (vertices[1] - vertices[0])
+        .cross(&(vertices[2] - vertices[0]))
+        .try_normalize(1e-12)
+        .unwrap_or_else(Vector3::z);
+    let mut mesh = Mesh {
+        positions: Vec::new(),
+        normals: Vec::new(),
+        triangles: Vec::new(),
+    };
+    let v = vertices.map(|p| mesh.vertex(p, n));
+    mesh.triangles.push(v);
+    mesh
+}
+
 fn part_mesh(part: &Part) -> Mesh {
     let local = match part.shape {
         PartShape::Cuboid { half_extents } => cuboid(&half_extents),
@@ -139,6 +155,7 @@ fn part_mesh(part: &Part) -> Mesh {
             radius,
             half_height,
         } => lathe(&sphere_bands(radius, half_height)),
+        PartShape::Triangle { vertices } => triangle(&vertices),
     };
     local.transformed(&part.pose)
 }

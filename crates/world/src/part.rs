@@ -33,6 +33,12 @@ pub enum PartShape {
         /// Half the length of the straight section along z, metres.
         half_height: f64,
     },
+    /// A triangle (of a mesh), its corners in the part's frame: a surface
+    /// without thickness, seen from both sides.
+    Triangle {
+        /// The corners, metres.
+        vertices: [Point3<f64>; 3],
+    },
 }
 
 /// One solid piece of an obstacle.
@@ -110,6 +116,20 @@ impl Part {
         }
     }
 
+    /// A triangle with these corners in the world, its frame at their
+    /// centroid.
+    pub(crate) fn triangle(corners: [Point3<f64>; 3], material: MaterialIndex) -> Part {
+        let centre =
+            Point3::from((corners[0].coords + corners[1].coords + corners[2].coords) / 3.0);
+        Part {
+            shape: PartShape::Triangle {
+                vertices: corners.map(|c| Point3::from(c - centre)),
+            },
+            pose: Isometry3::translation(centre.x, centre.y, centre.z),
+            material,
+        }
+    }
+
     /// A ball centred at `center`.
     pub(crate) fn sphere(center: [f64; 3], radius: f64, material: MaterialIndex) -> Part {
         Part {
@@ -166,6 +186,13 @@ impl Part {
                 SharedShape::capsule_z(f(half_height), f(radius)),
                 Isometry3::identity(),
             ),
+            PartShape::Triangle { vertices } => {
+                let p = |v: &Point3<f64>| rapier3d::math::Vector::new(f(v.x), f(v.y), f(v.z));
+                (
+                    SharedShape::triangle(p(&vertices[0]), p(&vertices[1]), p(&vertices[2])),
+                    Isometry3::identity(),
+                )
+            }
         }
     }
 
@@ -188,6 +215,13 @@ impl Part {
                 radius,
                 half_height,
             } => Vector3::new(radius, radius, half_height + radius),
+            PartShape::Triangle { vertices } => {
+                let world = vertices.map(|v| self.pose * v);
+                return (
+                    [0, 1, 2].map(|i| world.iter().map(|w| w[i]).fold(f64::INFINITY, f64::min)),
+                    [0, 1, 2].map(|i| world.iter().map(|w| w[i]).fold(f64::NEG_INFINITY, f64::max)),
+                );
+            }
         };
         let half = [0, 1, 2].map(|i| (0..3).map(|j| m[(i, j)].abs() * local[j]).sum::<f64>());
         (

@@ -16,6 +16,8 @@ pub(crate) enum Solid {
     Sphere(f64),
     /// A capsule: radius, half length of the straight part.
     Capsule(f64, f64),
+    /// A triangle: its corners (about the origin).
+    Triangle([Vector3<f64>; 3]),
 }
 
 impl Solid {
@@ -31,6 +33,7 @@ impl Solid {
                 radius,
                 half_height,
             } => Solid::Capsule(radius, half_height),
+            PartShape::Triangle { vertices } => Solid::Triangle(vertices.map(|v| v.coords)),
         }
     }
 
@@ -41,6 +44,7 @@ impl Solid {
             Solid::Cylinder(r, hh) => Vector3::new(r, r, hh),
             Solid::Sphere(r) => Vector3::repeat(r),
             Solid::Capsule(r, hh) => Vector3::new(r, r, hh + r),
+            Solid::Triangle(v) => v[0].abs().sup(&v[1].abs()).sup(&v[2].abs()),
         }
     }
 
@@ -52,6 +56,7 @@ impl Solid {
             Solid::Cylinder(r, hh) => cylinder(r, hh, o, d),
             Solid::Sphere(r) => sphere(r, o, d),
             Solid::Capsule(r, hh) => capsule(r, hh, o, d),
+            Solid::Triangle(v) => triangle(&v, o, d),
         }
     }
 }
@@ -225,6 +230,33 @@ fn capsule(r: f64, hh: f64, o: &Vector3<f64>, d: &Vector3<f64>) -> Option<(f64, 
     };
     let cap = |z: f64| sphere(r, &(o - end(z)), d);
     nearer(side, nearer(cap(hh), cap(-hh)))
+}
+
+/// A ray and a triangle (Möller–Trumbore): `t` and the triangle's normal
+/// (not unit), for a hit at t ≥ 0 inside it, edges included.
+fn triangle(
+    v: &[Vector3<f64>; 3],
+    o: &Vector3<f64>,
+    d: &Vector3<f64>,
+) -> Option<(f64, Vector3<f64>)> {
+    let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+    let p = d.cross(&e2);
+    let det = e1.dot(&p);
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let s = o - v[0];
+    let u = s.dot(&p) / det;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(&e1);
+    let w = d.dot(&q) / det;
+    if w < 0.0 || u + w > 1.0 {
+        return None;
+    }
+    let t = e2.dot(&q) / det;
+    (t >= 0.0).then(|| (t, e1.cross(&e2)))
 }
 
 #[cfg(test)]

@@ -684,3 +684,40 @@ fn the_scanner_reads_the_same_scans_of_the_bundled_worlds_with_either_caster() {
     // A pane's cell edge is within rapier's error of a beam rarely.
     assert!(tally.glass <= tally.values / 5000, "{}", tally.glass);
 }
+
+/// Chairs from the bundled mesh before a wall, turned every which way.
+const MESH_ROOM: &str = r#"
+[[obstacle]]
+id = "back"
+kind = "wall"
+points = [[7, -4], [7, 4]]
+[[obstacle]]
+id = "chair_1"
+kind = "mesh"
+file = "meshes/chair.obj"
+at = [3, -1]
+yaw_deg = 25
+[[obstacle]]
+id = "chair_2"
+kind = "mesh"
+file = "meshes/chair.obj"
+at = [4, 1]
+yaw_deg = 200
+[[obstacle]]
+id = "chair_3"
+kind = "mesh"
+file = "meshes/chair.obj"
+at = [5.5, 0]
+yaw_deg = 90
+"#;
+
+#[test]
+fn the_scanner_reads_the_same_scans_of_mesh_chairs_with_either_caster() {
+    let world = World::parse(MESH_ROOM, &worlds_dir().join("mesh_room.toml")).unwrap();
+    assert_eq!(world.obstacles()[1].parts.len(), 72);
+    let mut tally = ScanTally::default();
+    scans_through_both(world, 41, &mut tally);
+    report_scans("mesh room", &tally);
+    assert!(tally.other.is_empty() && tally.gjk == 0);
+    assert!(tally.echoes > 500, "{}", tally.echoes);
+}

@@ -3,6 +3,7 @@
 mod common;
 mod furniture;
 mod generic;
+mod mesh;
 mod overhead;
 mod person;
 mod structure;
@@ -308,6 +309,7 @@ fn element_parts(t: &Table<'_>, kind: Kind, cx: &Cx<'_>) -> Option<Vec<Part>> {
         Kind::Ceiling => overhead::ceiling(t, cx),
         Kind::Sign => overhead::sign(t, cx),
         Kind::Cable => overhead::cable(t, cx),
+        Kind::Mesh => mesh::mesh(t, cx),
         Kind::Wall | Kind::Door | Kind::Doorknob | Kind::Person | Kind::DropOff => None,
     }
 }

@@ -78,6 +78,13 @@ fn aim_points(part: &world::Part, motion: &nalgebra::Isometry3<f64>) -> Vec<Poin
             radius,
             half_height,
         } => Vector3::new(radius, radius, half_height + radius),
+        // A mesh's triangle: its centroid and 90 % of the way to each corner.
+        PartShape::Triangle { vertices } => {
+            let pose = motion * part.pose;
+            let mut points = vec![pose * Point3::origin()];
+            points.extend(vertices.iter().map(|v| pose * Point3::from(v.coords * 0.9)));
+            return points;
+        }
     };
     let pose = motion * part.pose;
     let mut points = vec![Point3::origin()];
@@ -296,6 +303,7 @@ fn upright_part_box(part: &world::Part, motion: &nalgebra::Isometry3<f64>) -> ([
         } => (radius, half_height + radius),
         PartShape::Sphere { radius } => (radius, radius),
         PartShape::Cuboid { half_extents } => (half_extents.x.max(half_extents.y), half_extents.z),
+        PartShape::Triangle { .. } => unreachable!("a person has no triangles"),
     };
     let c = (motion * part.pose).translation.vector;
     let e = 1e-3;
@@ -358,9 +366,10 @@ fn the_example_in_the_worlds_readme_loads() {
         .expect("the example")
         + 8;
     let end = start + readme[start..].find("```").unwrap();
-    let w = World::parse(&readme[start..end], Path::new("example.toml"))
-        .unwrap_or_else(|e| panic!("{e}"));
-    for kind in ["sign", "ceiling", "person", "drop_off", "table"] {
+    // As a world beside the README (its mesh file is there).
+    let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds/example.toml");
+    let w = World::parse(&readme[start..end], &beside).unwrap_or_else(|e| panic!("{e}"));
+    for kind in ["sign", "ceiling", "person", "drop_off", "table", "mesh"] {
         assert!(
             w.obstacles().iter().any(|o| o.kind.as_str() == kind),
             "{kind}"

@@ -3,5 +3,6 @@
 mod bundled;
 mod errors;
 mod geometry;
+mod meshes;
 mod overhead;
 mod people;
