@@ -30,6 +30,23 @@ pub enum Command {
         #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
         time_s: f64,
     },
+    /// Turn a building's mesh (OBJ or STL) into a world: one `mesh`
+    /// obstacle per object, its id from the object's name, its kind from
+    /// the name (a wall, a table, glass_wall, ...) or a mapping file.
+    Import {
+        /// The mesh file (`.obj` or `.stl`).
+        file: PathBuf,
+        /// Where to write the world file (TOML).
+        #[arg(long, value_name = "WORLD.toml")]
+        out: PathBuf,
+        /// The mesh's up axis: z, or y (most modelling tools' default).
+        #[arg(long, default_value = "z", value_parser = ["z", "y"])]
+        up: String,
+        /// Rules for kinds by name, tried first: one `pattern = "kind"` a
+        /// line (the pattern a part of the object's name).
+        #[arg(long, value_name = "MAP")]
+        kinds: Option<PathBuf>,
+    },
 }
 
 /// Runs a `world` subcommand.
@@ -37,7 +54,26 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
     match command {
         Command::Check { files } => Ok(check(&files)),
         Command::Export { file, obj, time_s } => export(&file, &obj, time_s),
+        Command::Import {
+            file,
+            out,
+            up,
+            kinds,
+        } => import(&file, &out, &up, kinds.as_deref()),
     }
+}
+
+/// Writes the world of a mesh file and checks it loads.
+fn import(file: &Path, out: &Path, up: &str, kinds: Option<&Path>) -> anyhow::Result<ExitCode> {
+    let rules = match kinds {
+        Some(map) => world::import::read_rules(map).map_err(anyhow::Error::msg)?,
+        None => Vec::new(),
+    };
+    let text = world::import::world_text(file, out, up, &rules).map_err(anyhow::Error::msg)?;
+    std::fs::write(out, &text).with_context(|| format!("cannot write {}", out.display()))?;
+    let world = World::load(out)?;
+    println!("wrote {}: {}", out.display(), summary(&world));
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Checks each file; fails if any is bad.

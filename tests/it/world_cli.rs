@@ -245,3 +245,56 @@ fn export_of_a_bad_world_fails_with_its_errors() {
     );
     assert!(!obj.exists());
 }
+
+#[test]
+fn import_turns_a_buildings_mesh_into_a_world_of_its_objects() {
+    // tests/data/building.obj: objects "North Wall", "glass-wall.east",
+    // "Desk 1" (a flat top 0.75 m up at x 4..5, y −0.9..−0.3) and "Lamp".
+    let dir = scratch("import");
+    let map = dir.join("kinds.map");
+    std::fs::write(&map, "# desks are tables\ndesk = \"table\"\n").unwrap();
+    let out = dir.join("building.toml");
+    let run = cowcatcher(&[
+        "world",
+        "import",
+        "tests/data/building.obj",
+        "--out",
+        out.to_str().unwrap(),
+        "--kinds",
+        map.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    assert!(
+        text(&run.stdout).contains("4 obstacles (1 wall, 1 glass_wall, 1 table, 1 mesh)"),
+        "{}",
+        text(&run.stdout)
+    );
+    let w = world::World::load(&out).unwrap();
+    let desk = w.find("Desk_1").expect("the desk by its name");
+    assert_eq!(w.obstacles()[desk as usize].kind, world::Kind::Table);
+    let glass = w.find("glass-wall.east").unwrap();
+    assert!(
+        w.material(w.obstacles()[glass as usize].parts[0].material)
+            .glass
+            .is_some()
+    );
+    // The desk top stays where the file put it: 0.75 m up over (4.5, −0.6).
+    assert!((w.surface_height_at(4.5, -0.6) - 0.75).abs() < 1e-5);
+    // A bad mapping names its line.
+    std::fs::write(&map, "desk = \"table\"\nlamp = \"lamp\"\n").unwrap();
+    let bad = cowcatcher(&[
+        "world",
+        "import",
+        "tests/data/building.obj",
+        "--out",
+        out.to_str().unwrap(),
+        "--kinds",
+        map.to_str().unwrap(),
+    ]);
+    assert!(!bad.status.success());
+    assert!(
+        text(&bad.stderr).contains("kinds.map:2: `lamp` is not a kind"),
+        "{}",
+        text(&bad.stderr)
+    );
+}

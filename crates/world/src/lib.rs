@@ -90,6 +90,7 @@
 
 mod error;
 mod file;
+pub mod import;
 mod kind;
 mod material;
 pub mod meshfile;

@@ -4,8 +4,39 @@ use nalgebra::{Point3, UnitQuaternion, Vector3};
 use tomlread::{Check, Table};
 
 use super::common::{ANGLE_DEG, COORD, Cx, Parts, length_up_to};
+use crate::Kind;
 use crate::meshfile;
 use crate::part::Part;
+
+/// The kinds a mesh may stand for with `as_kind`: those whose meaning is
+/// their shape (not a hole, a door on its wall, a knob on its door, or a
+/// person who may walk).
+pub(crate) const MESH_KINDS: [Kind; 14] = [
+    Kind::Wall,
+    Kind::GlassWall,
+    Kind::Pillar,
+    Kind::Handrail,
+    Kind::Table,
+    Kind::WaterFountain,
+    Kind::IvPole,
+    Kind::Cart,
+    Kind::Wastebasket,
+    Kind::Box,
+    Kind::Ceiling,
+    Kind::Sign,
+    Kind::Cable,
+    Kind::Mesh,
+];
+
+/// `as_kind`: what a mesh stands for (the judge and the figures take it
+/// for that kind), when given; `None` inside for a plain mesh.
+pub(crate) fn as_kind(t: &Table<'_>) -> Option<Option<Kind>> {
+    let Some(value) = t.get("as_kind") else {
+        return Some(None);
+    };
+    let names: Vec<&'static str> = MESH_KINDS.iter().map(|k| k.as_str()).collect();
+    value.choice(&names).and_then(Kind::from_name).map(Some)
+}
 
 /// Reads a `mesh`: `file` (relative to the world file), optionally one
 /// `object` of it, scaled by `scale`, turned from the file's `up` axis to

@@ -4,6 +4,8 @@ mod common;
 mod furniture;
 mod generic;
 mod mesh;
+
+pub(crate) use mesh::MESH_KINDS;
 mod overhead;
 mod person;
 mod structure;
@@ -236,6 +238,14 @@ impl Obstacles<'_> {
                     ..header.obstacle(parts)
                 })
             }
+            Kind::Mesh => {
+                let parts = mesh::mesh(t, cx);
+                let kind = mesh::as_kind(t);
+                Some(Obstacle {
+                    kind: kind?.unwrap_or(Kind::Mesh),
+                    ..header.obstacle(parts?)
+                })
+            }
             Kind::Doorknob => {
                 t.error(format!(
                     "obstacle `{}`: doorknobs come with their doors (see the door's `knob` table)",
@@ -309,8 +319,9 @@ fn element_parts(t: &Table<'_>, kind: Kind, cx: &Cx<'_>) -> Option<Vec<Part>> {
         Kind::Ceiling => overhead::ceiling(t, cx),
         Kind::Sign => overhead::sign(t, cx),
         Kind::Cable => overhead::cable(t, cx),
-        Kind::Mesh => mesh::mesh(t, cx),
-        Kind::Wall | Kind::Door | Kind::Doorknob | Kind::Person | Kind::DropOff => None,
+        Kind::Wall | Kind::Door | Kind::Doorknob | Kind::Person | Kind::DropOff | Kind::Mesh => {
+            None
+        }
     }
 }
 
