@@ -254,15 +254,18 @@ fn import_turns_a_buildings_mesh_into_a_world_of_its_objects() {
     let map = dir.join("kinds.map");
     std::fs::write(&map, "# desks are tables\ndesk = \"table\"\n").unwrap();
     let out = dir.join("building.toml");
-    let run = cowcatcher(&[
-        "world",
-        "import",
-        "tests/data/building.obj",
-        "--out",
-        out.to_str().unwrap(),
-        "--kinds",
-        map.to_str().unwrap(),
-    ]);
+    let import = || {
+        cowcatcher(&[
+            "world",
+            "import",
+            "tests/data/building.obj",
+            "--out",
+            out.to_str().unwrap(),
+            "--kinds",
+            map.to_str().unwrap(),
+        ])
+    };
+    let run = import();
     assert!(run.status.success(), "{}", text(&run.stderr));
     assert!(
         text(&run.stdout).contains("4 obstacles (1 wall, 1 glass_wall, 1 table, 1 mesh)"),
@@ -282,15 +285,7 @@ fn import_turns_a_buildings_mesh_into_a_world_of_its_objects() {
     assert!((w.surface_height_at(4.5, -0.6) - 0.75).abs() < 1e-5);
     // A bad mapping names its line.
     std::fs::write(&map, "desk = \"table\"\nlamp = \"lamp\"\n").unwrap();
-    let bad = cowcatcher(&[
-        "world",
-        "import",
-        "tests/data/building.obj",
-        "--out",
-        out.to_str().unwrap(),
-        "--kinds",
-        map.to_str().unwrap(),
-    ]);
+    let bad = import();
     assert!(!bad.status.success());
     assert!(
         text(&bad.stderr).contains("kinds.map:2: `lamp` is not a kind"),

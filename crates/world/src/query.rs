@@ -4,7 +4,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::query::{ShapeCastOptions, intersection_test};
 use rapier3d::parry::shape::Cuboid;
-use rapier3d::prelude::{Collider, ColliderHandle, QueryFilter, Ray};
+use rapier3d::prelude::{Collider, ColliderHandle, QueryFilter, QueryPipeline, Ray};
 
 use crate::world::{to_pose, untag};
 use crate::{Material, MaterialIndex, Obstacle, ObstacleIndex, Part, World};
@@ -266,6 +266,22 @@ impl World {
     /// hangs under them). Off the floor, with nothing there,
     /// `f64::NEG_INFINITY`.
     pub fn surface_height_at(&self, x: f64, y: f64) -> f64 {
+        let origin = Vector3::new(x, y, self.top_z);
+        if !origin.iter().all(|v| v.is_finite()) {
+            return f64::NEG_INFINITY;
+        }
+        let ray = Ray::new(to_vector(&origin), Vector::new(0.0, 0.0, -1.0));
+        let fall = (self.top_z - self.bottom_z) as f32;
+        self.height_field_query(|query| {
+            query
+                .cast_ray(&ray, fall, true)
+                .map_or(f64::NEG_INFINITY, |(_, toi)| self.top_z - f64::from(toi))
+        })
+    }
+
+    /// Runs `f` with a query pipeline over the height field's colliders
+    /// (everything but ceilings).
+    fn height_field_query<R>(&self, f: impl FnOnce(&QueryPipeline<'_>) -> R) -> R {
         let physics = &self.physics;
         let under_ceilings = |_: ColliderHandle, c: &Collider| self.in_height_field(c);
         let filter = QueryFilter {
@@ -278,15 +294,7 @@ impl World {
             &physics.colliders,
             filter,
         );
-        let origin = Vector3::new(x, y, self.top_z);
-        if !origin.iter().all(|v| v.is_finite()) {
-            return f64::NEG_INFINITY;
-        }
-        let ray = Ray::new(to_vector(&origin), Vector::new(0.0, 0.0, -1.0));
-        let fall = (self.top_z - self.bottom_z) as f32;
-        query
-            .cast_ray(&ray, fall, true)
-            .map_or(f64::NEG_INFINITY, |(_, toi)| self.top_z - f64::from(toi))
+        f(&query)
     }
 
     /// Whether a collider belongs to the height field: everything but
@@ -319,18 +327,6 @@ impl World {
         if !(finite && hx > 0.0 && hy > 0.0) {
             return f64::NEG_INFINITY;
         }
-        let physics = &self.physics;
-        let under_ceilings = |_: ColliderHandle, c: &Collider| self.in_height_field(c);
-        let filter = QueryFilter {
-            predicate: Some(&under_ceilings),
-            ..QueryFilter::default()
-        };
-        let query = physics.broad_phase.as_query_pipeline(
-            physics.narrow_phase.query_dispatcher(),
-            &physics.bodies,
-            &physics.colliders,
-            filter,
-        );
         let slab = Cuboid::new(Vector::new(hx as f32, hy as f32, SKIN_M as f32));
         let start_z = self.top_z + 2.0 * SKIN_M;
         let centre = Isometry3::translation(
@@ -340,16 +336,18 @@ impl World {
         );
         let fall = (start_z - self.bottom_z) as f32;
         let options = ShapeCastOptions::with_max_time_of_impact(fall);
-        query
-            .cast_shape(
-                &to_pose(&centre),
-                Vector::new(0.0, 0.0, -1.0),
-                &slab,
-                options,
-            )
-            .map_or(f64::NEG_INFINITY, |(_, hit)| {
-                start_z - f64::from(hit.time_of_impact) - SKIN_M
-            })
+        self.height_field_query(|query| {
+            query
+                .cast_shape(
+                    &to_pose(&centre),
+                    Vector::new(0.0, 0.0, -1.0),
+                    &slab,
+                    options,
+                )
+                .map_or(f64::NEG_INFINITY, |(_, hit)| {
+                    start_z - f64::from(hit.time_of_impact) - SKIN_M
+                })
+        })
     }
 
     /// Axis-aligned bounds of an obstacle's parts where they are now.

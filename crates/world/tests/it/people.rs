@@ -19,8 +19,8 @@ fn range_to(w: &World, y: f64, z: f64) -> Option<(f64, Target)> {
 #[test]
 fn a_walker_pauses_at_its_points_and_walks_each_leg_at_its_speed() {
     // Out along y = 0: 10 m at 2 m/s (5 s), 3 s standing at (10, 0), then
-    // back, that leg again at its 2 m/s. Legs rigid, so the torso (radius 0.14) leads at
-    // x − 0.14 seen from x = −5 at 1.2 m.
+    // back, that leg again at its 2 m/s. Legs rigid, so the torso (radius
+    // 0.14) leads at x − 0.14 seen from x = −5 at 1.2 m.
     let mut w = world(
         r#"
 [[obstacle]]
@@ -44,8 +44,8 @@ fn swinging_legs_are_where_the_gait_puts_them_for_the_scanner() {
     // (0.349 m, t = 0.349 s) its legs (radius 0.075, at y = ±0.1) are
     // swung ±25.8° about the hips at 0.8 m. At shin height (0.3 m) the
     // forward leg's axis is 0.5 m below the hip, so 0.5 tan 25.8° = 0.242 m
-    // ahead of the hip, the other as far behind: a level beam at y = 0.1
-    // from x = −5 meets the rear leg (at y = −0.1 no beam: it passes).
+    // ahead of the hip, the other as far behind: level beams from x = −5
+    // at y = 0.1 and y = −0.1 meet the front and the rear leg.
     let mut w = world(
         r#"
 [[obstacle]]
