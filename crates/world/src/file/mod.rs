@@ -152,6 +152,7 @@ fn read_obstacles(
         slots: Vec::new(),
         ids: Ids::default(),
         walls: HashMap::new(),
+        holes: Vec::new(),
         doors: Vec::new(),
         ok: true,
     };
@@ -175,6 +176,8 @@ struct Obstacles<'a> {
     /// Walls by id: their slot and what doors need to know.
     walls: HashMap<String, (usize, WallInfo)>,
     doors: Vec<PendingDoor>,
+    /// The drop-offs' holes so far: id, where declared (line, column), hole.
+    holes: Vec<(String, (usize, usize), Hole)>,
     /// False once any obstacle has failed.
     ok: bool,
 }
@@ -226,6 +229,17 @@ impl Obstacles<'_> {
             Kind::DropOff => {
                 let (parts, hole) = structure::drop_off(t, cx, FLOOR_THICKNESS_M)?;
                 check_hole_in_floor(t, &hole, self.floor_bounds)?;
+                if let Some((other, (line, column), _)) =
+                    self.holes.iter().find(|(_, _, h)| overlap(h, &hole))
+                {
+                    t.error(format!(
+                        "the hole of {} overlaps the hole of drop-off `{other}` (line {line}, column {column}): drop-offs' holes may touch but not overlap",
+                        t.context()
+                    ));
+                    return None;
+                }
+                self.holes
+                    .push((header.id.clone(), (header.line, header.column), hole));
                 Some(Obstacle {
                     hole: Some(hole),
                     ..header.obstacle(parts)
@@ -362,6 +376,11 @@ fn read_id(t: &Table<'_>, ids: &mut Ids, reader: &Reader<'_>) -> Option<String> 
         return None;
     }
     ids.claim(id, value.span(), reader).then(|| id.to_string())
+}
+
+/// Whether two holes share more than an edge.
+fn overlap(a: &Hole, b: &Hole) -> bool {
+    (0..2).all(|i| a.min[i] < b.max[i] && b.min[i] < a.max[i])
 }
 
 fn check_hole_in_floor(t: &Table<'_>, hole: &Hole, floor: Option<Bounds>) -> Option<()> {

@@ -548,3 +548,21 @@ proptest! {
         no_panic_on(&VALID[..len]);
     }
 }
+
+#[test]
+fn overlapping_holes_are_refused_naming_both() {
+    let text = "[[obstacle]]\nid = \"pit_a\"\nkind = \"drop_off\"\nmin = [0, 0]\nmax = [2, 2]\n\n\
+                [[obstacle]]\nid = \"pit_b\"\nkind = \"drop_off\"\nmin = [1, 1]\nmax = [3, 3]\n\n\
+                [[obstacle]]\nid = \"pit_c\"\nkind = \"drop_off\"\nmin = [2, 0]\nmax = [4, 1]\n";
+    let err = World::parse(text, Path::new("holes.toml"))
+        .unwrap_err()
+        .to_string();
+    // pit_b (declared on line 7) overlaps pit_a (line 1); pit_c only
+    // touches pit_a's edge at x = 2, which is allowed.
+    assert!(err.contains("holes.toml:7:"), "{err}");
+    assert!(
+        err.contains("overlaps the hole of drop-off `pit_a` (line 1, column 1)"),
+        "{err}"
+    );
+    assert!(!err.contains("pit_c"), "{err}");
+}
