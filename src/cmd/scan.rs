@@ -112,12 +112,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The mount the device truly has: the stated one moved by the `--*-error`
 /// offsets.
 fn true_mount(stated: &Mount, args: &Args) -> anyhow::Result<Mount> {
-    Mount {
-        tilt_rad: stated.tilt_rad + args.tilt_error_deg.to_radians(),
-        roll_rad: stated.roll_rad + args.roll_error_deg.to_radians(),
-        height_m: stated.height_m + args.height_error_m,
-        ..*stated
+    scenario::MountOffsets {
+        tilt_deg: args.tilt_error_deg,
+        roll_deg: args.roll_error_deg,
+        height_m: args.height_error_m,
+        ..Default::default()
     }
+    .moved(stated)
     .validated()
     .context("the mount with its --*-error offsets")
 }
@@ -127,14 +128,7 @@ fn echo_model(ideal: bool, divergence_mrad: f64) -> anyhow::Result<EchoModel> {
     if !(divergence_mrad.is_finite() && (0.0..=100.0).contains(&divergence_mrad)) {
         anyhow::bail!("--divergence-mrad must be between 0 and 100, not {divergence_mrad}");
     }
-    Ok(if ideal {
-        EchoModel::IDEAL
-    } else {
-        EchoModel {
-            divergence_rad: divergence_mrad * 1e-3,
-            ..EchoModel::LMS200
-        }
-    })
+    Ok(EchoModel::chosen(ideal, divergence_mrad * 1e-3))
 }
 
 fn parse_pose(text: &str) -> anyhow::Result<Pose2> {

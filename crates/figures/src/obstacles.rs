@@ -169,8 +169,7 @@ pub fn outlines_of(world: &World, o: ObstacleIndex) -> Vec<Outline> {
         None => {
             let hulls: Vec<Vec<[f64; 2]>> = world
                 .parts_now(o)
-                .iter()
-                .map(plan_hull)
+                .map(|part| plan_hull(&part))
                 .filter(|hull| hull.len() >= 3)
                 .collect();
             outermost(hulls)

@@ -202,7 +202,6 @@ impl SceneObstacle {
             kind: obstacle.kind,
             parts: world
                 .parts_now(index)
-                .iter()
                 .map(|p| (p.shape, p.pose, glass(p.material)))
                 .collect(),
             moving: obstacle.walk.is_some(),

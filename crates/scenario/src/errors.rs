@@ -82,6 +82,20 @@ pub struct MountOffsets {
     pub forward_m: f64,
 }
 
+impl MountOffsets {
+    /// `nominal` moved by these offsets.
+    pub fn moved(&self, nominal: &Mount) -> Mount {
+        Mount {
+            tilt_rad: nominal.tilt_rad + self.tilt_deg.to_radians(),
+            roll_rad: nominal.roll_rad + self.roll_deg.to_radians(),
+            yaw_rad: nominal.yaw_rad + self.yaw_deg.to_radians(),
+            height_m: nominal.height_m + self.height_m,
+            forward_m: nominal.forward_m + self.forward_m,
+            lateral_m: nominal.lateral_m,
+        }
+    }
+}
+
 /// A scenario's errors: the mount's calibration, the body's attitude, the
 /// IMU, the beam.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -146,29 +160,19 @@ impl ErrorSpec {
         }
     }
 
-    /// The true mount in this trial: `nominal` moved by [`ErrorSpec::offsets`].
+    /// The true mount in this trial: `nominal` moved by [`ErrorSpec::offsets`]
+    /// (kept at least a millimetre above the floor).
     pub fn true_mount(&self, nominal: &Mount, seed: u64) -> Mount {
-        let o = self.offsets(seed);
+        let mount = self.offsets(seed).moved(nominal);
         Mount {
-            tilt_rad: nominal.tilt_rad + o.tilt_deg.to_radians(),
-            roll_rad: nominal.roll_rad + o.roll_deg.to_radians(),
-            yaw_rad: nominal.yaw_rad + o.yaw_deg.to_radians(),
-            height_m: (nominal.height_m + o.height_m).max(1e-3),
-            forward_m: nominal.forward_m + o.forward_m,
-            lateral_m: nominal.lateral_m,
+            height_m: mount.height_m.max(1e-3),
+            ..mount
         }
     }
 
     /// The beam the device has.
     pub fn echo_model(&self) -> EchoModel {
-        if self.ideal {
-            EchoModel::IDEAL
-        } else {
-            EchoModel {
-                divergence_rad: self.divergence_rad,
-                ..EchoModel::LMS200
-            }
-        }
+        EchoModel::chosen(self.ideal, self.divergence_rad)
     }
 
     /// How the body leans (rigid when ideal).

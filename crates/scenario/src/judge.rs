@@ -786,14 +786,22 @@ fn mark_beyond_the_floor(
         CellIndex::containing(area.1[0], area.1[1], res),
     );
     let inside = |v: f64, axis: usize| (floor.0[axis]..=floor.1[axis]).contains(&v);
+    // The rows whose centres lie on the floor (a run, the floor being a
+    // rectangle): a column on the floor is beyond it only below and above
+    // them, so only the ring round the floor is walked.
+    let on_floor = |y: &i64| inside(CellIndex::new(lo.x, *y).centre(res).1, 1);
+    let first = (lo.y..=hi.y).find(on_floor);
+    let last = (lo.y..=hi.y).rev().find(on_floor);
     for x in lo.x..=hi.x {
         let column_on_floor = inside(CellIndex::new(x, lo.y).centre(res).0, 0);
-        for y in lo.y..=hi.y {
-            let c = CellIndex::new(x, y);
-            if column_on_floor && inside(c.centre(res).1, 1) {
-                continue;
-            }
-            insert_grown(set, c);
+        // Below and above the floor's rows in a column on it; every row
+        // in a column beyond it.
+        let (below_end, above_start) = match (first, last) {
+            (Some(a), Some(b)) if column_on_floor => (a, b + 1),
+            _ => (hi.y + 1, hi.y + 1),
+        };
+        for y in (lo.y..below_end).chain(above_start..=hi.y) {
+            insert_grown(set, CellIndex::new(x, y));
         }
     }
 }

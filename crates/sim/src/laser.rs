@@ -169,16 +169,28 @@ impl EchoModel {
         incidence: false,
     };
 
-    /// What a surface of `optics` returns at incidence cosine `cos`, as a
-    /// share of its remission.
-    pub fn surface_return(&self, optics_specular: f64, cos_incidence: f64) -> f64 {
+    /// Thin rays when `ideal`, else the LMS 200's beam with a divergence of
+    /// `divergence_rad`.
+    pub fn chosen(ideal: bool, divergence_rad: f64) -> EchoModel {
+        if ideal {
+            EchoModel::IDEAL
+        } else {
+            EchoModel {
+                divergence_rad,
+                ..EchoModel::LMS200
+            }
+        }
+    }
+
+    /// What a surface of specular share `specular` returns at incidence
+    /// cosine `cos_incidence`, as a share of its remission.
+    pub fn surface_return(&self, specular: f64, cos_incidence: f64) -> f64 {
         if !self.incidence {
             return 1.0;
         }
         let cos = cos_incidence.clamp(0.0, 1.0);
         let phi = cos.acos();
-        (1.0 - optics_specular) * cos
-            + optics_specular * (-(phi / SPECULAR_WIDTH_RAD).powi(2)).exp()
+        (1.0 - specular) * cos + specular * (-(phi / SPECULAR_WIDTH_RAD).powi(2)).exp()
     }
 }
 
@@ -445,8 +457,9 @@ impl Lms200Sim {
             }
         }
         let spot_paths = &mut paths[..spot.len()];
+        let centre = spot_paths[0];
         let echo = self.echo_of(spot_paths);
-        let mut truth = match (echo, spot_paths[0]) {
+        let mut truth = match (echo, centre) {
             (Some(e), _) => BeamTruth {
                 hit: e.truth,
                 range_m: Some(e.range_m),
@@ -502,19 +515,16 @@ impl Lms200Sim {
 
     /// The first echo strong enough among a spot's paths: the paths in
     /// range order, merged while they lie within a pulse's depth of the
-    /// first of their group; a group too weak is passed over.
+    /// first of their group; a group too weak is passed over. Sorts `paths`.
     fn echo_of<K: Copy + Eq>(&self, paths: &mut [Option<Path<K>>]) -> Option<Echo> {
-        let mut hits: [Option<Path<K>>; SPOT_RAYS] = [None; SPOT_RAYS];
-        let mut n = 0;
-        for path in paths.iter().flatten() {
-            hits[n] = Some(*path);
-            n += 1;
-        }
-        let hits = &mut hits[..n];
-        hits.sort_by(|a, b| {
-            let (a, b) = (a.map_or(0.0, |p| p.range_m), b.map_or(0.0, |p| p.range_m));
-            a.total_cmp(&b)
+        // In range order, the misses last (a stable sort: equal ranges keep
+        // the sub-rays' order).
+        paths.sort_by(|a, b| {
+            let range = |p: &Option<Path<K>>| p.map_or(f64::INFINITY, |p| p.range_m);
+            range(a).total_cmp(&range(b))
         });
+        let n = paths.iter().flatten().count();
+        let hits = &paths[..n];
         let needed = if self.config.remission_limit {
             1.0
         } else {

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::Kind;
-use crate::file::MESH_KINDS;
+use crate::file::mesh_kinds;
 use crate::meshfile;
 
 /// What a mesh object stands for, by the words of its name: the first
@@ -20,7 +20,7 @@ pub fn kind_of(name: &str, rules: &[(String, Kind)]) -> Kind {
     {
         return *kind;
     }
-    let mut kinds: Vec<Kind> = MESH_KINDS.to_vec();
+    let mut kinds: Vec<Kind> = mesh_kinds().collect();
     kinds.sort_by_key(|k| std::cmp::Reverse(k.as_str().len()));
     kinds
         .into_iter()
@@ -45,11 +45,14 @@ pub fn read_rules(path: &Path) -> Result<Vec<(String, Kind)>, String> {
             .ok_or_else(|| at("a rule is `pattern = \"kind\"`"))?;
         let kind = kind.trim().trim_matches('"');
         let kind = Kind::from_name(kind)
-            .filter(|k| MESH_KINDS.contains(k))
+            .filter(|k| mesh_kinds().any(|m| m == *k))
             .ok_or_else(|| {
                 at(&format!(
                     "`{kind}` is not a kind a mesh may stand for ({})",
-                    MESH_KINDS.map(|k| k.as_str()).join(", ")
+                    mesh_kinds()
+                        .map(Kind::as_str)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ))
             })?;
         rules.push((pattern.trim().trim_matches('"').to_string(), kind));

@@ -203,7 +203,7 @@ impl World {
         writer.object("floor", slabs)?;
         for (i, obstacle) in self.obstacles.iter().enumerate() {
             let parts = self.parts_now(i as ObstacleIndex);
-            writer.object(&obstacle.id, parts.iter().map(part_mesh))?;
+            writer.object(&obstacle.id, parts.map(|p| part_mesh(&p)))?;
         }
         writer.out.flush()
     }

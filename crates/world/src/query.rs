@@ -249,13 +249,20 @@ impl World {
     }
 
     /// Obstacle `o`'s parts where they are now.
-    pub fn parts_now(&self, o: ObstacleIndex) -> Vec<Part> {
-        self.obstacles.get(o as usize).map_or_else(Vec::new, |ob| {
-            ob.parts
-                .iter()
-                .enumerate()
-                .map(|(p, part)| part.moved(&self.part_motion(o, p)))
-                .collect()
+    pub fn parts_now(&self, o: ObstacleIndex) -> impl Iterator<Item = Part> + '_ {
+        let obstacle = self.obstacles.get(o as usize);
+        let parts = obstacle.map_or(&[][..], |ob| &ob.parts[..]);
+        let legs = obstacle
+            .and_then(|ob| ob.walk.as_ref()?.gait)
+            .map(|g| g.legs);
+        // The body's motion once; a swinging leg's its own.
+        let body = self.displacement(o);
+        parts.iter().enumerate().map(move |(p, part)| {
+            if legs.is_some_and(|l| l.contains(&(p as u32))) {
+                part.moved(&self.part_motion(o, p))
+            } else {
+                part.moved(&body)
+            }
         })
     }
 

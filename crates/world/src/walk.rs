@@ -197,17 +197,18 @@ impl Walk {
     /// world: the body's motion and, for a leg of its gait, the leg's
     /// swing about its hip since t = 0.
     pub fn part_motion(&self, part: u32, t_s: f64) -> Isometry3<f64> {
-        let body = self.body_pose_at(t_s);
-        let start = self.body_pose_at(0.0);
-        let Some(k) = self
+        // Each state worked out once: where the walker is, and how far it
+        // has walked, now and at t = 0.
+        let (now, then) = (self.state_at(t_s), self.state_at(0.0));
+        let frame = |(xy, heading, _): ([f64; 2], f64, f64)| pose_yaw([xy[0], xy[1], 0.0], heading);
+        let (body, start) = (frame(now), frame(then));
+        let leg = self
             .gait
-            .and_then(|g| g.legs.iter().position(|&l| l == part))
-        else {
+            .and_then(|g| Some((g, g.legs.iter().position(|&l| l == part)?)));
+        let Some((gait, k)) = leg else {
             return body * start.inverse();
         };
-        let gait = self.gait.expect("a gait holds the leg");
-        let swing =
-            gait.swing_rad(k, self.state_at(t_s).2) - gait.swing_rad(k, self.state_at(0.0).2);
+        let swing = gait.swing_rad(k, now.2) - gait.swing_rad(k, then.2);
         // About the hip's lateral axis in the body frame (y), the foot
         // forward (+x) for a positive swing: a rotation of −swing about y.
         let hip = nalgebra::Translation3::new(0.0, 0.0, gait.hip_m);

@@ -8,25 +8,25 @@ use crate::Kind;
 use crate::meshfile;
 use crate::part::Part;
 
-/// The kinds a mesh may stand for with `as_kind`: those whose meaning is
-/// their shape (not a hole, a door on its wall, a knob on its door, or a
-/// person who may walk).
-pub(crate) const MESH_KINDS: [Kind; 14] = [
-    Kind::Wall,
-    Kind::GlassWall,
-    Kind::Pillar,
-    Kind::Handrail,
-    Kind::Table,
-    Kind::WaterFountain,
-    Kind::IvPole,
-    Kind::Cart,
-    Kind::Wastebasket,
-    Kind::Box,
-    Kind::Ceiling,
-    Kind::Sign,
-    Kind::Cable,
-    Kind::Mesh,
-];
+/// The kinds a mesh may stand for with `as_kind`, in [`Kind::ALL`]'s
+/// order: those whose meaning is their shape (not a hole, a door on its
+/// wall, a knob on its door, a person who may walk, or the generic shapes,
+/// which a mesh already is).
+pub(crate) fn mesh_kinds() -> impl Iterator<Item = Kind> {
+    Kind::ALL.into_iter().filter(|k| {
+        !matches!(
+            k,
+            Kind::Door
+                | Kind::Doorknob
+                | Kind::Person
+                | Kind::DropOff
+                | Kind::Cuboid
+                | Kind::Cylinder
+                | Kind::Sphere
+                | Kind::Capsule
+        )
+    })
+}
 
 /// `as_kind`: what a mesh stands for (the judge and the figures take it
 /// for that kind), when given; `None` inside for a plain mesh.
@@ -34,7 +34,7 @@ pub(crate) fn as_kind(t: &Table<'_>) -> Option<Option<Kind>> {
     let Some(value) = t.get("as_kind") else {
         return Some(None);
     };
-    let names: Vec<&'static str> = MESH_KINDS.iter().map(|k| k.as_str()).collect();
+    let names: Vec<&'static str> = mesh_kinds().map(Kind::as_str).collect();
     value.choice(&names).and_then(Kind::from_name).map(Some)
 }
 

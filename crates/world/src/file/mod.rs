@@ -5,7 +5,7 @@ mod furniture;
 mod generic;
 mod mesh;
 
-pub(crate) use mesh::MESH_KINDS;
+pub(crate) use mesh::mesh_kinds;
 mod overhead;
 mod person;
 mod structure;
