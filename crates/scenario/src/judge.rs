@@ -17,7 +17,10 @@
 //!
 //! The floor's own edge is a drop-off: the cells beyond the world's floor
 //! bounds are a hazard too (a mapper that marks the missing floor there is
-//! right), though no obstacle's.
+//! right), though no obstacle's. A floor patch (a ramp, a level, a step)
+//! is judged by its hazards for the robot ([`terrain`]): its steps and
+//! side drops, and its surface where too steep; a ramp the robot climbs is
+//! floor. A drop-off whose hole the wheels roll across is no hazard.
 //!
 //! A lethal cell more than a cell away from every hazard footprint, that a
 //! beam reached within the last `grace_s` seconds, is a *false positive* —
@@ -36,6 +39,7 @@ use world::{Kind, ObstacleIndex, World};
 
 use crate::cells::{CellLists, CellSet, ListedCells};
 use crate::spec::RobotSpec;
+use crate::terrain;
 
 /// How many false-positive cells a report lists by position.
 const FALSE_POSITIVE_SAMPLE: usize = 20;
@@ -693,10 +697,23 @@ impl CellCounts<'_> {
 }
 
 /// The cells of an obstacle's hazard footprint for this robot, at the
-/// world's current time.
+/// world's current time: where it occupies height between the robot's
+/// step and its top; for a drop-off, its hole (none when the robot's
+/// wheels roll across it); for a floor patch, its steps, side drops and
+/// too steep slopes ([`terrain`]).
 pub fn hazard_cells(world: &World, index: ObstacleIndex, config: &JudgeConfig) -> Vec<CellIndex> {
     let res = config.resolution_m;
     let obstacle = &world.obstacles()[index as usize];
+    if obstacle.kind == Kind::Floor {
+        return terrain::patch_hazard_cells(world, index, &config.robot, res);
+    }
+    if obstacle
+        .hole
+        .as_ref()
+        .is_some_and(|h| terrain::gap_is_crossable(h, &config.robot))
+    {
+        return Vec::new();
+    }
     let (z_lo, z_hi) = if obstacle.kind == Kind::DropOff {
         (-1e3, -config.robot.step_height_m)
     } else {
@@ -889,6 +906,7 @@ mod tests {
                 reaction_time_s: 0.5,
                 braking_mps2: 1.0,
                 accel_mps2: 0.5,
+                ..RobotSpec::default()
             },
             detect_fraction: 0.5,
             min_swept_share: 0.5,

@@ -6,7 +6,8 @@
 //! the scanner (`[scanner] variant = "180/0.5"`, `units = "mm"`), the mount
 //! (`[mount] tilt_deg`, `height_m`, `forward_m`, `lateral_m`, `roll_deg`,
 //! `yaw_deg`), the robot (`[robot] length_m`, `width_m`,
-//! `footprint_offset_m`, `height_m`, `step_height_m`), the path
+//! `footprint_offset_m`, `height_m`, `step_height_m`, `reaction_time_s`,
+//! `braking_mps2`, `accel_mps2`, `max_slope_deg`, `wheel_diameter_m`), the path
 //! (`[path] waypoints`, `speed_mps`, `turn_rate_deg_s`, `start_yaw_deg`,
 //! `duration_s`, `linger_s`), the `seed`, the noise switches (`[noise]
 //! range`, `glass`, `remission`, `[noise.odometry]`, `[noise.sun]`), the
@@ -44,6 +45,7 @@ mod report;
 mod runner;
 mod spec;
 mod stream;
+pub mod terrain;
 
 pub use errors::{DEFAULT_IMU_SIGMA_DEG, ErrorSpec, MountErrors, MountOffsets, Offset};
 pub use expect::status_meets;
@@ -54,10 +56,12 @@ pub use report::{
 };
 pub use runner::{
     JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive,
-    elevation_rmse, laser_config, load_world, map_config, run, run_end_s, run_with, sim_source,
+    elevation_rmse, ground, laser_config, load_world, map_config, run, run_end_s, run_with,
+    sim_source,
 };
 pub use spec::{
-    Expectation, Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation,
-    PathSpec, RobotSpec, Scenario, ScenarioError, SunSpec,
+    DEFAULT_MAX_SLOPE_DEG, DEFAULT_WHEEL_DIAMETER_M, Expectation, Expectations, Expected,
+    JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation, PathSpec, RobotSpec, Scenario,
+    ScenarioError, SunSpec,
 };
 pub use stream::ScenarioStream;

@@ -4,7 +4,7 @@
 use map::{MapConfig, Mapper};
 use nalgebra::Vector3;
 use scan::{Pose2, Scan, ScanSource};
-use sim::{Drive, LaserConfig, NoiseModel, SceneWorld, SimSource, Sun};
+use sim::{Drive, Ground, LaserConfig, NoiseModel, SceneWorld, SimSource, Sun};
 use world::World;
 
 use crate::expect::check_expectations;
@@ -287,6 +287,7 @@ pub fn run_end_s(scenario: &Scenario, drive: &Drive) -> f64 {
 pub fn sim_source(scenario: &Scenario, world: World) -> Result<SimSource<SceneWorld>, RunError> {
     let drive = drive(scenario)?;
     let end = run_end_s(scenario, &drive);
+    let ground = ground(scenario, &world);
     Ok(SimSource::new(
         SceneWorld::new(world),
         laser_config(scenario),
@@ -295,7 +296,24 @@ pub fn sim_source(scenario: &Scenario, world: World) -> Result<SimSource<SceneWo
         Some(end),
     )
     .with_attitude(scenario.errors.attitude_model())
-    .with_imu(scenario.errors.imu_model()))
+    .with_imu(scenario.errors.imu_model())
+    .with_ground(ground))
+}
+
+/// The floor under the robot's wheels, when the world's floor has patches
+/// (levels, ramps, steps) for it to ride on; `None` on a flat floor.
+pub fn ground(scenario: &Scenario, world: &World) -> Option<Ground> {
+    let floor = world.floor();
+    if floor.patches().is_empty() {
+        return None;
+    }
+    let robot = &scenario.robot;
+    Some(Ground::new(
+        floor.clone(),
+        robot.length_m,
+        robot.width_m,
+        robot.footprint_offset_m,
+    ))
 }
 
 fn check_ids(scenario: &Scenario, world: &World) -> Result<(), RunError> {

@@ -146,13 +146,58 @@ pub struct RobotSpec {
     /// How fast it speeds up from standing (and brakes to standing at the
     /// path's corners and end), m/s².
     pub accel_mps2: f64,
+    /// The steepest floor it drives on, degrees: a ramp within it is floor,
+    /// a steeper one a hazard.
+    pub max_slope_deg: f64,
+    /// Its wheels' diameter, metres: a gap in the floor it can roll across
+    /// is no hazard ([`RobotSpec::crossable_gap_m`]).
+    pub wheel_diameter_m: f64,
 }
+
+impl Default for RobotSpec {
+    /// The bundled robot: 0.6 × 0.5 × 1.2 m, a 3 cm step, 0.5 s to react,
+    /// braking and speeding up at 0.5 m/s², [`DEFAULT_MAX_SLOPE_DEG`],
+    /// [`DEFAULT_WHEEL_DIAMETER_M`].
+    fn default() -> RobotSpec {
+        RobotSpec {
+            length_m: 0.6,
+            width_m: 0.5,
+            footprint_offset_m: 0.0,
+            height_m: 1.2,
+            step_height_m: 0.03,
+            reaction_time_s: 0.5,
+            braking_mps2: 0.5,
+            accel_mps2: 0.5,
+            max_slope_deg: DEFAULT_MAX_SLOPE_DEG,
+            wheel_diameter_m: DEFAULT_WHEEL_DIAMETER_M,
+        }
+    }
+}
+
+/// The default steepest floor, degrees: above the 1:12 (4.8°) steepest
+/// ramp accessibility codes allow (ADA Standards 2010, §405.2), so that the
+/// robot can use a building's ramps. Set it from your robot's data sheet.
+pub const DEFAULT_MAX_SLOPE_DEG: f64 = 6.0;
+
+/// The default wheel diameter, metres: about a Pioneer 3-DX's drive wheel
+/// (195 mm).
+pub const DEFAULT_WHEEL_DIAMETER_M: f64 = 0.2;
 
 impl RobotSpec {
     /// How far the robot travels from the moment an obstacle is mapped until
     /// it stands, at `speed_mps`: reaction plus braking, `v·t + v²/(2a)`.
     pub fn stopping_distance_m(&self, speed_mps: f64) -> f64 {
         speed_mps * self.reaction_time_s + speed_mps * speed_mps / (2.0 * self.braking_mps2)
+    }
+
+    /// The widest gap in the floor its wheels roll across, metres: a wheel
+    /// of radius r over a gap w dips r − √(r² − w²/4) into it, and a dip up
+    /// to the step height is a step it takes. So w = 2√(r² − (r − s)²)
+    /// (the whole diameter once the step height reaches the radius).
+    pub fn crossable_gap_m(&self) -> f64 {
+        let r = self.wheel_diameter_m / 2.0;
+        let s = self.step_height_m.min(r);
+        2.0 * (r * r - (r - s) * (r - s)).max(0.0).sqrt()
     }
 }
 
@@ -443,16 +488,7 @@ fn read_mount(top: &Table) -> Option<Mount> {
 
 fn read_robot(top: &Table) -> Option<RobotSpec> {
     let Some(t) = top.opt_table("robot", "[robot]") else {
-        return Some(RobotSpec {
-            length_m: 0.6,
-            width_m: 0.5,
-            footprint_offset_m: 0.0,
-            height_m: 1.2,
-            step_height_m: 0.03,
-            reaction_time_s: 0.5,
-            braking_mps2: 0.5,
-            accel_mps2: 0.5,
-        });
+        return Some(RobotSpec::default());
     };
     let robot = RobotSpec {
         length_m: t.f64_or("length_m", 0.6, Check::positive_at_most(10.0)),
@@ -463,6 +499,16 @@ fn read_robot(top: &Table) -> Option<RobotSpec> {
         reaction_time_s: t.f64_or("reaction_time_s", 0.5, Check::range(0.0, 10.0)),
         braking_mps2: t.f64_or("braking_mps2", 0.5, Check::positive_at_most(20.0)),
         accel_mps2: t.f64_or("accel_mps2", 0.5, Check::positive_at_most(20.0)),
+        max_slope_deg: t.f64_or(
+            "max_slope_deg",
+            DEFAULT_MAX_SLOPE_DEG,
+            Check::range(0.0, 60.0),
+        ),
+        wheel_diameter_m: t.f64_or(
+            "wheel_diameter_m",
+            DEFAULT_WHEEL_DIAMETER_M,
+            Check::positive_at_most(3.0),
+        ),
     };
     t.finish();
     if robot.step_height_m >= robot.height_m {

@@ -6,7 +6,7 @@ use std::convert::Infallible;
 use scan::{ConfigurableSource, Scan, ScanSource, Units, Variant};
 use sim::{SceneWorld, SimSource};
 
-use crate::runner::{RunError, drive, laser_config, load_world};
+use crate::runner::{RunError, drive, ground, laser_config, load_world};
 use crate::spec::Scenario;
 
 /// The simulator driving a scenario, as a virtual device's source: the
@@ -24,13 +24,15 @@ impl ScenarioStream {
         units: Units,
     ) -> Result<ScenarioStream, RunError> {
         let world = load_world(scenario)?;
+        let ground = ground(scenario, &world);
         let mut sim = SimSource::new(
             SceneWorld::new(world),
             laser_config(scenario),
             drive(scenario)?,
             scenario.noise.odometry,
             Some(f64::INFINITY),
-        );
+        )
+        .with_ground(ground);
         sim.set_format(variant, units);
         Ok(ScenarioStream(sim))
     }

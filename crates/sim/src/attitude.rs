@@ -1,7 +1,9 @@
 //! The vehicle body's pitch and roll: how it dips when it brakes and lifts
 //! its nose when it speeds up, and the IMU that may measure it.
 
-use scan::Attitude;
+use nalgebra::Isometry3;
+use scan::{Attitude, Pose2};
+use world::Floor;
 
 use crate::drive::Drive;
 use crate::rng::Purpose;
@@ -73,6 +75,93 @@ impl ImuModel {
         Attitude {
             pitch_rad: truth.pitch_rad + self.sigma_rad * a,
             roll_rad: truth.roll_rad + self.sigma_rad * b,
+        }
+    }
+}
+
+/// Where the vehicle body is: its pose in plan, the height of its
+/// reference point above z = 0 (on a ramp, a landing), and its pitch and
+/// roll.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Stance {
+    /// Position and heading in plan.
+    pub pose: Pose2,
+    /// Height of the reference point, metres (0 on the ground floor).
+    pub z_m: f64,
+    /// Pitch and roll.
+    pub attitude: Attitude,
+}
+
+impl Stance {
+    /// Standing level on the ground floor at `pose`.
+    pub fn level(pose: Pose2) -> Stance {
+        Stance {
+            pose,
+            z_m: 0.0,
+            attitude: Attitude::LEVEL,
+        }
+    }
+
+    /// The body's frame in the world: raised by `z_m`, turned by the yaw,
+    /// then pitched and rolled about its reference point.
+    pub fn to_isometry3(&self) -> Isometry3<f64> {
+        Isometry3::translation(0.0, 0.0, self.z_m) * self.pose.to_isometry3_with(&self.attitude)
+    }
+}
+
+/// The floor under the vehicle's wheels: at each pose, the floor's height
+/// at four contact points (the corners of the robot's footprint) sets the
+/// body's height, pitch and roll, as a rigid base on its wheels takes them.
+#[derive(Clone, Debug)]
+pub struct Ground {
+    floor: Floor,
+    /// Front and rear contact x, left and right contact y, in the vehicle
+    /// frame, metres.
+    front_x: f64,
+    rear_x: f64,
+    half_track: f64,
+}
+
+impl Ground {
+    /// The floor under a robot whose footprint is `length_m` by `width_m`,
+    /// its centre `offset_m` ahead of the reference point.
+    pub fn new(floor: Floor, length_m: f64, width_m: f64, offset_m: f64) -> Ground {
+        Ground {
+            floor,
+            front_x: offset_m + length_m / 2.0,
+            rear_x: offset_m - length_m / 2.0,
+            half_track: width_m / 2.0,
+        }
+    }
+
+    /// The stance of a vehicle at `pose`. A wheel over no floor (a hole,
+    /// past the floor's edge) rests at the others' mean height: the body
+    /// does not fall with it.
+    pub fn stance(&self, pose: Pose2) -> Stance {
+        let iso = pose.to_isometry3();
+        let at = |x: f64, y: f64| {
+            let p = iso * nalgebra::Point3::new(x, y, 0.0);
+            self.floor.at(p.x, p.y).map(|f| f.z_m)
+        };
+        let (f, r, h) = (self.front_x, self.rear_x, self.half_track);
+        let heights = [at(f, h), at(f, -h), at(r, h), at(r, -h)];
+        let known: Vec<f64> = heights.iter().flatten().copied().collect();
+        if known.is_empty() {
+            return Stance::level(pose);
+        }
+        let mean = known.iter().sum::<f64>() / known.len() as f64;
+        let [fl, fr, rl, rr] = heights.map(|z| z.unwrap_or(mean));
+        let length = self.front_x - self.rear_x;
+        let rise_x = ((fl + fr) - (rl + rr)) / (2.0 * length);
+        let rise_y = ((fl + rl) - (fr + rr)) / (4.0 * self.half_track);
+        let centre_x = 0.5 * (self.front_x + self.rear_x);
+        Stance {
+            pose,
+            z_m: mean - centre_x * rise_x,
+            attitude: Attitude {
+                pitch_rad: -rise_x.atan(),
+                roll_rad: rise_y.atan(),
+            },
         }
     }
 }

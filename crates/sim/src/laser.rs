@@ -3,7 +3,9 @@
 //! datasheet says.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use scan::{Attitude, Beam, BeamTruth, HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
+use scan::{Beam, BeamTruth, HitTruth, Mount, Pose2, Reading, Scan, Units, Variant};
+
+use crate::attitude::Stance;
 
 use crate::caster::{CastHit, Caster, Fan, GlassOutcome, schlick_reflectance};
 use crate::rng::Purpose;
@@ -347,19 +349,19 @@ impl Lms200Sim {
             caster,
             index,
             t_start_s,
-            &|t| (pose_at(t), Attitude::LEVEL),
+            &|t| Stance::level(pose_at(t)),
             scan,
         );
     }
 
-    /// [`Lms200Sim::measure`] from a vehicle whose body also pitches and
-    /// rolls: `pose_at(t)` gives its pose on the floor and its attitude.
+    /// [`Lms200Sim::measure`] from a vehicle whose body also rises, pitches
+    /// and rolls: `pose_at(t)` gives its [`Stance`].
     pub fn measure_tilted<C: Caster>(
         &self,
         caster: &mut C,
         index: u64,
         t_start_s: f64,
-        pose_at: &impl Fn(f64) -> (Pose2, Attitude),
+        pose_at: &impl Fn(f64) -> Stance,
         scan: &mut Scan,
     ) {
         let variant = self.config.variant;
@@ -412,18 +414,18 @@ impl Lms200Sim {
     fn beam_rays(
         &self,
         t_start_s: f64,
-        pose_at: &impl Fn(f64) -> (Pose2, Attitude),
+        pose_at: &impl Fn(f64) -> Stance,
         rays: &mut [(Point3<f64>, Vector3<f64>)],
     ) -> Vector3<f64> {
         let variant = self.config.variant;
-        let mut last: Option<((Pose2, Attitude), Isometry3<f64>)> = None;
+        let mut last: Option<(Stance, Isometry3<f64>)> = None;
         let mut normal = Vector3::z();
         for (i, ray) in rays.iter_mut().enumerate() {
             let pose = pose_at(t_start_s + variant.beam_time_offset_s(i));
             let sensor = match last {
                 Some((p, sensor)) if p == pose => sensor,
                 _ => {
-                    let sensor = pose.0.to_isometry3_with(&pose.1) * self.sensor_to_vehicle;
+                    let sensor = pose.to_isometry3() * self.sensor_to_vehicle;
                     if last.is_none() {
                         normal = sensor * Vector3::z();
                     }

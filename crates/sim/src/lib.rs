@@ -145,7 +145,7 @@ mod source;
 mod world_caster;
 
 pub use analytic::{AnalyticScene, Body, Shape};
-pub use attitude::{AttitudeModel, ImuModel, TYPICAL_PITCH_DEG_PER_MPS2};
+pub use attitude::{AttitudeModel, Ground, ImuModel, Stance, TYPICAL_PITCH_DEG_PER_MPS2};
 pub use caster::{
     CastHit, Caster, Fan, GLASS_R0, GlassOptics, GlassOutcome, Optics, schlick_reflectance,
 };

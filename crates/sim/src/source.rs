@@ -5,7 +5,7 @@ use std::convert::Infallible;
 
 use scan::{Motion, Pose2, Scan, ScanSource, StampedPose, Units, Variant};
 
-use crate::attitude::{AttitudeModel, ImuModel};
+use crate::attitude::{AttitudeModel, Ground, ImuModel, Stance};
 use crate::caster::Caster;
 use crate::drive::{Drive, Odometry, OdometryModel};
 use crate::laser::{LaserConfig, Lms200Sim};
@@ -31,6 +31,7 @@ pub struct SimSource<C> {
     end_s: f64,
     attitude: AttitudeModel,
     imu: Option<ImuModel>,
+    ground: Option<Ground>,
 }
 
 impl<C: Caster> SimSource<C> {
@@ -58,7 +59,22 @@ impl<C: Caster> SimSource<C> {
             next_index: 0,
             attitude: AttitudeModel::RIGID,
             imu: None,
+            ground: None,
         }
+    }
+
+    /// The same source on a floor that may slope and step: the body's
+    /// height, pitch and roll follow the floor under its wheels (`None`:
+    /// a flat floor at z = 0).
+    pub fn with_ground(mut self, ground: Option<Ground>) -> SimSource<C> {
+        self.ground = ground;
+        self
+    }
+
+    /// The body's true stance at `t_s`: on the floor under its wheels,
+    /// leaning with its acceleration.
+    pub fn true_stance_at(&self, t_s: f64) -> Stance {
+        stance_at(&self.drive, self.ground.as_ref(), &self.attitude, t_s)
     }
 
     /// The same source with a body that leans as `model` says.
@@ -74,9 +90,10 @@ impl<C: Caster> SimSource<C> {
         self
     }
 
-    /// The body's true attitude at `t_s`.
+    /// The body's true attitude at `t_s`: the floor's under its wheels
+    /// and its lean with its acceleration.
     pub fn true_attitude_at(&self, t_s: f64) -> scan::Attitude {
-        self.attitude.at(&self.drive, t_s)
+        self.true_stance_at(t_s).attitude
     }
 
     /// The scene.
@@ -147,17 +164,17 @@ impl<C: Caster> ScanSource for SimSource<C> {
             scan.reset(self.next_index, variant, units, t_start);
             return Ok(false);
         }
-        let (drive, attitude) = (&self.drive, &self.attitude);
+        let (drive, ground, attitude) = (&self.drive, self.ground.as_ref(), &self.attitude);
         self.laser.measure_tilted(
             &mut self.caster,
             self.next_index,
             t_start,
-            &|t| (drive.pose_at(t), attitude.at(drive, t)),
+            &|t| stance_at(drive, ground, attitude, t),
             scan,
         );
         let t_end = t_start + self.laser.config().variant.scan_duration_s();
         scan.attitude = self.imu.map(|imu| {
-            let truth = self.attitude.at(&self.drive, 0.5 * (t_start + t_end));
+            let truth = self.true_attitude_at(0.5 * (t_start + t_end));
             imu.measure(truth, self.laser.config().seed, self.next_index)
         });
         let end = StampedPose {
@@ -177,4 +194,15 @@ impl<C: Caster> ScanSource for SimSource<C> {
         let config = self.laser.config();
         (config.variant, config.units)
     }
+}
+
+/// The body's stance at `t_s` on `drive`: on `ground` (level at z = 0 when
+/// none), its pitch and roll there plus its lean with its acceleration.
+fn stance_at(drive: &Drive, ground: Option<&Ground>, lean: &AttitudeModel, t_s: f64) -> Stance {
+    let pose = drive.pose_at(t_s);
+    let mut stance = ground.map_or_else(|| Stance::level(pose), |g| g.stance(pose));
+    let leaning = lean.at(drive, t_s);
+    stance.attitude.pitch_rad += leaning.pitch_rad;
+    stance.attitude.roll_rad += leaning.roll_rad;
+    stance
 }

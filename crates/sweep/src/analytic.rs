@@ -80,6 +80,7 @@ mod tests {
             reaction_time_s: 0.5,
             braking_mps2: 0.5,
             accel_mps2: 0.5,
+            ..RobotSpec::default()
         }
     }
 

@@ -27,7 +27,7 @@
 //! assert_eq!(lookahead_m(&level, Units::Mm.max_range_m()), None);
 //! # let robot = scenario::RobotSpec { length_m: 0.6, width_m: 0.5, footprint_offset_m: 0.0,
 //! #     height_m: 1.6, step_height_m: 0.03, reaction_time_s: 0.5, braking_mps2: 0.5,
-//! #     accel_mps2: 0.5 };
+//! #     accel_mps2: 0.5, ..Default::default() };
 //! assert_eq!(blind_zone_m(&level, Variant::FOV180_RES05, 8.183, &robot), None);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

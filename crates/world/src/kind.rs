@@ -55,11 +55,15 @@ pub enum Kind {
     Cable,
     /// A triangle mesh from an OBJ or STL file.
     Mesh,
+    /// A patch of floor over the ground floor (`[[floor]]`): a level, a
+    /// ramp, a step, a threshold. Its hazards are its steps and side
+    /// drops, and its surface where too steep for the robot.
+    Floor,
 }
 
 impl Kind {
     /// Every kind, in the order reports list them.
-    pub const ALL: [Kind; 22] = [
+    pub const ALL: [Kind; 23] = [
         Kind::Wall,
         Kind::Door,
         Kind::Doorknob,
@@ -82,6 +86,7 @@ impl Kind {
         Kind::Sign,
         Kind::Cable,
         Kind::Mesh,
+        Kind::Floor,
     ];
 
     /// The snake_case name used in world files.
@@ -109,6 +114,7 @@ impl Kind {
             Kind::Sign => "sign",
             Kind::Cable => "cable",
             Kind::Mesh => "mesh",
+            Kind::Floor => "floor",
         }
     }
 

@@ -3,7 +3,9 @@
 //! A world file (TOML) lists the elements of a building — walls with
 //! doorways, doors and their knobs, glass walls, pillars, handrails,
 //! tables, water fountains, IV poles, carts, wastebaskets, boxes, people
-//! (standing or walking), drop-offs — and generic shapes. [`World::load`]
+//! (standing or walking), drop-offs — and generic shapes, on a floor that
+//! may slope and step (`[[floor]]` patches: ramps, levels, steps,
+//! thresholds; [`Floor`], [`World::floor_at`]). [`World::load`]
 //! reads it, checks every value, and builds each element's parts into
 //! rapier colliders: the same geometry physics would use answers the
 //! simulated scanner's ray casts ([`World::cast_ray`]). Every obstacle keeps
@@ -74,8 +76,9 @@
 //!
 //! - Geometry is single precision (rapier's f32): ranges are good to a few
 //!   micrometres within the ±1000 m coordinates a file may use.
-//! - Drop-off holes are axis-aligned rectangles; the floor is cut into
-//!   axis-aligned slabs around them.
+//! - The floor is solid from each surface down to one bottom below the
+//!   lowest; a patch's sides are vertical. Holes cut every floor; a pit's
+//!   bottom is `depth_m` below z = 0, whatever floor its hole is cut in.
 //! - Wastebaskets are solid up to their rim; door leaves have no frames or
 //!   hinges; wall-mounted handrails and the pillars' rails have no
 //!   brackets; walls are cut square at doorways.
@@ -90,6 +93,7 @@
 
 mod error;
 mod file;
+mod floor;
 pub mod import;
 mod kind;
 mod material;
@@ -97,11 +101,13 @@ pub mod meshfile;
 mod obj;
 mod obstacle;
 mod part;
+mod polygon;
 mod query;
 mod walk;
 mod world;
 
 pub use error::WorldError;
+pub use floor::{Floor, FloorPatch, FloorPoint, Plane};
 pub use kind::Kind;
 pub use material::{Glass, Material, MaterialIndex};
 pub use obstacle::{Hole, Obstacle, ObstacleIndex};

@@ -28,14 +28,24 @@ pub struct Obstacle {
     pub hole: Option<Hole>,
 }
 
-/// A drop-off's hole in the floor: an axis-aligned rectangle and the depth
-/// of the pit below it.
-#[derive(Copy, Clone, Debug, PartialEq)]
+/// A drop-off's hole in the floor: a polygon and the depth of the pit
+/// below it.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Hole {
-    /// Lower x, y corner, metres.
+    /// Its outline, counter-clockwise, metres.
+    pub outline: Vec<[f64; 2]>,
+    /// Lower x, y corner of its bounding box, metres.
     pub min: [f64; 2],
-    /// Upper x, y corner, metres.
+    /// Upper x, y corner of its bounding box, metres.
     pub max: [f64; 2],
     /// Depth of the pit's bottom below the floor, metres (> 0).
     pub depth_m: f64,
+}
+
+impl Hole {
+    /// How narrow it is at its narrowest, across, metres (for a concave
+    /// outline, its convex hull's).
+    pub fn narrowest_width_m(&self) -> f64 {
+        crate::polygon::narrowest_width(&self.outline)
+    }
 }

@@ -176,7 +176,10 @@ impl World {
                 [hole.min[0], hole.min[1], -hole.depth_m],
                 [hole.max[0], hole.max[1], 0.0],
             );
-            return (0..3).all(|i| lo[i] <= pit.1[i] && pit.0[i] <= hi[i]);
+            let boxes = (0..3).all(|i| lo[i] <= pit.1[i] && pit.0[i] <= hi[i]);
+            return boxes
+                && (crate::polygon::is_axis_rectangle(&hole.outline)
+                    || crate::polygon::overlaps_rect(&hole.outline, xy_min, xy_max));
         }
         let half = Vector::new(
             ((hi[0] - lo[0]) / 2.0) as f32,

@@ -11,8 +11,9 @@ use rapier3d::prelude::{
 };
 use tomlread::Document;
 
-use crate::file::{self, FLOOR_THICKNESS_M, Spec};
-use crate::{Material, MaterialIndex, Obstacle, ObstacleIndex, Part, WorldError};
+use crate::file::{self, Spec};
+use crate::floor::{Floor, FloorPatch};
+use crate::{Kind, Material, MaterialIndex, Obstacle, ObstacleIndex, Part, WorldError};
 
 /// Floor around the obstacles when a file gives no `[floor] bounds`, metres:
 /// enough for the scanner's 8 m mm-mode range from anywhere near them.
@@ -32,8 +33,10 @@ pub struct World {
     pub(crate) materials: Vec<Material>,
     pub(crate) floor_material: MaterialIndex,
     pub(crate) bounds: ([f64; 2], [f64; 2]),
-    /// The floor's slabs (the bounds less the drop-offs' holes), x-y rectangles.
-    pub(crate) floor_slabs: Vec<([f64; 2], [f64; 2])>,
+    /// The floor: the ground floor, its patches, the holes.
+    pub(crate) floor: Floor,
+    /// The ground floor's solids (the bounds less the patches and holes).
+    pub(crate) floor_parts: Vec<Part>,
     pub(crate) physics: Physics,
     /// Each obstacle's colliders, part for part.
     pub(crate) colliders: Vec<Vec<ColliderHandle>>,
@@ -121,17 +124,50 @@ impl World {
     }
 
     fn build(spec: Spec) -> World {
-        let bounds = spec
-            .floor_bounds
-            .unwrap_or_else(|| computed_bounds(&spec.obstacles));
-        let holes: Vec<_> = spec
-            .obstacles
+        let Spec {
+            name,
+            floor_bounds,
+            floor_material,
+            floor_patches,
+            materials,
+            mut obstacles,
+        } = spec;
+        let bounds = floor_bounds.unwrap_or_else(|| computed_bounds(&obstacles, &floor_patches));
+        let holes = obstacles
             .iter()
-            .filter_map(|o| o.hole.map(|h| (h.min, h.max)))
+            .filter_map(|o| o.hole.as_ref().map(|h| h.outline.clone()))
             .collect();
-        let floor_slabs = holes
+        let first_patch = obstacles.len();
+        let patches = floor_patches
             .iter()
-            .fold(vec![bounds], |rects, hole| subtract(rects, *hole));
+            .enumerate()
+            .map(|(k, p)| FloorPatch {
+                id: p.id.clone(),
+                outline: p.outline.clone(),
+                plane: p.plane,
+                material: p.material,
+                obstacle: (first_patch + k) as ObstacleIndex,
+            })
+            .collect();
+        let floor = Floor {
+            bounds,
+            material: floor_material,
+            patches,
+            holes,
+        };
+        let (floor_parts, patch_parts) = floor.solids();
+        for (p, parts) in floor_patches.into_iter().zip(patch_parts) {
+            obstacles.push(Obstacle {
+                id: p.id,
+                kind: Kind::Floor,
+                parts,
+                line: p.line,
+                column: p.column,
+                walk: None,
+                attached_to: None,
+                hole: None,
+            });
+        }
         let mut physics = Physics {
             bodies: RigidBodySet::new(),
             colliders: ColliderSet::new(),
@@ -139,13 +175,12 @@ impl World {
             narrow_phase: NarrowPhase::new(),
             islands: IslandManager::new(),
         };
-        for (i, rect) in floor_slabs.iter().enumerate() {
-            let slab = floor_slab(rect, spec.floor_material);
-            physics.insert_fixed(&slab, tag(None, i as u32, spec.floor_material));
+        for (i, part) in floor_parts.iter().enumerate() {
+            physics.insert_fixed(part, tag(None, i as u32, part.material));
         }
-        let mut colliders = Vec::with_capacity(spec.obstacles.len());
+        let mut colliders = Vec::with_capacity(obstacles.len());
         let mut movers = Vec::new();
-        for (index, obstacle) in spec.obstacles.iter().enumerate() {
+        for (index, obstacle) in obstacles.iter().enumerate() {
             let index = index as ObstacleIndex;
             if obstacle.kind == crate::Kind::Person {
                 let (mover, handles) = physics.insert_person(index, obstacle);
@@ -164,14 +199,15 @@ impl World {
             }
         }
         physics.refresh();
-        let (top_z, bottom_z) = vertical_extent(&spec.obstacles);
+        let (top_z, bottom_z) = vertical_extent(&obstacles);
         World {
-            name: spec.name,
-            obstacles: spec.obstacles,
-            materials: spec.materials,
-            floor_material: spec.floor_material,
+            name,
+            obstacles,
+            materials,
+            floor_material,
             bounds,
-            floor_slabs,
+            floor,
+            floor_parts,
             physics,
             colliders,
             movers,
@@ -217,13 +253,24 @@ impl World {
         }
     }
 
-    /// The floor's slabs as parts, in the order of the part indices that ray
-    /// hits on the floor report: boxes from `z = −0.05` to `z = 0` over the
-    /// floor's bounds less the drop-offs' holes, in the floor's material.
+    /// The ground floor's solids as parts, in the order of the part
+    /// indices that ray hits on the floor report: boxes from the floor's
+    /// bottom (`z = −0.05` with no patch below the ground) to `z = 0` over
+    /// the floor's bounds less the patches and the drop-offs' holes, in
+    /// the floor's material. (Each patch's solids are its obstacle's parts.)
     pub fn floor_parts(&self) -> impl ExactSizeIterator<Item = Part> + '_ {
-        self.floor_slabs
-            .iter()
-            .map(|rect| floor_slab(rect, self.floor_material))
+        self.floor_parts.iter().cloned()
+    }
+
+    /// The floor: the ground floor, the `[[floor]]` patches, the holes.
+    pub fn floor(&self) -> &Floor {
+        &self.floor
+    }
+
+    /// The floor under (x, y): its height, slope and patch; `None` in a
+    /// hole or beyond every floor.
+    pub fn floor_at(&self, x: f64, y: f64) -> Option<crate::FloorPoint> {
+        self.floor.at(x, y)
     }
 
     /// The time people were last moved to, seconds (0 after loading).
@@ -316,16 +363,6 @@ fn collider(
         .build()
 }
 
-/// One floor slab over the x-y rectangle `rect`: its top at z = 0.
-fn floor_slab(rect: &Rect, material: MaterialIndex) -> Part {
-    let (min, max) = rect;
-    Part::aabb_box(
-        [min[0], min[1], -FLOOR_THICKNESS_M],
-        [max[0], max[1], 0.0],
-        material,
-    )
-}
-
 /// An f64 nalgebra isometry as rapier's f32 glam pose.
 pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
     let t = iso.translation.vector;
@@ -337,8 +374,9 @@ pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
     )
 }
 
-/// The floor when the file gives none: every part and walk, plus a margin.
-fn computed_bounds(obstacles: &[Obstacle]) -> ([f64; 2], [f64; 2]) {
+/// The floor when the file gives none: every part, walk and floor patch,
+/// plus a margin.
+fn computed_bounds(obstacles: &[Obstacle], patches: &[file::PatchSpec]) -> ([f64; 2], [f64; 2]) {
     let mut min = [f64::INFINITY; 2];
     let mut max = [f64::NEG_INFINITY; 2];
     let mut grow = |x: f64, y: f64| {
@@ -354,6 +392,9 @@ fn computed_bounds(obstacles: &[Obstacle]) -> ([f64; 2], [f64; 2]) {
         for p in o.walk.iter().flat_map(|w| &w.path) {
             grow(p[0], p[1]);
         }
+    }
+    for p in patches.iter().flat_map(|p| &p.outline) {
+        grow(p[0], p[1]);
     }
     if min[0] > max[0] {
         let h = EMPTY_FLOOR_HALF_M;
@@ -374,61 +415,9 @@ fn vertical_extent(obstacles: &[Obstacle]) -> (f64, f64) {
     (top, bottom)
 }
 
-type Rect = ([f64; 2], [f64; 2]);
-
-/// Rectangles less a hole: each rectangle the hole overlaps is cut into
-/// the (up to four) strips around it.
-fn subtract(rects: Vec<Rect>, hole: Rect) -> Vec<Rect> {
-    let (h0, h1) = hole;
-    let mut out = Vec::new();
-    for (r0, r1) in rects {
-        let overlaps = h0[0] < r1[0] && h1[0] > r0[0] && h0[1] < r1[1] && h1[1] > r0[1];
-        if !overlaps {
-            out.push((r0, r1));
-            continue;
-        }
-        let (x0, x1) = (h0[0].max(r0[0]), h1[0].min(r1[0]));
-        let strips = [
-            ([r0[0], r0[1]], [x0, r1[1]]),
-            ([x1, r0[1]], [r1[0], r1[1]]),
-            ([x0, r0[1]], [x1, h0[1].max(r0[1])]),
-            ([x0, h1[1].min(r1[1])], [x1, r1[1]]),
-        ];
-        out.extend(
-            strips
-                .into_iter()
-                .filter(|(a, b)| b[0] - a[0] > 1e-9 && b[1] - a[1] > 1e-9),
-        );
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn area(rects: &[Rect]) -> f64 {
-        rects
-            .iter()
-            .map(|(a, b)| (b[0] - a[0]) * (b[1] - a[1]))
-            .sum()
-    }
-
-    #[test]
-    fn a_hole_inside_leaves_four_strips_of_the_right_area() {
-        let rects = subtract(vec![([0.0, 0.0], [10.0, 10.0])], ([2.0, 3.0], [4.0, 7.0]));
-        assert_eq!(rects.len(), 4);
-        assert!((area(&rects) - (100.0 - 8.0)).abs() < 1e-9);
-    }
-
-    #[test]
-    fn a_hole_at_the_edge_and_two_overlapping_holes() {
-        let rects = subtract(vec![([0.0, 0.0], [10.0, 10.0])], ([8.0, -1.0], [12.0, 2.0]));
-        assert!((area(&rects) - (100.0 - 4.0)).abs() < 1e-9);
-        let rects = subtract(rects, ([7.0, 1.0], [9.0, 3.0]));
-        // The second hole adds 2 × 2 less the 1 × 1 already cut.
-        assert!((area(&rects) - (100.0 - 4.0 - 3.0)).abs() < 1e-9);
-    }
 
     #[test]
     fn tags_round_trip() {

@@ -5,3 +5,4 @@ mod floor_edge;
 mod judge;
 mod judge_incremental;
 mod spec;
+mod terrain;

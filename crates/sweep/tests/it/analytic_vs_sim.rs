@@ -24,6 +24,7 @@ fn robot() -> RobotSpec {
         reaction_time_s: 0.5,
         braking_mps2: 0.5,
         accel_mps2: 0.5,
+        ..RobotSpec::default()
     }
 }
 

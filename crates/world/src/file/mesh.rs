@@ -24,6 +24,7 @@ pub(crate) fn mesh_kinds() -> impl Iterator<Item = Kind> {
                 | Kind::Cylinder
                 | Kind::Sphere
                 | Kind::Capsule
+                | Kind::Floor
         )
     })
 }

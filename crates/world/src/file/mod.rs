@@ -1,10 +1,12 @@
 //! Reading a world file into obstacles, materials and a floor.
 
 mod common;
+mod floor;
 mod furniture;
 mod generic;
 mod mesh;
 
+pub(crate) use floor::PatchSpec;
 pub(crate) use mesh::mesh_kinds;
 mod overhead;
 mod person;
@@ -17,7 +19,7 @@ use tomlread::{Document, Errors, Reader, Table};
 
 use crate::material::{Materials, valid_name};
 use crate::{Hole, Kind, Material, MaterialIndex, Obstacle, ObstacleIndex, Part, Walk};
-use common::{COORD, Cx};
+use common::Cx;
 use structure::{DoorSpec, WallInfo};
 
 /// Thickness of the floor slabs, metres (their top is z = 0).
@@ -29,6 +31,8 @@ pub(crate) struct Spec {
     pub(crate) name: String,
     pub(crate) floor_bounds: Option<([f64; 2], [f64; 2])>,
     pub(crate) floor_material: MaterialIndex,
+    /// The `[[floor]]` patches over the ground floor, in file order.
+    pub(crate) floor_patches: Vec<PatchSpec>,
     pub(crate) materials: Vec<Material>,
     pub(crate) obstacles: Vec<Obstacle>,
 }
@@ -62,47 +66,21 @@ fn read_top(reader: &Reader<'_>) -> Option<Spec> {
     let cx = Cx {
         materials: &materials,
     };
-    let floor = read_floor(&top, &cx);
-    let obstacles = read_obstacles(&top, &cx, floor.as_ref().and_then(|f| f.0));
+    let floor = floor::read(&top, &cx);
+    let obstacles = read_obstacles(&top, &cx, floor.as_ref());
     top.finish();
-    let (floor_bounds, floor_material) = floor?;
+    let floor = floor?;
     Some(Spec {
         name,
-        floor_bounds,
-        floor_material,
+        floor_bounds: floor.bounds,
+        floor_material: floor.material,
+        floor_patches: floor.patches,
         materials: materials.into_vec(),
         obstacles: obstacles?,
     })
 }
 
-type Bounds = ([f64; 2], [f64; 2]);
-
-/// `[floor]`: optional `bounds = { min = [x, y], max = [x, y] }` and `material`.
-fn read_floor(top: &Table<'_>, cx: &Cx<'_>) -> Option<(Option<Bounds>, MaterialIndex)> {
-    let Some(floor) = top.opt_table("floor", "`floor`") else {
-        if top.contains("floor") {
-            return None;
-        }
-        return Some((None, cx.materials.builtin("vinyl_floor")));
-    };
-    let material = cx.material(&floor, "material", "vinyl_floor");
-    let bounds = match floor.opt_table("bounds", "`floor.bounds`") {
-        Some(b) => {
-            let (min, max) = (b.req_point2("min", COORD), b.req_point2("max", COORD));
-            b.finish();
-            let (min, max) = (min?, max?);
-            if !(max[0] - min[0] >= 1.0 && max[1] - min[1] >= 1.0) {
-                floor.error("`floor.bounds`: `max` must exceed `min` by at least 1 m in x and y");
-                return None;
-            }
-            Some((min, max))
-        }
-        None if floor.contains("bounds") => return None,
-        None => None,
-    };
-    floor.finish();
-    Some((bounds, material))
-}
+use floor::Bounds;
 
 /// An obstacle slot: filled at once, or (doors and their knobs) once every
 /// wall is known.
@@ -143,12 +121,12 @@ struct PendingDoor {
 fn read_obstacles(
     top: &Table<'_>,
     cx: &Cx<'_>,
-    floor_bounds: Option<Bounds>,
+    floor: Option<&floor::FloorSpec>,
 ) -> Option<Vec<Obstacle>> {
     let mut obstacles = Obstacles {
         reader: top.reader(),
         cx,
-        floor_bounds,
+        floor_bounds: floor.and_then(|f| f.bounds),
         slots: Vec::new(),
         ids: Ids::default(),
         walls: HashMap::new(),
@@ -156,6 +134,12 @@ fn read_obstacles(
         doors: Vec::new(),
         ok: true,
     };
+    // Floor patches are obstacles too: their ids are taken first.
+    for patch in floor.iter().flat_map(|f| &f.patches) {
+        obstacles.ok &= obstacles
+            .ids
+            .claim(&patch.id, patch.id_span.clone(), top.reader());
+    }
     for (i, t) in top.tables("obstacle").into_iter().enumerate() {
         obstacles.read(i, t);
     }
@@ -238,8 +222,11 @@ impl Obstacles<'_> {
                     ));
                     return None;
                 }
-                self.holes
-                    .push((header.id.clone(), (header.line, header.column), hole));
+                self.holes.push((
+                    header.id.clone(),
+                    (header.line, header.column),
+                    hole.clone(),
+                ));
                 Some(Obstacle {
                     hole: Some(hole),
                     ..header.obstacle(parts)
@@ -263,6 +250,13 @@ impl Obstacles<'_> {
             Kind::Doorknob => {
                 t.error(format!(
                     "obstacle `{}`: doorknobs come with their doors (see the door's `knob` table)",
+                    header.id
+                ));
+                None
+            }
+            Kind::Floor => {
+                t.error(format!(
+                    "obstacle `{}`: floors are `[[floor]]` tables of their own, not obstacles",
                     header.id
                 ));
                 None
@@ -333,9 +327,13 @@ fn element_parts(t: &Table<'_>, kind: Kind, cx: &Cx<'_>) -> Option<Vec<Part>> {
         Kind::Ceiling => overhead::ceiling(t, cx),
         Kind::Sign => overhead::sign(t, cx),
         Kind::Cable => overhead::cable(t, cx),
-        Kind::Wall | Kind::Door | Kind::Doorknob | Kind::Person | Kind::DropOff | Kind::Mesh => {
-            None
-        }
+        Kind::Wall
+        | Kind::Door
+        | Kind::Doorknob
+        | Kind::Person
+        | Kind::DropOff
+        | Kind::Mesh
+        | Kind::Floor => None,
     }
 }
 
@@ -380,7 +378,8 @@ fn read_id(t: &Table<'_>, ids: &mut Ids, reader: &Reader<'_>) -> Option<String> 
 
 /// Whether two holes share more than an edge.
 fn overlap(a: &Hole, b: &Hole) -> bool {
-    (0..2).all(|i| a.min[i] < b.max[i] && b.min[i] < a.max[i])
+    let boxes = (0..2).all(|i| a.min[i] < b.max[i] && b.min[i] < a.max[i]);
+    boxes && crate::polygon::overlap(&a.outline, &b.outline)
 }
 
 fn check_hole_in_floor(t: &Table<'_>, hole: &Hole, floor: Option<Bounds>) -> Option<()> {

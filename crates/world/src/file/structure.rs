@@ -5,9 +5,9 @@ use std::ops::Range;
 
 use tomlread::{Check, Table};
 
-use super::common::{COORD, Cx, Parts, direction, length_up_to, stations, yaw};
+use super::common::{ANGLE_DEG, COORD, Cx, Parts, direction, length_up_to, stations, yaw};
 use crate::part::{Frame, Part};
-use crate::{Hole, MaterialIndex};
+use crate::{Hole, MaterialIndex, polygon};
 
 /// Gap under a door leaf, metres.
 const DOOR_UNDERCUT_M: f64 = 0.01;
@@ -559,16 +559,65 @@ pub(crate) fn handrail(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
 /// Thickness of a pit's side walls and bottom, metres.
 const PIT_WALL_M: f64 = 0.2;
 
-/// Reads a `drop_off`: an axis-aligned hole in the floor and the pit under it.
+/// Reads a `drop_off`: a hole in the floor (`min` and `max`, turned by
+/// `yaw_deg` about its centre, or any `polygon`) and the pit under it.
 pub(crate) fn drop_off(
     t: &Table<'_>,
     cx: &Cx<'_>,
     floor_thickness_m: f64,
 ) -> Option<(Vec<Part>, Hole)> {
-    let min = t.req_point2("min", COORD);
-    let max = t.req_point2("max", COORD);
+    let outline = hole_outline(t);
     let depth = t.f64_or("depth_m", 3.0, Check::range(0.1, 50.0));
     let material = cx.material(t, "material", "concrete");
+    let mut outline = outline?;
+    if polygon::twice_signed_area(&outline) < 0.0 {
+        outline.reverse();
+    }
+    if polygon::narrowest_width(&outline) < 0.05 {
+        t.error(format!(
+            "the hole of {} must be at least 5 cm across every way",
+            t.context()
+        ));
+        return None;
+    }
+    if let Some((i, j)) = polygon::first_crossing(&outline) {
+        t.error(format!(
+            "the hole of {}: its edges {} and {} cross (an outline must not cross itself)",
+            t.context(),
+            i + 1,
+            j + 1
+        ));
+        return None;
+    }
+    let (min, max) = polygon::bounds(&outline);
+    let hole = Hole {
+        outline,
+        min,
+        max,
+        depth_m: depth,
+    };
+    Some((pit_parts(&hole, floor_thickness_m, material), hole))
+}
+
+/// A hole's outline: `polygon`, or the rectangle `min`–`max` turned by
+/// `yaw_deg` about its centre.
+fn hole_outline(t: &Table<'_>) -> Option<Vec<[f64; 2]>> {
+    if t.contains("polygon") {
+        if let Some(key) = ["min", "max", "yaw_deg"]
+            .into_iter()
+            .find(|k| t.contains(k))
+        {
+            t.error(format!(
+                "{}: give `polygon` or `min` and `max`, not both (`{key}` as well)",
+                t.context()
+            ));
+            return None;
+        }
+        return t.req_points2("polygon", 3, COORD);
+    }
+    let min = t.req_point2("min", COORD);
+    let max = t.req_point2("max", COORD);
+    let yaw = t.f64_or("yaw_deg", 0.0, ANGLE_DEG).to_radians();
     let (min, max) = (min?, max?);
     if !(max[0] - min[0] >= 0.05 && max[1] - min[1] >= 0.05) {
         t.error(format!(
@@ -577,12 +626,12 @@ pub(crate) fn drop_off(
         ));
         return None;
     }
-    let hole = Hole {
-        min,
-        max,
-        depth_m: depth,
-    };
-    Some((pit_parts(&hole, floor_thickness_m, material), hole))
+    if yaw == 0.0 {
+        return Some(vec![min, [max[0], min[1]], max, [min[0], max[1]]]);
+    }
+    let centre = [(min[0] + max[0]) / 2.0, (min[1] + max[1]) / 2.0];
+    let size = [max[0] - min[0], max[1] - min[1]];
+    Some(super::floor::rectangle(centre, size, yaw).to_vec())
 }
 
 /// Side walls below the floor slab's edge and a bottom `depth` down.
@@ -594,13 +643,38 @@ fn pit_parts(pit: &Hole, floor_thickness_m: f64, material: MaterialIndex) -> Vec
         [x1 + w, y1 + w, -d],
         material,
     )];
-    if d > floor_thickness_m {
+    if d <= floor_thickness_m {
+        return parts;
+    }
+    if polygon::is_axis_rectangle(&pit.outline) {
         parts.extend([
             Part::aabb_box([x0 - w, y0 - w, -d], [x0, y1 + w, top], material),
             Part::aabb_box([x1, y0 - w, -d], [x1 + w, y1 + w, top], material),
             Part::aabb_box([x0, y0 - w, -d], [x1, y0, top], material),
             Part::aabb_box([x0, y1, -d], [x1, y1 + w, top], material),
         ]);
+        return parts;
+    }
+    // Each edge's wall stands outside it (the outline runs
+    // counter-clockwise, so outside is to the right).
+    for (a, b) in polygon::edges(&pit.outline) {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = dx.hypot(dy);
+        if len < 1e-9 {
+            continue;
+        }
+        let out = [dy / len * w / 2.0, -dx / len * w / 2.0];
+        let centre = [
+            (a[0] + b[0]) / 2.0 + out[0],
+            (a[1] + b[1]) / 2.0 + out[1],
+            (top - d) / 2.0,
+        ];
+        parts.push(Part::cuboid(
+            centre,
+            [len, w, top + d],
+            dy.atan2(dx),
+            material,
+        ));
     }
     parts
 }

@@ -13,12 +13,13 @@ fn bundled(name: &str) -> World {
     World::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-const WORLDS: [&str; 5] = [
+const WORLDS: [&str; 6] = [
     "empty.toml",
     "nist_hallway.toml",
     "hospital_ward.toml",
     "glass_bridge.toml",
     "stairwell.toml",
+    "accessible_building.toml",
 ];
 
 #[test]
@@ -159,8 +160,15 @@ fn the_intended_paths_are_clear_of_standing_obstacles() {
     assert_eq!(lane_blockers(&bridge, 0.2, 30.0, 0.4), Vec::<String>::new());
     let stairs = bundled("stairwell.toml");
     assert_eq!(lane_blockers(&stairs, 0.2, 11.8, 0.3), Vec::<String>::new());
+    // The threshold (13 mm) and the expansion joint lie in the lane, below
+    // the 2 cm the lane test starts at.
+    let building = bundled("accessible_building.toml");
+    assert_eq!(
+        lane_blockers(&building, 0.2, 17.8, 0.3),
+        Vec::<String>::new()
+    );
     // ... and on each the start is bare floor.
-    for w in [&nist, &ward, &bridge, &stairs] {
+    for w in [&nist, &ward, &bridge, &stairs, &building] {
         assert!(w.surface_height_at(0.5, 0.0).abs() < 1e-5, "{}", w.name());
     }
 }
@@ -231,6 +239,56 @@ fn the_stairwell_drops_beside_and_ahead() {
 }
 
 #[test]
+fn the_accessible_building_is_built_to_its_code_dimensions() {
+    let w = bundled("accessible_building.toml");
+    // The ramp rises 1:12 from x = 13.6: 0.45 m at its top, x = 19.
+    let at = |x: f64, y: f64| w.floor_at(x, y).unwrap().z_m;
+    assert!((at(16.3, -2.8) - 2.7 / 12.0).abs() < 1e-12);
+    let ramp = w.floor_at(16.3, -2.8).unwrap();
+    assert!((ramp.gradient[0] - 1.0 / 12.0).abs() < 1e-12);
+    assert!((w.surface_height_at(18.9, -2.8) - 5.3 / 12.0).abs() < 1e-5);
+    // The mezzanine at 0.45 m, the steps at 0.15 and 0.30, the threshold
+    // at 13 mm, and the joint 6 cm wide across the corridor.
+    assert!((w.surface_height_at(21.0, 0.0) - 0.45).abs() < 1e-5);
+    assert!((w.surface_height_at(18.6, 2.0) - 0.15).abs() < 1e-5);
+    assert!((w.surface_height_at(18.9, 2.0) - 0.30).abs() < 1e-5);
+    assert!((w.surface_height_at(10.08, 0.0) - 0.013).abs() < 1e-5);
+    assert!(w.floor_at(7.03, 0.0).is_none());
+    assert!(
+        (w.find("expansion_joint")
+            .map(|j| {
+                w.obstacles()[j as usize]
+                    .hole
+                    .as_ref()
+                    .unwrap()
+                    .narrowest_width_m()
+            })
+            .unwrap()
+            - 0.06)
+            .abs()
+            < 1e-9
+    );
+    // A level beam at 0.3 m along the path meets the mezzanine's open
+    // edge at x = 19, through the 915 mm doorway.
+    let hit = w
+        .cast_ray(&Point3::new(0.5, 0.0, 0.3), &Vector3::x(), 30.0, None)
+        .unwrap();
+    assert_eq!(hit.target, Target::Obstacle(w.find("mezzanine").unwrap()));
+    assert!((hit.point.x - 19.0).abs() < 1e-4, "{hit:?}");
+    let jamb = |dir: f64| {
+        w.cast_ray(
+            &Point3::new(10.0, 0.0, 1.0),
+            &(Vector3::y() * dir),
+            5.0,
+            None,
+        )
+        .unwrap()
+        .range_m
+    };
+    assert!((jamb(1.0) + jamb(-1.0) - 0.915).abs() < 1e-4);
+}
+
+#[test]
 fn trees_are_seen_through_the_bridge_glass() {
     let w = bundled("glass_bridge.toml");
     // Level at 1.5 m towards tree 2's crown (x 9, y 5.5, r 1.6), between
@@ -269,7 +327,11 @@ fn trees_are_seen_through_the_bridge_glass() {
 
 #[test]
 fn bundled_worlds_export_one_object_per_obstacle() {
-    for name in ["nist_hallway.toml", "stairwell.toml"] {
+    for name in [
+        "nist_hallway.toml",
+        "stairwell.toml",
+        "accessible_building.toml",
+    ] {
         let w = bundled(name);
         let mut obj = Vec::new();
         w.write_obj(&mut obj).unwrap();
@@ -375,4 +437,15 @@ fn the_example_in_the_worlds_readme_loads() {
             "{kind}"
         );
     }
+    // Every other TOML block in it is a world too (the floors' example).
+    let blocks: Vec<&str> = readme.split("```toml\n").skip(1).collect();
+    assert!(blocks.len() >= 2);
+    for block in blocks {
+        let text = &block[..block.find("```").unwrap()];
+        World::parse(text, &beside).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    }
+    let floors = readme.split("```toml\n").nth(1).unwrap();
+    let w = World::parse(&floors[..floors.find("```").unwrap()], &beside).unwrap();
+    assert!((w.floor_at(13.0, 0.0).unwrap().z_m - 0.25).abs() < 1e-12);
+    assert_eq!(w.floor_at(17.5, 1.0).unwrap().z_m, 0.5);
 }

@@ -2,6 +2,7 @@
 
 mod bundled;
 mod errors;
+mod floors;
 mod geometry;
 mod meshes;
 mod overhead;
