@@ -102,7 +102,7 @@ struct Evidence {
 /// Two cells are equal when every layer and every piece of evidence is
 /// bit-for-bit identical (so the NaN elevations of unknown cells compare
 /// equal).
-#[derive(Copy, Clone, Debug)]
+#[derive(Copy, Clone)]
 pub struct Cell {
     /// Weighted mean height of the returns the cell's current evidence
     /// rests on (floor and spans), metres; NaN when there is none.
@@ -129,7 +129,51 @@ pub struct Cell {
     /// Why the cell is what it is.
     pub provenance: Provenance,
     evidence: Evidence,
+    /// The raised floor's height ([`Raised::level_m`]), kept flat beside
+    /// its flags so that the cell stays in the padding it had (the
+    /// fusion's speed follows the cell's size).
+    raised_m: f32,
+    /// [`Raised::edge`] and [`Raised::spanned`] as bits.
+    raised_flags: u8,
 }
+
+/// The bit of [`Cell::raised_flags`] for [`Raised::edge`].
+const RAISED_EDGE: u8 = 1;
+/// The bit of [`Cell::raised_flags`] for [`Raised::spanned`].
+const RAISED_SPANNED: u8 = 2;
+
+/// A floor above or below z = 0 that the cell's lowest span makes: a
+/// ramp's surface, or a level a ramp leads to, joined to the floor through
+/// cells none of which rises above the one before by more than a ramp the
+/// robot climbs would ([`Cell::settle`]).
+#[derive(Copy, Clone, Debug)]
+struct Raised {
+    /// Its height, metres; NaN when the cell's floor is not raised.
+    level_m: f32,
+    /// A cell beside it lies more than the step height above or below:
+    /// the edge of a step, a ramp's side drop.
+    edge: bool,
+    /// A span makes it (not a floor sensed above z = 0).
+    spanned: bool,
+}
+
+impl Default for Raised {
+    fn default() -> Raised {
+        Raised {
+            level_m: f32::NAN,
+            edge: false,
+            spanned: false,
+        }
+    }
+}
+
+/// How thick a span may be and still be a floor's surface, metres: the
+/// spread of returns off a surface a cell wide, a ramp's rise over it
+/// and the range noise.
+const THIN_SURFACE_M: f32 = 0.03;
+/// How far two cells' surfaces may differ beyond a ramp's rise across a
+/// cell and still be one floor, metres: the noise of two means.
+const SURFACE_NOISE_M: f32 = 0.005;
 
 impl Default for Cell {
     fn default() -> Cell {
@@ -144,7 +188,33 @@ impl Default for Cell {
             last_seen_s: f64::NEG_INFINITY,
             provenance: Provenance::default(),
             evidence: Evidence::default(),
+            raised_m: f32::NAN,
+            raised_flags: 0,
         }
+    }
+}
+
+impl std::fmt::Debug for Cell {
+    /// Every field, the evidence too; the raised floor only where a span
+    /// makes it (a floor sensed above z = 0 that carries one on is floor
+    /// either way).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("Cell");
+        d.field("elevation_mean_m", &self.elevation_mean_m)
+            .field("elevation_min_m", &self.elevation_min_m)
+            .field("elevation_max_m", &self.elevation_max_m)
+            .field("confidence", &self.confidence)
+            .field("class", &self.class)
+            .field("clearance_m", &self.clearance_m)
+            .field("cost", &self.cost)
+            .field("last_seen_s", &self.last_seen_s)
+            .field("provenance", &self.provenance)
+            .field("evidence", &self.evidence);
+        let raised = self.raised();
+        if raised.spanned {
+            d.field("raised", &raised);
+        }
+        d.finish()
     }
 }
 
@@ -185,6 +255,120 @@ impl Cell {
         (self.evidence.floor.weight > 0.0).then_some(self.evidence.floor.mean_m)
     }
 
+    /// The height of a raised floor (a ramp, a level it leads to) the
+    /// cell's lowest span is, metres, when it is one.
+    pub fn raised_floor_m(&self) -> Option<f32> {
+        (self.class == Class::Floor && self.raised_m.is_finite()).then_some(self.raised_m)
+    }
+
+    fn raised(&self) -> Raised {
+        Raised {
+            level_m: self.raised_m,
+            edge: self.raised_flags & RAISED_EDGE != 0,
+            spanned: self.raised_flags & RAISED_SPANNED != 0,
+        }
+    }
+
+    fn set_raised(&mut self, raised: Raised) {
+        self.raised_m = raised.level_m;
+        self.raised_flags =
+            (u8::from(raised.edge) * RAISED_EDGE) | (u8::from(raised.spanned) * RAISED_SPANNED);
+    }
+
+    /// The height a neighbour's floor may join this cell's at: its raised
+    /// floor's, or its floor's where that lies at z = 0 (within a ramp's
+    /// rise across a cell). A floor sensed higher (a ramp's foot, or the
+    /// foot of a wall, whose first returns count as floor) must join a
+    /// neighbour's first.
+    pub(crate) fn floor_surface(&self, rules: &Rules) -> Option<f32> {
+        if self.class != Class::Floor {
+            return None;
+        }
+        if let Some(level) = self.raised_floor_m() {
+            return Some(level);
+        }
+        let level = self.floor_level();
+        (level.abs() <= rules.ground_step).then_some(level)
+    }
+
+    /// The surface the cell's lowest confident span makes, when it is thin
+    /// enough to be a floor's and no floor was sensed well below it in the
+    /// cell (as at a wall's foot); or, with no confident span, the floor's
+    /// when it was sensed above z = 0 and is as thin.
+    ///
+    /// Returns the height and whether a span makes it (a floor sensed
+    /// above z = 0 is floor already: it only carries a raised floor on).
+    fn surface_candidate(&self, rules: &Rules) -> Option<(f32, bool)> {
+        let f = &self.evidence.floor;
+        let floor_below = |z: f32| f.weight > 0.0 && z - f.min_m > THIN_SURFACE_M;
+        match self
+            .spans()
+            .iter()
+            .find(|s| s.confidence >= rules.threshold)
+        {
+            Some(s) => (s.hi_m - s.lo_m <= THIN_SURFACE_M && !floor_below(s.lo_m))
+                .then_some((s.mean_m, true)),
+            None if self.floor_seen(rules) => {
+                let level = self.floor_level();
+                (level.abs() > rules.ground_step && f.max_m - f.min_m <= THIN_SURFACE_M)
+                    .then_some((level, false))
+            }
+            None => None,
+        }
+    }
+
+    /// Whether settling could make or unmake a raised floor of the cell:
+    /// it is raised, or could be ([`Cell::surface_candidate`]).
+    pub(crate) fn may_be_raised(&self, rules: &Rules) -> bool {
+        self.raised_m.is_finite() || self.surface_candidate(rules).is_some()
+    }
+
+    /// Settles whether the cell's lowest span is a raised floor, given
+    /// its four neighbours' floor surfaces ([`Cell::floor_surface`], in
+    /// the order −x, +x, −y, +y): it is when it is thin and lies within a
+    /// ramp's rise of a neighbour's; an edge (lethal) when another
+    /// neighbour's lies more than the step height away, or when the
+    /// neighbours either side say it is steeper than the robot climbs.
+    /// Returns whether that changed.
+    pub(crate) fn settle(&mut self, neighbours: [Option<f32>; 4], rules: &Rules) -> bool {
+        let joined = |z: f32| {
+            neighbours
+                .iter()
+                .flatten()
+                .any(|&g| (z - g).abs() <= rules.ground_step)
+        };
+        let (level, spanned) = match self.surface_candidate(rules) {
+            Some((z, spanned)) if joined(z) => (z, spanned),
+            _ => (f32::NAN, false),
+        };
+        let rise = |a: Option<f32>, b: Option<f32>| match (a, b) {
+            (Some(a), Some(b)) => (b - a) / (2.0 * rules.resolution),
+            _ => 0.0,
+        };
+        let [west, east, south, north] = neighbours;
+        let steep = rise(west, east).hypot(rise(south, north)) > rules.steepest;
+        let edge = spanned
+            && (steep
+                || neighbours
+                    .iter()
+                    .flatten()
+                    .any(|&g| (level - g).abs() > rules.step_height));
+        let was = self.raised();
+        self.set_raised(Raised {
+            level_m: level,
+            edge,
+            spanned,
+        });
+        let same =
+            was.level_m.to_bits() == level.to_bits() && was.edge == edge && was.spanned == spanned;
+        if same {
+            return false;
+        }
+        let before = (self.class, self.cost);
+        self.refresh(rules);
+        before != (self.class, self.cost) || was.level_m.is_finite() != level.is_finite()
+    }
+
     fn bits(&self) -> impl PartialEq + use<> {
         let e = &self.evidence;
         let f = &e.floor;
@@ -206,9 +390,16 @@ impl Cell {
                 f.weight,
                 e.drop_confidence,
                 p.sensed_height_m,
+                self.raised_m,
             ]
             .map(f32::to_bits),
-            (self.class, self.cost, e.span_count, spans),
+            (
+                self.class,
+                self.cost,
+                e.span_count,
+                spans,
+                self.raised_flags,
+            ),
             (
                 self.last_seen_s.to_bits(),
                 p.evidence,
@@ -236,6 +427,14 @@ pub(crate) struct Rules {
     pub min_overhang_clearance: f32,
     pub step_height: f32,
     pub robot_height: f32,
+    /// How far a neighbour's floor may lie above or below a cell's for the
+    /// two to be one floor: a ramp's rise across a cell at the robot's
+    /// steepest slope, and the noise.
+    pub ground_step: f32,
+    /// The robot's steepest slope, as a rise per metre.
+    pub steepest: f32,
+    /// The cells' size, metres.
+    pub resolution: f32,
 }
 
 impl Rules {
@@ -256,6 +455,11 @@ impl Rules {
             min_overhang_clearance: config.min_overhang_clearance_m as f32,
             step_height: config.robot.step_height_m as f32,
             robot_height: config.robot.height_m as f32,
+            ground_step: (config.resolution_m * config.robot.max_slope_deg.to_radians().tan())
+                as f32
+                + SURFACE_NOISE_M,
+            steepest: config.robot.max_slope_deg.to_radians().tan() as f32,
+            resolution: config.resolution_m as f32,
         }
     }
 
@@ -485,6 +689,15 @@ impl Cell {
     /// Derives the public layers from the evidence.
     fn refresh(&mut self, rules: &Rules) {
         self.refresh_elevation();
+        if self.raised_m.is_finite() {
+            match self.surface_candidate(rules) {
+                Some((z, _)) if (z - self.raised_m).abs() <= THIN_SURFACE_M => {
+                    self.raised_m = z;
+                    return self.refresh_raised(rules);
+                }
+                _ => self.set_raised(Raised::default()),
+            }
+        }
         let floor = self.floor_level();
         let grounded = self.lowest_span_grounded(rules);
         let e = &self.evidence;
@@ -526,6 +739,34 @@ impl Cell {
                 low_obstacle_cost(top, rules.step_height)
             }
             Class::Floor | Class::Overhang => COST_FREE,
+        };
+    }
+
+    /// The layers of a cell whose lowest confident span is a raised floor:
+    /// floor, lethal at an edge or under anything above it that is in the
+    /// robot's way.
+    fn refresh_raised(&mut self, rules: &Rules) {
+        let level = self.raised_m;
+        let mut confident = self
+            .spans()
+            .iter()
+            .filter(|s| s.confidence >= rules.threshold)
+            .copied();
+        let ground_confidence = confident
+            .next()
+            .map_or(self.evidence.floor.confidence, |s| s.confidence);
+        let (mut in_the_way, mut clearance) = (false, f32::INFINITY);
+        for s in confident {
+            clearance = clearance.min((s.lo_m - level).max(0.0));
+            in_the_way |= s.lo_m - level < rules.robot_height && s.hi_m - level > rules.step_height;
+        }
+        self.class = Class::Floor;
+        self.confidence = ground_confidence;
+        self.clearance_m = clearance;
+        self.cost = if self.raised_flags & RAISED_EDGE != 0 || in_the_way {
+            COST_LETHAL
+        } else {
+            COST_FREE
         };
     }
 
@@ -590,6 +831,80 @@ mod tests {
 
     fn hit(cell: &mut Cell, z: f32) {
         cell.observe(Observation::Return(z), &rules(), Provenance::default());
+    }
+
+    /// A cell with a thin surface three returns strong at `z`.
+    fn surface_at(z: f32) -> Cell {
+        let mut cell = Cell::default();
+        for dz in [0.0, 0.004, -0.004] {
+            hit(&mut cell, z + dz);
+        }
+        cell
+    }
+
+    #[test]
+    fn a_thin_surface_beside_a_floor_at_its_height_is_raised_floor() {
+        // Default map: 5 cm cells, 6°: neighbours may differ by
+        // 0.05 tan 6° + 5 mm = 10.3 mm.
+        let r = rules();
+        assert!((r.ground_step - (0.05 * 6f32.to_radians().tan() + 0.005)).abs() < 1e-6);
+        let mut cell = surface_at(0.2);
+        assert!(cell.is_lethal());
+        let flush = [Some(0.195), None, None, Some(0.205)];
+        assert!(cell.settle(flush, &r));
+        assert_eq!((cell.class, cell.cost), (Class::Floor, COST_FREE));
+        assert!((cell.raised_floor_m().unwrap() - 0.2).abs() < 1e-6);
+        // Settling again with the same neighbours changes nothing.
+        assert!(!cell.settle(flush, &r));
+        // Too far from every neighbour: an obstacle again.
+        assert!(cell.settle([Some(0.17), None, None, None], &r));
+        assert!(cell.is_lethal() && cell.raised_floor_m().is_none());
+    }
+
+    #[test]
+    fn a_raised_floor_beside_a_drop_or_too_steep_is_lethal() {
+        let r = rules();
+        let mut side = surface_at(0.2);
+        side.settle([Some(0.195), Some(0.0), None, None], &r);
+        assert_eq!(side.class, Class::Floor);
+        assert!(side.is_lethal(), "0.2 m above the floor beside it");
+        // 0.19 and 0.21 either side over 0.1 m: a rise of 0.2, steeper
+        // than tan 6° = 0.105.
+        let mut steep = surface_at(0.2);
+        steep.settle([Some(0.19), Some(0.21), None, None], &r);
+        assert!(steep.is_lethal());
+        let mut gentle = surface_at(0.2);
+        gentle.settle([Some(0.197), Some(0.203), None, None], &r);
+        assert!(!gentle.is_lethal());
+    }
+
+    #[test]
+    fn a_wall_s_foot_and_a_thick_span_are_no_floor() {
+        let r = rules();
+        // Floor returns at 0 and a thin span at 4.5 cm in one cell: the foot
+        // of a vertical face.
+        let mut foot = surface_at(0.045);
+        hit(&mut foot, 0.0);
+        hit(&mut foot, 0.0);
+        assert!(!foot.settle([Some(0.04), Some(0.045), None, None], &r));
+        assert!(foot.raised_floor_m().is_none());
+        let mut thick = surface_at(0.2);
+        hit(&mut thick, 0.25);
+        assert!(!thick.settle([Some(0.2), None, None, None], &r));
+        // A raised floor that grows thick (someone steps on the ramp) is
+        // an obstacle again.
+        let mut ramp = surface_at(0.2);
+        ramp.settle([Some(0.2), None, None, None], &r);
+        assert!(!ramp.is_lethal());
+        hit(&mut ramp, 0.28);
+        assert!(ramp.is_lethal() && ramp.raised_floor_m().is_none());
+    }
+
+    #[test]
+    fn a_cell_keeps_to_its_136_bytes() {
+        // The fusion walks cells in memory: a cell grown by a word costs
+        // it a fifth of its speed (`benches/map_fusion.rs`).
+        assert!(std::mem::size_of::<Cell>() <= 136);
     }
 
     #[test]

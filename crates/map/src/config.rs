@@ -52,6 +52,10 @@ pub struct Robot {
     pub height_m: f64,
     /// The highest thing the robot drives over, metres (default 0.05).
     pub step_height_m: f64,
+    /// The steepest floor the robot drives on, degrees (default 6): a
+    /// surface rising from the floor no steeper than this, cell by cell,
+    /// is floor (a ramp, and a level it leads to).
+    pub max_slope_deg: f64,
 }
 
 impl Default for Robot {
@@ -59,6 +63,7 @@ impl Default for Robot {
         Robot {
             height_m: 1.2,
             step_height_m: 0.05,
+            max_slope_deg: 6.0,
         }
     }
 }
@@ -201,6 +206,9 @@ pub enum MapConfigError {
         /// Height, metres.
         height_m: f64,
     },
+    /// The robot's steepest slope is not below 90°.
+    #[error("map configuration: the robot's max_slope_deg {0} must be below 90")]
+    SlopeNotBelowVertical(f64),
     /// A confidence constant exceeds the maximum confidence.
     #[error("map configuration: {field} is {value}, above max_confidence {max}")]
     AboveMaxConfidence {
@@ -256,6 +264,10 @@ impl Robot {
     pub fn validated(self) -> Result<Robot, MapConfigError> {
         positive("robot.height_m", self.height_m)?;
         non_negative("robot.step_height_m", self.step_height_m)?;
+        non_negative("robot.max_slope_deg", self.max_slope_deg)?;
+        if self.max_slope_deg >= 90.0 {
+            return Err(MapConfigError::SlopeNotBelowVertical(self.max_slope_deg));
+        }
         if self.step_height_m >= self.height_m {
             return Err(MapConfigError::StepNotBelowHeight {
                 step_height_m: self.step_height_m,
@@ -384,6 +396,7 @@ mod tests {
             robot: Robot {
                 height_m: 0.5,
                 step_height_m: 0.5,
+                ..Robot::default()
             },
             ..MapConfig::default()
         };

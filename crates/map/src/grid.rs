@@ -2,7 +2,7 @@
 //! world cell modulo the window size.
 
 use crate::archive::{Archive, holds_anything};
-use crate::cell::{Cell, Class};
+use crate::cell::{Cell, Class, Rules};
 use crate::traverse::{Cursor, traverse_with};
 
 /// A world cell index: `floor(x / resolution)`, `floor(y / resolution)`.
@@ -177,10 +177,87 @@ pub(crate) trait CellStore {
     /// The scan's `beams` have been fused: every cell they reached has
     /// its `last_seen_s` by now.
     fn end_scan(&mut self, beams: &[scan::Beam]);
+    /// The cells beams of the scan being fused have ended in so far (so
+    /// that their evidence changed), in order, into `out` (cleared first).
+    fn ended_cells(&self, out: &mut Vec<CellIndex>);
+    /// The cell `c`, if the store holds it.
+    fn cell(&self, c: CellIndex) -> Option<&Cell>;
+    /// The cell `c` inside the window, marked as reached by beam `beam` of
+    /// the scan being fused, measured at `t_s` (as if the beam had passed
+    /// over it), unless a beam of the scan reached it already.
+    fn touch(&mut self, c: CellIndex, beam: u32, t_s: f64) -> Option<&mut Cell>;
+    /// Room for [`settle_floors`]'s work, kept between scans (so that a
+    /// warm grid allocates nothing): taken, then given back.
+    fn take_work(&mut self) -> Vec<CellIndex> {
+        Vec::new()
+    }
+    /// Gives back what [`CellStore::take_work`] took.
+    fn give_work(&mut self, work: Vec<CellIndex>) {
+        drop(work);
+    }
     /// Moves the window so that `centre` is its centre cell; returns how
     /// many cells were reset.
     fn scroll_to(&mut self, centre: CellIndex) -> usize;
 }
+
+/// The four cells that share an edge with `c`.
+fn beside(c: CellIndex) -> [CellIndex; 4] {
+    [(-1, 0), (1, 0), (0, -1), (0, 1)].map(|(dx, dy)| CellIndex::new(c.x + dx, c.y + dy))
+}
+
+/// Settles the raised floors ([`Cell::settle`]) of the cells beams of
+/// the scan ended in that may be one ([`Cell::may_be_raised`]), and of the
+/// cells beside any that changed, on
+/// and on (at most four settlings a reached cell, so a scan's work stays
+/// bounded, and its list within [`SETTLE_SPARE`] of them): a ramp seen
+/// from its foot up joins the floor cell by cell,
+/// and the level it leads to with it. Cells that changed and no beam of
+/// the scan reached are marked as reached by beam `beam` at `t_s`.
+pub(crate) fn settle_floors<S: CellStore>(store: &mut S, rules: &Rules, (beam, t_s): (u32, f64)) {
+    let mut work = store.take_work();
+    settle_from(store, rules, (beam, t_s), &mut work);
+    store.give_work(work);
+}
+
+fn settle_from<S: CellStore>(
+    store: &mut S,
+    rules: &Rules,
+    (beam, t_s): (u32, f64),
+    work: &mut Vec<CellIndex>,
+) {
+    store.ended_cells(work);
+    work.retain(|&c| store.cell(c).is_some_and(|c| c.may_be_raised(rules)));
+    let mut budget = 4 * work.len();
+    // The work list grows past the reached cells by at most this many (its
+    // room, kept by the grid, never has to grow).
+    let room = work.len() + SETTLE_SPARE;
+    while let Some(c) = work.pop() {
+        if budget == 0 {
+            break;
+        }
+        budget -= 1;
+        let [w, e, s, n] = beside(c);
+        let surface = |c| store.cell(c).and_then(|n| n.floor_surface(rules));
+        let neighbours = [surface(w), surface(e), surface(s), surface(n)];
+        let Some(cell) = store.cell(c) else {
+            continue;
+        };
+        let mut settled = *cell;
+        if settled.settle(neighbours, rules) {
+            if let Some(cell) = store.touch(c, beam, t_s) {
+                settled.last_seen_s = cell.last_seen_s;
+                *cell = settled;
+            }
+            if work.len() + 4 <= room {
+                work.extend(beside(c));
+            }
+        }
+    }
+}
+
+/// How far [`settle_floors`]' work list may grow past the cells a scan
+/// reached.
+const SETTLE_SPARE: usize = 64;
 
 /// The map's grid: `n × n` cells around the vehicle, held in a ring buffer.
 ///
@@ -225,6 +302,10 @@ pub struct Grid {
     /// The cells that left the window holding anything, when the whole map
     /// is kept.
     archive: Option<Archive>,
+    /// Room for settling raised floors ([`settle_floors`]).
+    settling: Vec<CellIndex>,
+    /// The slots beams of the scan being fused ended in, in order.
+    ended: Vec<u32>,
 }
 
 impl Grid {
@@ -243,6 +324,8 @@ impl Grid {
             base: (0, 0),
             placed: false,
             archive: None,
+            settling: Vec::with_capacity(n * n + SETTLE_SPARE + 4),
+            ended: Vec::with_capacity(n * n),
         };
         grid.place(CellIndex::default());
         grid
@@ -532,6 +615,19 @@ impl Ring {
         }
     }
 
+    /// The world cell slot `slot` holds, the window starting at `min`.
+    fn cell_of_slot(self, slot: usize, min: CellIndex) -> CellIndex {
+        let n = self.n as usize;
+        let unwrap = |s: usize, origin: i64, lo: i64| {
+            let c = origin + s as i64;
+            if c < lo { c + self.n } else { c }
+        };
+        CellIndex::new(
+            unwrap(slot % n, self.origin.x, min.x),
+            unwrap(slot / n, self.origin.y, min.y),
+        )
+    }
+
     /// The cursor of `c`, which lies inside the window.
     fn cursor(self, c: CellIndex) -> SlotCursor {
         let wrap = |d: i64| if d >= self.n { d - self.n } else { d };
@@ -655,6 +751,7 @@ impl CellStore for Grid {
         let cell = &mut self.cells[slot];
         f(cell);
         self.marks[slot] = stamp(beam) | spans_bit(cell);
+        self.ended.push(slot as u32);
         true
     }
 
@@ -670,6 +767,39 @@ impl CellStore for Grid {
             *row_seen = row_seen.max(t_s);
         }
         self.reached_len = 0;
+        self.ended.clear();
+    }
+
+    fn ended_cells(&self, out: &mut Vec<CellIndex>) {
+        let ring = Ring::of(self);
+        out.clear();
+        out.extend(
+            self.ended
+                .iter()
+                .map(|&slot| ring.cell_of_slot(slot as usize, self.window_min)),
+        );
+    }
+
+    fn cell(&self, c: CellIndex) -> Option<&Cell> {
+        self.get(c)
+    }
+
+    fn take_work(&mut self) -> Vec<CellIndex> {
+        std::mem::take(&mut self.settling)
+    }
+
+    fn give_work(&mut self, work: Vec<CellIndex>) {
+        self.settling = work;
+    }
+
+    fn touch(&mut self, c: CellIndex, beam: u32, _t_s: f64) -> Option<&mut Cell> {
+        let slot = self.slot(c)?;
+        if self.marks[slot] <= SPANS {
+            self.reached[self.reached_len] = slot as u32;
+            self.reached_len += 1;
+            self.marks[slot] = stamp(beam) | (self.marks[slot] & SPANS);
+        }
+        Some(&mut self.cells[slot])
     }
 
     fn scroll_to(&mut self, centre: CellIndex) -> usize {

@@ -145,8 +145,35 @@
 //! evidence (scan, beam, time, sensed height, kind) that raised what the
 //! class rests on.
 //!
+//! # Raised floors: ramps and the levels they lead to
+//!
+//! The floor is at z = 0, but a ramp rises from it and a level it leads
+//! to lies above it. At the end of each scan the cells it reached are
+//! *settled*: a cell whose lowest confident span is thin (at most 3 cm:
+//! a surface, not a vertical face) and lies within a ramp's rise of a
+//! neighbour's floor (`res · tan(max_slope_deg)` + 5 mm of noise, among
+//! its four neighbours; a floor at z = 0 or a raised one) is *raised
+//! floor* at that height ([`Cell::raised_floor_m`]): [`Class::Floor`],
+//! free, and what stands on it is judged from its height. It is lethal
+//! as an *edge* when another neighbour's floor lies more than the step
+//! height above or below it (a ramp's side drop, a step, a level's
+//! edge), or when its neighbours either side make it steeper than
+//! [`Robot::max_slope_deg`]. Each change settles the cells beside it in
+//! turn, so a ramp seen from its foot joins the floor cell by cell and a
+//! level with it. A box's top, however flat, joins nothing: its sides
+//! stand between it and the floor. A floor sensed in a cell above
+//! z = 0 (a ramp's foot, below the span tolerance) carries a raised floor
+//! on only once it has joined one itself, and a span over floor sensed
+//! well below it in the same cell (a wall's foot) is no surface, so the
+//! foot of a wall does not lead up it.
+//!
 //! # Limitations
 //!
+//! - The vehicle is taken to stand on the floor at z = 0 (its odometry
+//!   gives no height): on a ramp or a level the scans are placed as if it
+//!   stood at z = 0, pitched as the IMU says (or level without one). A
+//!   raised floor is joined only through cells seen: a ramp whose foot no
+//!   beam reached stays an obstacle.
 //! - 2.5D with at most two spans per cell: a third distinct object in one
 //!   cell's column merges with the nearer span, and a span never shrinks
 //!   (only its confidence falls): a person who stood under a table top,

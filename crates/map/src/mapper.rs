@@ -4,7 +4,7 @@ use scan::{Beam, BeamRay, Motion, Mount, Pose2, Reading, Scan};
 
 use crate::cell::{Cell, EvidenceKind, Observation, Provenance, Rules};
 use crate::config::{MapConfig, MapConfigError};
-use crate::grid::{CellIndex, CellStore, Grid, MARKED_BEAMS};
+use crate::grid::{CellIndex, CellStore, Grid, MARKED_BEAMS, settle_floors};
 use crate::transform::{BeamDirections, SensorRig, Tabled, tabled_direction};
 
 /// Vehicle positions further than this from the origin (metres) are taken
@@ -162,6 +162,10 @@ impl Fusion {
                     }
                     None => stats.rejected += 1,
                 }
+            }
+            if let Some(last) = beams.last() {
+                let beam = (beams.len() - 1) as u32;
+                settle_floors(store, &self.rules, (beam, last.t_s));
             }
             store.end_scan(beams);
         }

@@ -20,6 +20,18 @@ struct Reference {
     n: usize,
     min: CellIndex,
     cells: HashMap<CellIndex, Cell>,
+    /// The cells the scan being fused reached, in the order first reached.
+    reached: Vec<CellIndex>,
+    /// The cells its beams ended in, in order.
+    ended: Vec<CellIndex>,
+}
+
+impl Reference {
+    fn reach(&mut self, c: CellIndex) {
+        if !self.reached.contains(&c) {
+            self.reached.push(c);
+        }
+    }
 }
 
 impl CellStore for Reference {
@@ -36,24 +48,54 @@ impl CellStore for Reference {
         t_s: f64,
         mut pass: impl FnMut(&mut Cell, f64, f64),
     ) -> usize {
-        traverse(self.res, self.window(), a, b, |c, t_in, t_out| {
+        let mut reached = Vec::new();
+        let visited = traverse(self.res, self.window(), a, b, |c, t_in, t_out| {
+            reached.push(c);
             let cell = self.cells.entry(c).or_default();
             cell.last_seen_s = t_s;
             if cell.has_spans() {
                 pass(cell, t_in, t_out);
             }
-        })
+        });
+        for c in reached {
+            self.reach(c);
+        }
+        visited
     }
     fn end_in(&mut self, c: CellIndex, _beam: u32, t_s: f64, f: impl FnOnce(&mut Cell)) -> bool {
         let inside = self.window().contains(c);
         if inside {
+            self.reach(c);
+            self.ended.push(c);
             let cell = self.cells.entry(c).or_default();
             cell.last_seen_s = t_s;
             f(cell);
         }
         inside
     }
-    fn end_scan(&mut self, _beams: &[Beam]) {}
+    fn end_scan(&mut self, _beams: &[Beam]) {
+        self.reached.clear();
+        self.ended.clear();
+    }
+    fn ended_cells(&self, out: &mut Vec<CellIndex>) {
+        out.clear();
+        out.extend_from_slice(&self.ended);
+    }
+    fn cell(&self, c: CellIndex) -> Option<&Cell> {
+        self.cells.get(&c)
+    }
+    fn touch(&mut self, c: CellIndex, _beam: u32, t_s: f64) -> Option<&mut Cell> {
+        if !self.window().contains(c) {
+            return None;
+        }
+        let first = !self.reached.contains(&c);
+        self.reach(c);
+        let cell = self.cells.entry(c).or_default();
+        if first {
+            cell.last_seen_s = t_s;
+        }
+        Some(cell)
+    }
     fn scroll_to(&mut self, centre: CellIndex) -> usize {
         let half = (self.n / 2) as i64;
         self.min = CellIndex::new(centre.x - half, centre.y - half);
@@ -141,7 +183,7 @@ proptest! {
         let mount = Mount::from_tilt_height_deg(tilt_deg, height).unwrap();
         let fusion = Fusion::new(&config, &mount);
         let mut grid = Grid::new(0.1, n);
-        let mut reference = Reference { res: 0.1, n, min: CellIndex::default(), cells: HashMap::new() };
+        let mut reference = Reference { res: 0.1, n, min: CellIndex::default(), cells: HashMap::new(), reached: Vec::new(), ended: Vec::new() };
         let mut pose = Pose2::default();
         for (i, ((dx, dy, dyaw, jump), beams)) in path.into_iter().enumerate() {
             let scale = if jump { 30.0 } else { 1.0 };

@@ -268,6 +268,7 @@ pub fn map_config(scenario: &Scenario) -> MapConfig {
         robot: map::Robot {
             height_m: scenario.robot.height_m,
             step_height_m: scenario.robot.step_height_m,
+            max_slope_deg: scenario.robot.max_slope_deg,
         },
         ..defaults
     }

@@ -100,6 +100,7 @@ fn a_table_top_with_floor_beneath_is_an_overhang_a_low_robot_fits_under() {
     let low = drive_up_to_the_table(Robot {
         height_m: 0.65,
         step_height_m: 0.05,
+        ..Robot::default()
     });
     let top = table_top(&low);
     assert!(

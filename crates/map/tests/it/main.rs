@@ -4,5 +4,6 @@ mod allocation;
 mod behaviour;
 mod common;
 mod identity;
+mod ramps;
 mod robustness;
 mod whole_map;
