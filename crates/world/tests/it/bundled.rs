@@ -164,7 +164,7 @@ fn the_intended_paths_are_clear_of_standing_obstacles() {
     // the 2 cm the lane test starts at.
     let building = bundled("accessible_building.toml");
     assert_eq!(
-        lane_blockers(&building, 0.2, 17.8, 0.3),
+        lane_blockers(&building, 0.2, 20.2, 0.3),
         Vec::<String>::new()
     );
     // ... and on each the start is bare floor.
@@ -241,17 +241,17 @@ fn the_stairwell_drops_beside_and_ahead() {
 #[test]
 fn the_accessible_building_is_built_to_its_code_dimensions() {
     let w = bundled("accessible_building.toml");
-    // The ramp rises 1:12 from x = 13.6: 0.45 m at its top, x = 19.
+    // The ramp rises 1:12 from x = 16: 0.45 m at its top, x = 21.4.
     let at = |x: f64, y: f64| w.floor_at(x, y).unwrap().z_m;
-    assert!((at(16.3, -2.8) - 2.7 / 12.0).abs() < 1e-12);
-    let ramp = w.floor_at(16.3, -2.8).unwrap();
+    assert!((at(18.7, -2.8) - 2.7 / 12.0).abs() < 1e-12);
+    let ramp = w.floor_at(18.7, -2.8).unwrap();
     assert!((ramp.gradient[0] - 1.0 / 12.0).abs() < 1e-12);
-    assert!((w.surface_height_at(18.9, -2.8) - 5.3 / 12.0).abs() < 1e-5);
+    assert!((w.surface_height_at(21.3, -2.8) - 5.3 / 12.0).abs() < 1e-5);
     // The mezzanine at 0.45 m, the steps at 0.15 and 0.30, the threshold
     // at 13 mm, and the joint 6 cm wide across the corridor.
-    assert!((w.surface_height_at(21.0, 0.0) - 0.45).abs() < 1e-5);
-    assert!((w.surface_height_at(18.6, 2.0) - 0.15).abs() < 1e-5);
-    assert!((w.surface_height_at(18.9, 2.0) - 0.30).abs() < 1e-5);
+    assert!((w.surface_height_at(24.0, 0.0) - 0.45).abs() < 1e-5);
+    assert!((w.surface_height_at(21.0, 2.0) - 0.15).abs() < 1e-5);
+    assert!((w.surface_height_at(21.3, 2.0) - 0.30).abs() < 1e-5);
     assert!((w.surface_height_at(10.08, 0.0) - 0.013).abs() < 1e-5);
     assert!(w.floor_at(7.03, 0.0).is_none());
     assert!(
@@ -269,12 +269,12 @@ fn the_accessible_building_is_built_to_its_code_dimensions() {
             < 1e-9
     );
     // A level beam at 0.3 m along the path meets the mezzanine's open
-    // edge at x = 19, through the 915 mm doorway.
+    // edge at x = 21.4, through the 915 mm doorway.
     let hit = w
         .cast_ray(&Point3::new(0.5, 0.0, 0.3), &Vector3::x(), 30.0, None)
         .unwrap();
     assert_eq!(hit.target, Target::Obstacle(w.find("mezzanine").unwrap()));
-    assert!((hit.point.x - 19.0).abs() < 1e-4, "{hit:?}");
+    assert!((hit.point.x - 21.4).abs() < 1e-4, "{hit:?}");
     let jamb = |dir: f64| {
         w.cast_ray(
             &Point3::new(10.0, 0.0, 1.0),
