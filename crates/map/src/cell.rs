@@ -325,17 +325,27 @@ impl Cell {
 
     /// Settles whether the cell's lowest span is a raised floor, given
     /// its four neighbours' floor surfaces ([`Cell::floor_surface`], in
-    /// the order −x, +x, −y, +y): it is when it is thin and lies within a
-    /// ramp's rise of a neighbour's; an edge (lethal) when another
+    /// the order −x, +x, −y, +y) and those of the cells one further out
+    /// the same ways (`beyond`): it is when it is thin and lies within a
+    /// ramp's rise of a neighbour's, or of two ramps' rises of a cell
+    /// beyond (a cell between that no beam made sure of does not cut a
+    /// ramp in two); an edge (lethal) when another
     /// neighbour's lies more than the step height away, or when the
     /// neighbours either side say it is steeper than the robot climbs.
     /// Returns whether that changed.
-    pub(crate) fn settle(&mut self, neighbours: [Option<f32>; 4], rules: &Rules) -> bool {
+    pub(crate) fn settle(
+        &mut self,
+        neighbours: [Option<f32>; 4],
+        beyond: [Option<f32>; 4],
+        rules: &Rules,
+    ) -> bool {
         let joined = |z: f32| {
-            neighbours
-                .iter()
-                .flatten()
-                .any(|&g| (z - g).abs() <= rules.ground_step)
+            let near = neighbours.iter().flatten();
+            let far = beyond.iter().flatten();
+            near.map(|&g| (z - g).abs()).any(|d| d <= rules.ground_step)
+                || far
+                    .map(|&g| (z - g).abs())
+                    .any(|d| d <= 2.0 * rules.ground_step)
         };
         let (level, spanned) = match self.surface_candidate(rules) {
             Some((z, spanned)) if joined(z) => (z, spanned),
@@ -851,13 +861,13 @@ mod tests {
         let mut cell = surface_at(0.2);
         assert!(cell.is_lethal());
         let flush = [Some(0.195), None, None, Some(0.205)];
-        assert!(cell.settle(flush, &r));
+        assert!(cell.settle(flush, [None; 4], &r));
         assert_eq!((cell.class, cell.cost), (Class::Floor, COST_FREE));
         assert!((cell.raised_floor_m().unwrap() - 0.2).abs() < 1e-6);
         // Settling again with the same neighbours changes nothing.
-        assert!(!cell.settle(flush, &r));
+        assert!(!cell.settle(flush, [None; 4], &r));
         // Too far from every neighbour: an obstacle again.
-        assert!(cell.settle([Some(0.17), None, None, None], &r));
+        assert!(cell.settle([Some(0.17), None, None, None], [None; 4], &r));
         assert!(cell.is_lethal() && cell.raised_floor_m().is_none());
     }
 
@@ -865,16 +875,16 @@ mod tests {
     fn a_raised_floor_beside_a_drop_or_too_steep_is_lethal() {
         let r = rules();
         let mut side = surface_at(0.2);
-        side.settle([Some(0.195), Some(0.0), None, None], &r);
+        side.settle([Some(0.195), Some(0.0), None, None], [None; 4], &r);
         assert_eq!(side.class, Class::Floor);
         assert!(side.is_lethal(), "0.2 m above the floor beside it");
         // 0.19 and 0.21 either side over 0.1 m: a rise of 0.2, steeper
         // than tan 6° = 0.105.
         let mut steep = surface_at(0.2);
-        steep.settle([Some(0.19), Some(0.21), None, None], &r);
+        steep.settle([Some(0.19), Some(0.21), None, None], [None; 4], &r);
         assert!(steep.is_lethal());
         let mut gentle = surface_at(0.2);
-        gentle.settle([Some(0.197), Some(0.203), None, None], &r);
+        gentle.settle([Some(0.197), Some(0.203), None, None], [None; 4], &r);
         assert!(!gentle.is_lethal());
     }
 
@@ -886,15 +896,15 @@ mod tests {
         let mut foot = surface_at(0.045);
         hit(&mut foot, 0.0);
         hit(&mut foot, 0.0);
-        assert!(!foot.settle([Some(0.04), Some(0.045), None, None], &r));
+        assert!(!foot.settle([Some(0.04), Some(0.045), None, None], [None; 4], &r));
         assert!(foot.raised_floor_m().is_none());
         let mut thick = surface_at(0.2);
         hit(&mut thick, 0.25);
-        assert!(!thick.settle([Some(0.2), None, None, None], &r));
+        assert!(!thick.settle([Some(0.2), None, None, None], [None; 4], &r));
         // A raised floor that grows thick (someone steps on the ramp) is
         // an obstacle again.
         let mut ramp = surface_at(0.2);
-        ramp.settle([Some(0.2), None, None, None], &r);
+        ramp.settle([Some(0.2), None, None, None], [None; 4], &r);
         assert!(!ramp.is_lethal());
         hit(&mut ramp, 0.28);
         assert!(ramp.is_lethal() && ramp.raised_floor_m().is_none());

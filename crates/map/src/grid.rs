@@ -239,11 +239,13 @@ fn settle_from<S: CellStore>(
         let [w, e, s, n] = beside(c);
         let surface = |c| store.cell(c).and_then(|n| n.floor_surface(rules));
         let neighbours = [surface(w), surface(e), surface(s), surface(n)];
+        let far = |dx: i64, dy: i64| surface(CellIndex::new(c.x + dx, c.y + dy));
+        let beyond = [far(-2, 0), far(2, 0), far(0, -2), far(0, 2)];
         let Some(cell) = store.cell(c) else {
             continue;
         };
         let mut settled = *cell;
-        if settled.settle(neighbours, rules) {
+        if settled.settle(neighbours, beyond, rules) {
             if let Some(cell) = store.touch(c, beam, t_s) {
                 settled.last_seen_s = cell.last_seen_s;
                 *cell = settled;

@@ -169,11 +169,18 @@
 //!
 //! # Limitations
 //!
-//! - The vehicle is taken to stand on the floor at z = 0 (its odometry
-//!   gives no height): on a ramp or a level the scans are placed as if it
-//!   stood at z = 0, pitched as the IMU says (or level without one). A
-//!   raised floor is joined only through cells seen: a ramp whose foot no
-//!   beam reached stays an obstacle.
+//! - Odometry gives no height. With scans that carry the body's attitude
+//!   (an IMU's) the mapper climbs as they say ([`Mapper::height_m`]: the
+//!   distance driven times the sine of the pitch) and places each scan
+//!   that high; without, it takes the vehicle to stay at z = 0, so a
+//!   robot that drives up a ramp maps what it sees from there too low. A
+//!   raised floor is joined only through cells seen (a cell between that
+//!   no beam made sure of may be bridged): a ramp whose foot no beam
+//!   reached stays an obstacle, and as a robot drives onto a ramp its
+//!   pitch makes the scan line leap ahead, so the floor it leaps over is
+//!   seen once and the level beyond may stay unjoined (false positives:
+//!   18 % of the cells seen on the ramp-climbing test with a 0.01° IMU,
+//!   against 40 % with none).
 //! - 2.5D with at most two spans per cell: a third distinct object in one
 //!   cell's column merges with the nearer span, and a span never shrinks
 //!   (only its confidence falls): a person who stood under a table top,
@@ -226,7 +233,7 @@ pub use grid::{CellIndex, CellRect, Census, Extent, Grid};
 pub use map_server::{
     ElevationImage, FREE, GridImage, NO_ELEVATION, OCCUPIED, OccupancyImage, UNKNOWN,
 };
-pub use mapper::{GRAZE_DISTANCE_M, IntegrateStats, MAX_POSITION_M, Mapper};
+pub use mapper::{GRAZE_DISTANCE_M, IntegrateStats, MAX_POSITION_M, Mapper, STEADY_ACCEL_MPS2};
 pub use transform::{SensorRig, beam_endpoint_world, sensor_pose_in_world};
 pub use traverse::{MAX_SEGMENT_CELLS, for_each_cell_on_segment, for_each_index_on_segment};
 

@@ -53,6 +53,12 @@ pub struct Mapper {
     mount: Mount,
     fusion: Fusion,
     grid: Grid,
+    /// The vehicle's height above z = 0, metres, climbed as its IMU's
+    /// pitch says ([`Mapper::height_m`]).
+    height_m: f64,
+    /// The vehicle's forward speed over the last scan, m/s (NaN before
+    /// the first).
+    last_speed_mps: f64,
 }
 
 impl Mapper {
@@ -66,6 +72,8 @@ impl Mapper {
             config,
             mount,
             grid,
+            height_m: 0.0,
+            last_speed_mps: f64::NAN,
         })
     }
 
@@ -73,8 +81,31 @@ impl Mapper {
     /// of the scan, then fuses every beam with the sensor pose at its own
     /// time. Allocates nothing; never panics; beams it cannot use are
     /// counted in [`IntegrateStats::rejected`].
+    ///
+    /// A scan that carries the body's attitude (an IMU's) also says how
+    /// far the vehicle climbed: the distance it drove during the scan
+    /// times the sine of its pitch (nose up, uphill). The mapper keeps the
+    /// sum ([`Mapper::height_m`]) and places the scan that high; without
+    /// an attitude it takes the vehicle to stay where it was. While the
+    /// vehicle speeds up or brakes (by more than
+    /// [`STEADY_ACCEL_MPS2`] between scans) its body leans on its
+    /// wheels, and that pitch is no slope: it climbs nothing then.
     pub fn integrate(&mut self, scan: &Scan) -> IntegrateStats {
-        self.fusion.fuse_scan(&mut self.grid, scan)
+        let stats = self.fusion.fuse_scan(&mut self.grid, scan, self.height_m);
+        let (forward, duration) = forward_m(scan);
+        let speed = forward / duration;
+        let accel = (speed - self.last_speed_mps) / duration;
+        if accel.abs() <= STEADY_ACCEL_MPS2 {
+            self.height_m += climbed_m(scan, forward);
+        }
+        self.last_speed_mps = if speed.is_finite() { speed } else { f64::NAN };
+        stats
+    }
+
+    /// How high above z = 0 the vehicle is, metres, as the scans' attitudes
+    /// have said (0 until one carries an attitude).
+    pub fn height_m(&self) -> f64 {
+        self.height_m
     }
 
     /// The grid.
@@ -129,7 +160,12 @@ impl Fusion {
         }
     }
 
-    pub(crate) fn fuse_scan<S: CellStore>(&self, store: &mut S, scan: &Scan) -> IntegrateStats {
+    pub(crate) fn fuse_scan<S: CellStore>(
+        &self,
+        store: &mut S,
+        scan: &Scan,
+        height_m: f64,
+    ) -> IntegrateStats {
         let mut stats = IntegrateStats {
             beams: scan.beams.len(),
             ..IntegrateStats::default()
@@ -139,7 +175,7 @@ impl Fusion {
                 store.scroll_to(CellIndex::containing(pose.x, pose.y, store.resolution_m()));
         }
         let range_limit = self.range_limit_m.min(scan.units.max_range_m());
-        let mut rays = Rays::new(self, scan);
+        let mut rays = Rays::new(self, scan, height_m);
         for (part, beams) in scan.beams.chunks(MARKED_BEAMS).enumerate() {
             for (mark, beam) in beams.iter().enumerate() {
                 let i = part * MARKED_BEAMS + mark;
@@ -303,11 +339,11 @@ struct Rays<'a> {
 }
 
 impl<'a> Rays<'a> {
-    fn new(fusion: &'a Fusion, scan: &Scan) -> Rays<'a> {
+    fn new(fusion: &'a Fusion, scan: &Scan, height_m: f64) -> Rays<'a> {
         let own = *fusion.directions.rig();
         let (rig, directions) = match scan.attitude.filter(|a| a.is_finite()) {
-            Some(attitude) => (own.tilted_by(&attitude), &[][..]),
-            None => (own, fusion.directions.of(scan.variant)),
+            Some(attitude) => (own.tilted_by(&attitude).raised_by(height_m), &[][..]),
+            None => (own.raised_by(height_m), fusion.directions.of(scan.variant)),
         };
         Rays {
             motion: scan.motion,
@@ -359,4 +395,28 @@ fn scroll_pose(motion: &Motion) -> Option<Pose2> {
     [motion.end.pose, motion.start.pose]
         .into_iter()
         .find(usable)
+}
+
+/// The largest change of speed between scans, m/s², at which the body's
+/// pitch is taken for the floor's slope ([`Mapper::integrate`]).
+pub const STEADY_ACCEL_MPS2: f64 = 0.1;
+
+/// How far the vehicle drove forward (negative: back) during the scan,
+/// metres, and how long that took, seconds.
+fn forward_m(scan: &Scan) -> (f64, f64) {
+    let (a, b) = (scan.motion.start.pose, scan.motion.end.pose);
+    let heading = 0.5 * (a.yaw + b.yaw);
+    let forward = (b.x - a.x) * heading.cos() + (b.y - a.y) * heading.sin();
+    (forward, scan.motion.end.t_s - scan.motion.start.t_s)
+}
+
+/// How far the vehicle climbed driving `forward` metres during the scan:
+/// that times the sine of its measured pitch (nose up is negative pitch,
+/// uphill). Nothing without an attitude, or when it is not finite.
+fn climbed_m(scan: &Scan, forward: f64) -> f64 {
+    let Some(attitude) = scan.attitude.filter(|a| a.is_finite()) else {
+        return 0.0;
+    };
+    let climbed = -forward * attitude.pitch_rad.sin();
+    if climbed.is_finite() { climbed } else { 0.0 }
 }

@@ -64,6 +64,15 @@ impl SensorRig {
         }
     }
 
+    /// The rig of the same mount on a body standing `z_m` above z = 0
+    /// (on a ramp, a level).
+    pub fn raised_by(&self, z_m: f64) -> SensorRig {
+        SensorRig {
+            offset: self.offset + Vector3::z() * z_m,
+            ..*self
+        }
+    }
+
     /// The world ray of the beam at `angle_rad` when the vehicle stands at `vehicle`.
     pub fn ray(&self, vehicle: &Pose2, angle_rad: f64) -> BeamRay {
         self.ray_along(vehicle, vehicle.yaw.sin_cos(), self.direction(angle_rad))
