@@ -190,9 +190,25 @@ impl Floor {
     }
 }
 
+/// A level slab over `outline` from `bottom` to `top` (a polygonal table
+/// top): boxes where its pieces are rectangles, triangles elsewhere.
+pub(crate) fn prism(
+    outline: &[Point],
+    bottom: f64,
+    top: f64,
+    material: MaterialIndex,
+) -> Vec<Part> {
+    polygon::trapezoids(&[outline], |p| {
+        polygon::contains(outline, p).then_some(None)
+    })
+    .iter()
+    .flat_map(|piece| piece_solid(piece, &Plane::level(top), bottom, material))
+    .collect()
+}
+
 /// One piece's solid from its surface on `plane` down to `bottom`: a box
-/// when it is a level rectangle, else triangles (its top and its four
-/// sides).
+/// when it is a level rectangle, else triangles (its top, its bottom and
+/// its four sides).
 fn piece_solid(
     piece: &Trapezoid<Owner>,
     plane: &Plane,
@@ -209,7 +225,12 @@ fn piece_solid(
     let corners = piece.corners();
     let top = corners.map(|c| Point3::new(c[0], c[1], plane.z_at(c)));
     let low = corners.map(|c| Point3::new(c[0], c[1], bottom));
-    let mut triangles = vec![[top[0], top[1], top[2]], [top[0], top[2], top[3]]];
+    let mut triangles = vec![
+        [top[0], top[1], top[2]],
+        [top[0], top[2], top[3]],
+        [low[0], low[2], low[1]],
+        [low[0], low[3], low[2]],
+    ];
     for i in 0..4 {
         let j = (i + 1) % 4;
         triangles.push([top[i], low[i], low[j]]);

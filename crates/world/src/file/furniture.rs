@@ -6,7 +6,8 @@ use std::f64::consts::TAU;
 use tomlread::{Check, Table};
 
 use super::common::{Cx, Parts, length_up_to, placement};
-use crate::part::Part;
+use crate::part::{Frame, Part};
+use crate::polygon;
 
 /// Reads a `table`: a top on four legs, a pedestal, or a cantilever
 /// (over-bed) base.
@@ -18,10 +19,11 @@ pub(crate) fn table(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
     let height = t.f64_or("height_m", 0.75, Check::range(0.2, 1.5));
     let top_t = t.f64_or("top_thickness_m", 0.03, length_up_to(0.2));
     let base = t.choice_or("base", &["legs", "pedestal", "cantilever"], "legs");
-    let round = t.choice_or("top", &["rectangle", "round"], "rectangle") == "round";
-    if round && base == "cantilever" {
+    let top = t.choice_or("top", &["rectangle", "round", "polygon"], "rectangle");
+    let round = top == "round";
+    if top != "rectangle" && base == "cantilever" {
         t.error(format!(
-            "{} has a round top: its base is `legs` or `pedestal`",
+            "{} has a {top} top: its base is `legs` or `pedestal`",
             t.context()
         ));
         return None;
@@ -29,6 +31,20 @@ pub(crate) fn table(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
     let leg = t.f64_or("leg_size_m", 0.05, length_up_to(0.3));
     let material = cx.material(t, "material", "wood");
     let leg_material = cx.material(t, "leg_material", "metal");
+    if top == "polygon" {
+        let outline = polygon_outline(t, leg);
+        let frame = frame?;
+        let under = height - top_t;
+        let shape = TableShape {
+            height,
+            under,
+            leg,
+            base,
+            material,
+            leg_material,
+        };
+        return Some(polygon_table(&frame, &outline?, &shape));
+    }
     let (frame, [length, width]) = (frame?, size?);
     if top_t >= height {
         t.error(format!(
@@ -127,6 +143,86 @@ pub(crate) fn table(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
         }
     }
     Some(parts)
+}
+
+/// What a polygonal table is made of besides its outline.
+struct TableShape<'a> {
+    height: f64,
+    under: f64,
+    leg: f64,
+    base: &'a str,
+    material: crate::MaterialIndex,
+    leg_material: crate::MaterialIndex,
+}
+
+/// A polygonal top's `outline`, in the table's frame, counter-clockwise:
+/// a polygon that does not cross itself, wide enough for its legs.
+fn polygon_outline(t: &Table<'_>, leg: f64) -> Option<Vec<[f64; 2]>> {
+    let mut outline = t.req_points2("outline", 3, super::common::COORD)?;
+    if polygon::twice_signed_area(&outline) < 0.0 {
+        outline.reverse();
+    }
+    if let Some((i, j)) = polygon::first_crossing(&outline) {
+        t.error(format!(
+            "{}: the outline's edges {} and {} cross (an outline must not cross itself)",
+            t.context(),
+            i + 1,
+            j + 1
+        ));
+        return None;
+    }
+    if polygon::narrowest_width(&outline) < 2.0 * leg + 0.06 {
+        t.error(format!(
+            "{}: the top is too narrow for legs {leg} m thick",
+            t.context()
+        ));
+        return None;
+    }
+    Some(outline)
+}
+
+/// A table with a polygonal top: legs 3 cm in from its corners (toward
+/// its centre), or a pedestal under its centre.
+fn polygon_table(frame: &Frame, outline: &[[f64; 2]], shape: &TableShape<'_>) -> Vec<Part> {
+    let world: Vec<[f64; 2]> = outline.iter().map(|p| frame.xy(p[0], p[1])).collect();
+    let mut parts = crate::floor::prism(&world, shape.under, shape.height, shape.material);
+    let n = outline.len() as f64;
+    let centre = outline
+        .iter()
+        .fold([0.0, 0.0], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
+    let leg = shape.leg;
+    if shape.base == "pedestal" {
+        let foot = 0.4 * polygon::narrowest_width(outline);
+        let at = frame.xy(centre[0], centre[1]);
+        parts.push(Part::upright_cylinder(
+            at,
+            0.03,
+            shape.under,
+            leg / 2.0,
+            shape.leg_material,
+        ));
+        parts.push(Part::upright_cylinder(
+            at,
+            0.0,
+            0.03,
+            foot,
+            shape.leg_material,
+        ));
+        return parts;
+    }
+    let inset = (leg / 2.0 + 0.03) * std::f64::consts::SQRT_2;
+    for v in outline {
+        let (dx, dy) = (centre[0] - v[0], centre[1] - v[1]);
+        let d = dx.hypot(dy).max(1e-9);
+        let at = [v[0] + dx / d * inset, v[1] + dy / d * inset];
+        parts.push(frame.cuboid(
+            [at[0], at[1], shape.under / 2.0],
+            [leg, leg, shape.under],
+            0.0,
+            shape.leg_material,
+        ));
+    }
+    parts
 }
 
 /// Reads a wall-mounted `water_fountain`: `at` is the middle of its back on

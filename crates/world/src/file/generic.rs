@@ -7,8 +7,12 @@ use super::common::{ANGLE_DEG, COORD, Cx, Parts, length_up_to};
 use crate::part::{Part, PartShape};
 use crate::{Kind, MaterialIndex};
 
+/// The generic kinds: shapes placed freely.
+const GENERIC: [Kind; 4] = [Kind::Cuboid, Kind::Cylinder, Kind::Sphere, Kind::Capsule];
+
 /// Reads a generic obstacle: one shape from the table's own keys, or
-/// several of the same kind from `parts = [{..}, ..]`.
+/// several from `parts = [{..}, ..]`, each of the obstacle's kind unless
+/// its `shape` names another generic kind.
 pub(crate) fn generic(t: &Table<'_>, kind: Kind, cx: &Cx<'_>) -> Parts {
     let material = cx.material(t, "material", "paint");
     if !t.contains("parts") {
@@ -29,7 +33,11 @@ pub(crate) fn generic(t: &Table<'_>, kind: Kind, cx: &Cx<'_>) -> Parts {
         } else {
             material
         };
-        match shape(&p, kind, part_material) {
+        // A part may be a shape of another generic kind than the obstacle's.
+        let names = GENERIC.map(Kind::as_str);
+        let part_kind =
+            Kind::from_name(p.choice_or("shape", &names, kind.as_str())).unwrap_or(kind);
+        match shape(&p, part_kind, part_material) {
             Some(part) => parts.push(part),
             None => ok = false,
         }

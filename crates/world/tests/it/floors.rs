@@ -217,3 +217,64 @@ fn turned_holes_that_overlap_are_refused_and_those_that_touch_are_not() {
     let w = World::parse(polygon, Path::new("p.toml")).unwrap();
     assert!(w.floor_at(0.5, 0.5).is_none() && w.floor_at(2.0, 2.0).is_some());
 }
+
+#[test]
+fn a_polygonal_table_top_is_its_outline_turned_and_placed() {
+    // A hexagon of circumradius 0.6 (flat sides 0.52 from its centre),
+    // turned 30° so that a corner points along +y, at (5, 0), top at
+    // 0.75 m; legs 3 cm in from its corners.
+    let corners: Vec<String> = (0..6)
+        .map(|k| {
+            let a = std::f64::consts::FRAC_PI_3 * f64::from(k);
+            format!("[{:.6}, {:.6}]", 0.6 * a.cos(), 0.6 * a.sin())
+        })
+        .collect();
+    let text = format!(
+        "[[obstacle]]\nid = \"hex\"\nkind = \"table\"\ntop = \"polygon\"\noutline = [{}]\n\
+         at = [5, 0]\nyaw_deg = 30\nheight_m = 0.75\n",
+        corners.join(", ")
+    );
+    let w = world(&text);
+    // Turned 30°, a flat side faces −x: a level beam at 0.74 m along +x
+    // meets it 0.6 cos 30° = 0.5196 m before the centre.
+    let hit = w
+        .cast_ray(&Point3::new(3.0, 0.0, 0.74), &Vector3::x(), 5.0, None)
+        .unwrap();
+    assert!(
+        (hit.point.x - (5.0 - 0.6 * 30f64.to_radians().cos())).abs() < 1e-4,
+        "{hit:?}"
+    );
+    // From above: the top at 0.75 m at the centre and out to its corner
+    // on +y (0.6 m), not past it.
+    assert!((down(&w, 5.0, 0.0) - 0.75).abs() < 1e-5);
+    assert!((down(&w, 5.0, 0.58) - 0.75).abs() < 1e-5);
+    assert!(down(&w, 5.0, 0.62).abs() < 1e-5);
+    // Six legs under the top, its parts beside.
+    let hex = &w.obstacles()[w.find("hex").unwrap() as usize];
+    let legs = hex
+        .parts
+        .iter()
+        .filter(|p| p.pose.translation.z < 0.5)
+        .count();
+    assert_eq!(legs, 6);
+    let bowtie = "[[obstacle]]\nid = \"t\"\nkind = \"table\"\ntop = \"polygon\"\n\
+                  outline = [[0, 0], [1, 1], [1, 0], [0, 1]]\nat = [0, 0]\n";
+    assert!(error_of(bowtie).contains("the outline's edges 1 and 3 cross"));
+}
+
+#[test]
+fn a_generic_obstacle_may_mix_shapes() {
+    // A stool: a cylinder seat on a box, one obstacle.
+    let text = "[[obstacle]]\nid = \"stool\"\nkind = \"cuboid\"\nparts = [\n\
+                { center = [2, 0, 0.2], size_m = [0.3, 0.3, 0.4] },\n\
+                { shape = \"cylinder\", center = [2, 0, 0.425], radius_m = 0.2, height_m = 0.05 },\n]\n";
+    let w = world(text);
+    let stool = &w.obstacles()[w.find("stool").unwrap() as usize];
+    assert!(matches!(
+        stool.parts[1].shape,
+        world::PartShape::Cylinder { .. }
+    ));
+    // The seat overhangs the box: 0.2 m from the centre at 0.43 m.
+    assert!((down(&w, 2.0, 0.18) - 0.45).abs() < 1e-5);
+    assert!(error_of(&text.replace("\"cylinder\"", "\"cone\"")).contains("`shape`"));
+}
