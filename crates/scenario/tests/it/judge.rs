@@ -29,18 +29,9 @@ size_m = [1.0, 1.0, 0.5]
     World::parse(text, Path::new("judge.toml")).unwrap()
 }
 
+/// The default robot: 0.6 × 0.5 m, 1.2 m tall, a 3 cm step.
 fn robot() -> RobotSpec {
-    RobotSpec {
-        length_m: 0.6,
-        width_m: 0.5,
-        footprint_offset_m: 0.0,
-        height_m: 1.2,
-        step_height_m: 0.03,
-        reaction_time_s: 0.5,
-        braking_mps2: 0.5,
-        accel_mps2: 0.5,
-        ..RobotSpec::default()
-    }
+    RobotSpec::default()
 }
 
 fn config() -> JudgeConfig {

@@ -79,6 +79,24 @@ pub(crate) fn direction(a: [f64; 2], b: [f64; 2]) -> ([f64; 2], f64) {
     }
 }
 
+/// An outline as read, checked not to cross itself (naming the first two
+/// edges that do, in `t`'s context) and turned counter-clockwise.
+pub(crate) fn simple_outline(t: &Table<'_>, mut points: Vec<[f64; 2]>) -> Option<Vec<[f64; 2]>> {
+    if let Some((i, j)) = crate::polygon::first_crossing(&points) {
+        t.error(format!(
+            "{}: the outline's edges {} and {} cross (an outline must not cross itself)",
+            t.context(),
+            i + 1,
+            j + 1
+        ));
+        return None;
+    }
+    if crate::polygon::twice_signed_area(&points) < 0.0 {
+        points.reverse();
+    }
+    Some(points)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

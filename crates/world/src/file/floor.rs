@@ -5,7 +5,7 @@ use std::ops::Range;
 
 use tomlread::{Check, Table};
 
-use super::common::{ANGLE_DEG, COORD, Cx, length_up_to};
+use super::common::{ANGLE_DEG, COORD, Cx, length_up_to, simple_outline};
 use crate::MaterialIndex;
 use crate::floor::Plane;
 use crate::polygon;
@@ -159,7 +159,7 @@ fn patch(t: &mut Table<'_>, cx: &Cx<'_>, ground: MaterialIndex) -> Option<PatchS
 
 /// The patch's outline, counter-clockwise, checked to be a simple polygon.
 fn outline(t: &Table<'_>) -> Option<Vec<[f64; 2]>> {
-    let mut points = if t.contains("polygon") {
+    let points = if t.contains("polygon") {
         for key in ["at", "size", "yaw_deg"] {
             if t.contains(key) {
                 t.error(format!(
@@ -176,18 +176,7 @@ fn outline(t: &Table<'_>) -> Option<Vec<[f64; 2]>> {
         let yaw = t.f64_or("yaw_deg", 0.0, ANGLE_DEG).to_radians();
         rectangle(at?, size?, yaw).to_vec()
     };
-    if let Some((i, j)) = polygon::first_crossing(&points) {
-        t.error(format!(
-            "{}: the outline's edges {} and {} cross (an outline must not cross itself)",
-            t.context(),
-            i + 1,
-            j + 1
-        ));
-        return None;
-    }
-    if polygon::twice_signed_area(&points) < 0.0 {
-        points.reverse();
-    }
+    let points = simple_outline(t, points)?;
     if 0.5 * polygon::twice_signed_area(&points) < MIN_PATCH_AREA_M2 {
         t.error(format!("{}: its outline encloses no area", t.context()));
         return None;

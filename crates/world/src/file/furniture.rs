@@ -158,19 +158,8 @@ struct TableShape<'a> {
 /// A polygonal top's `outline`, in the table's frame, counter-clockwise:
 /// a polygon that does not cross itself, wide enough for its legs.
 fn polygon_outline(t: &Table<'_>, leg: f64) -> Option<Vec<[f64; 2]>> {
-    let mut outline = t.req_points2("outline", 3, super::common::COORD)?;
-    if polygon::twice_signed_area(&outline) < 0.0 {
-        outline.reverse();
-    }
-    if let Some((i, j)) = polygon::first_crossing(&outline) {
-        t.error(format!(
-            "{}: the outline's edges {} and {} cross (an outline must not cross itself)",
-            t.context(),
-            i + 1,
-            j + 1
-        ));
-        return None;
-    }
+    let outline = t.req_points2("outline", 3, super::common::COORD)?;
+    let outline = super::common::simple_outline(t, outline)?;
     if polygon::narrowest_width(&outline) < 2.0 * leg + 0.06 {
         t.error(format!(
             "{}: the top is too narrow for legs {leg} m thick",

@@ -569,23 +569,11 @@ pub(crate) fn drop_off(
     let outline = hole_outline(t);
     let depth = t.f64_or("depth_m", 3.0, Check::range(0.1, 50.0));
     let material = cx.material(t, "material", "concrete");
-    let mut outline = outline?;
-    if polygon::twice_signed_area(&outline) < 0.0 {
-        outline.reverse();
-    }
+    let outline = super::common::simple_outline(t, outline?)?;
     if polygon::narrowest_width(&outline) < 0.05 {
         t.error(format!(
             "the hole of {} must be at least 5 cm across every way",
             t.context()
-        ));
-        return None;
-    }
-    if let Some((i, j)) = polygon::first_crossing(&outline) {
-        t.error(format!(
-            "the hole of {}: its edges {} and {} cross (an outline must not cross itself)",
-            t.context(),
-            i + 1,
-            j + 1
         ));
         return None;
     }
