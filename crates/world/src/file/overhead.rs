@@ -5,13 +5,14 @@ use tomlread::{Check, Table};
 use super::common::{COORD, Cx, Parts, length_up_to, placement};
 use crate::part::Part;
 
-/// Reads a `ceiling`: a slab over the rectangle `min`..`max`, its
-/// underside at `height_m`.
+/// Reads a `ceiling`: a slab over the rectangle `min`..`max`, turned by
+/// `yaw_deg` about its centre, its underside at `height_m`.
 pub(crate) fn ceiling(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
     let min = t.req_point2("min", COORD);
     let max = t.req_point2("max", COORD);
     let height = t.f64_or("height_m", 2.7, Check::range(1.0, 20.0));
     let thickness = t.f64_or("thickness_m", 0.1, length_up_to(2.0));
+    let yaw = super::common::yaw(t, "yaw_deg");
     let material = cx.material(t, "material", "paint");
     let (min, max) = (min?, max?);
     if min[0] >= max[0] || min[1] >= max[1] {
@@ -21,11 +22,13 @@ pub(crate) fn ceiling(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
         ));
         return None;
     }
-    Some(vec![Part::aabb_box(
-        [min[0], min[1], height],
-        [max[0], max[1], height + thickness],
-        material,
-    )])
+    let centre = [
+        (min[0] + max[0]) / 2.0,
+        (min[1] + max[1]) / 2.0,
+        height + thickness / 2.0,
+    ];
+    let size = [max[0] - min[0], max[1] - min[1], thickness];
+    Some(vec![Part::cuboid(centre, size, yaw, material)])
 }
 
 /// Reads a `sign`: a board `width_m` × `height_m` hanging at `at` (its

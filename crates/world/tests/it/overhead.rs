@@ -114,3 +114,22 @@ fn overhead_mistakes_are_refused_where_they_are_written() {
         assert!(err.contains(line) && err.contains(why), "{err}");
     }
 }
+
+#[test]
+fn a_ceiling_turns_about_its_centre() {
+    // A slab 4 × 1 m turned 90° about (0, 0): it now runs along y.
+    let text = "[[obstacle]]\nid = \"c\"\nkind = \"ceiling\"\nmin = [-2, -0.5]\nmax = [2, 0.5]\n\
+                height_m = 2.5\nyaw_deg = 90\n";
+    let w = World::parse(text, std::path::Path::new("c.toml")).unwrap();
+    let up = |x: f64, y: f64| {
+        w.cast_ray(
+            &nalgebra::Point3::new(x, y, 1.0),
+            &nalgebra::Vector3::z(),
+            5.0,
+            None,
+        )
+        .map(|h| h.point.z)
+    };
+    assert!((up(0.0, 1.9).unwrap() - 2.5).abs() < 1e-5);
+    assert_eq!(up(1.9, 0.0), None);
+}
