@@ -99,3 +99,14 @@ fn stairwell_only_the_tilted_scanner_sees_the_floor_end() {
     let (_, flat) = compare("stairwell", &["side_opening", "stairwell"]);
     assert_eq!(status(&flat, "stairwell"), Status::Unobservable);
 }
+
+#[test]
+fn accessible_building_the_tilted_scanner_catches_the_fountain_and_maps_the_ramp_as_floor() {
+    let (tilted, _) = compare("accessible_building", &["water_fountain", "ramp"]);
+    // The ramp's surface and the mezzanine are floor: what the tilted
+    // scanner saw of them is no false positive (they would be a quarter of
+    // the cells it observed), and their edges are caught.
+    assert!(tilted.false_positive_fraction < 0.05, "{}", tilted.table());
+    assert_eq!(status(&tilted, "mezzanine"), Status::Detected);
+    assert_eq!(status(&tilted, "step_1"), Status::Detected);
+}
