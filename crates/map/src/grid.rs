@@ -261,6 +261,12 @@ fn settle_from<S: CellStore>(
 /// reached.
 const SETTLE_SPARE: usize = 64;
 
+/// Room kept for the cells a scan's beams end in: two a beam (the cell a
+/// beam ends in, and the one it crossed a missing floor in) for the
+/// LMS 200's most values a scan (801), with room to spare; a longer
+/// scan grows it once.
+const ENDS_PER_SCAN: usize = 4096;
+
 /// The map's grid: `n × n` cells around the vehicle, held in a ring buffer.
 ///
 /// World cell (x, y) lives in slot (x mod n, y mod n). The window is the
@@ -326,8 +332,8 @@ impl Grid {
             base: (0, 0),
             placed: false,
             archive: None,
-            settling: Vec::with_capacity(n * n + SETTLE_SPARE + 4),
-            ended: Vec::with_capacity(n * n),
+            settling: Vec::with_capacity(ENDS_PER_SCAN + SETTLE_SPARE + 4),
+            ended: Vec::with_capacity(ENDS_PER_SCAN),
         };
         grid.place(CellIndex::default());
         grid

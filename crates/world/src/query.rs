@@ -106,21 +106,16 @@ impl World {
         {
             return None;
         }
-        let physics = &self.physics;
         let filter = QueryFilter {
             exclude_collider: exclude.map(|k| k.0),
             ..QueryFilter::default()
         };
-        let query = physics.broad_phase.as_query_pipeline(
-            physics.narrow_phase.query_dispatcher(),
-            &physics.bodies,
-            &physics.colliders,
-            filter,
-        );
         let ray = Ray::new(to_vector(&origin.coords), to_vector(dir));
         let max = max_range_m.min(f64::from(f32::MAX)) as f32;
-        let (handle, hit) = query.cast_ray_and_get_normal(&ray, max, true)?;
-        let collider = physics.colliders.get(handle)?;
+        let (handle, hit) = self.with_query(filter, |query| {
+            query.cast_ray_and_get_normal(&ray, max, true)
+        })?;
+        let collider = self.physics.colliders.get(handle)?;
         let (obstacle, part, material) = untag(collider.user_data);
         let range_m = f64::from(hit.time_of_impact);
         let n = Vector3::new(
@@ -292,12 +287,18 @@ impl World {
     /// Runs `f` with a query pipeline over the height field's colliders
     /// (everything but ceilings).
     fn height_field_query<R>(&self, f: impl FnOnce(&QueryPipeline<'_>) -> R) -> R {
-        let physics = &self.physics;
         let under_ceilings = |_: ColliderHandle, c: &Collider| self.in_height_field(c);
         let filter = QueryFilter {
             predicate: Some(&under_ceilings),
             ..QueryFilter::default()
         };
+        self.with_query(filter, f)
+    }
+
+    /// Runs `f` with rapier's query pipeline over the colliders `filter`
+    /// lets through.
+    fn with_query<R>(&self, filter: QueryFilter<'_>, f: impl FnOnce(&QueryPipeline<'_>) -> R) -> R {
+        let physics = &self.physics;
         let query = physics.broad_phase.as_query_pipeline(
             physics.narrow_phase.query_dispatcher(),
             &physics.bodies,

@@ -8,6 +8,7 @@ use tomlread::{Check, Table};
 use super::common::{ANGLE_DEG, COORD, Cx, length_up_to, simple_outline};
 use crate::MaterialIndex;
 use crate::floor::Plane;
+use crate::part::Frame;
 use crate::polygon;
 
 /// The ground floor's bounds: (min, max).
@@ -186,10 +187,9 @@ fn outline(t: &Table<'_>) -> Option<Vec<[f64; 2]>> {
 
 /// The rectangle of full `size` centred on `at`, turned by `yaw`.
 pub(crate) fn rectangle(at: [f64; 2], size: [f64; 2], yaw: f64) -> [[f64; 2]; 4] {
-    let (c, s) = (yaw.cos(), yaw.sin());
+    let frame = Frame::new(at, yaw);
     let (hx, hy) = (size[0] / 2.0, size[1] / 2.0);
-    [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]]
-        .map(|[x, y]| [at[0] + c * x - s * y, at[1] + s * x + c * y])
+    [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]].map(|[x, y]| frame.xy(x, y))
 }
 
 /// `slope_deg`, or `rise_m` over `run_m`, as radians (0 when neither).
