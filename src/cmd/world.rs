@@ -30,18 +30,20 @@ pub enum Command {
         #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
         time_s: f64,
     },
-    /// Turn a building's mesh (OBJ or STL) into a world: one `mesh`
-    /// obstacle per object, its id from the object's name, its kind from
-    /// the name (a wall, a table, glass_wall, ...) or a mapping file.
+    /// Turn a building's mesh (OBJ, STL or glTF) into a world: one `mesh`
+    /// obstacle per object (a glTF node), its id from the object's name,
+    /// its kind from the name (a wall, a table, glass_wall, ...) or a
+    /// mapping file.
     Import {
-        /// The mesh file (`.obj` or `.stl`).
+        /// The mesh file (`.obj`, `.stl`, `.gltf` or `.glb`).
         file: PathBuf,
         /// Where to write the world file (TOML).
         #[arg(long, value_name = "WORLD.toml")]
         out: PathBuf,
-        /// The mesh's up axis: z, or y (most modelling tools' default).
-        #[arg(long, default_value = "z", value_parser = ["z", "y"])]
-        up: String,
+        /// The mesh's up axis: z, or y (most modelling tools' default);
+        /// by default y for glTF (its specification's), z for OBJ and STL.
+        #[arg(long, value_parser = ["z", "y"])]
+        up: Option<String>,
         /// Rules for kinds by name, tried first: one `pattern = "kind"` a
         /// line (the pattern a part of the object's name).
         #[arg(long, value_name = "MAP")]
@@ -59,12 +61,17 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
             out,
             up,
             kinds,
-        } => import(&file, &out, &up, kinds.as_deref()),
+        } => import(&file, &out, up.as_deref(), kinds.as_deref()),
     }
 }
 
 /// Writes the world of a mesh file and checks it loads.
-fn import(file: &Path, out: &Path, up: &str, kinds: Option<&Path>) -> anyhow::Result<ExitCode> {
+fn import(
+    file: &Path,
+    out: &Path,
+    up: Option<&str>,
+    kinds: Option<&Path>,
+) -> anyhow::Result<ExitCode> {
     let rules = match kinds {
         Some(map) => world::import::read_rules(map).map_err(anyhow::Error::msg)?,
         None => Vec::new(),

@@ -1,4 +1,4 @@
-//! `cowcatcher world check|export`, end to end.
+//! `cowcatcher world check|export|import`, end to end.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -292,4 +292,44 @@ fn import_turns_a_buildings_mesh_into_a_world_of_its_objects() {
         "{}",
         text(&bad.stderr)
     );
+}
+
+#[test]
+fn import_reads_a_gltf_building_y_up_one_obstacle_per_node() {
+    // tests/data/building.gltf (y up): node "North Wall" (a wall 1 m to
+    // the left, 2.5 m high) and, under a node 0.25 m up, two nodes 0.5 m
+    // higher showing one mesh "Table top": x 4..5 and 6..7, y −0.9..−0.3.
+    let dir = scratch("import-gltf");
+    let out = dir.join("building.toml");
+    let run = cowcatcher(&[
+        "world",
+        "import",
+        "tests/data/building.gltf",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    assert!(
+        text(&run.stdout).contains("3 obstacles (1 wall, 2 table)"),
+        "{}",
+        text(&run.stdout)
+    );
+    let toml = std::fs::read_to_string(&out).unwrap();
+    assert!(toml.contains("object = \"Table top 2\""), "{toml}");
+    assert_eq!(toml.matches("up = \"y\"").count(), 3, "{toml}");
+    let w = world::World::load(&out).unwrap();
+    let second = w
+        .find("Table_top_2")
+        .expect("the second table by its mesh's name");
+    assert_eq!(w.obstacles()[second as usize].kind, world::Kind::Table);
+    // Turned z up: the tops 0.75 m up where the nodes put them (off the
+    // diagonals their triangles share), the floor between them.
+    for (x, h) in [(4.2, 0.75), (5.5, 0.0), (6.2, 0.75)] {
+        assert!((w.surface_height_at(x, -0.7) - h).abs() < 1e-5, "at {x}");
+    }
+    // The wall stands at y = 1 (the file's z = −1), up to 2.5 m.
+    let wall = w.find("North_Wall").unwrap();
+    assert!(w.occupies(wall, [4.9, 0.95], [5.1, 1.05], 2.3, 2.4));
+    assert!(!w.occupies(wall, [4.9, 0.85], [5.1, 0.95], 0.0, 2.4));
+    assert!(!w.occupies(wall, [4.9, 0.95], [5.1, 1.05], 2.6, 2.7));
 }

@@ -1,6 +1,8 @@
 //! A building's mesh as a world: one `mesh` obstacle per object of an OBJ
-//! file (or one for an STL file), its id from the object's name, its kind
-//! from the name or a mapping.
+//! file or per node of a glTF file's default scene (or one for an STL
+//! file), its id from the object's name, its kind from the name or a
+//! mapping. A glTF file is y up unless told otherwise: its obstacles say
+//! `up = "y"`, which turns them z up as they are read.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -62,14 +64,16 @@ pub fn read_rules(path: &Path) -> Result<Vec<(String, Kind)>, String> {
 
 /// The text of a world file holding `mesh_path`'s objects, to be written
 /// at `out`: each object a `mesh` obstacle in the file's own coordinates
-/// (`up` its up axis), `file` relative to the world file's folder.
+/// (`up` its up axis, by default the file type's: see
+/// [`meshfile::default_up`]), `file` relative to the world file's folder.
 pub fn world_text(
     mesh_path: &Path,
     out: &Path,
-    up: &str,
+    up: Option<&str>,
     rules: &[(String, Kind)],
 ) -> Result<String, String> {
     let mesh = meshfile::read(mesh_path)?;
+    let up = up.unwrap_or_else(|| meshfile::default_up(mesh_path));
     let folder = out.parent().unwrap_or(Path::new("."));
     let file = relative(mesh_path, folder);
     let stem = mesh_path

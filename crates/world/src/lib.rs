@@ -94,6 +94,7 @@
 mod error;
 mod file;
 mod floor;
+mod gltf;
 pub mod import;
 mod kind;
 mod material;

@@ -1,18 +1,24 @@
 //! Triangle meshes from files: Wavefront OBJ (`v` and `f` lines, faces
-//! fanned into triangles, `o`/`g` names kept) and STL (ASCII or binary).
+//! fanned into triangles, `o`/`g` names kept), STL (ASCII or binary) and
+//! glTF 2.0 (`.gltf` or `.glb`: the default scene's meshes placed by their
+//! nodes, one object per node; see [`parse_gltf`]).
 
 use std::path::Path;
 
 use nalgebra::Point3;
 
+pub use crate::gltf::{parse_glb, parse_gltf};
+
 /// The most triangles a mesh file may hold.
 pub const MAX_TRIANGLES: usize = 200_000;
 
-/// A mesh's triangles, grouped by the object (OBJ `o` or `g`) they belong to.
+/// A mesh's triangles, grouped by the object (OBJ `o` or `g`, glTF node)
+/// they belong to.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MeshFile {
     /// (object name, its triangles), in file order; one unnamed group for
-    /// an STL file or an OBJ file without names.
+    /// an STL file or an OBJ file without names; one group per glTF node
+    /// that shows a mesh, its names distinct.
     pub objects: Vec<(String, Vec<[Point3<f64>; 3]>)>,
 }
 
@@ -35,37 +41,54 @@ impl MeshFile {
     }
 }
 
-/// Reads a mesh file by its extension (`.obj` or `.stl`); the error says
-/// what is wrong, naming the file and the line (OBJ, ASCII STL) or byte
-/// offset (binary STL).
+/// Reads a mesh file by its extension (`.obj`, `.stl`, `.gltf` or `.glb`);
+/// the error says what is wrong, naming the file and the line (OBJ, ASCII
+/// STL), line and column (glTF JSON), or byte offset (binary STL, GLB).
 pub fn read(path: &Path) -> Result<MeshFile, String> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    let parse = match ext.as_deref() {
+    let parse = match extension(path).as_deref() {
         Some("obj") => parse_obj,
         Some("stl") => parse_stl,
+        Some("gltf") => parse_gltf,
+        Some("glb") => parse_glb,
         _ => {
             return Err(format!(
-                "{}: a mesh file must be .obj or .stl",
+                "{}: a mesh file must be .obj, .stl, .gltf or .glb",
                 path.display()
             ));
         }
     };
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mesh = parse(&bytes, path)?;
-    let count: usize = mesh.objects.iter().map(|(_, t)| t.len()).sum();
+    match count_problem(mesh.objects.iter().map(|(_, t)| t.len()).sum()) {
+        Some(why) => Err(format!("{}: {why}", path.display())),
+        None => Ok(mesh),
+    }
+}
+
+/// The up axis a mesh file is written in unless a world file says
+/// otherwise: "y" for glTF (its specification's +Y up), "z" for the rest.
+pub fn default_up(path: &Path) -> &'static str {
+    match extension(path).as_deref() {
+        Some("gltf" | "glb") => "y",
+        _ => "z",
+    }
+}
+
+/// A path's extension, lowercased.
+fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+}
+
+/// What is wrong with a mesh of `count` triangles: none, or more than
+/// [`MAX_TRIANGLES`].
+pub(crate) fn count_problem(count: usize) -> Option<String> {
     if count == 0 {
-        return Err(format!("{}: holds no triangle", path.display()));
+        return Some("holds no triangle".into());
     }
-    if count > MAX_TRIANGLES {
-        return Err(format!(
-            "{}: {count} triangles, more than the {MAX_TRIANGLES} a mesh may hold",
-            path.display()
-        ));
-    }
-    Ok(mesh)
+    (count > MAX_TRIANGLES)
+        .then(|| format!("{count} triangles, more than the {MAX_TRIANGLES} a mesh may hold"))
 }
 
 /// A Wavefront OBJ file's faces as triangles.

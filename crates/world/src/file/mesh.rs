@@ -1,4 +1,5 @@
-//! `mesh` obstacles: triangles from an OBJ or STL file, scaled and placed.
+//! `mesh` obstacles: triangles from an OBJ, STL or glTF file, scaled and
+//! placed.
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use tomlread::{Check, Table};
@@ -40,17 +41,20 @@ pub(crate) fn as_kind(t: &Table<'_>) -> Option<Option<Kind>> {
 }
 
 /// Reads a `mesh`: `file` (relative to the world file), optionally one
-/// `object` of it, scaled by `scale`, turned from the file's `up` axis to
-/// z, rotated by `roll_deg`, `pitch_deg`, `yaw_deg` about its origin, and
-/// placed with its origin at `at` (x, y) and `z_m` up, or (`ground = true`,
-/// the default) with its lowest point on the floor plus `z_m`.
+/// `object` of it, scaled by `scale`, turned from the file's `up` axis
+/// (default y for glTF, z for OBJ and STL) to z, rotated by `roll_deg`,
+/// `pitch_deg`, `yaw_deg` about its origin, and placed with its origin at
+/// `at` (x, y) and `z_m` up, or (`ground = true`, the default) with its
+/// lowest point on the floor plus `z_m`.
 pub(crate) fn mesh(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
     let file = t.req("file");
+    let name = file.as_ref().and_then(|f| f.str());
     let object = t.opt_str("object");
     let at = t.req_point2("at", COORD);
     let z = t.f64_or("z_m", 0.0, Check::range(-100.0, 100.0));
     let ground = t.bool_or("ground", true);
-    let up = t.choice_or("up", &["z", "y"], "z");
+    let default_up = name.map_or("z", |n| meshfile::default_up(std::path::Path::new(n)));
+    let up = t.choice_or("up", &["z", "y"], default_up);
     let scale = match t.get("scale") {
         None => Some([1.0; 3]),
         Some(v) if v.type_name() == "array" => v.numbers::<3>(length_up_to(1000.0)),
@@ -62,8 +66,7 @@ pub(crate) fn mesh(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
         t.f64_or("yaw_deg", 0.0, ANGLE_DEG).to_radians(),
     );
     let material = cx.material(t, "material", "plastic");
-    let (file, at, scale) = (file?, at?, scale?);
-    let name = file.str()?;
+    let (file, name, at, scale) = (file?, name?, at?, scale?);
     let folder = t
         .reader()
         .document()
@@ -87,7 +90,7 @@ pub(crate) fn mesh(t: &Table<'_>, cx: &Cx<'_>) -> Parts {
         ));
         return None;
     };
-    // y up (most tools' default) to z up: (x, y, z) → (x, −z, y).
+    // y up (glTF's and most tools' axes) to z up: (x, y, z) → (x, −z, y).
     let to_z_up = |p: &Point3<f64>| match up {
         "y" => Point3::new(p.x, -p.z, p.y),
         _ => *p,

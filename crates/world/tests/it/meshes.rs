@@ -1,5 +1,5 @@
-//! `mesh` obstacles from OBJ and STL files: the same geometry as the
-//! boxes they are made of, placed as their keys say; bad files refused.
+//! `mesh` obstacles from OBJ, STL and glTF files: the same geometry as
+//! the boxes they are made of, placed as their keys say; bad files refused.
 
 use std::path::{Path, PathBuf};
 
@@ -44,6 +44,15 @@ fn a_mesh_box_answers_every_ray_like_the_box_it_is() {
     )
     .unwrap();
     assert_eq!(mesh.obstacles()[0].parts.len(), 12);
+    assert_rays_alike(&mesh, &cuboid);
+    // The true height field sees its top (off the diagonal its two top
+    // triangles share).
+    assert!((mesh.surface_height_at(5.05, 1.02) - 0.5).abs() < 1e-5);
+}
+
+/// Checks 400 rays about (5, 1, 0.25), from 3 m away at heights 0.05 to
+/// 0.45 m, meet `mesh` where they meet `cuboid`, and most meet them.
+fn assert_rays_alike(mesh: &World, cuboid: &World) {
     let mut hits = 0;
     for k in 0..400 {
         let a = k as f64 * 0.0157;
@@ -72,9 +81,6 @@ fn a_mesh_box_answers_every_ray_like_the_box_it_is() {
         }
     }
     assert!(hits > 300, "{hits}");
-    // The true height field sees its top (off the diagonal its two top
-    // triangles share).
-    assert!((mesh.surface_height_at(5.05, 1.02) - 0.5).abs() < 1e-5);
 }
 
 #[test]
@@ -133,6 +139,115 @@ fn stl_files_ascii_and_binary_and_obj_objects_place_as_told() {
     assert_eq!(down.target, Target::Obstacle(0));
 }
 
+/// The unit cube [0, 1]³ as a glTF buffer: its 8 corners as f32s (corner
+/// v at (v & 1, v >> 1 & 1, v >> 2 & 1); 96 bytes), then its 6 faces as
+/// 12 triangles of u16 indices (72 bytes).
+fn cube_bin() -> Vec<u8> {
+    let mut bin: Vec<u8> = (0..8u16)
+        .flat_map(|v| [v & 1, v >> 1 & 1, v >> 2 & 1])
+        .flat_map(|c| f32::from(c).to_le_bytes())
+        .collect();
+    let faces = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    for [a, b, c, d] in faces {
+        for i in [a, b, c, a, c, d] {
+            bin.extend(u16::to_le_bytes(i));
+        }
+    }
+    bin
+}
+
+/// A .gltf of the cube, its buffer at `uri`, its node "crate" placing it
+/// by `node` (JSON members).
+fn cube_gltf(uri: &str, node: &str) -> String {
+    format!(
+        r#"{{"asset": {{"version": "2.0"}},
+  "scene": 0, "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"name": "crate", "mesh": 0, {node}}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+  "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 8, "type": "VEC3"}},
+                {{"bufferView": 1, "componentType": 5123, "count": 36, "type": "SCALAR"}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": 96}}, {{"buffer": 0, "byteOffset": 96, "byteLength": 72}}],
+  "buffers": [{{"byteLength": 168, "uri": "{uri}"}}]}}"#
+    )
+}
+
+/// The cube's node: scaled to 0.4 × 0.5 × 0.3, a quarter turn about +y
+/// ((x, y, z) → (z, y, −x)), moved: x −0.15..0.15, y (up) 0.1..0.6,
+/// z −0.2..0.2.
+const CRATE_NODE: &str = r#""translation": [-0.15, 0.1, 0.2], "rotation": [0, 0.7071067811865476, 0, 0.7071067811865476], "scale": [0.4, 0.5, 0.3]"#;
+
+#[test]
+fn a_gltf_box_placed_by_its_node_answers_every_ray_like_the_box_it_is() {
+    let dir = scratch("gltf");
+    std::fs::write(dir.join("crate data.bin"), cube_bin()).unwrap();
+    std::fs::write(
+        dir.join("crate.gltf"),
+        cube_gltf("crate%20data.bin", CRATE_NODE),
+    )
+    .unwrap();
+    // y up by default for glTF: (x, y, z) → (x, −z, y), so the crate
+    // spans x −0.15..0.15, y −0.2..0.2, z 0.1..0.6 about (5, 1).
+    let mesh = world_in(
+        &dir,
+        "[[obstacle]]\nid = \"m\"\nkind = \"mesh\"\nfile = \"crate.gltf\"\nat = [5, 1]\nground = false\n",
+    )
+    .unwrap();
+    let cuboid = world_in(
+        &dir,
+        "[[obstacle]]\nid = \"c\"\nkind = \"cuboid\"\ncenter = [5, 1, 0.35]\nsize_m = [0.3, 0.4, 0.5]\n",
+    )
+    .unwrap();
+    assert_eq!(mesh.obstacles()[0].parts.len(), 12);
+    assert_rays_alike(&mesh, &cuboid);
+    assert!((mesh.surface_height_at(5.05, 1.02) - 0.6).abs() < 1e-5);
+    // Up from 0.05 m: the bottom 0.05 m above where the turned crate is
+    // 0.4 m wide (y), nothing where it is only 0.3 m deep (x).
+    let up = |x: f64, y: f64| mesh.cast_ray(&Point3::new(x, y, 0.05), &Vector3::z(), 5.0, None);
+    assert!((up(5.02, 1.18).unwrap().range_m - 0.05).abs() < 1e-5);
+    assert!(up(5.18, 1.02).is_none());
+}
+
+#[test]
+fn gltf_is_y_up_unless_told_and_a_glb_reads_the_same() {
+    let dir = scratch("gltf_up");
+    std::fs::write(dir.join("crate.bin"), cube_bin()).unwrap();
+    let json = cube_gltf("crate.bin", CRATE_NODE);
+    std::fs::write(dir.join("crate.gltf"), &json).unwrap();
+    // A GLB of the JSON chunk alone, its buffer the same file.
+    let mut chunk = json.into_bytes();
+    chunk.resize(chunk.len().next_multiple_of(4), b' ');
+    let mut glb = b"glTF".to_vec();
+    for word in [2, 20 + chunk.len() as u32, chunk.len() as u32] {
+        glb.extend(word.to_le_bytes());
+    }
+    glb.extend(b"JSON");
+    glb.extend(chunk);
+    std::fs::write(dir.join("crate.glb"), glb).unwrap();
+    let height = |file: &str, keys: &str, x: f64, y: f64| {
+        world_in(
+            &dir,
+            &format!("[[obstacle]]\nid = \"m\"\nkind = \"mesh\"\nfile = \"{file}\"\nat = [5, 1]\n{keys}\n"),
+        )
+        .unwrap()
+        .surface_height_at(x, y)
+    };
+    for file in ["crate.gltf", "crate.glb"] {
+        // Standing on the floor: its 0.5 m height, z 0..0.5.
+        assert!((height(file, "", 5.05, 1.02) - 0.5).abs() < 1e-5, "{file}");
+        // Read z up, the file's y is the world's: y 1.1..1.6, z −0.2..0.2
+        // (off the diagonal its top triangles share).
+        let z_up = height(file, "up = \"z\"\nground = false", 5.05, 1.3);
+        assert!((z_up - 0.2).abs() < 1e-5, "{file}: {z_up}");
+    }
+}
+
 #[test]
 fn missing_or_malformed_mesh_files_are_errors_with_file_line_and_column() {
     let dir = scratch("bad");
@@ -142,6 +257,16 @@ fn missing_or_malformed_mesh_files_are_errors_with_file_line_and_column() {
     let mut cut = vec![0u8; 90];
     cut[80] = 2;
     std::fs::write(dir.join("cut.stl"), cut).unwrap();
+    std::fs::write(
+        dir.join("bad.gltf"),
+        "{\"asset\": {\"version\": \"2.0\"},\n  \"nodes\": [}\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("nobin.gltf"),
+        cube_gltf("cube.bin", "\"scale\": [1, 1, 1]"),
+    )
+    .unwrap();
     for (file, why) in [
         ("none.obj", "cannot read"),
         (
@@ -153,7 +278,10 @@ fn missing_or_malformed_mesh_files_are_errors_with_file_line_and_column() {
             "short.obj:3: `f 1 2 3`: a face needs three or more indices",
         ),
         ("cut.stl", "cut short at byte 90"),
-        ("chair.gltf", "must be .obj or .stl"),
+        ("none.glb", "cannot read"),
+        ("bad.gltf", "bad.gltf:2:13: expected value"),
+        ("nobin.gltf", "nobin.gltf: buffer 0: cannot read"),
+        ("chair.fbx", "must be .obj, .stl, .gltf or .glb"),
     ] {
         let err = world_in(
             &dir,
