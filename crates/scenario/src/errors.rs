@@ -119,6 +119,13 @@ pub struct ErrorSpec {
 /// pitch and roll at standstill and slow driving.
 pub const DEFAULT_IMU_SIGMA_DEG: f64 = 0.1;
 
+/// How long the default IMU's error takes to change, seconds: the time
+/// constant over which a complementary or Kalman attitude filter lets
+/// its accelerometer correct its gyro (about a second in common
+/// configurations), so that scans a fraction of it apart share their
+/// error.
+pub const DEFAULT_IMU_CORRELATION_S: f64 = 1.0;
+
 impl ErrorSpec {
     /// Realistic defaults: the mount as calibrated (no offsets), the body
     /// leaning [`TYPICAL_PITCH_DEG_PER_MPS2`], no IMU, the LMS 200's beam.
@@ -239,8 +246,14 @@ pub(crate) fn read_errors(top: &Table) -> Option<ErrorSpec> {
         DEFAULT_IMU_SIGMA_DEG,
         Check::range(0.0, 10.0),
     );
+    let imu_correlation = t.f64_or(
+        "imu_correlation_s",
+        DEFAULT_IMU_CORRELATION_S,
+        Check::range(0.0, 3600.0),
+    );
     spec.imu = imu.then(|| ImuModel {
         sigma_rad: imu_sigma.to_radians(),
+        correlation_s: imu_correlation,
     });
     spec.divergence_rad = t.f64_or("divergence_mrad", 4.4, Check::range(0.0, 100.0)) * 1e-3;
     t.finish();

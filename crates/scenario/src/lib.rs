@@ -15,6 +15,7 @@
 //! `ideal`, the mount's `tilt_deg`, `roll_deg`, `yaw_deg`, `height_m`,
 //! `forward_m` offsets — a number, `{ max = .. }` or `{ sigma = .. }` —,
 //! `pitch_deg_per_mps2`, `roll_deg_per_mps2`, `imu`, `imu_sigma_deg`,
+//! `imu_correlation_s`,
 //! `divergence_mrad`), the map
 //! (`[map] resolution_m`, `size_m`), the judge (`[judge] detect_fraction`,
 //! `evaluate_period_s`) and the expectations (`[expect] others`,
@@ -47,7 +48,9 @@ mod spec;
 mod stream;
 pub mod terrain;
 
-pub use errors::{DEFAULT_IMU_SIGMA_DEG, ErrorSpec, MountErrors, MountOffsets, Offset};
+pub use errors::{
+    DEFAULT_IMU_CORRELATION_S, DEFAULT_IMU_SIGMA_DEG, ErrorSpec, MountErrors, MountOffsets, Offset,
+};
 pub use expect::status_meets;
 pub use judge::{Judge, JudgeConfig, ObstacleVerdict, Status};
 pub use report::{

@@ -59,23 +59,45 @@ impl AttitudeModel {
 }
 
 /// An IMU that reports the body's pitch and roll once per scan, each with
-/// a Gaussian error of `sigma_rad`.
+/// an error of `sigma_rad` (σ) that wanders over `correlation_s`: an
+/// attitude filter's estimate errs slowly (its gyro integrates, its
+/// accelerometer corrects over a time constant), so the scans of one
+/// second share their error. With `correlation_s` = 0 each scan's error
+/// is drawn afresh.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct ImuModel {
     /// The error of each angle, radians (σ).
     pub sigma_rad: f64,
+    /// How long the error takes to change, seconds: it passes through an
+    /// independent Gaussian draw every `correlation_s` and turns from one
+    /// to the next between (as cos and sin of a quarter turn, so its σ is
+    /// the same at every instant); 0 for an error afresh each scan.
+    pub correlation_s: f64,
 }
 
 impl ImuModel {
-    /// What the IMU reports for scan `scan` when the body's attitude is
-    /// `truth`, its errors drawn from `seed`.
-    pub fn measure(&self, truth: Attitude, seed: u64, scan: u64) -> Attitude {
-        let key = Purpose::Imu.key(seed, scan, 0);
-        let (a, b) = (key.gaussian(), Purpose::Imu.key(seed, scan, 1).gaussian());
+    /// What the IMU reports for scan `scan`, measured at `t_s`, when the
+    /// body's attitude is `truth`, its errors drawn from `seed`.
+    pub fn measure(&self, truth: Attitude, seed: u64, (scan, t_s): (u64, f64)) -> Attitude {
+        let [pitch, roll] =
+            [0, 1].map(|axis| self.sigma_rad * self.unit_error(seed, (scan, t_s), axis));
         Attitude {
-            pitch_rad: truth.pitch_rad + self.sigma_rad * a,
-            roll_rad: truth.roll_rad + self.sigma_rad * b,
+            pitch_rad: truth.pitch_rad + pitch,
+            roll_rad: truth.roll_rad + roll,
         }
+    }
+
+    /// The error of one angle in units of σ.
+    fn unit_error(&self, seed: u64, (scan, t_s): (u64, f64), axis: u64) -> f64 {
+        let knots = t_s / self.correlation_s;
+        if !(self.correlation_s > 0.0 && knots.is_finite()) {
+            return Purpose::Imu.key(seed, scan, axis).gaussian();
+        }
+        let (k, u) = (knots.floor(), knots - knots.floor());
+        // Knot k's draw: keyed by k (the scans' keys are for the white error).
+        let knot = |k: f64| Purpose::Imu.key(seed, k as i64 as u64, 2 + axis).gaussian();
+        let turn = std::f64::consts::FRAC_PI_2 * u;
+        turn.cos() * knot(k) + turn.sin() * knot(k + 1.0)
     }
 }
 
@@ -163,5 +185,56 @@ impl Ground {
                 roll_rad: rise_y.atan(),
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pitch errors, in units of σ, of an IMU of `correlation_s`
+    /// measured at 37.5 Hz (the LMS 200's scans) for `seconds`.
+    fn pitch_errors(correlation_s: f64, seconds: f64) -> Vec<f64> {
+        let imu = ImuModel {
+            sigma_rad: 1.0,
+            correlation_s,
+        };
+        let period = 1.0 / 37.5;
+        (0..(seconds / period) as u64)
+            .map(|k| {
+                imu.measure(Attitude::LEVEL, 9, (k, k as f64 * period))
+                    .pitch_rad
+            })
+            .collect()
+    }
+
+    fn rms(v: impl Iterator<Item = f64>) -> f64 {
+        let (sum, n) = v.fold((0.0, 0.0), |(s, n), x| (s + x * x, n + 1.0));
+        (sum / n).sqrt()
+    }
+
+    #[test]
+    fn a_wandering_error_keeps_its_sigma_and_changes_little_from_scan_to_scan() {
+        let wander = pitch_errors(1.0, 4000.0);
+        let sigma = rms(wander.iter().copied());
+        assert!((sigma - 1.0).abs() < 0.05, "σ {sigma}");
+        // Between scans 26.7 ms apart it turns by at most (π/2)·(0.0267/1 s)
+        // of the two draws it turns between: a few hundredths of σ on
+        // average; an error drawn afresh each scan differs by √2 σ (rms).
+        let step = rms(wander.windows(2).map(|w| w[1] - w[0]));
+        assert!(step < 0.1, "{step}");
+        let white = pitch_errors(0.0, 400.0);
+        let white_step = rms(white.windows(2).map(|w| w[1] - w[0]));
+        assert!((white_step - 2f64.sqrt()).abs() < 0.1, "{white_step}");
+        // Five correlation times apart the errors are independent.
+        let lag = (5.0 * 37.5) as usize;
+        let n = (wander.len() - lag) as f64;
+        let corr: f64 = wander
+            .iter()
+            .zip(&wander[lag..])
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            / n;
+        assert!(corr.abs() < 0.1, "{corr}");
     }
 }

@@ -174,8 +174,9 @@ impl<C: Caster> ScanSource for SimSource<C> {
         );
         let t_end = t_start + self.laser.config().variant.scan_duration_s();
         scan.attitude = self.imu.map(|imu| {
-            let truth = self.true_attitude_at(0.5 * (t_start + t_end));
-            imu.measure(truth, self.laser.config().seed, self.next_index)
+            let t_mid = 0.5 * (t_start + t_end);
+            let truth = self.true_attitude_at(t_mid);
+            imu.measure(truth, self.laser.config().seed, (self.next_index, t_mid))
         });
         let end = StampedPose {
             t_s: t_end,

@@ -647,9 +647,13 @@ fn an_imu_reports_the_body_s_attitude_with_its_own_noise() {
     none.next_scan(&mut scan).unwrap();
     assert_eq!(scan.attitude, None);
     let (mut exact, mut noisy) = (
-        source(Some(ImuModel { sigma_rad: 0.0 })),
+        source(Some(ImuModel {
+            sigma_rad: 0.0,
+            correlation_s: 0.0,
+        })),
         source(Some(ImuModel {
             sigma_rad: 0.1f64.to_radians(),
+            correlation_s: 0.0,
         })),
     );
     let mut errors = Vec::new();
