@@ -332,11 +332,14 @@ impl Cell {
     /// ramp in two); an edge (lethal) when another
     /// neighbour's lies more than the step height away, or when the
     /// neighbours either side say it is steeper than the robot climbs.
-    /// Returns whether that changed.
+    /// It is also raised floor when it lies within the floor tolerance of
+    /// `standing_m`, the raised level the vehicle stands on, level, as it
+    /// is seen (so a level whose cells between no beam saw is floor as the
+    /// floor at z = 0 is). Returns whether that changed.
     pub(crate) fn settle(
         &mut self,
-        neighbours: [Option<f32>; 4],
-        beyond: [Option<f32>; 4],
+        (neighbours, beyond): ([Option<f32>; 4], [Option<f32>; 4]),
+        standing_m: Option<f32>,
         rules: &Rules,
     ) -> bool {
         let joined = |z: f32| {
@@ -346,17 +349,19 @@ impl Cell {
                 || far
                     .map(|&g| (z - g).abs())
                     .any(|d| d <= 2.0 * rules.ground_step)
+                || standing_m.is_some_and(|h| (z - h).abs() <= rules.floor_tolerance)
         };
         let (level, spanned) = match self.surface_candidate(rules) {
             Some((z, spanned)) if joined(z) => (z, spanned),
             _ => (f32::NAN, false),
         };
-        let rise = |a: Option<f32>, b: Option<f32>| match (a, b) {
-            (Some(a), Some(b)) => (b - a) / (2.0 * rules.resolution),
-            _ => 0.0,
-        };
         let [west, east, south, north] = neighbours;
-        let steep = rise(west, east).hypot(rise(south, north)) > rules.steepest;
+        let [far_west, far_east, far_south, far_north] = beyond;
+        let own = Some(level).filter(|z| z.is_finite());
+        let rise = |line: [Option<f32>; 5]| rise_beyond_noise(line, rules.resolution);
+        let steep = rise([far_west, west, own, east, far_east])
+            .hypot(rise([far_south, south, own, north, far_north]))
+            > rules.steepest;
         let edge = spanned
             && (steep
                 || neighbours
@@ -419,6 +424,28 @@ impl Cell {
             ),
         )
     }
+}
+
+/// The rise per metre across a cell along one way, from the floors of
+/// the five cells in line (two before it, itself, two after; `None` where
+/// unknown) over the widest run known among them; less what the noise
+/// of two surfaces ([`SURFACE_NOISE_M`]) could make of it over that run,
+/// so that a 1:12 ramp's noisy cells do not read steeper than a 6° robot
+/// climbs. 0 when fewer than two are known.
+fn rise_beyond_noise(line: [Option<f32>; 5], res: f32) -> f32 {
+    let known = || {
+        (0u8..)
+            .zip(line)
+            .filter_map(|(i, z)| Some((f32::from(i), z?)))
+    };
+    let (Some(first), Some(last)) = (known().next(), known().last()) else {
+        return 0.0;
+    };
+    if last.0 == first.0 {
+        return 0.0;
+    }
+    let (run, rise) = ((last.0 - first.0) * res, last.1 - first.1);
+    (rise.abs() - SURFACE_NOISE_M).max(0.0) / run
 }
 
 /// The configuration, boiled down to the numbers the per-cell rules use.
@@ -861,13 +888,13 @@ mod tests {
         let mut cell = surface_at(0.2);
         assert!(cell.is_lethal());
         let flush = [Some(0.195), None, None, Some(0.205)];
-        assert!(cell.settle(flush, [None; 4], &r));
+        assert!(cell.settle((flush, [None; 4]), None, &r));
         assert_eq!((cell.class, cell.cost), (Class::Floor, COST_FREE));
         assert!((cell.raised_floor_m().unwrap() - 0.2).abs() < 1e-6);
         // Settling again with the same neighbours changes nothing.
-        assert!(!cell.settle(flush, [None; 4], &r));
+        assert!(!cell.settle((flush, [None; 4]), None, &r));
         // Too far from every neighbour: an obstacle again.
-        assert!(cell.settle([Some(0.17), None, None, None], [None; 4], &r));
+        assert!(cell.settle(([Some(0.17), None, None, None], [None; 4]), None, &r));
         assert!(cell.is_lethal() && cell.raised_floor_m().is_none());
     }
 
@@ -875,17 +902,51 @@ mod tests {
     fn a_raised_floor_beside_a_drop_or_too_steep_is_lethal() {
         let r = rules();
         let mut side = surface_at(0.2);
-        side.settle([Some(0.195), Some(0.0), None, None], [None; 4], &r);
+        side.settle(([Some(0.195), Some(0.0), None, None], [None; 4]), None, &r);
         assert_eq!(side.class, Class::Floor);
         assert!(side.is_lethal(), "0.2 m above the floor beside it");
-        // 0.19 and 0.21 either side over 0.1 m: a rise of 0.2, steeper
-        // than tan 6° = 0.105.
+        // 0.18 and 0.22 either side over 0.1 m: a rise of 0.04, less the
+        // 5 mm two surfaces' noise may make, is 0.35 a metre, steeper than
+        // tan 6° = 0.105.
         let mut steep = surface_at(0.2);
-        steep.settle([Some(0.19), Some(0.21), None, None], [None; 4], &r);
+        steep.settle(([Some(0.18), Some(0.22), None, None], [None; 4]), None, &r);
         assert!(steep.is_lethal());
+        // A 1:12 ramp (4.8°) whose cells two away either side read 4 mm
+        // steeper than it (0.0207 over 0.2 m, 0.079 a metre beyond the
+        // noise) is no steeper than 6°; an 8° slope (0.0281 over 0.2 m,
+        // 0.116 beyond the noise) is.
+        let mut ramp = surface_at(0.2);
+        let beyond = |rise: f32| [Some(0.2 - rise / 2.0), Some(0.2 + rise / 2.0), None, None];
+        ramp.settle(([Some(0.2), None, None, None], beyond(0.0207)), None, &r);
+        assert!(!ramp.is_lethal());
+        let mut eight = surface_at(0.2);
+        eight.settle(([Some(0.2), None, None, None], beyond(0.0281)), None, &r);
+        assert!(eight.is_lethal());
         let mut gentle = surface_at(0.2);
-        gentle.settle([Some(0.197), Some(0.203), None, None], [None; 4], &r);
+        gentle.settle(
+            ([Some(0.197), Some(0.203), None, None], [None; 4]),
+            None,
+            &r,
+        );
         assert!(!gentle.is_lethal());
+    }
+
+    #[test]
+    fn a_surface_at_the_level_the_vehicle_stands_on_is_floor_unjoined() {
+        // A landing 0.5 m up, no neighbour seen: a box's top to a vehicle
+        // on the ground floor, floor to one standing on the landing
+        // (within the 4 cm floor tolerance of its height), and still a
+        // box's top to one standing 0.3 m up.
+        let r = rules();
+        let mut far = surface_at(0.5);
+        assert!(!far.settle(([None; 4], [None; 4]), None, &r));
+        assert_ne!(far.class, Class::Floor);
+        assert!(far.settle(([None; 4], [None; 4]), Some(0.47), &r));
+        assert_eq!(far.raised_floor_m(), Some(0.5));
+        assert!(!far.is_lethal());
+        let mut other = surface_at(0.5);
+        other.settle(([None; 4], [None; 4]), Some(0.3), &r);
+        assert_eq!(other.raised_floor_m(), None);
     }
 
     #[test]
@@ -896,15 +957,15 @@ mod tests {
         let mut foot = surface_at(0.045);
         hit(&mut foot, 0.0);
         hit(&mut foot, 0.0);
-        assert!(!foot.settle([Some(0.04), Some(0.045), None, None], [None; 4], &r));
+        assert!(!foot.settle(([Some(0.04), Some(0.045), None, None], [None; 4]), None, &r));
         assert!(foot.raised_floor_m().is_none());
         let mut thick = surface_at(0.2);
         hit(&mut thick, 0.25);
-        assert!(!thick.settle([Some(0.2), None, None, None], [None; 4], &r));
+        assert!(!thick.settle(([Some(0.2), None, None, None], [None; 4]), None, &r));
         // A raised floor that grows thick (someone steps on the ramp) is
         // an obstacle again.
         let mut ramp = surface_at(0.2);
-        ramp.settle([Some(0.2), None, None, None], [None; 4], &r);
+        ramp.settle(([Some(0.2), None, None, None], [None; 4]), None, &r);
         assert!(!ramp.is_lethal());
         hit(&mut ramp, 0.28);
         assert!(ramp.is_lethal() && ramp.raised_floor_m().is_none());

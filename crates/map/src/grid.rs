@@ -205,6 +205,11 @@ fn beside(c: CellIndex) -> [CellIndex; 4] {
     [(-1, 0), (1, 0), (0, -1), (0, 1)].map(|(dx, dy)| CellIndex::new(c.x + dx, c.y + dy))
 }
 
+/// The four cells two away from `c` along x and y.
+fn two_beside(c: CellIndex) -> [CellIndex; 4] {
+    [(-2, 0), (2, 0), (0, -2), (0, 2)].map(|(dx, dy)| CellIndex::new(c.x + dx, c.y + dy))
+}
+
 /// Settles the raised floors ([`Cell::settle`]) of the cells beams of
 /// the scan ended in that may be one ([`Cell::may_be_raised`]), and of the
 /// cells beside any that changed, on
@@ -213,15 +218,19 @@ fn beside(c: CellIndex) -> [CellIndex; 4] {
 /// from its foot up joins the floor cell by cell,
 /// and the level it leads to with it. Cells that changed and no beam of
 /// the scan reached are marked as reached by beam `beam` at `t_s`.
-pub(crate) fn settle_floors<S: CellStore>(store: &mut S, rules: &Rules, (beam, t_s): (u32, f64)) {
+pub(crate) fn settle_floors<S: CellStore>(
+    store: &mut S,
+    (rules, standing_m): (&Rules, Option<f32>),
+    (beam, t_s): (u32, f64),
+) {
     let mut work = store.take_work();
-    settle_from(store, rules, (beam, t_s), &mut work);
+    settle_from(store, (rules, standing_m), (beam, t_s), &mut work);
     store.give_work(work);
 }
 
 fn settle_from<S: CellStore>(
     store: &mut S,
-    rules: &Rules,
+    (rules, standing_m): (&Rules, Option<f32>),
     (beam, t_s): (u32, f64),
     work: &mut Vec<CellIndex>,
 ) {
@@ -239,13 +248,12 @@ fn settle_from<S: CellStore>(
         let [w, e, s, n] = beside(c);
         let surface = |c| store.cell(c).and_then(|n| n.floor_surface(rules));
         let neighbours = [surface(w), surface(e), surface(s), surface(n)];
-        let far = |dx: i64, dy: i64| surface(CellIndex::new(c.x + dx, c.y + dy));
-        let beyond = [far(-2, 0), far(2, 0), far(0, -2), far(0, 2)];
+        let beyond = two_beside(c).map(surface);
         let Some(cell) = store.cell(c) else {
             continue;
         };
         let mut settled = *cell;
-        if settled.settle(neighbours, beyond, rules) {
+        if settled.settle((neighbours, beyond), standing_m, rules) {
             if let Some(cell) = store.touch(c, beam, t_s) {
                 settled.last_seen_s = cell.last_seen_s;
                 *cell = settled;

@@ -165,7 +165,20 @@
 //! z = 0 (a ramp's foot, below the span tolerance) carries a raised floor
 //! on only once it has joined one itself, and a span over floor sensed
 //! well below it in the same cell (a wall's foot) is no surface, so the
-//! foot of a wall does not lead up it.
+//! foot of a wall does not lead up it. The steepness is read over the
+//! widest run known among the five cells in line through the cell (two
+//! either side), less what two surfaces' noise could make of it (5 mm), so a
+//! 1:12 ramp does not read steeper than a 6° robot climbs; a slope is
+//! lethal for sure from 1.4° steeper than the robot climbs.
+//!
+//! A vehicle standing level ([`LEVEL_DEG`], by its scans' attitude) on
+//! a raised floor (its [`Mapper::height_m`] above the floor tolerance)
+//! knows the floor under it: a thin surface within the floor tolerance
+//! of its height is raised floor there as the floor at z = 0 is, joined
+//! or not. Driving onto a ramp, the pitch makes the scan line leap
+//! ahead and back, so cells of the level are seen once or never; the
+//! level beyond them is floor all the same once the vehicle stands on
+//! it.
 //!
 //! # Limitations
 //!
@@ -176,11 +189,15 @@
 //!   robot that drives up a ramp maps what it sees from there too low. A
 //!   raised floor is joined only through cells seen (a cell between that
 //!   no beam made sure of may be bridged): a ramp whose foot no beam
-//!   reached stays an obstacle, and as a robot drives onto a ramp its
-//!   pitch makes the scan line leap ahead, so the floor it leaps over is
-//!   seen once and the level beyond may stay unjoined (false positives:
-//!   18 % of the cells seen on the ramp-climbing test with a 0.01° IMU,
-//!   against 40 % with none).
+//!   reached stays an obstacle until the vehicle stands level at its
+//!   height. On the ramp-climbing test (a 1:12 ramp up to a landing
+//!   0.5 m up) the false positives are 1.2 % of the cells seen with an
+//!   IMU whose error wanders (0.01° or 0.1°), 26 % with a 0.1° error
+//!   drawn afresh each scan (cell to cell the ramp then reads steeper
+//!   than it is), 40 % with no IMU. A surface at the height of the level
+//!   the vehicle stands on is floor wherever it is: a bench seat 0.45 m
+//!   up seen from a mezzanine 0.45 m up, beyond its edge, reads as floor
+//!   (the edge between is lethal all the same).
 //! - 2.5D with at most two spans per cell: a third distinct object in one
 //!   cell's column merges with the nearer span, and a span never shrinks
 //!   (only its confidence falls): a person who stood under a table top,
@@ -233,7 +250,9 @@ pub use grid::{CellIndex, CellRect, Census, Extent, Grid};
 pub use map_server::{
     ElevationImage, FREE, GridImage, NO_ELEVATION, OCCUPIED, OccupancyImage, UNKNOWN,
 };
-pub use mapper::{GRAZE_DISTANCE_M, IntegrateStats, MAX_POSITION_M, Mapper, STEADY_ACCEL_MPS2};
+pub use mapper::{
+    GRAZE_DISTANCE_M, IntegrateStats, LEVEL_DEG, MAX_POSITION_M, Mapper, STEADY_ACCEL_MPS2,
+};
 pub use transform::{SensorRig, beam_endpoint_world, sensor_pose_in_world};
 pub use traverse::{MAX_SEGMENT_CELLS, for_each_cell_on_segment, for_each_index_on_segment};
 

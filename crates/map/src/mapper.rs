@@ -90,12 +90,21 @@ impl Mapper {
     /// vehicle speeds up or brakes (by more than
     /// [`STEADY_ACCEL_MPS2`] between scans) its body leans on its
     /// wheels, and that pitch is no slope: it climbs nothing then.
+    /// Standing level and steady on a raised floor, the vehicle takes a
+    /// thin surface at its own height for floor (the crate's "Raised
+    /// floors").
     pub fn integrate(&mut self, scan: &Scan) -> IntegrateStats {
-        let stats = self.fusion.fuse_scan(&mut self.grid, scan, self.height_m);
         let (forward, duration) = forward_m(scan);
         let speed = forward / duration;
-        let accel = (speed - self.last_speed_mps) / duration;
-        if accel.abs() <= STEADY_ACCEL_MPS2 {
+        let steady = ((speed - self.last_speed_mps) / duration).abs() <= STEADY_ACCEL_MPS2;
+        let standing = (steady
+            && stands_level(scan)
+            && self.height_m.abs() > self.config.sensor.floor_tolerance_m)
+            .then_some(self.height_m as f32);
+        let stats = self
+            .fusion
+            .fuse_scan(&mut self.grid, scan, (self.height_m, standing));
+        if steady {
             self.height_m += climbed_m(scan, forward);
         }
         self.last_speed_mps = if speed.is_finite() { speed } else { f64::NAN };
@@ -164,7 +173,7 @@ impl Fusion {
         &self,
         store: &mut S,
         scan: &Scan,
-        height_m: f64,
+        (height_m, standing_m): (f64, Option<f32>),
     ) -> IntegrateStats {
         let mut stats = IntegrateStats {
             beams: scan.beams.len(),
@@ -201,7 +210,7 @@ impl Fusion {
             }
             if let Some(last) = beams.last() {
                 let beam = (beams.len() - 1) as u32;
-                settle_floors(store, &self.rules, (beam, last.t_s));
+                settle_floors(store, (&self.rules, standing_m), (beam, last.t_s));
             }
             store.end_scan(beams);
         }
@@ -400,6 +409,22 @@ fn scroll_pose(motion: &Motion) -> Option<Pose2> {
 /// The largest change of speed between scans, m/s², at which the body's
 /// pitch is taken for the floor's slope ([`Mapper::integrate`]).
 pub const STEADY_ACCEL_MPS2: f64 = 0.1;
+
+/// How far from level, degrees, a vehicle may pitch or roll and still
+/// stand on a level floor: more than the steepest cross slope a walkway
+/// may have (1:48, 1.2°), less than the gentlest slope that is a ramp
+/// (1:20, 2.9°), both from the 2010 ADA Standards for Accessible Design
+/// (403.3, 405.2).
+pub const LEVEL_DEG: f64 = 1.5;
+
+/// Whether the scan's attitude says the vehicle stands level
+/// ([`LEVEL_DEG`]); not without one.
+fn stands_level(scan: &Scan) -> bool {
+    scan.attitude.is_some_and(|a| {
+        let level = LEVEL_DEG.to_radians();
+        a.pitch_rad.abs() <= level && a.roll_rad.abs() <= level
+    })
+}
 
 /// How far the vehicle drove forward (negative: back) during the scan,
 /// metres, and how long that took, seconds.

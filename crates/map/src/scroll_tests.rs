@@ -190,8 +190,8 @@ proptest! {
             let next = Pose2::new(pose.x + dx * scale, pose.y + dy * scale, pose.yaw + dyaw);
             let scan = scan_of(i as u64, pose, next, &beams);
             pose = next;
-            let a = fusion.fuse_scan(&mut grid, &scan, 0.0);
-            let b = fusion.fuse_scan(&mut reference, &scan, 0.0);
+            let a = fusion.fuse_scan(&mut grid, &scan, (0.0, None));
+            let b = fusion.fuse_scan(&mut reference, &scan, (0.0, None));
             prop_assert_eq!(a.cells_traversed, b.cells_traversed);
             prop_assert_eq!(grid.centre(), reference.centre());
             let blank = Cell::default();

@@ -148,18 +148,14 @@ fn a_gap_the_wheels_roll_across_is_no_hazard_and_a_wider_one_is() {
 }
 
 /// A robot that drives up a 1:12 ramp onto a landing 0.5 m up, towards a
-/// box there, with no IMU or with one of `imu_sigma_deg`: the mapper's
+/// box there, with the `[errors]` keys `errors` (its IMU): the mapper's
 /// height at the end and the report.
-fn up_the_ramp(imu_sigma_deg: Option<f64>) -> (f64, scenario::ScenarioReport) {
-    let imu = imu_sigma_deg.map_or_else(
-        || "imu = false\n".to_string(),
-        |s| format!("imu = true\nimu_sigma_deg = {s}\n"),
-    );
+fn up_the_ramp(errors: &str) -> (f64, scenario::ScenarioReport) {
     let text = format!(
         "world = \"../tests/data/ramp_up_world.toml\"\n\
          [mount]\ntilt_deg = 12\nheight_m = 1.1\nforward_m = 0.3\n\
          [path]\nwaypoints = [[-3.0, 0.0], [11.5, 0.0]]\nspeed_mps = 0.5\n\
-         [errors]\n{imu}"
+         [errors]\n{errors}\n"
     );
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/ramp_up.toml");
     let scenario = scenario::Scenario::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"));
@@ -172,21 +168,31 @@ fn up_a_ramp_the_mapper_climbs_with_its_imu() {
     // On the ramp the body pitches 4.76° nose up: the floor 5 m ahead is
     // 5 · sin 4.76° ≈ 0.41 m off for a mapper that takes it as level, and
     // on the landing its scans are 0.5 m too low unless it climbed with
-    // them. With an IMU's pitch it climbs the 0.5 m (to a centimetre) and
-    // maps the ramp and the near landing as floor; without one it stays
-    // at z = 0 and the landing is a field of false positives.
-    let (stayed, level) = up_the_ramp(None);
-    let (climbed, fine) = up_the_ramp(Some(0.01));
+    // them. Without an IMU it stays at z = 0 and the landing is a field
+    // of false positives.
+    let (stayed, blind) = up_the_ramp("imu = false");
     assert_eq!(stayed, 0.0);
-    assert!((climbed - 0.5).abs() < 0.01, "climbed {climbed} m");
     assert!(
-        fine.false_positive_fraction < 0.5 * level.false_positive_fraction,
-        "with an IMU {} against {} without",
-        fine.false_positive_fraction,
-        level.false_positive_fraction
+        blind.false_positive_fraction > 0.2,
+        "{}",
+        blind.false_positive_fraction
     );
-    // The default IMU (0.1° a scan) climbs as well: its noise averages
-    // out over the climb.
-    let (noisy, _) = up_the_ramp(Some(scenario::DEFAULT_IMU_SIGMA_DEG));
-    assert!((noisy - 0.5).abs() < 0.02, "climbed {noisy} m");
+    // With an IMU's pitch it climbs the 0.5 m and maps the ramp and the
+    // landing as floor: the landing it leapt over as it pitched onto the
+    // ramp and back (seen once or never) and, beyond, the landing it sees
+    // standing level on it; false positives within the 2 % a scenario
+    // tolerates. So with a fine IMU (0.01°) and with the default one
+    // (0.1°, wandering over a second), whose error the climb averages out.
+    for (imu, climb_within_m) in [("imu_sigma_deg = 0.01", 0.01), ("", 0.02)] {
+        let (climbed, report) = up_the_ramp(&format!("imu = true\n{imu}"));
+        assert!(
+            (climbed - 0.5).abs() < climb_within_m,
+            "{imu}: climbed {climbed} m"
+        );
+        assert!(
+            report.false_positive_fraction < 0.02,
+            "{imu}: {} false positives",
+            report.false_positive_fraction
+        );
+    }
 }
