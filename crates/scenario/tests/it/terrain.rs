@@ -181,14 +181,17 @@ fn up_a_ramp_the_mapper_climbs_with_its_imu() {
     // landing as floor: the landing it leapt over as it pitched onto the
     // ramp and back (seen once or never) and, beyond, the landing it sees
     // standing level on it; false positives within the 2 % a scenario
-    // tolerates. So with a fine IMU (0.01°) and with the default one
-    // (0.1°, wandering over a second), whose error the climb averages out.
+    // tolerates; and the box standing on the landing seen. So with a fine
+    // IMU (0.01°) and with the default one (0.1°, wandering over a
+    // second), whose error the climb averages out.
     for (imu, climb_within_m) in [("imu_sigma_deg = 0.01", 0.01), ("", 0.02)] {
         let (climbed, report) = up_the_ramp(&format!("imu = true\n{imu}"));
         assert!(
             (climbed - 0.5).abs() < climb_within_m,
             "{imu}: climbed {climbed} m"
         );
+        let crate_on_landing = report.obstacles.iter().find(|o| o.id == "crate").unwrap();
+        assert_eq!(crate_on_landing.status, scenario::Status::Detected, "{imu}");
         assert!(
             report.false_positive_fraction < 0.02,
             "{imu}: {} false positives",

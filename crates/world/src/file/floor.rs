@@ -42,6 +42,18 @@ pub(crate) struct FloorSpec {
     pub(crate) patches: Vec<PatchSpec>,
 }
 
+impl FloorSpec {
+    /// The height of the floor's surface at `xy` as the patches make it:
+    /// the topmost patch's there, else the ground floor's 0 (holes aside).
+    pub(crate) fn height_at(&self, xy: [f64; 2]) -> f64 {
+        self.patches
+            .iter()
+            .rev()
+            .find(|p| crate::polygon::contains(&p.outline, xy))
+            .map_or(0.0, |p| p.plane.z_at(xy))
+    }
+}
+
 /// Reads `floor` in either form; `None` after an error.
 pub(crate) fn read(top: &Table<'_>, cx: &Cx<'_>) -> Option<FloorSpec> {
     let default = cx.materials.builtin("vinyl_floor");

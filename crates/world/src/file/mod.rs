@@ -109,6 +109,40 @@ impl Header {
     }
 }
 
+/// Whether an obstacle declared of `kind` (read from `t`) is a thing set down on
+/// the floor, and so stands on a raised floor or a ramp where it is:
+/// furniture, pillars, fountains, people, and meshes placed with
+/// `ground` (the default); not walls and what hangs on them or from the
+/// ceiling, holes, or shapes placed in space.
+fn stands_on_floor(kind: Kind, t: &Table<'_>) -> bool {
+    match kind {
+        Kind::Box
+        | Kind::Table
+        | Kind::Wastebasket
+        | Kind::Cart
+        | Kind::IvPole
+        | Kind::WaterFountain
+        | Kind::Pillar
+        | Kind::Person => true,
+        Kind::Mesh => t.bool_or("ground", true),
+        _ => false,
+    }
+}
+
+/// The middle of an obstacle's footprint (its parts' bounding box in x, y).
+fn footprint_middle(obstacle: &Obstacle) -> [f64; 2] {
+    let (lo, hi) = obstacle.parts.iter().map(Part::aabb).fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), (a, b)| {
+            (
+                [lo[0].min(a[0]), lo[1].min(a[1])],
+                [hi[0].max(b[0]), hi[1].max(b[1])],
+            )
+        },
+    );
+    [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])]
+}
+
 /// A door waiting for its wall.
 struct PendingDoor {
     slot: usize,
@@ -127,6 +161,7 @@ fn read_obstacles(
         reader: top.reader(),
         cx,
         floor_bounds: floor.and_then(|f| f.bounds),
+        floor,
         slots: Vec::new(),
         ids: Ids::default(),
         walls: HashMap::new(),
@@ -155,6 +190,8 @@ struct Obstacles<'a> {
     reader: &'a Reader<'a>,
     cx: &'a Cx<'a>,
     floor_bounds: Option<Bounds>,
+    /// The floor, for the height of what stands on it.
+    floor: Option<&'a floor::FloorSpec>,
     slots: Vec<Slot>,
     ids: Ids,
     /// Walls by id: their slot and what doors need to know.
@@ -200,8 +237,28 @@ impl Obstacles<'_> {
         t.finish();
     }
 
-    /// Builds any obstacle but a door.
+    /// Builds any obstacle but a door, standing on the floor under its
+    /// middle when it is a thing set down ([`stands_on_floor`]).
     fn build(&mut self, t: &Table<'_>, header: &Header) -> Option<Obstacle> {
+        let obstacle = self.build_shape(t, header)?;
+        if !stands_on_floor(header.kind, t) {
+            return Some(obstacle);
+        }
+        let height = self
+            .floor
+            .map_or(0.0, |f| f.height_at(footprint_middle(&obstacle)));
+        if height == 0.0 {
+            return Some(obstacle);
+        }
+        let lift = nalgebra::Isometry3::translation(0.0, 0.0, height);
+        Some(Obstacle {
+            parts: obstacle.parts.iter().map(|p| p.moved(&lift)).collect(),
+            ..obstacle
+        })
+    }
+
+    /// Builds any obstacle but a door where its keys put it.
+    fn build_shape(&mut self, t: &Table<'_>, header: &Header) -> Option<Obstacle> {
         let cx = self.cx;
         match header.kind {
             Kind::Wall => {

@@ -278,3 +278,55 @@ fn a_generic_obstacle_may_mix_shapes() {
     assert!((down(&w, 2.0, 0.18) - 0.45).abs() < 1e-5);
     assert!(error_of(&text.replace("\"cylinder\"", "\"cone\"")).contains("`shape`"));
 }
+
+#[test]
+fn things_set_down_stand_on_the_floor_under_them_and_hanging_ones_keep_their_height() {
+    // On the RAMP world: a 0.4 m box on the landing (0.5 m up), the same
+    // box on the ground floor, a wastebasket halfway up the ramp (0.25 m
+    // up under its middle), and a generic cuboid over the landing whose
+    // centre is given in space.
+    let text = format!(
+        "{RAMP}{}",
+        r#"
+[[obstacle]]
+id = "on_landing"
+kind = "box"
+at = [11.5, 0]
+size_m = [0.4, 0.4, 0.4]
+
+[[obstacle]]
+id = "on_ground"
+kind = "box"
+at = [15, 3]
+size_m = [0.4, 0.4, 0.4]
+
+[[obstacle]]
+id = "on_ramp"
+kind = "wastebasket"
+at = [7, 0]
+
+[[obstacle]]
+id = "in_space"
+kind = "cuboid"
+center = [12.5, 0.5, 1.0]
+size_m = [0.2, 0.2, 0.2]
+"#
+    );
+    let w = world(&text);
+    let top = |id: &str| w.height_span(w.find(id).unwrap());
+    let (lo, hi) = top("on_landing");
+    assert!(
+        (lo - 0.5).abs() < 1e-9 && (hi - 0.9).abs() < 1e-9,
+        "{lo}..{hi}"
+    );
+    assert!((down(&w, 11.5, 0.0) - 0.9).abs() < 1e-5);
+    let (lo, hi) = top("on_ground");
+    assert!(lo.abs() < 1e-9 && (hi - 0.4).abs() < 1e-9, "{lo}..{hi}");
+    let (lo, _) = top("on_ramp");
+    assert!((lo - 0.25).abs() < 1e-9, "{lo}");
+    let (lo, hi) = top("in_space");
+    assert!(
+        (lo - 0.9).abs() < 1e-9 && (hi - 1.1).abs() < 1e-9,
+        "{lo}..{hi}"
+    );
+}
