@@ -141,6 +141,8 @@ pub struct Cell {
 const RAISED_EDGE: u8 = 1;
 /// The bit of [`Cell::raised_flags`] for [`Raised::spanned`].
 const RAISED_SPANNED: u8 = 2;
+/// The bit of [`Cell::raised_flags`] for [`Raised::steepish`].
+const RAISED_STEEPISH: u8 = 4;
 
 /// A floor above or below z = 0 that the cell's lowest span makes: a
 /// ramp's surface, or a level a ramp leads to, joined to the floor through
@@ -155,6 +157,9 @@ struct Raised {
     edge: bool,
     /// A span makes it (not a floor sensed above z = 0).
     spanned: bool,
+    /// It reads steeper than the robot climbs, but not by more than the
+    /// noise of its surfaces could make it: costly, not lethal.
+    steepish: bool,
 }
 
 impl Default for Raised {
@@ -163,6 +168,7 @@ impl Default for Raised {
             level_m: f32::NAN,
             edge: false,
             spanned: false,
+            steepish: false,
         }
     }
 }
@@ -266,13 +272,15 @@ impl Cell {
             level_m: self.raised_m,
             edge: self.raised_flags & RAISED_EDGE != 0,
             spanned: self.raised_flags & RAISED_SPANNED != 0,
+            steepish: self.raised_flags & RAISED_STEEPISH != 0,
         }
     }
 
     fn set_raised(&mut self, raised: Raised) {
         self.raised_m = raised.level_m;
-        self.raised_flags =
-            (u8::from(raised.edge) * RAISED_EDGE) | (u8::from(raised.spanned) * RAISED_SPANNED);
+        self.raised_flags = (u8::from(raised.edge) * RAISED_EDGE)
+            | (u8::from(raised.spanned) * RAISED_SPANNED)
+            | (u8::from(raised.steepish) * RAISED_STEEPISH);
     }
 
     /// The height a neighbour's floor may join this cell's at: its raised
@@ -307,7 +315,7 @@ impl Cell {
             .find(|s| s.confidence >= rules.threshold)
         {
             Some(s) => (s.hi_m - s.lo_m <= THIN_SURFACE_M && !floor_below(s.lo_m))
-                .then_some((s.mean_m, true)),
+                .then(|| (straddled_mean(s, f), true)),
             None if self.floor_seen(rules) => {
                 let level = self.floor_level();
                 (level.abs() > rules.ground_step && f.max_m - f.min_m <= THIN_SURFACE_M)
@@ -358,24 +366,32 @@ impl Cell {
         let [west, east, south, north] = neighbours;
         let [far_west, far_east, far_south, far_north] = beyond;
         let own = Some(level).filter(|z| z.is_finite());
-        let rise = |line: [Option<f32>; 5]| rise_beyond_noise(line, rules.resolution);
-        let steep = rise([far_west, west, own, east, far_east])
-            .hypot(rise([far_south, south, own, north, far_north]))
-            > rules.steepest;
+        let rise = |line: [Option<f32>; 5]| rise_per_m(line, rules.resolution, rules.step_height);
+        let ([x, x_beyond_noise], [y, y_beyond_noise]) = (
+            rise([far_west, west, own, east, far_east]),
+            rise([far_south, south, own, north, far_north]),
+        );
+        let steep = x_beyond_noise.hypot(y_beyond_noise) > rules.steepest;
+        let steepish = spanned && !steep && x.hypot(y) > rules.steepest;
+        // A floor beside it, or two away past a cell that shows none (the
+        // shadow a ramp's side casts), more than a step above or below.
+        let drop = |g: Option<f32>| g.is_some_and(|g| (level - g).abs() > rules.step_height);
         let edge = spanned
             && (steep
                 || neighbours
                     .iter()
-                    .flatten()
-                    .any(|&g| (level - g).abs() > rules.step_height));
+                    .zip(beyond)
+                    .any(|(&near, far)| drop(near) || (near.is_none() && drop(far))));
         let was = self.raised();
-        self.set_raised(Raised {
+        let now = Raised {
             level_m: level,
             edge,
             spanned,
-        });
-        let same =
-            was.level_m.to_bits() == level.to_bits() && was.edge == edge && was.spanned == spanned;
+            steepish,
+        };
+        self.set_raised(now);
+        let same = was.level_m.to_bits() == level.to_bits()
+            && (was.edge, was.spanned, was.steepish) == (edge, spanned, steepish);
         if same {
             return false;
         }
@@ -426,26 +442,49 @@ impl Cell {
     }
 }
 
+/// The height of the surface a thin span `s` makes: its mean, or, when
+/// the floor sensed in the cell lies within the same thin band (a ramp's
+/// surface just above the floor tolerance, its returns split between
+/// floor and span), the mean of both by their weights: the span alone
+/// holds only the returns that happened to read high.
+fn straddled_mean(s: &Span, floor: &Floor) -> f32 {
+    if floor.weight > 0.0 && s.hi_m - floor.min_m <= THIN_SURFACE_M {
+        (s.mean_m * s.weight + floor.mean_m * floor.weight) / (s.weight + floor.weight)
+    } else {
+        s.mean_m
+    }
+}
+
 /// The rise per metre across a cell along one way, from the floors of
 /// the five cells in line (two before it, itself, two after; `None` where
-/// unknown) over the widest run known among them; less what the noise
-/// of two surfaces ([`SURFACE_NOISE_M`]) could make of it over that run,
-/// so that a 1:12 ramp's noisy cells do not read steeper than a 6° robot
-/// climbs. 0 when fewer than two are known.
-fn rise_beyond_noise(line: [Option<f32>; 5], res: f32) -> f32 {
-    let known = || {
-        (0u8..)
-            .zip(line)
-            .filter_map(|(i, z)| Some((f32::from(i), z?)))
+/// unknown): over the widest run of them that goes on from the cell's own
+/// without a step (no two next to each other more than the step height
+/// apart: a step is an edge, not a slope); as read, and less what the
+/// noise of two surfaces ([`SURFACE_NOISE_M`] each) could make of it
+/// over that run, so that a 1:12 ramp's noisy cells do not read steeper
+/// than a 6° robot climbs. 0 when no neighbour goes on from it.
+fn rise_per_m(line: [Option<f32>; 5], res: f32, step: f32) -> [f32; 2] {
+    let Some(own) = line[2] else {
+        return [0.0; 2];
     };
-    let (Some(first), Some(last)) = (known().next(), known().last()) else {
-        return 0.0;
+    // The farthest cell one way that goes on from the cell without a step.
+    let reach = |ways: [Option<f32>; 2]| {
+        let mut end = (0.0, own);
+        for (k, z) in (1u8..).zip(ways) {
+            match z {
+                Some(z) if (z - end.1).abs() <= step => end = (f32::from(k), z),
+                _ => break,
+            }
+        }
+        end
     };
-    if last.0 == first.0 {
-        return 0.0;
+    let (back, ahead) = (reach([line[1], line[0]]), reach([line[3], line[4]]));
+    let run = (back.0 + ahead.0) * res;
+    if run == 0.0 {
+        return [0.0; 2];
     }
-    let (run, rise) = ((last.0 - first.0) * res, last.1 - first.1);
-    (rise.abs() - SURFACE_NOISE_M).max(0.0) / run
+    let rise = (ahead.1 - back.1).abs();
+    [rise / run, (rise - 2.0 * SURFACE_NOISE_M).max(0.0) / run]
 }
 
 /// The configuration, boiled down to the numbers the per-cell rules use.
@@ -802,6 +841,8 @@ impl Cell {
         self.clearance_m = clearance;
         self.cost = if self.raised_flags & RAISED_EDGE != 0 || in_the_way {
             COST_LETHAL
+        } else if self.raised_flags & RAISED_STEEPISH != 0 {
+            COST_LETHAL - 1
         } else {
             COST_FREE
         };
@@ -887,7 +928,7 @@ mod tests {
         assert!((r.ground_step - (0.05 * 6f32.to_radians().tan() + 0.005)).abs() < 1e-6);
         let mut cell = surface_at(0.2);
         assert!(cell.is_lethal());
-        let flush = [Some(0.195), None, None, Some(0.205)];
+        let flush = [Some(0.198), None, None, Some(0.202)];
         assert!(cell.settle((flush, [None; 4]), None, &r));
         assert_eq!((cell.class, cell.cost), (Class::Floor, COST_FREE));
         assert!((cell.raised_floor_m().unwrap() - 0.2).abs() < 1e-6);
@@ -906,22 +947,34 @@ mod tests {
         assert_eq!(side.class, Class::Floor);
         assert!(side.is_lethal(), "0.2 m above the floor beside it");
         // 0.18 and 0.22 either side over 0.1 m: a rise of 0.04, less the
-        // 5 mm two surfaces' noise may make, is 0.35 a metre, steeper than
+        // 1 cm two surfaces' noise may make, is 0.3 a metre, steeper than
         // tan 6° = 0.105.
         let mut steep = surface_at(0.2);
         steep.settle(([Some(0.18), Some(0.22), None, None], [None; 4]), None, &r);
         assert!(steep.is_lethal());
         // A 1:12 ramp (4.8°) whose cells two away either side read 4 mm
-        // steeper than it (0.0207 over 0.2 m, 0.079 a metre beyond the
-        // noise) is no steeper than 6°; an 8° slope (0.0281 over 0.2 m,
-        // 0.116 beyond the noise) is.
+        // steeper than it (0.0207 over 0.2 m, 0.1035 a metre) is no
+        // steeper than 6° (0.105); an 8° slope (0.0281 over 0.2 m, 0.14 a
+        // metre, 0.09 beyond the noise) is, but within the noise: costly,
+        // not lethal; a 10° slope (0.0353, 0.126 beyond the noise) is
+        // lethal.
         let mut ramp = surface_at(0.2);
-        let beyond = |rise: f32| [Some(0.2 - rise / 2.0), Some(0.2 + rise / 2.0), None, None];
-        ramp.settle(([Some(0.2), None, None, None], beyond(0.0207)), None, &r);
+        let line = |rise: f32| {
+            let at = |k: f32| Some(0.2 + k * rise / 4.0);
+            (
+                [at(-1.0), at(1.0), None, None],
+                [at(-2.0), at(2.0), None, None],
+            )
+        };
+        ramp.settle(line(0.0207), None, &r);
         assert!(!ramp.is_lethal());
+        assert_eq!(ramp.cost, COST_FREE);
         let mut eight = surface_at(0.2);
-        eight.settle(([Some(0.2), None, None, None], beyond(0.0281)), None, &r);
-        assert!(eight.is_lethal());
+        eight.settle(line(0.0281), None, &r);
+        assert_eq!((eight.class, eight.cost), (Class::Floor, COST_LETHAL - 1));
+        let mut ten = surface_at(0.2);
+        ten.settle(line(0.0353), None, &r);
+        assert!(ten.is_lethal());
         let mut gentle = surface_at(0.2);
         gentle.settle(
             ([Some(0.197), Some(0.203), None, None], [None; 4]),

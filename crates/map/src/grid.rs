@@ -236,33 +236,54 @@ fn settle_from<S: CellStore>(
 ) {
     store.ended_cells(work);
     work.retain(|&c| store.cell(c).is_some_and(|c| c.may_be_raised(rules)));
-    let mut budget = 4 * work.len();
+    let reached = work.len();
     // The work list grows past the reached cells by at most this many (its
     // room, kept by the grid, never has to grow).
-    let room = work.len() + SETTLE_SPARE;
-    while let Some(c) = work.pop() {
-        if budget == 0 {
-            break;
+    let room = reached + SETTLE_SPARE;
+    let mut settle_and_spread = |c: CellIndex, work: &mut Vec<CellIndex>| {
+        if settle_one(store, (rules, standing_m), (beam, t_s), c) && work.len() + 8 <= room {
+            // The cells it is a neighbour of, or the cell beyond.
+            work.extend(beside(c));
+            work.extend(two_beside(c));
         }
+    };
+    // Every reached cell once, in order; then the cells their changes
+    // reach, on and on, within the budget.
+    for k in 0..reached {
+        settle_and_spread(work[k], work);
+    }
+    let mut budget = 3 * reached;
+    while work.len() > reached && budget > 0 {
         budget -= 1;
-        let [w, e, s, n] = beside(c);
-        let surface = |c| store.cell(c).and_then(|n| n.floor_surface(rules));
-        let neighbours = [surface(w), surface(e), surface(s), surface(n)];
-        let beyond = two_beside(c).map(surface);
-        let Some(cell) = store.cell(c) else {
-            continue;
-        };
-        let mut settled = *cell;
-        if settled.settle((neighbours, beyond), standing_m, rules) {
-            if let Some(cell) = store.touch(c, beam, t_s) {
-                settled.last_seen_s = cell.last_seen_s;
-                *cell = settled;
-            }
-            if work.len() + 4 <= room {
-                work.extend(beside(c));
-            }
+        if let Some(c) = work.pop() {
+            settle_and_spread(c, work);
         }
     }
+}
+
+/// Settles cell `c` ([`Cell::settle`]) from its neighbours' floors and
+/// those one further out; returns whether it changed.
+fn settle_one<S: CellStore>(
+    store: &mut S,
+    (rules, standing_m): (&Rules, Option<f32>),
+    (beam, t_s): (u32, f64),
+    c: CellIndex,
+) -> bool {
+    let surface = |c| store.cell(c).and_then(|n| n.floor_surface(rules));
+    let neighbours = beside(c).map(surface);
+    let beyond = two_beside(c).map(surface);
+    let Some(cell) = store.cell(c) else {
+        return false;
+    };
+    let mut settled = *cell;
+    if !settled.settle((neighbours, beyond), standing_m, rules) {
+        return false;
+    }
+    if let Some(cell) = store.touch(c, beam, t_s) {
+        settled.last_seen_s = cell.last_seen_s;
+        *cell = settled;
+    }
+    true
 }
 
 /// How far [`settle_floors`]' work list may grow past the cells a scan

@@ -157,19 +157,32 @@
 //! free, and what stands on it is judged from its height. It is lethal
 //! as an *edge* when another neighbour's floor lies more than the step
 //! height above or below it (a ramp's side drop, a step, a level's
-//! edge), or when its neighbours either side make it steeper than
-//! [`Robot::max_slope_deg`]. Each change settles the cells beside it in
-//! turn, so a ramp seen from its foot joins the floor cell by cell and a
+//! edge; or the floor two cells away past a cell that shows none, as in
+//! the shadow a ramp's side casts), or when the cells in line either
+//! side make it steeper than [`Robot::max_slope_deg`]. Each change
+//! settles the cells beside it and two away in turn (every cell the
+//! scan reached first, then what their changes reach, within a budget),
+//! so a ramp seen from its foot joins the floor cell by cell and a
 //! level with it. A box's top, however flat, joins nothing: its sides
 //! stand between it and the floor. A floor sensed in a cell above
 //! z = 0 (a ramp's foot, below the span tolerance) carries a raised floor
 //! on only once it has joined one itself, and a span over floor sensed
 //! well below it in the same cell (a wall's foot) is no surface, so the
-//! foot of a wall does not lead up it. The steepness is read over the
-//! widest run known among the five cells in line through the cell (two
-//! either side), less what two surfaces' noise could make of it (5 mm), so a
-//! 1:12 ramp does not read steeper than a 6° robot climbs; a slope is
-//! lethal for sure from 1.4° steeper than the robot climbs.
+//! foot of a wall does not lead up it. Where a ramp's surface lies just
+//! above the floor tolerance, its returns split between floor and span;
+//! its height is the mean of both (the span alone holds the returns that
+//! read high).
+//!
+//! The steepness is read over the widest run of the five cells in line
+//! through the cell (two either side) that goes on from it without a
+//! step. A slope steeper than the robot climbs by more than two
+//! surfaces' noise (1 cm over the run: 2.9° over 0.2 m) is lethal; one
+//! steeper than the robot climbs but within that noise is *costly*
+//! (cost 253, not lethal: a planner goes round it if it can), so a 1:12
+//! ramp, whose cells read up to 2° steeper than it is (range noise, an
+//! IMU's wander between the scans that saw them), is floor to a 6°
+//! robot, and a slope between the robot's limit and about 3° more is
+//! costly, not an obstacle.
 //!
 //! A vehicle standing level ([`LEVEL_DEG`], by its scans' attitude) on
 //! a raised floor (its [`Mapper::height_m`] above the floor tolerance)
@@ -191,10 +204,13 @@
 //!   no beam made sure of may be bridged): a ramp whose foot no beam
 //!   reached stays an obstacle until the vehicle stands level at its
 //!   height. On the ramp-climbing test (a 1:12 ramp up to a landing
-//!   0.5 m up) the false positives are 1.2 % of the cells seen with an
-//!   IMU whose error wanders (0.01° or 0.1°), 26 % with a 0.1° error
+//!   0.5 m up) the false positives are 0.7 % of the cells seen with an
+//!   IMU whose error wanders (0.01° or 0.1°), 24 % with a 0.1° error
 //!   drawn afresh each scan (cell to cell the ramp then reads steeper
-//!   than it is), 40 % with no IMU. A surface at the height of the level
+//!   than it is), 40 % with no IMU. Seen while the body pitches onto a
+//!   ramp, a level's cells not yet joined are obstacles (a thin surface
+//!   above the floor, joined to nothing, may be a table's top) until
+//!   they join or the vehicle stands on the level. A surface at the height of the level
 //!   the vehicle stands on is floor wherever it is: a bench seat 0.45 m
 //!   up seen from a mezzanine 0.45 m up, beyond its edge, reads as floor
 //!   (the edge between is lethal all the same).

@@ -73,13 +73,28 @@ fn a_ramp_the_robot_climbs_is_floor_at_its_own_height() {
 
 #[test]
 fn the_same_ramp_is_an_obstacle_to_a_robot_that_climbs_less() {
-    // The robot climbs 2°: the ramp's 4.6° is too steep.
-    let drive = mapped(&ramp(0.004), 2.0);
-    let cells: Vec<_> = surface(&drive)
-        .into_iter()
-        .filter(|(i, _)| drive.grid().cell_center(*i).0 > 3.6)
-        .collect();
-    assert!(fraction(&cells, |c| c.is_lethal()) > 0.95);
+    let beyond_its_foot = |drive: &Drive| -> Vec<_> {
+        surface(drive)
+            .into_iter()
+            .filter(|(i, _)| drive.grid().cell_center(*i).0 > 3.6)
+            .collect()
+    };
+    // A robot that climbs 1°: the ramp's 4.6° is steeper by more than the
+    // 2.9° the noise of two surfaces 0.2 m apart (1 cm) could make of it:
+    // lethal, but for the last two columns the scan line reached, read
+    // over one side only (0.1 m, within the noise): costly, every cell.
+    let one = mapped(&ramp(0.004), 1.0);
+    let cells = beyond_its_foot(&one);
+    let lethal = fraction(&cells, |c| c.is_lethal());
+    assert!(lethal > 0.9, "{lethal}");
+    let costly = fraction(&cells, |c| c.cost >= map::COST_LETHAL - 1);
+    assert!(costly > 0.99, "{costly}");
+    // One that climbs 2°: steeper, but within that noise: not lethal, but
+    // costly (a planner goes round it if it can).
+    let two = mapped(&ramp(0.004), 2.0);
+    let cells = beyond_its_foot(&two);
+    let costly = fraction(&cells, |c| c.cost >= map::COST_LETHAL - 1);
+    assert!(costly > 0.95, "{costly}");
 }
 
 #[test]
