@@ -199,3 +199,56 @@ fn up_a_ramp_the_mapper_climbs_with_its_imu() {
         );
     }
 }
+
+#[test]
+fn a_lobby_written_from_the_docs_maps_its_ramp_as_floor_and_what_stands_on_its_level() {
+    // tests/data/ramp_level_world.toml: a 1:12 ramp from x = 5 to 8.6 up
+    // to a level 0.3 m up; a mesh chair and a box standing on the level,
+    // a turned floor opening, a mirror, a pausing walker. The robot, with
+    // the default IMU, drives up the ramp onto the level.
+    let text = "world = \"../tests/data/ramp_level_world.toml\"\n\
+         [mount]\ntilt_deg = 12\nheight_m = 1.1\nforward_m = 0.3\n\
+         [path]\nwaypoints = [[-3.0, 0.0], [12.0, 0.0]]\nspeed_mps = 0.5\n\
+         [errors]\nimu = true\n";
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/ramp_level.toml");
+    let scenario = scenario::Scenario::parse(text, &path).unwrap_or_else(|e| panic!("{e}"));
+    let outcome = scenario::run(&scenario, Default::default(), &mut scenario::NoObserver).unwrap();
+    let report = &outcome.report;
+    assert!(
+        report.false_positive_fraction < 0.02,
+        "{}",
+        report.false_positive_fraction
+    );
+    for id in ["opening", "chair", "crate", "ramp", "level"] {
+        let o = report.obstacles.iter().find(|o| o.id == id).unwrap();
+        assert_eq!(o.status, scenario::Status::Detected, "{id}");
+    }
+    // The ramp's surface, clear of its sides, is floor at the ramp's
+    // height: less than 1 % of it lethal (a few cells whose noise reads
+    // them more than 3° steeper than they are).
+    let grid = outcome.mapper.grid();
+    let surface: Vec<_> = grid
+        .cells()
+        .filter(|(c, cell)| {
+            let (x, y) = grid.cell_center(*c);
+            cell.is_known() && (5.4..8.4).contains(&x) && y.abs() < 0.7
+        })
+        .collect();
+    assert!(surface.len() > 1000, "{} cells", surface.len());
+    let lethal = surface.iter().filter(|(_, cell)| cell.is_lethal()).count();
+    assert!(
+        lethal * 100 < surface.len(),
+        "{lethal} of {} lethal",
+        surface.len()
+    );
+    for (c, cell) in &surface {
+        let (x, _) = grid.cell_center(*c);
+        if let Some(z) = cell.raised_floor_m() {
+            let truth = (x - 5.0) / 12.0;
+            assert!(
+                (f64::from(z) - truth).abs() < 0.03,
+                "{x}: {z} against {truth}"
+            );
+        }
+    }
+}
