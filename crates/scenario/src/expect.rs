@@ -35,6 +35,16 @@ pub fn check_expectations(
                 expected.name()
             ));
         }
+        if let (true, Expected::Detected, Some(lost)) = (ok, expected, v.lost_s) {
+            ok = false;
+            report.failures.push(format!(
+                "`{}` ({}) was detected at {:.2} s but lost at {:.2} s, before the robot passed it",
+                v.id,
+                v.kind.as_str(),
+                v.first_detected_s.unwrap_or(f64::NAN),
+                lost
+            ));
+        }
         if let (true, Expected::Detected, Some(min), Some(warning)) =
             (ok, expected, min_warning, v.warning_distance_m)
             && warning < min
@@ -65,6 +75,7 @@ pub fn check_expectations(
             swept_cells: v.swept_cells,
             lethal_fraction: round3(v.best_lethal_fraction),
             echoes: v.echoes,
+            lost_s: v.lost_s.map(round3),
         });
     }
     for e in &expect.obstacles {
@@ -105,4 +116,49 @@ fn check_false_positives(scenario: &Scenario, report: &mut ScenarioReport) {
 
 fn round3(x: f64) -> f64 {
     (x * 1e3).round() / 1e3
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::report::tests::report;
+
+    /// The crate-ahead scenario's crate, detected at 2 s from 3 m, lost
+    /// (or not) at `lost_s`.
+    fn crate_verdict(lost_s: Option<f64>) -> ObstacleVerdict {
+        ObstacleVerdict {
+            index: 0,
+            id: "crate".into(),
+            kind: world::Kind::Box,
+            status: Status::Detected,
+            first_detected_s: Some(2.0),
+            warning_distance_m: Some(3.0),
+            hazard_cells: 40,
+            swept_cells: 30,
+            best_lethal_fraction: 0.8,
+            echoes: 100,
+            lost_s,
+        }
+    }
+
+    #[test]
+    fn a_detection_lost_before_the_robot_passed_fails_a_detected_expectation() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/crate_ahead.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let scenario = Scenario::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+        let mut held = report(false, Vec::new());
+        check_expectations(&scenario, &[crate_verdict(None)], &mut held);
+        assert!(held.failures.is_empty(), "{:?}", held.failures);
+        assert!(held.obstacles[0].ok);
+        let mut lost = report(false, Vec::new());
+        check_expectations(&scenario, &[crate_verdict(Some(4.25))], &mut lost);
+        assert_eq!(
+            lost.failures,
+            ["`crate` (box) was detected at 2.00 s but lost at 4.25 s, before the robot passed it"]
+        );
+        assert!(!lost.obstacles[0].ok && !lost.passed);
+        assert_eq!(lost.obstacles[0].lost_s, Some(4.25));
+    }
 }

@@ -13,7 +13,12 @@
 //! *unobservable* when no beam ever returned from it (above the sensor, or
 //! hidden). Detection counts only once at least `min_swept_share` of the
 //! part of the footprint the whole run sweeps has been swept, so that a few
-//! cells seen first (a table's leg) do not stand for the whole.
+//! cells seen first (a table's leg) do not stand for the whole. A static
+//! obstacle's detection must *hold* until the robot has passed it (all
+//! its footprint behind the robot's centre): if its lethal cells fall
+//! below half the most they had been since, while it lies within the
+//! map's window, the detection is *lost* then
+//! ([`ObstacleVerdict::lost_s`]), and a `detected` expectation fails.
 //!
 //! The floor's own edge is a drop-off: the cells beyond the world's floor
 //! bounds are a hazard too (a mapper that marks the missing floor there is
@@ -202,6 +207,10 @@ pub struct ObstacleVerdict {
     pub best_lethal_fraction: f64,
     /// How many beams returned from it.
     pub echoes: u64,
+    /// When its detection was last lost (its footprint's lethal cells fell
+    /// below half the most it had shown) before the robot passed it, after
+    /// it was first detected; `None` when it held (and for people).
+    pub lost_s: Option<f64>,
 }
 
 /// One evaluation of one obstacle.
@@ -239,6 +248,71 @@ struct Track {
     echoes: u64,
     /// The evaluations, grouped by how many hazard cells were swept.
     by_swept: std::collections::BTreeMap<u32, SweptGroup>,
+    /// Whether its detection held until the robot passed it.
+    hold: Hold,
+}
+
+/// Whether a static obstacle's detection held until the robot passed it:
+/// once detected, the lethal cells of its footprint must not fall to
+/// fewer than half the most it has shown since (so that a mapper that
+/// forgets, or clears what it saw, is caught, and a footprint whose share
+/// falls only because more of it was swept is not) until the robot has
+/// passed it, for a planner acts on the map as it is, not as it once was.
+/// A footprint that reaches outside the map's window is not judged (the
+/// window forgets what lies far behind by design).
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+struct Hold {
+    /// Detected, and not lost since.
+    held: bool,
+    /// The most cells marked since it was detected.
+    peak_marked: usize,
+    /// The robot has passed it: all its footprint lies behind the robot.
+    passed: bool,
+    /// The last time a detection was lost before the robot passed.
+    lost_s: Option<f64>,
+}
+
+impl Hold {
+    /// Takes in an evaluation at `t_s`: whether the robot has passed the
+    /// obstacle and whether its footprint lies in the map's window;
+    /// `marked` cells of the footprint; whether that counts as a detection.
+    fn update(
+        &mut self,
+        t_s: f64,
+        (passed, in_window): (bool, bool),
+        marked: usize,
+        detects: bool,
+    ) {
+        self.passed |= passed;
+        if self.passed || !in_window {
+            return;
+        }
+        if detects && !self.held {
+            (self.held, self.peak_marked) = (true, marked);
+        }
+        if !self.held {
+            return;
+        }
+        self.peak_marked = self.peak_marked.max(marked);
+        if (marked as f64) < LOST_SHARE * self.peak_marked as f64 {
+            self.held = false;
+            self.lost_s = Some(t_s);
+        }
+    }
+}
+
+/// The share of a detected footprint's most lethal cells it may lose
+/// before its detection counts as lost: half.
+const LOST_SHARE: f64 = 0.5;
+
+/// Whether all of `reach` (a footprint's cells, grown by one) lies behind
+/// a robot at `robot`: past its centre along its heading.
+fn passed_by(robot: &Pose2, reach: CellRect, res: f64) -> bool {
+    let (lo, hi) = (reach.min, reach.max_exclusive());
+    let (c, s) = (robot.yaw.cos(), robot.yaw.sin());
+    [(lo.x, lo.y), (lo.x, hi.y), (hi.x, lo.y), (hi.x, hi.y)]
+        .iter()
+        .all(|&(x, y)| (x as f64 * res - robot.x) * c + (y as f64 * res - robot.y) * s < 0.0)
 }
 
 impl Track {
@@ -372,6 +446,7 @@ impl Judge {
                 cached: None,
                 echoes: 0,
                 by_swept: std::collections::BTreeMap::new(),
+                hold: Hold::default(),
             });
         }
         Judge {
@@ -472,6 +547,7 @@ impl Judge {
     pub fn evaluate(&mut self, grid: &dyn MapView, world: &World, robot: &Pose2, t_s: f64) {
         let config = self.config;
         self.take_changes(grid);
+        let window = grid.window();
         let mut moving_near = Vec::new();
         for track in &mut self.tracks {
             if track.moving {
@@ -491,6 +567,15 @@ impl Judge {
                 continue;
             }
             let detects = marked > 0 && marked as f64 >= config.detect_fraction * swept as f64;
+            if !track.moving {
+                let most_swept = track.by_swept.keys().next_back().map_or(0, |&k| k as usize);
+                let enough = swept as f64 >= config.min_swept_share * most_swept.max(swept) as f64;
+                let passed = passed_by(robot, track.reach, config.resolution_m);
+                let in_window = window.is_none_or(|w| w.contains_rect(track.reach));
+                track
+                    .hold
+                    .update(t_s, (passed, in_window), marked, detects && enough);
+            }
             let distance_m = detects.then(|| {
                 distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m)
             });
@@ -615,6 +700,10 @@ impl Judge {
                     swept_cells: swept,
                     best_lethal_fraction: best,
                     echoes: t.echoes,
+                    lost_s: t
+                        .hold
+                        .lost_s
+                        .filter(|&lost| first.is_some_and(|d| lost >= d.t_s)),
                 }
             })
             .collect()
@@ -952,6 +1041,7 @@ mod tests {
                 cached: None,
                 echoes: 0,
                 by_swept: std::collections::BTreeMap::new(),
+                hold: Hold::default(),
             };
             let mut samples = Vec::new();
             let mut swept = 1u32;

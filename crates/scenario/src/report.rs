@@ -66,6 +66,11 @@ pub struct ObstacleReport {
     pub lethal_fraction: f64,
     /// Beams that returned from it.
     pub echoes: u64,
+    /// When its detection was last lost before the robot passed it (its
+    /// footprint's lethal cells fell below half the most it had shown),
+    /// seconds into the run; `null` when it held, and for people.
+    #[serde(default)]
+    pub lost_s: Option<f64>,
 }
 
 /// The errors a run was simulated with (`[errors]`).
@@ -385,7 +390,7 @@ impl VerdictField {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use serde_json::{Value, json};
 
     use super::*;
@@ -403,7 +408,7 @@ mod tests {
     }
 
     /// A report of `obstacles`, read from JSON as replay reads a recorded one.
-    fn report(passed: bool, obstacles: Vec<Value>) -> ScenarioReport {
+    pub(crate) fn report(passed: bool, obstacles: Vec<Value>) -> ScenarioReport {
         serde_json::from_value(json!({
             "name": "ward", "file": "ward.toml", "world": "ward_world.toml", "passed": passed,
             "variant": "180/0.5", "units": "mm",

@@ -335,3 +335,55 @@ fn a_footprint_the_window_moves_over_is_judged_anew() {
     assert_eq!(v.status, Status::Detected);
     assert_eq!(v.first_detected_s, Some(2.0));
 }
+
+#[test]
+fn a_detection_the_map_forgets_before_the_robot_passes_is_lost_and_not_after() {
+    let w = world();
+    let evaluations = |robot_x_when_forgotten: f64| {
+        let mut judge = Judge::new(&w, config());
+        sweep_all(&mut judge);
+        judge.record_echo(0);
+        let up_to = |x_max: i64| {
+            let mut map = FakeMap::default();
+            map.mark(crate_cells().into_iter().filter(|c| c.x <= x_max));
+            map
+        };
+        // All 100 cells lethal; then 60 (columns 45..=49 and, within a
+        // cell of them, 50); then 40 (45..=47 and, within a cell, 48).
+        judge.evaluate(&up_to(54), &w, &Pose2::new(1.0, 0.0, 0.0), 1.0);
+        judge.evaluate(&up_to(49), &w, &Pose2::new(2.0, 0.0, 0.0), 2.0);
+        let kept = judge.verdicts(&w)[0].lost_s;
+        let at = Pose2::new(robot_x_when_forgotten, 0.0, 0.0);
+        judge.evaluate(&up_to(47), &w, &at, 3.0);
+        (kept, judge.verdicts(&w)[0].clone())
+    };
+    // Still before the box: 60 of the 100 it showed is no loss, 40 is.
+    let (kept, before) = evaluations(3.0);
+    assert_eq!(kept, None);
+    assert_eq!(before.status, Status::Detected);
+    assert_eq!(before.lost_s, Some(3.0));
+    // Past it (the box and a cell around it, x < 5.6, behind the robot's
+    // centre at 5.7): what the map forgets then is no loss.
+    let (_, after) = evaluations(5.7);
+    assert_eq!(after.lost_s, None);
+    // At 5.5 the box's far side still lies ahead.
+    assert_eq!(evaluations(5.5).1.lost_s, Some(3.0));
+}
+
+#[test]
+fn a_map_that_marks_every_cell_it_knows_lethal_detects_the_box_and_is_all_false_positives() {
+    // Every cell of the 20 × 10 m floor known and lethal: the box is
+    // detected, and every cell is a false positive but the box's and a
+    // cell around it (12 × 12 = 144) and the floor's outermost ring, a
+    // cell from its edge, a drop-off (2 · 200 + 2 · 98 = 596).
+    let w = world();
+    let mut judge = Judge::new(&w, config());
+    sweep_all(&mut judge);
+    judge.record_echo(0);
+    let mut all = FakeMap::default();
+    all.mark((-50..150).flat_map(|x| (-50..50).map(move |y| CellIndex::new(x, y))));
+    judge.evaluate(&all, &w, &Pose2::new(1.0, 0.0, 0.0), 1.0);
+    assert_eq!(judge.verdicts(&w)[0].status, Status::Detected);
+    assert_eq!(judge.observed_cells(), 20_000);
+    assert_eq!(judge.false_positive_cells(), 20_000 - 144 - 596);
+}
