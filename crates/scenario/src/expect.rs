@@ -93,24 +93,51 @@ pub fn check_expectations(
     report.passed = report.failures.is_empty();
 }
 
+/// The false positives against the tolerance; the ghosts in the robot's
+/// path ahead count with them, unless the scenario tolerates them apart
+/// (`max_ghost_cells_in_path`): a planner stops for either.
 fn check_false_positives(scenario: &Scenario, report: &mut ScenarioReport) {
     let expect = &scenario.expect;
-    if report.false_positive_fraction > expect.max_false_positive_fraction {
+    let in_path = match expect.max_ghost_cells_in_path {
+        Some(max) => {
+            if report.ghost_cells_in_path > max {
+                report.failures.push(format!(
+                    "{} ghost cells in the robot's path, more than the {max} tolerated",
+                    report.ghost_cells_in_path
+                ));
+            }
+            0
+        }
+        None => report.ghost_cells_in_path,
+    };
+    let counted = report.false_positive_cells + in_path;
+    let what = if in_path > 0 {
+        format!(
+            "{} false-positive cells and {in_path} ghost cells in the robot's path",
+            report.false_positive_cells
+        )
+    } else {
+        format!("{} false-positive cells", report.false_positive_cells)
+    };
+    let fraction = if report.observed_cells > 0 {
+        counted as f64 / report.observed_cells as f64
+    } else {
+        report.false_positive_fraction
+    };
+    if fraction > expect.max_false_positive_fraction {
         report.failures.push(format!(
-            "{} false-positive cells are {:.2} % of the {} observed, more than the {:.2} % tolerated",
-            report.false_positive_cells,
-            100.0 * report.false_positive_fraction,
+            "{what} are {:.2} % of the {} observed, more than the {:.2} % tolerated",
+            100.0 * fraction,
             report.observed_cells,
             100.0 * expect.max_false_positive_fraction
         ));
     }
     if let Some(max) = expect.max_false_positive_cells
-        && report.false_positive_cells > max
+        && counted > max
     {
-        report.failures.push(format!(
-            "{} false-positive cells, more than the {max} tolerated",
-            report.false_positive_cells
-        ));
+        report
+            .failures
+            .push(format!("{what}, more than the {max} tolerated"));
     }
 }
 
@@ -160,5 +187,34 @@ mod tests {
         );
         assert!(!lost.obstacles[0].ok && !lost.passed);
         assert_eq!(lost.obstacles[0].lost_s, Some(4.25));
+    }
+
+    #[test]
+    fn ghosts_in_the_robot_s_path_count_with_the_false_positives_unless_tolerated_apart() {
+        // 9000 cells observed, 3 false positives: 0.03 %. With 200 ghost
+        // cells in the path, 203 cells are 2.26 %, above the 2 % tolerated.
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/crate_ahead.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut scenario = Scenario::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+        let mut ghosts = report(false, Vec::new());
+        ghosts.ghost_cells_in_path = 200;
+        check_false_positives(&scenario, &mut ghosts);
+        assert_eq!(
+            ghosts.failures,
+            [
+                "3 false-positive cells and 200 ghost cells in the robot's path are 2.26 % of the 9000 observed, more than the 2.00 % tolerated"
+            ]
+        );
+        // Tolerated apart: 200 is within 250, and 3 false positives pass.
+        scenario.expect.max_ghost_cells_in_path = Some(250);
+        ghosts.failures.clear();
+        check_false_positives(&scenario, &mut ghosts);
+        assert!(ghosts.failures.is_empty(), "{:?}", ghosts.failures);
+        scenario.expect.max_ghost_cells_in_path = Some(150);
+        check_false_positives(&scenario, &mut ghosts);
+        assert_eq!(
+            ghosts.failures,
+            ["200 ghost cells in the robot's path, more than the 150 tolerated"]
+        );
     }
 }

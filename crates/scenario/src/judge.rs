@@ -376,6 +376,11 @@ pub struct Judge {
     moving_now: ListedCells,
     /// Lethal cells where a moving obstacle had been but no longer was.
     ghosts: CellSet,
+    /// The cells the robot's footprint covers along its path (empty when
+    /// the judge was given none: [`Judge::with_path`]).
+    corridor: CellSet,
+    /// Of the ghosts, those found in the corridor ahead of the robot.
+    ghosts_in_path: CellSet,
     /// Evaluations so far.
     evaluations: u64,
     /// The earliest beam observed since the last evaluation: every cell
@@ -464,6 +469,8 @@ impl Judge {
             moving_before: ListedCells::covering(lo, hi, res),
             moving_now: ListedCells::covering(lo, hi, res),
             ghosts: CellSet::covering(lo, hi, res),
+            corridor: CellSet::covering(lo, hi, res),
+            ghosts_in_path: CellSet::covering(lo, hi, res),
             evaluations: 0,
             earliest_beam_since_evaluation_s: None,
             scratch: Scratch::default(),
@@ -474,6 +481,36 @@ impl Judge {
             ),
             last_window: None,
         }
+    }
+
+    /// The judge, told the robot's path (`waypoints`): its corridor is
+    /// every cell within half the robot's width (and a cell more) of it,
+    /// and ghosts found there ahead of the robot count apart
+    /// ([`Judge::ghost_cells_in_path`]): a planner stops for them.
+    pub fn with_path(mut self, waypoints: &[[f64; 2]]) -> Judge {
+        let res = self.config.resolution_m;
+        let half = 0.5 * self.config.robot.width_m + res;
+        for leg in waypoints.windows(2) {
+            let (a, b) = (leg[0], leg[1]);
+            let length = (b[0] - a[0]).hypot(b[1] - a[1]);
+            let (nx, ny) = if length > 0.0 {
+                ((a[1] - b[1]) / length, (b[0] - a[0]) / length)
+            } else {
+                (0.0, 1.0)
+            };
+            let steps = (2.0 * half / (0.5 * res)).ceil() as i64;
+            for k in 0..=steps {
+                let off = -half + 2.0 * half * k as f64 / steps as f64;
+                let (dx, dy) = (nx * off, ny * off);
+                self.corridor.insert_segment(
+                    [a[0] + dx, a[1] + dy],
+                    [b[0] + dx, b[1] + dy],
+                    res,
+                    |_| {},
+                );
+            }
+        }
+        self
     }
 
     /// Takes in one scan: which obstacles returned echoes, and which cells
@@ -598,7 +635,7 @@ impl Judge {
         {
             self.recent_moving.pop_front();
         }
-        self.count_cells(grid, t_s);
+        self.count_cells(grid, robot, t_s);
         self.evaluations += 1;
     }
 
@@ -640,7 +677,7 @@ impl Judge {
         }
     }
 
-    fn count_cells(&mut self, grid: &dyn MapView, t_s: f64) {
+    fn count_cells(&mut self, grid: &dyn MapView, robot: &Pose2, t_s: f64) {
         let moving = &mut self.moving_now;
         moving.clear();
         for (_, cells) in &self.recent_moving {
@@ -658,6 +695,8 @@ impl Judge {
             false_positive: &mut self.false_positive,
             phantom_drop_offs: &mut self.phantom_drop_offs,
             ghosts: &mut self.ghosts,
+            path: (&self.corridor, robot, self.config.resolution_m),
+            ghosts_in_path: &mut self.ghosts_in_path,
             sample: &mut self.false_positive_sample,
         };
         for &(c, lethal, last_seen_s) in &self.scratch.changed {
@@ -732,6 +771,12 @@ impl Judge {
         self.ghosts.len()
     }
 
+    /// Of the ghost cells, those found in the robot's corridor ahead of it
+    /// (none unless the judge was given the path, [`Judge::with_path`]).
+    pub fn ghost_cells_in_path(&self) -> u64 {
+        self.ghosts_in_path.len()
+    }
+
     /// The first false-positive cells found (at most 20), as world (x, y) of their centres.
     pub fn false_positive_sample(&self) -> Vec<[f64; 2]> {
         let res = self.config.resolution_m;
@@ -756,6 +801,9 @@ struct CellCounts<'a> {
     false_positive: &'a mut CellSet,
     phantom_drop_offs: &'a mut CellSet,
     ghosts: &'a mut CellSet,
+    /// The robot's corridor, where it is, and the cell size.
+    path: (&'a CellSet, &'a Pose2, f64),
+    ghosts_in_path: &'a mut CellSet,
     sample: &'a mut Vec<CellIndex>,
 }
 
@@ -774,6 +822,12 @@ impl CellCounts<'_> {
         }
         if self.ever_moving.contains(c) {
             self.ghosts.insert(c);
+            let (corridor, robot, res) = self.path;
+            let (x, y) = c.centre(res);
+            let ahead = (x - robot.x) * robot.yaw.cos() + (y - robot.y) * robot.yaw.sin() > 0.0;
+            if ahead && corridor.contains(c) {
+                self.ghosts_in_path.insert(c);
+            }
         } else if self.false_positive.insert(c) {
             if self.grid.is_drop_off(c) {
                 self.phantom_drop_offs.insert(c);

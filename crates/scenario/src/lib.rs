@@ -20,7 +20,8 @@
 //! (`[map] resolution_m`, `size_m`), the judge (`[judge] detect_fraction`,
 //! `evaluate_period_s`) and the expectations (`[expect] others`,
 //! `others_min_warning_m`, `max_false_positive_fraction`,
-//! `max_false_positive_cells`, and `[[expect.obstacle]] id`, `status`,
+//! `max_false_positive_cells`, `max_ghost_cells_in_path`, and
+//! `[[expect.obstacle]] id`, `status`,
 //! `min_warning_m`). See `scenarios/README.md` for a worked file.
 //!
 //! The judge's rules are in [`judge`]; in short an obstacle is `detected`

@@ -140,6 +140,9 @@ pub struct ScenarioReport {
     pub phantom_drop_off_cells: u64,
     /// Distinct cells ever lethal where a moving obstacle had been (ghosts).
     pub ghost_cells: u64,
+    /// Of those, the cells found in the robot's corridor ahead of it.
+    #[serde(default)]
+    pub ghost_cells_in_path: u64,
     /// Where the first false-positive cells were (world x, y of their centres; at most 20).
     pub false_positive_sample_xy: Vec<[f64; 2]>,
     /// RMS error of the final map's elevation (the highest return in each
@@ -199,11 +202,12 @@ impl ScenarioReport {
         }
         let _ = writeln!(
             out,
-            "  false positives: {} of {} observed cells ({:.2} %); ghosts of moving obstacles: {} cells; elevation RMSE {:.3} m",
+            "  false positives: {} of {} observed cells ({:.2} %); ghosts of moving obstacles: {} cells ({} in the robot's path); elevation RMSE {:.3} m",
             self.false_positive_cells,
             self.observed_cells,
             100.0 * self.false_positive_fraction,
             self.ghost_cells,
+            self.ghost_cells_in_path,
             self.elevation_rmse_m
         );
         for failure in &self.failures {

@@ -353,7 +353,8 @@ pub fn run_with<S: JudgedSource>(
     observer: &mut dyn Observer,
 ) -> Result<Outcome, RunError> {
     check_ids(scenario, source.world())?;
-    let mut judge = Judge::new(source.world(), scenario.judge_config());
+    let mut judge =
+        Judge::new(source.world(), scenario.judge_config()).with_path(&scenario.path.waypoints);
     let mut mapper =
         Mapper::new(map_config(scenario), scenario.mount).map_err(|source| RunError::Map {
             at: scenario.locate((1, 1)),
@@ -458,6 +459,7 @@ fn build_report(
         false_positive_sample_xy: judge.false_positive_sample(),
         phantom_drop_off_cells: judge.phantom_drop_off_cells(),
         ghost_cells: judge.ghost_cells(),
+        ghost_cells_in_path: judge.ghost_cells_in_path(),
         elevation_rmse_m: elevation_rmse(mapper, world, scenario.mount.height_m),
         failures: Vec::new(),
     };

@@ -104,6 +104,9 @@ pub struct Expectations {
     pub max_false_positive_fraction: f64,
     /// The most false-positive cells tolerated, as a count (if given).
     pub max_false_positive_cells: Option<u64>,
+    /// The most ghost cells tolerated in the robot's path ahead of it, if
+    /// given; without it they count with the false positives.
+    pub max_ghost_cells_in_path: Option<u64>,
     /// Every obstacle expected detected must be detected at least the
     /// robot's stopping distance away (reaction plus braking at its speed).
     pub stop_in_time: bool,
@@ -631,6 +634,7 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
             others_min_warning_m: None,
             max_false_positive_fraction: 0.02,
             max_false_positive_cells: None,
+            max_ghost_cells_in_path: None,
             stop_in_time: false,
         });
     };
@@ -639,10 +643,13 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
     let max_false_positive_fraction =
         t.f64_or("max_false_positive_fraction", 0.02, Check::range(0.0, 1.0));
     let stop_in_time = t.bool_or("stop_in_time", false);
-    let max_false_positive_cells = t
-        .get("max_false_positive_cells")
-        .and_then(|v| v.i64(0, i64::MAX))
-        .map(|n| n as u64);
+    let count = |key: &str| {
+        t.get(key)
+            .and_then(|v| v.i64(0, i64::MAX))
+            .map(|n| n as u64)
+    };
+    let max_false_positive_cells = count("max_false_positive_cells");
+    let max_ghost_cells_in_path = count("max_ghost_cells_in_path");
     let mut obstacles = Vec::new();
     for mut o in t.tables("obstacle") {
         let id_value = o.req("id");
@@ -679,6 +686,7 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
         others_min_warning_m,
         max_false_positive_fraction,
         max_false_positive_cells,
+        max_ghost_cells_in_path,
         stop_in_time,
     })
 }

@@ -387,3 +387,47 @@ fn a_map_that_marks_every_cell_it_knows_lethal_detects_the_box_and_is_all_false_
     assert_eq!(judge.observed_cells(), 20_000);
     assert_eq!(judge.false_positive_cells(), 20_000 - 144 - 596);
 }
+
+#[test]
+fn a_ghost_in_the_robot_s_path_ahead_counts_apart_and_one_beside_or_behind_does_not() {
+    // A walker crossing x = 5 from y = −3 to 3 at 1 m/s: at t = 0 at
+    // (5, −3), at t = 3 on the robot's path (y = 0), gone by t = 6. The
+    // robot's path runs along y = 0: its corridor is |y| ≤ 0.25 + 0.1 m.
+    let text = format!(
+        "{}\n[[obstacle]]\nid = \"walker\"\nkind = \"person\"\n\
+         walk = {{ path = [[5, -3], [5, 3]], speed_mps = 1.0 }}\n",
+        r#"
+name = "ghost test"
+[floor]
+bounds = { min = [-5, -5], max = [15, 5] }
+"#
+    );
+    let mut w = World::parse(&text, Path::new("ghosts.toml")).unwrap();
+    let block = |x: i64, y: i64| {
+        (x - 1..=x + 1).flat_map(move |x| (y - 1..=y + 1).map(move |y| CellIndex::new(x, y)))
+    };
+    let mut in_path_after = |robot_x: f64| {
+        let mut judge = Judge::new(&w, config()).with_path(&[[0.0, 0.0], [10.0, 0.0]]);
+        for t in [0.0, 3.0] {
+            w.set_time(t);
+            judge.evaluate(&FakeMap::default(), &w, &Pose2::new(1.0, 0.0, 0.0), t);
+        }
+        // Gone: the map still marks where it stood at t = 0 and t = 3.
+        w.set_time(6.0);
+        let mut trails = FakeMap {
+            seen_s: 6.0,
+            ..FakeMap::default()
+        };
+        trails.mark(block(50, -30).chain(block(50, 0)));
+        judge.evaluate(&trails, &w, &Pose2::new(robot_x, 0.0, 0.0), 6.0);
+        (
+            judge.ghost_cells(),
+            judge.ghost_cells_in_path(),
+            judge.false_positive_cells(),
+        )
+    };
+    // Both trails are ghosts; the one on the path, ahead, in the path.
+    assert_eq!(in_path_after(1.0), (18, 9, 0));
+    // Past it, the robot has it behind: no ghost in its path.
+    assert_eq!(in_path_after(7.0), (18, 0, 0));
+}
