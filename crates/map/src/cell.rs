@@ -523,7 +523,7 @@ impl Rules {
             max: s.max_confidence as f32,
             // Confidences add up in f32 steps: 0.3 + 0.3 − 0.1 must reach 0.5.
             threshold: s.occupied_threshold as f32 - 1e-4,
-            floor_tolerance: s.floor_tolerance_m as f32,
+            floor_tolerance: s.floor_tolerance_m.min(config.robot.step_height_m) as f32,
             drop_tolerance: s.drop_tolerance_m as f32,
             surface_tolerance: s.surface_tolerance_m as f32,
             merge_gap: s.merge_gap_m as f32,

@@ -100,7 +100,8 @@ pub struct SensorModel {
     /// 8.183, the LMS 200's mm mode). The scan's own units cap it too.
     pub range_limit_m: f64,
     /// Returns within this of the floor (z = 0), above it, are floor,
-    /// metres (default 0.04).
+    /// metres (default 0.04), or within the robot's step height when that
+    /// is less: a thing taller than the robot steps is no floor to it.
     pub floor_tolerance_m: f64,
     /// Returns deeper than this below the floor mean the floor is missing,
     /// metres (default 0.06). Between it and the floor tolerance a return

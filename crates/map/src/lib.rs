@@ -75,7 +75,9 @@
 //! every change:
 //!
 //! - **Floor**: returns within [`SensorModel::floor_tolerance_m`] above the
-//!   floor (or down to [`SensorModel::drop_tolerance_m`] below it) raise the
+//!   floor (or the robot's step height, when that is less: a 3.5 cm base
+//!   is in the way of a robot that steps 3 cm) (or down to
+//!   [`SensorModel::drop_tolerance_m`] below it) raise the
 //!   floor confidence; their heights feed the floor's elevation.
 //! - **Spans**: a return above the floor tolerance falls into a height
 //!   interval `[lo, hi]` of the cell: it extends the span it lies within

@@ -325,3 +325,39 @@ fn a_wall_seen_while_turning_fast_lands_on_the_wall() {
         );
     }
 }
+
+/// Drives the seed mount from x = −3 to x = 0.5 over a coat stand's base:
+/// a 0.4 × 0.4 m plate 3.5 cm high at x 3.8–4.2, with a robot that steps
+/// `step_height_m`; the known cells of the plate's top, clear of its edges.
+fn coat_stand_base(step_height_m: f64) -> Vec<(map::CellIndex, map::Cell)> {
+    let scene = Scene {
+        boxes: vec![SceneBox::solid([3.8, -0.2, 0.0], [4.2, 0.2, 0.035])],
+        ..Scene::default()
+    };
+    let config = MapConfig {
+        robot: Robot {
+            step_height_m,
+            ..Robot::default()
+        },
+        ..MapConfig::default()
+    };
+    let mut drive = Drive::new(config, seed_mount(), Pose2::new(-3.0, 0.0, 0.0));
+    drive.run(&scene, SPEED, Drive::scans_for(3.5, SPEED));
+    cells_in(drive.grid(), (3.85, -0.15), (4.15, 0.15))
+        .into_iter()
+        .filter(|(_, c)| c.is_known())
+        .collect()
+}
+
+#[test]
+fn a_base_taller_than_the_robot_s_step_is_in_its_way_though_within_the_floor_tolerance() {
+    // 3.5 cm is within the 4 cm floor tolerance, but above a 3 cm step:
+    // the tolerance follows the robot's step, so the plate is no floor.
+    let low = coat_stand_base(0.03);
+    assert!(low.len() > 20, "{} cells", low.len());
+    let lethal = fraction(&low, |c| c.is_lethal());
+    assert!(lethal > 0.9, "{lethal}");
+    // A robot that steps 5 cm rolls over it: floor.
+    let high = coat_stand_base(0.05);
+    assert!(fraction(&high, |c| c.class == Class::Floor && !c.is_lethal()) > 0.9);
+}
