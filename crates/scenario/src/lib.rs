@@ -40,6 +40,7 @@
 //! ```
 
 pub mod cells;
+pub mod elevation;
 mod errors;
 mod expect;
 pub mod judge;
@@ -49,6 +50,7 @@ mod spec;
 mod stream;
 pub mod terrain;
 
+pub use elevation::{ElevationErrors, ErrorSummary, elevation_errors, elevation_rmse};
 pub use errors::{
     DEFAULT_IMU_CORRELATION_S, DEFAULT_IMU_SIGMA_DEG, ErrorSpec, MountErrors, MountOffsets, Offset,
 };
@@ -59,9 +61,8 @@ pub use report::{
     VerdictField,
 };
 pub use runner::{
-    JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive,
-    elevation_rmse, ground, laser_config, load_world, map_config, run, run_end_s, run_with,
-    sim_source,
+    JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive, ground,
+    laser_config, load_world, map_config, run, run_end_s, run_with, sim_source,
 };
 pub use spec::{
     DEFAULT_MAX_SLOPE_DEG, DEFAULT_WHEEL_DIAMETER_M, Expectation, Expectations, Expected,

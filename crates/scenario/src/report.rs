@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::errors::MountOffsets;
 use world::Kind;
 
+use crate::elevation::ElevationErrors;
 use crate::judge::Status;
 use crate::spec::Expected;
 
@@ -150,6 +151,10 @@ pub struct ScenarioReport {
     /// surface over the cell's square, clipped at the sensor's height (a
     /// scanner looking down sees nothing above itself), metres.
     pub elevation_rmse_m: f64,
+    /// The absolute elevation errors' median and 95th percentile over
+    /// open floor, obstacles' tops and edges ([`crate::elevation`]).
+    #[serde(default)]
+    pub elevation_error_m: ElevationErrors,
     /// Every expectation that failed, in words.
     pub failures: Vec<String>,
 }
@@ -202,13 +207,15 @@ impl ScenarioReport {
         }
         let _ = writeln!(
             out,
-            "  false positives: {} of {} observed cells ({:.2} %); ghosts of moving obstacles: {} cells ({} in the robot's path); elevation RMSE {:.3} m",
+            "  false positives: {} of {} observed cells ({:.2} %); ghosts of moving obstacles: {} cells ({} in the robot's path); elevation RMSE {:.3} m (open floor: median {:.1} mm, p95 {:.1} mm)",
             self.false_positive_cells,
             self.observed_cells,
             100.0 * self.false_positive_fraction,
             self.ghost_cells,
             self.ghost_cells_in_path,
-            self.elevation_rmse_m
+            self.elevation_rmse_m,
+            1e3 * self.elevation_error_m.open_floor.median_m,
+            1e3 * self.elevation_error_m.open_floor.p95_m
         );
         for failure in &self.failures {
             let _ = writeln!(out, "  FAIL: {failure}");

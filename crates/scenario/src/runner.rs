@@ -7,6 +7,7 @@ use scan::{Pose2, Scan, ScanSource};
 use sim::{Drive, Ground, LaserConfig, NoiseModel, SceneWorld, SimSource, Sun};
 use world::World;
 
+use crate::elevation::elevation_errors;
 use crate::expect::check_expectations;
 use crate::judge::Judge;
 use crate::report::{MountReport, ScenarioReport};
@@ -428,6 +429,8 @@ fn build_report(
         .collect();
     let observed = judge.observed_cells();
     let false_positive = judge.false_positive_cells();
+    let (elevation_rmse_m, elevation_error_m) =
+        elevation_errors(mapper, world, scenario.mount.height_m);
     let mut report = ScenarioReport {
         name: scenario.name.clone(),
         file: scenario.file.display().to_string(),
@@ -460,7 +463,8 @@ fn build_report(
         phantom_drop_off_cells: judge.phantom_drop_off_cells(),
         ghost_cells: judge.ghost_cells(),
         ghost_cells_in_path: judge.ghost_cells_in_path(),
-        elevation_rmse_m: elevation_rmse(mapper, world, scenario.mount.height_m),
+        elevation_rmse_m,
+        elevation_error_m,
         failures: Vec::new(),
     };
     check_expectations(scenario, &verdicts, &mut report);
@@ -469,38 +473,6 @@ fn build_report(
 
 fn round6(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
-}
-
-/// RMS error of the map's elevation (the highest return in a cell, or the
-/// floor's height where only floor was seen) against the world's true
-/// height field, over the known cells of the final window. A cell's truth
-/// is the same statistic of the world: the highest true surface over the
-/// cell's square ([`World::surface_height_over`]), clipped at
-/// `visible_up_to_m` (a scanner looking down sees nothing above itself).
-pub fn elevation_rmse(mapper: &Mapper, world: &World, visible_up_to_m: f64) -> f64 {
-    let grid = mapper.grid();
-    let half = grid.resolution_m() / 2.0;
-    let (sum, n) = grid.cells().filter(|(_, cell)| cell.is_known()).fold(
-        (0.0, 0u64),
-        |(sum, n), (index, cell)| {
-            let (x, y) = grid.cell_center(index);
-            let truth = world
-                .surface_height_over([x - half, y - half], [x + half, y + half])
-                .min(visible_up_to_m);
-            let sensed = if cell.elevation_max_m.is_finite() {
-                cell.elevation_max_m
-            } else {
-                cell.elevation_mean_m
-            };
-            let error = f64::from(sensed) - truth;
-            if error.is_finite() {
-                (sum + error * error, n + 1)
-            } else {
-                (sum, n)
-            }
-        },
-    );
-    if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
 }
 
 #[cfg(test)]

@@ -146,6 +146,20 @@ fn a_pitching_body_smears_the_floor_unless_the_mapper_has_an_imu() {
         imu.false_positive_cells
     );
     assert!(level.elevation_rmse_m > 3.0 * imu.elevation_rmse_m);
+    // Over open floor, apart from edges: millimetres with the IMU, the
+    // smear without it.
+    let (level_floor, imu_floor) = (
+        &level.elevation_error_m.open_floor,
+        &imu.elevation_error_m.open_floor,
+    );
+    assert!(
+        imu_floor.cells > 1000 && imu_floor.median_m < 0.01,
+        "{imu_floor:?}"
+    );
+    assert!(
+        level_floor.p95_m > 3.0 * imu_floor.p95_m,
+        "{level_floor:?} vs {imu_floor:?}"
+    );
     assert!(imu.passed, "{}", imu.table());
     assert!(!level.passed);
 }
