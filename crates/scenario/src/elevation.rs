@@ -109,13 +109,13 @@ pub fn summary(mut errors: Vec<f64>) -> ErrorSummary {
     }
 }
 
-/// Each known cell's sensed elevation error and where it lies.
+/// Each known cell's sensed elevation error and where it lies, in the
+/// grid's order (so that sums over them come out the same every run).
 fn cell_errors(mapper: &Mapper, world: &World, visible_up_to_m: f64) -> Vec<(Place, f64)> {
     let grid = mapper.grid();
     let res = grid.resolution_m();
     let truth_of = |c: CellIndex| truth_over(world, grid.cell_center(c), res, visible_up_to_m);
-    // Each known cell's truth once; a neighbour no beam reached on demand.
-    let known: HashMap<CellIndex, (f64, f32)> = grid
+    let known: Vec<(CellIndex, f64, f32)> = grid
         .cells()
         .filter(|(_, cell)| cell.is_known())
         .map(|(c, cell)| {
@@ -124,13 +124,15 @@ fn cell_errors(mapper: &Mapper, world: &World, visible_up_to_m: f64) -> Vec<(Pla
             } else {
                 cell.elevation_mean_m
             };
-            (c, (truth_of(c), sensed))
+            (c, truth_of(c), sensed)
         })
         .collect();
-    let truth_at = |c: CellIndex| known.get(&c).map_or_else(|| truth_of(c), |&(t, _)| t);
+    // Each known cell's truth once; a neighbour no beam reached on demand.
+    let truths: HashMap<CellIndex, f64> = known.iter().map(|&(c, t, _)| (c, t)).collect();
+    let truth_at = |c: CellIndex| truths.get(&c).copied().unwrap_or_else(|| truth_of(c));
     known
         .iter()
-        .filter_map(|(&c, &(own, sensed))| {
+        .filter_map(|&(c, own, sensed)| {
             let around = [(-1, 0), (1, 0), (0, -1), (0, 1)]
                 .map(|(dx, dy)| truth_at(CellIndex::new(c.x + dx, c.y + dy)));
             let place = place_of(world, grid.cell_center(c), (own, around), visible_up_to_m);
