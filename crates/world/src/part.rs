@@ -231,6 +231,19 @@ impl Part {
     }
 }
 
+/// The axis-aligned bounds of parts' bounds `aabbs` ((min, max) each):
+/// `None` for no part.
+pub(crate) fn union_of(
+    aabbs: impl IntoIterator<Item = ([f64; 3], [f64; 3])>,
+) -> Option<([f64; 3], [f64; 3])> {
+    aabbs.into_iter().reduce(|(lo, hi), (a, b)| {
+        (
+            [0, 1, 2].map(|i| lo[i].min(a[i])),
+            [0, 1, 2].map(|i| hi[i].max(b[i])),
+        )
+    })
+}
+
 fn sphere_aabb(c: Vector3<f64>, r: f64) -> ([f64; 3], [f64; 3]) {
     ([c.x - r, c.y - r, c.z - r], [c.x + r, c.y + r, c.z + r])
 }

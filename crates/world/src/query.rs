@@ -363,19 +363,7 @@ impl World {
 
     /// Axis-aligned bounds of an obstacle's parts where they are now.
     fn aabb_now(&self, o: ObstacleIndex) -> ([f64; 3], [f64; 3]) {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for part in self.parts_now(o) {
-            let (a, b) = part.aabb();
-            for i in 0..3 {
-                lo[i] = lo[i].min(a[i]);
-                hi[i] = hi[i].max(b[i]);
-            }
-        }
-        if lo[0] > hi[0] {
-            return ([0.0; 3], [0.0; 3]);
-        }
-        (lo, hi)
+        crate::part::union_of(self.parts_now(o).map(|p| p.aabb())).unwrap_or(([0.0; 3], [0.0; 3]))
     }
 }
 

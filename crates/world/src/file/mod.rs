@@ -129,18 +129,11 @@ fn stands_on_floor(kind: Kind, t: &Table<'_>) -> bool {
     }
 }
 
-/// The middle of an obstacle's footprint (its parts' bounding box in x, y).
-fn footprint_middle(obstacle: &Obstacle) -> [f64; 2] {
-    let (lo, hi) = obstacle.parts.iter().map(Part::aabb).fold(
-        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-        |(lo, hi), (a, b)| {
-            (
-                [lo[0].min(a[0]), lo[1].min(a[1])],
-                [hi[0].max(b[0]), hi[1].max(b[1])],
-            )
-        },
-    );
-    [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])]
+/// The middle of an obstacle's footprint (its parts' bounding box in x,
+/// y); `None` for an obstacle of no part.
+fn footprint_middle(obstacle: &Obstacle) -> Option<[f64; 2]> {
+    let (lo, hi) = crate::part::union_of(obstacle.parts.iter().map(Part::aabb))?;
+    Some([0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])])
 }
 
 /// A door waiting for its wall.
@@ -244,9 +237,10 @@ impl Obstacles<'_> {
         if !stands_on_floor(header.kind, t) {
             return Some(obstacle);
         }
-        let height = self
-            .floor
-            .map_or(0.0, |f| f.height_at(footprint_middle(&obstacle)));
+        let height = match (self.floor, footprint_middle(&obstacle)) {
+            (Some(floor), Some(middle)) => floor.height_at(middle),
+            _ => 0.0,
+        };
         if height == 0.0 {
             return Some(obstacle);
         }
