@@ -115,4 +115,4 @@ pub use obstacle::{Hole, Obstacle, ObstacleIndex};
 pub use part::{Part, PartShape};
 pub use query::{ColliderKey, RayHit, Target};
 pub use walk::{Walk, WalkMode};
-pub use world::World;
+pub use world::{Detour, World};

@@ -187,10 +187,66 @@ impl World {
             (lo[1] + hi[1]) / 2.0,
             (lo[2] + hi[2]) / 2.0,
         );
-        let prism_pose: Pose = to_pose(&center);
+        self.colliders_touch(handles, &center, &prism)
+    }
+
+    /// Whether obstacle `o`, as it stands at `t_s` (a walker who has
+    /// made way stands where [`World::person_at`] puts it), touches the box of
+    /// `half_extents` (metres) placed at `pose` (touching counts): a
+    /// robot's body against the world. People stand where their walks put
+    /// them at `t_s` (which need not be [`World::time_s`]); everything else
+    /// is tested against its colliders exactly (parry's intersection test).
+    /// A drop-off's pit lies under the floor and touches nothing; an
+    /// unknown index or a non-finite box touches nothing either.
+    pub fn touches_box(
+        &self,
+        o: ObstacleIndex,
+        t_s: f64,
+        pose: &Isometry3<f64>,
+        half_extents: [f64; 3],
+    ) -> bool {
+        let (Some(obstacle), Some(handles)) = (
+            self.obstacles.get(o as usize),
+            self.colliders.get(o as usize),
+        ) else {
+            return false;
+        };
+        let finite = half_extents.iter().all(|h| h.is_finite() && *h >= 0.0)
+            && pose.translation.vector.iter().all(|v| v.is_finite());
+        if obstacle.hole.is_some() || !finite {
+            return false;
+        }
+        let [hx, hy, hz] = half_extents.map(|h| h as f32);
+        let body = Cuboid::new(Vector::new(hx, hy, hz));
+        let Some(walk) = &obstacle.walk else {
+            return self.colliders_touch(handles, pose, &body);
+        };
+        let body_pose: Pose = to_pose(pose);
+        let (walk_t, aside) = (self.walk_time_s(o, t_s), self.detour(o).offset());
+        obstacle.parts.iter().enumerate().any(|(p, part)| {
+            let placed = part.moved(&(aside * walk.part_motion(p as u32, walk_t)));
+            let (shape, offset) = placed.collision_shape();
+            intersection_test(
+                &to_pose(&(placed.pose * offset)),
+                &*shape,
+                &body_pose,
+                &body,
+            )
+            .is_ok_and(|r| r.intersecting)
+        })
+    }
+
+    /// Whether any of `handles`' colliders touches `shape` at `pose`.
+    fn colliders_touch(
+        &self,
+        handles: &[ColliderHandle],
+        pose: &Isometry3<f64>,
+        shape: &Cuboid,
+    ) -> bool {
+        let pose: Pose = to_pose(pose);
         handles.iter().any(|&h| {
             self.physics.colliders.get(h).is_some_and(|c| {
-                intersection_test(c.position(), c.shape(), &prism_pose, &prism)
+                intersection_test(c.position(), c.shape(), &pose, shape)
                     .is_ok_and(|r| r.intersecting)
             })
         })
@@ -241,7 +297,10 @@ impl World {
             .get(o as usize)
             .and_then(|ob| ob.walk.as_ref())
         {
-            Some(walk) => walk.part_motion(p as u32, self.time_s),
+            Some(walk) => {
+                self.detour(o).offset()
+                    * walk.part_motion(p as u32, self.walk_time_s(o, self.time_s))
+            }
             None => Isometry3::identity(),
         }
     }

@@ -70,6 +70,26 @@ pub(crate) struct Mover {
     /// Swinging legs, each on a kinematic body of its own: (part index,
     /// the leg's body).
     legs: Vec<(u32, RigidBodyHandle)>,
+    /// How the person has made way for the robot ([`World::set_detour`]).
+    pub(crate) detour: Detour,
+}
+
+/// How a walking person makes way for the robot: it has waited, so its
+/// walk is where the walk put it `waited_s` earlier, and it stands
+/// `aside_m` (world x, y) off its path.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct Detour {
+    /// How long it has waited so far, seconds.
+    pub waited_s: f64,
+    /// How far off its path it stands, world metres.
+    pub aside_m: [f64; 2],
+}
+
+impl Detour {
+    /// The detour's offset as a motion in the world.
+    pub(crate) fn offset(&self) -> Isometry3<f64> {
+        Isometry3::translation(self.aside_m[0], self.aside_m[1], 0.0)
+    }
 }
 
 impl Mover {
@@ -233,7 +253,9 @@ impl World {
             let Some(walk) = &obstacle.walk else {
                 continue;
             };
-            mover.now = walk.body_pose_at(t_s);
+            let t_s = t_s - mover.detour.waited_s;
+            let aside = mover.detour.offset();
+            mover.now = aside * walk.body_pose_at(t_s);
             if let Some(body) = self.physics.bodies.get_mut(mover.body) {
                 body.set_position(to_pose(&mover.now), false);
                 moved = true;
@@ -244,7 +266,10 @@ impl World {
                     continue;
                 };
                 if let Some(body) = self.physics.bodies.get_mut(handle) {
-                    body.set_position(to_pose(&(walk.part_motion(leg, t_s) * part.pose)), false);
+                    body.set_position(
+                        to_pose(&(aside * walk.part_motion(leg, t_s) * part.pose)),
+                        false,
+                    );
                 }
             }
         }
@@ -276,6 +301,47 @@ impl World {
     /// The time people were last moved to, seconds (0 after loading).
     pub fn time_s(&self) -> f64 {
         self.time_s
+    }
+
+    /// Sets how walking person `o` has made way for the robot: from the
+    /// next [`World::set_time`] on it is where its walk put it
+    /// `detour.waited_s` earlier, `detour.aside_m` off its path. Anything
+    /// but a walker, and a detour that is not finite, is left alone.
+    pub fn set_detour(&mut self, o: ObstacleIndex, detour: Detour) {
+        let finite = detour.waited_s.is_finite() && detour.aside_m.iter().all(|v| v.is_finite());
+        if let Some(mover) = self.movers.iter_mut().find(|m| m.obstacle == o)
+            && finite
+        {
+            mover.detour = detour;
+        }
+    }
+
+    /// How walking person `o` has made way for the robot (none for
+    /// anything else).
+    pub fn detour(&self, o: ObstacleIndex) -> Detour {
+        self.movers
+            .iter()
+            .find(|m| m.obstacle == o)
+            .map_or_else(Detour::default, |m| m.detour)
+    }
+
+    /// The time on obstacle `o`'s walk at world time `t_s`: `t_s` less
+    /// what it has waited ([`World::set_detour`]).
+    pub fn walk_time_s(&self, o: ObstacleIndex, t_s: f64) -> f64 {
+        t_s - self.detour(o).waited_s
+    }
+
+    /// Where walking person `o` is at world time `t_s` and which way it
+    /// heads: on its walk after its waits, off it by its detour; `None`
+    /// for anything but a walker.
+    pub fn person_at(&self, o: ObstacleIndex, t_s: f64) -> Option<([f64; 2], f64)> {
+        let walk = self.obstacles.get(o as usize)?.walk.as_ref()?;
+        let detour = self.detour(o);
+        let (xy, heading) = walk.pose_at(t_s - detour.waited_s);
+        Some((
+            [xy[0] + detour.aside_m[0], xy[1] + detour.aside_m[1]],
+            heading,
+        ))
     }
 }
 
@@ -331,6 +397,7 @@ impl Physics {
             pose0,
             now: pose0,
             legs,
+            detour: Detour::default(),
         };
         (mover, handles)
     }
