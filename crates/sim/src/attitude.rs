@@ -5,7 +5,7 @@ use nalgebra::Isometry3;
 use scan::{Attitude, Pose2};
 use world::Floor;
 
-use crate::drive::Drive;
+use crate::course::Course;
 use crate::rng::Purpose;
 
 /// How the body pitches and rolls with the vehicle's accelerations: a body
@@ -44,16 +44,18 @@ impl AttitudeModel {
         }
     }
 
-    /// The body's attitude at `t_s` on `drive`. The drive turns on the
-    /// spot, so the lateral acceleration (speed times turn rate) is nil
-    /// and the body rolls only on drives that curve.
-    pub fn at(&self, drive: &Drive, t_s: f64) -> Attitude {
+    /// The body's attitude at `t_s` on `course`: pitched by its
+    /// acceleration along its heading and rolled by its acceleration across
+    /// it. A plan turns on the spot, so the lateral acceleration (speed
+    /// times turn rate) is nil and the body rolls only when steered round
+    /// curves.
+    pub fn at(&self, course: &Course, t_s: f64) -> Attitude {
         if *self == AttitudeModel::RIGID {
             return Attitude::LEVEL;
         }
         Attitude {
-            pitch_rad: -self.pitch_rad_per_mps2 * drive.accel_at(t_s),
-            roll_rad: 0.0,
+            pitch_rad: -self.pitch_rad_per_mps2 * course.accel_at(t_s),
+            roll_rad: self.roll_rad_per_mps2 * course.lateral_accel_at(t_s),
         }
     }
 }

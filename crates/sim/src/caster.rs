@@ -135,6 +135,13 @@ pub trait Caster {
     /// Moves whatever moves (people) to where it is at `t_s`.
     fn set_time(&mut self, t_s: f64);
 
+    /// Sets how walking person `o` has made way for the robot, from the
+    /// next [`Caster::set_time`] on ([`world::World::set_detour`]); a scene
+    /// without people ignores it.
+    fn set_detour(&mut self, o: world::ObstacleIndex, detour: world::Detour) {
+        let _ = (o, detour);
+    }
+
     /// Announces a fan of rays to come: the beams of one scan, all starting
     /// near one origin and running (nearly) in one plane. A caster may
     /// prepare for them (cull its geometry to the fan's slab, sort it by

@@ -136,12 +136,14 @@
 mod analytic;
 mod attitude;
 mod caster;
+mod course;
 mod drive;
 mod laser;
 pub mod rng;
 mod scene_caster;
 mod scene_world;
 mod source;
+mod steer;
 mod world_caster;
 
 pub use analytic::{AnalyticScene, Body, Shape};
@@ -149,6 +151,7 @@ pub use attitude::{AttitudeModel, Ground, ImuModel, Stance, TYPICAL_PITCH_DEG_PE
 pub use caster::{
     CastHit, Caster, Fan, GLASS_R0, GlassOptics, GlassOutcome, Optics, schlick_reflectance,
 };
+pub use course::Course;
 pub use drive::{DEFAULT_TURN_RATE_RAD_S, Drive, DriveError, Odometry, OdometryModel};
 pub use laser::{
     EchoModel, LMS200_DIVERGENCE_RAD, LMS200_PULSE_DEPTH_M, LaserConfig, Lms200Sim,
@@ -157,4 +160,5 @@ pub use laser::{
 pub use scene_caster::{PrimKey, SceneCaster};
 pub use scene_world::SceneWorld;
 pub use source::SimSource;
+pub use steer::{Command, Limits, State, Steered, TICK_S};
 pub use world_caster::optics_of;

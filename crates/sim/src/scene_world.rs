@@ -60,6 +60,11 @@ impl Caster for SceneWorld {
         self.scene.set_time(t_s);
     }
 
+    fn set_detour(&mut self, o: world::ObstacleIndex, detour: world::Detour) {
+        self.world.set_detour(o, detour);
+        self.scene.set_detour(o, detour);
+    }
+
     fn prepare_fan(&mut self, fan: &Fan) {
         self.scene.prepare_fan(fan);
     }

@@ -7,10 +7,14 @@ use scan::{Motion, Pose2, Scan, ScanSource, StampedPose, Units, Variant};
 
 use crate::attitude::{AttitudeModel, Ground, ImuModel, Stance};
 use crate::caster::Caster;
-use crate::drive::{Drive, Odometry, OdometryModel};
+use crate::course::Course;
+use crate::drive::{Odometry, OdometryModel};
 use crate::laser::{LaserConfig, Lms200Sim};
+use crate::steer::Command;
 
-/// Scans of a simulated LMS 200 on a vehicle following a [`Drive`].
+/// Scans of a simulated LMS 200 on a vehicle following a [`Course`]: a
+/// [`Drive`](crate::Drive) planned beforehand or a [`Steered`](crate::Steered)
+/// vehicle commanded as it goes ([`SimSource::command`]).
 ///
 /// Scan k starts at k times the scan duration (26.64 ms at 0.5°): the device
 /// streams every scan, as in its continuous mode. The stream ends with the
@@ -24,7 +28,7 @@ use crate::laser::{LaserConfig, Lms200Sim};
 pub struct SimSource<C> {
     caster: C,
     laser: Lms200Sim,
-    drive: Drive,
+    course: Course,
     odometry: Odometry,
     odometry_at_next: StampedPose,
     next_index: u64,
@@ -35,27 +39,34 @@ pub struct SimSource<C> {
 }
 
 impl<C: Caster> SimSource<C> {
-    /// A device configured by `laser` riding along `drive` through `caster`'s
-    /// scene, with odometry erring as `odometry` says (seeded by the laser's
-    /// seed), streaming until `end_s` (default: the drive's end).
+    /// A device configured by `laser` riding along `course` (a
+    /// [`Drive`](crate::Drive) or a [`Steered`](crate::Steered) vehicle)
+    /// through `caster`'s scene, with odometry erring as `odometry` says
+    /// (seeded by the laser's seed), streaming until `end_s` (default: a
+    /// drive's end; a steered vehicle's start, so give one).
     pub fn new(
         caster: C,
         laser: LaserConfig,
-        drive: Drive,
+        course: impl Into<Course>,
         odometry: OdometryModel,
         end_s: Option<f64>,
     ) -> SimSource<C> {
-        let start = drive.pose_at(0.0);
+        let course = course.into();
+        let start = course.pose_at(0.0);
+        let planned_end = match &course {
+            Course::Planned(d) => d.duration_s(),
+            Course::Steered(_) => 0.0,
+        };
         SimSource {
             caster,
-            end_s: end_s.unwrap_or(drive.duration_s()),
+            end_s: end_s.unwrap_or(planned_end),
             odometry: Odometry::new(odometry, laser.seed, start),
             odometry_at_next: StampedPose {
                 t_s: 0.0,
                 pose: start,
             },
             laser: Lms200Sim::new(laser),
-            drive,
+            course,
             next_index: 0,
             attitude: AttitudeModel::RIGID,
             imu: None,
@@ -74,7 +85,7 @@ impl<C: Caster> SimSource<C> {
     /// The body's true stance at `t_s`: on the floor under its wheels,
     /// leaning with its acceleration.
     pub fn true_stance_at(&self, t_s: f64) -> Stance {
-        stance_at(&self.drive, self.ground.as_ref(), &self.attitude, t_s)
+        stance_at(&self.course, self.ground.as_ref(), &self.attitude, t_s)
     }
 
     /// The same source with a body that leans as `model` says.
@@ -112,13 +123,28 @@ impl<C: Caster> SimSource<C> {
     }
 
     /// The vehicle's motion.
-    pub fn drive(&self) -> &Drive {
-        &self.drive
+    pub fn course(&self) -> &Course {
+        &self.course
     }
 
-    /// Where the vehicle truly is at `t_s`.
+    /// Where the vehicle truly is at `t_s` (steered: as far as it drove).
     pub fn true_pose_at(&self, t_s: f64) -> Pose2 {
-        self.drive.pose_at(t_s)
+        self.course.pose_at(t_s)
+    }
+
+    /// Sets how walking person `o` has made way for the robot, from the
+    /// next scan on (see [`Caster::set_detour`]).
+    pub fn set_detour(&mut self, o: world::ObstacleIndex, detour: world::Detour) {
+        self.caster.set_detour(o, detour);
+    }
+
+    /// Commands a steered vehicle from now (the end of the last scan), as
+    /// a controller that has just read the map would; a planned drive
+    /// takes no command (`false`).
+    pub fn command(&mut self, command: Command) -> bool {
+        let now = self.next_start_s();
+        self.course.advance_to(now);
+        self.course.command(command)
     }
 
     /// When the stream ends.
@@ -138,7 +164,8 @@ impl<C: Caster> SimSource<C> {
     /// Moves the stream on to `t_s` without scanning: the next scan starts
     /// then (the odometry follows the vehicle there).
     pub fn skip_to(&mut self, t_s: f64) {
-        let pose = self.odometry.advance(self.drive.pose_at(t_s));
+        self.course.advance_to(t_s);
+        let pose = self.odometry.advance(self.course.pose_at(t_s));
         self.odometry_at_next = StampedPose { t_s, pose };
     }
 
@@ -164,15 +191,16 @@ impl<C: Caster> ScanSource for SimSource<C> {
             scan.reset(self.next_index, variant, units, t_start);
             return Ok(false);
         }
-        let (drive, ground, attitude) = (&self.drive, self.ground.as_ref(), &self.attitude);
+        let t_end = t_start + self.laser.config().variant.scan_duration_s();
+        self.course.advance_to(t_end);
+        let (course, ground, attitude) = (&self.course, self.ground.as_ref(), &self.attitude);
         self.laser.measure_tilted(
             &mut self.caster,
             self.next_index,
             t_start,
-            &|t| stance_at(drive, ground, attitude, t),
+            &|t| stance_at(course, ground, attitude, t),
             scan,
         );
-        let t_end = t_start + self.laser.config().variant.scan_duration_s();
         scan.attitude = self.imu.map(|imu| {
             let t_mid = 0.5 * (t_start + t_end);
             let truth = self.true_attitude_at(t_mid);
@@ -180,7 +208,7 @@ impl<C: Caster> ScanSource for SimSource<C> {
         });
         let end = StampedPose {
             t_s: t_end,
-            pose: self.odometry.advance(self.drive.pose_at(t_end)),
+            pose: self.odometry.advance(self.course.pose_at(t_end)),
         };
         scan.motion = Motion {
             start: self.odometry_at_next,
@@ -197,12 +225,12 @@ impl<C: Caster> ScanSource for SimSource<C> {
     }
 }
 
-/// The body's stance at `t_s` on `drive`: on `ground` (level at z = 0 when
-/// none), its pitch and roll there plus its lean with its acceleration.
-fn stance_at(drive: &Drive, ground: Option<&Ground>, lean: &AttitudeModel, t_s: f64) -> Stance {
-    let pose = drive.pose_at(t_s);
+/// The body's stance at `t_s` on `course`: on `ground` (level at z = 0
+/// when none), its pitch and roll there plus its lean with its acceleration.
+fn stance_at(course: &Course, ground: Option<&Ground>, lean: &AttitudeModel, t_s: f64) -> Stance {
+    let pose = course.pose_at(t_s);
     let mut stance = ground.map_or_else(|| Stance::level(pose), |g| g.stance(pose));
-    let leaning = lean.at(drive, t_s);
+    let leaning = lean.at(course, t_s);
     stance.attitude.pitch_rad += leaning.pitch_rad;
     stance.attitude.roll_rad += leaning.roll_rad;
     stance

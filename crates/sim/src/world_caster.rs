@@ -49,4 +49,8 @@ impl Caster for World {
     fn set_time(&mut self, t_s: f64) {
         World::set_time(self, t_s);
     }
+
+    fn set_detour(&mut self, o: world::ObstacleIndex, detour: world::Detour) {
+        World::set_detour(self, o, detour);
+    }
 }

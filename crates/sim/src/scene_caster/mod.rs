@@ -9,7 +9,7 @@ mod prim;
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use scan::HitTruth;
-use world::{ObstacleIndex, Part, Walk, World};
+use world::{Detour, ObstacleIndex, Part, Walk, World};
 
 use crate::caster::{CastHit, Caster, Fan, Optics};
 use crate::world_caster::optics_of;
@@ -36,6 +36,10 @@ struct Owner {
 #[derive(Clone, Debug)]
 struct Walker {
     walk: Walk,
+    /// Its obstacle.
+    obstacle: ObstacleIndex,
+    /// How it has made way for the robot ([`World::set_detour`]).
+    detour: Detour,
     /// The body frame at t = 0, inverted.
     start_inverse: Isometry3<f64>,
     /// The walker's primitives' keys.
@@ -134,6 +138,8 @@ impl SceneCaster {
         }
         self.walkers.push(Walker {
             walk: walk.clone(),
+            obstacle: o,
+            detour: Detour::default(),
             start_inverse: walk.body_pose_at(0.0).inverse(),
             keys: first..self.prims.len() as u32,
             bound: Aabb::EMPTY,
@@ -266,6 +272,13 @@ impl Caster for SceneCaster {
         self.hit(origin, dir, &best)
     }
 
+    /// Sets how walker `o` has made way, as [`World::set_detour`] does.
+    fn set_detour(&mut self, o: ObstacleIndex, detour: Detour) {
+        if let Some(w) = self.walkers.iter_mut().find(|w| w.obstacle == o) {
+            w.detour = detour;
+        }
+    }
+
     /// Moves the walkers as [`World::set_time`] does: each part by the
     /// body's motion from t = 0 to `t_s`.
     fn set_time(&mut self, t_s: f64) {
@@ -273,13 +286,16 @@ impl Caster for SceneCaster {
             return;
         }
         for walker in &mut self.walkers {
-            let body = walker.walk.body_pose_at(t_s) * walker.start_inverse;
+            let t_s = t_s - walker.detour.waited_s;
+            let aside =
+                Isometry3::translation(walker.detour.aside_m[0], walker.detour.aside_m[1], 0.0);
+            let body = aside * walker.walk.body_pose_at(t_s) * walker.start_inverse;
             let mut all = Aabb::EMPTY;
             for key in walker.keys.clone() {
                 let k = key as usize;
                 let motion = match walker.walk.gait {
                     Some(g) if g.legs.contains(&self.owners[k].part) => {
-                        walker.walk.part_motion(self.owners[k].part, t_s)
+                        aside * walker.walk.part_motion(self.owners[k].part, t_s)
                     }
                     _ => body,
                 };
