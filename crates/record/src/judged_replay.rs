@@ -49,6 +49,22 @@ pub enum JudgeReplayError {
         #[source]
         source: WorldError,
     },
+    /// The run was driven by a closed-loop controller, or its people
+    /// waited for the robot: its motion and theirs followed the map and
+    /// are not rebuilt from the scenario.
+    #[error(
+        "{path} was a closed loop (the `{controller}` controller{people}): the robot's motion \
+         followed its map, so it cannot be rebuilt and judged again; its scans still replay \
+         and map (without judging)"
+    )]
+    ClosedLoop {
+        /// The recording.
+        path: String,
+        /// The controller's name.
+        controller: &'static str,
+        /// ", with people who wait for the robot", or nothing.
+        people: &'static str,
+    },
     /// The scenario's path cannot be driven.
     #[error(transparent)]
     Path(RunError),
@@ -147,10 +163,17 @@ pub struct JudgedReplay {
 
 impl JudgedReplay {
     /// True when `replay` can be judged: it holds ground truth, and the
-    /// scenario and world it came from.
+    /// scenario and world it came from, and that scenario's motion is
+    /// rebuilt from it (an open loop, people who do not wait: see
+    /// [`JudgeReplayError::ClosedLoop`]).
     pub fn can_judge(replay: &Replay) -> bool {
         let info = replay.info();
-        replay.has_truth() && info.scenario.is_some() && info.world.is_some()
+        let rebuilt = info.scenario.as_ref().is_some_and(|file| {
+            // One that does not parse is judged, to say so.
+            Scenario::parse(&file.text, Path::new(&file.path))
+                .map_or(true, |s| !s.controller.is_closed() && !s.people.react)
+        });
+        replay.has_truth() && rebuilt && info.world.is_some()
     }
 
     /// Maps and judges the recording's scans as its scenario says.
@@ -199,6 +222,17 @@ impl JudgedReplay {
                 path: scenario_file.path.clone(),
                 source,
             })?;
+        if scenario.controller.is_closed() || scenario.people.react {
+            return Err(JudgeReplayError::ClosedLoop {
+                path: replay.path().display().to_string(),
+                controller: scenario.controller.kind.name(),
+                people: if scenario.people.react {
+                    ", with people who wait for the robot"
+                } else {
+                    ""
+                },
+            });
+        }
         // The scans were taken as the recording says, whatever the file says now.
         scenario.mount = info.mount.unwrap_or(scenario.mount);
         scenario.variant = info.variant.unwrap_or(scenario.variant);

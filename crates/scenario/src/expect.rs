@@ -1,6 +1,7 @@
 //! Holding the verdicts against the scenario's expectations.
 
 use crate::judge::{ObstacleVerdict, Status};
+use crate::outcome::OutcomeKind;
 use crate::report::{ObstacleReport, ScenarioReport};
 use crate::spec::{Expected, Scenario};
 
@@ -90,7 +91,33 @@ pub fn check_expectations(
         }
     }
     check_false_positives(scenario, report);
+    check_outcome(scenario, report);
     report.passed = report.failures.is_empty();
+}
+
+/// The run's end against `outcome` and `no_collision`.
+fn check_outcome(scenario: &Scenario, report: &mut ScenarioReport) {
+    let expect = &scenario.expect;
+    if let Some(wanted) = expect.outcome
+        && report.outcome != Some(wanted)
+    {
+        let was = report.outcome.map_or("cut short", OutcomeKind::name);
+        report
+            .failures
+            .push(format!("the run ended {was}, expected {}", wanted.name()));
+    }
+    if expect.no_collision
+        && let Some(first) = report.collisions.first()
+    {
+        report.failures.push(format!(
+            "the robot collided with `{}` ({}) at {:.2} s, at {:.2} m/s ({} collisions in all)",
+            first.with,
+            first.kind.as_str(),
+            first.t_s,
+            first.speed_mps,
+            report.collisions.len()
+        ));
+    }
 }
 
 /// The false positives against the tolerance; the ghosts in the robot's

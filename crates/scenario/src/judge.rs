@@ -777,6 +777,12 @@ impl Judge {
         self.ghosts_in_path.len()
     }
 
+    /// Whether cell `c` has been counted a ghost: lethal where a moving
+    /// obstacle had been, more than the grace period before.
+    pub fn is_ghost(&self, c: CellIndex) -> bool {
+        self.ghosts.contains(c)
+    }
+
     /// The first false-positive cells found (at most 20), as world (x, y) of their centres.
     pub fn false_positive_sample(&self) -> Vec<[f64; 2]> {
         let res = self.config.resolution_m;

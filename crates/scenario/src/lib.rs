@@ -18,11 +18,20 @@
 //! `imu_correlation_s`,
 //! `divergence_mrad`), the map
 //! (`[map] resolution_m`, `size_m`), the judge (`[judge] detect_fraction`,
-//! `evaluate_period_s`) and the expectations (`[expect] others`,
+//! `evaluate_period_s`), the controller (`[controller] kind` — `open`,
+//! `stop`, `avoid` —, `margin_m`, `clearance_m`, `period_s`, `give_up_s`,
+//! `goal_tolerance_m`, `time_limit_s`; see [`steering`]), the people
+//! (`[people] react`, `yield_distance_m`; see [`yielding`]) and the
+//! expectations (`[expect] others`,
 //! `others_min_warning_m`, `max_false_positive_fraction`,
-//! `max_false_positive_cells`, `max_ghost_cells_in_path`, and
-//! `[[expect.obstacle]] id`, `status`,
+//! `max_false_positive_cells`, `max_ghost_cells_in_path`, `outcome`,
+//! `no_collision`, and `[[expect.obstacle]] id`, `status`,
 //! `min_warning_m`). See `scenarios/README.md` for a worked file.
+//!
+//! With a closed-loop controller the map drives the robot ([`closed_loop`]);
+//! in any loop the robot's body is tested against the world after every
+//! scan ([`contact`]), and the report says how the run ended
+//! ([`outcome`]).
 //!
 //! The judge's rules are in [`judge`]; in short an obstacle is `detected`
 //! once enough of the part of its hazard footprint that beams swept is
@@ -40,15 +49,21 @@
 //! ```
 
 pub mod cells;
+pub mod closed_loop;
+pub mod contact;
 pub mod elevation;
 mod errors;
 mod expect;
 pub mod judge;
+pub mod outcome;
+pub mod path_track;
 mod report;
 mod runner;
 mod spec;
+pub mod steering;
 mod stream;
 pub mod terrain;
+pub mod yielding;
 
 pub use elevation::{ElevationErrors, ErrorSummary, elevation_errors, elevation_rmse};
 pub use errors::{
@@ -56,17 +71,19 @@ pub use errors::{
 };
 pub use expect::status_meets;
 pub use judge::{Judge, JudgeConfig, ObstacleVerdict, Status};
+pub use outcome::{Collision, OutcomeKind, Stop};
 pub use report::{
     ErrorsReport, MountReport, ObstacleDiff, ObstacleReport, Report, ReportDiff, ScenarioReport,
     VerdictField,
 };
 pub use runner::{
-    JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState, drive, ground,
-    laser_config, load_world, map_config, run, run_end_s, run_with, sim_source,
+    DRIVEN_STEP_M, JudgedSource, NoObserver, Observer, Outcome, RunError, RunOptions, RunState,
+    drive, ground, laser_config, limits, load_world, map_config, run, run_end_s, run_with,
+    sim_source,
 };
 pub use spec::{
-    DEFAULT_MAX_SLOPE_DEG, DEFAULT_WHEEL_DIAMETER_M, Expectation, Expectations, Expected,
-    JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation, PathSpec, RobotSpec, Scenario,
-    ScenarioError, SunSpec,
+    ControllerKind, ControllerSpec, DEFAULT_MAX_SLOPE_DEG, DEFAULT_WHEEL_DIAMETER_M, Expectation,
+    Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation, PathSpec,
+    PeopleSpec, RobotSpec, Scenario, ScenarioError, SunSpec,
 };
 pub use stream::ScenarioStream;

@@ -11,6 +11,7 @@ use world::Kind;
 
 use crate::elevation::ElevationErrors;
 use crate::judge::Status;
+use crate::outcome::{Collision, OutcomeKind, Stop};
 use crate::spec::Expected;
 
 /// The report of several scenarios.
@@ -155,11 +156,67 @@ pub struct ScenarioReport {
     /// open floor, obstacles' tops and edges ([`crate::elevation`]).
     #[serde(default)]
     pub elevation_error_m: ElevationErrors,
+    /// The controller that drove (`open`, `stop`, `avoid`).
+    #[serde(default = "open_loop")]
+    pub controller: String,
+    /// How the run ended: `reached_goal`, `stopped`, `collided`, `stuck`
+    /// ([`OutcomeKind`]); `null` when the run was cut short before its
+    /// path's end (`--until`, an open loop's `duration_s`).
+    #[serde(default)]
+    pub outcome: Option<OutcomeKind>,
+    /// Every time the robot's body first touched something: what, when,
+    /// where and at what speed.
+    #[serde(default)]
+    pub collisions: Vec<Collision>,
+    /// When a closed-loop run ended with the robot standing before a
+    /// lethal cell: before what, and with what clearance.
+    #[serde(default)]
+    pub stopped: Option<Stop>,
+    /// How far the robot's reference point ended from the path's last
+    /// waypoint, metres.
+    #[serde(default)]
+    pub goal_distance_m: Option<f64>,
     /// Every expectation that failed, in words.
     pub failures: Vec<String>,
 }
 
+fn open_loop() -> String {
+    "open".to_string()
+}
+
 impl ScenarioReport {
+    /// How the run ended, in words: for a closed loop, or when anything
+    /// collided.
+    pub fn outcome_line(&self) -> Option<String> {
+        if self.controller == "open" && self.collisions.is_empty() {
+            return None;
+        }
+        let mut line = format!(
+            "{} controller: {}",
+            self.controller,
+            self.outcome.map_or("cut short", OutcomeKind::name)
+        );
+        if let Some(stop) = &self.stopped {
+            let before = match (&stop.before, stop.ghost) {
+                (Some(id), _) => id.as_str(),
+                (None, true) => "a walker's ghost",
+                (None, false) => "a false positive",
+            };
+            let _ = write!(line, " before {before} ({:.2} m clear)", stop.clearance_m);
+        }
+        for c in &self.collisions {
+            let _ = write!(
+                line,
+                "; collided with {} ({}) at {:.2} s, {:.2} m/s",
+                c.with,
+                c.kind.as_str(),
+                c.t_s,
+                c.speed_mps
+            );
+        }
+        Some(line)
+    }
+
     /// The table printed for the scenario: obstacle, kind, status, warning distance.
     pub fn table(&self) -> String {
         let mut out = String::new();
@@ -217,6 +274,9 @@ impl ScenarioReport {
             1e3 * self.elevation_error_m.open_floor.median_m,
             1e3 * self.elevation_error_m.open_floor.p95_m
         );
+        if let Some(line) = self.outcome_line() {
+            let _ = writeln!(out, "  {line}");
+        }
         for failure in &self.failures {
             let _ = writeln!(out, "  FAIL: {failure}");
         }

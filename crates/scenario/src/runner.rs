@@ -4,14 +4,20 @@
 use map::{MapConfig, Mapper};
 use nalgebra::Vector3;
 use scan::{Pose2, Scan, ScanSource};
-use sim::{Drive, Ground, LaserConfig, NoiseModel, SceneWorld, SimSource, Sun};
-use world::World;
+use sim::{
+    Command, Drive, Ground, LaserConfig, Limits, NoiseModel, SceneWorld, SimSource, Steered, Sun,
+};
+use world::{ObstacleIndex, World};
 
+use crate::closed_loop::{End, Pilot, Standing};
+use crate::contact::ContactWatch;
 use crate::elevation::elevation_errors;
 use crate::expect::check_expectations;
-use crate::judge::Judge;
+use crate::judge::{Judge, distance_to_cells, hazard_cells};
+use crate::outcome::{OutcomeKind, Stop};
 use crate::report::{MountReport, ScenarioReport};
 use crate::spec::{Scenario, ScenarioError};
+use crate::yielding::make_way;
 
 /// Why a scenario could not run.
 #[derive(Debug, thiserror::Error)]
@@ -168,7 +174,15 @@ pub struct Outcome {
     pub true_pose: Pose2,
     /// The scanner's mount.
     pub mount: scan::Mount,
+    /// Where the robot truly drove: its reference point every
+    /// [`DRIVEN_STEP_M`] or so, from the start to the end.
+    pub driven: Vec<[f64; 2]>,
+    /// Where a closed-loop controller came to stand before a lethal cell.
+    pub stops: Vec<[f64; 2]>,
 }
+
+/// How far apart the points of [`Outcome::driven`] are, metres.
+pub const DRIVEN_STEP_M: f64 = 0.05;
 
 /// Where a judged run's scans come from: a stream of scans with ground
 /// truth per beam, the world they were taken in (at the time of the last
@@ -185,6 +199,28 @@ pub trait JudgedSource {
     fn end_s(&self) -> f64;
     /// The world, taken back at the end.
     fn into_world(self) -> World;
+    /// The vehicle's speed along its heading at `t_s`, m/s (by default
+    /// from its true poses a millisecond either side).
+    fn true_speed_at(&self, t_s: f64) -> f64 {
+        let (a, b) = (self.true_pose_at(t_s - 5e-4), self.true_pose_at(t_s + 5e-4));
+        (b.x - a.x).hypot(b.y - a.y) / 1e-3
+    }
+    /// The vehicle, when it is steered as it goes (a closed loop); `None`
+    /// (the default) for a motion fixed beforehand.
+    fn steered(&self) -> Option<&Steered> {
+        None
+    }
+    /// Commands a steered vehicle from the end of the last scan on; a
+    /// source that cannot be steered ignores it (`false`, the default).
+    fn command(&mut self, command: Command) -> bool {
+        let _ = command;
+        false
+    }
+    /// Sets how walking person `o` has made way for the robot, from the
+    /// next scan on; a source whose people cannot ignores it (the default).
+    fn set_detour(&mut self, o: ObstacleIndex, detour: world::Detour) {
+        let _ = (o, detour);
+    }
 }
 
 impl JudgedSource for SimSource<SceneWorld> {
@@ -205,6 +241,18 @@ impl JudgedSource for SimSource<SceneWorld> {
     }
     fn into_world(self) -> World {
         self.into_caster().into_world()
+    }
+    fn true_speed_at(&self, t_s: f64) -> f64 {
+        self.course().speed_at(t_s)
+    }
+    fn steered(&self) -> Option<&Steered> {
+        self.course().steered()
+    }
+    fn command(&mut self, command: Command) -> bool {
+        SimSource::command(self, command)
+    }
+    fn set_detour(&mut self, o: ObstacleIndex, detour: world::Detour) {
+        SimSource::set_detour(self, o, detour);
     }
 }
 
@@ -276,24 +324,52 @@ pub fn map_config(scenario: &Scenario) -> MapConfig {
 }
 
 /// When a scenario's run ends: its `duration_s`, or the drive's end and
-/// the linger after it.
+/// the linger after it. A closed loop ends earlier when it reaches the
+/// goal or gives up, and lasts at most its `time_limit_s` (by default
+/// twice the drive, its linger and the controller's `give_up_s`).
 pub fn run_end_s(scenario: &Scenario, drive: &Drive) -> f64 {
-    scenario
-        .path
-        .duration_s
-        .unwrap_or(drive.duration_s() + scenario.path.linger_s)
+    let open_end = drive.duration_s() + scenario.path.linger_s;
+    match (scenario.path.duration_s, scenario.controller.is_closed()) {
+        (Some(d), _) => d,
+        (None, false) => open_end,
+        (None, true) => scenario
+            .controller
+            .time_limit_s
+            .unwrap_or(2.0 * open_end + scenario.controller.give_up_s),
+    }
+}
+
+/// The limits of a scenario's robot as a steered vehicle: the path's
+/// speed and turn rate, the robot's acceleration, braking and reaction
+/// time, and its turn rate reached in a fifth of a second.
+pub fn limits(scenario: &Scenario) -> Limits {
+    let (path, robot) = (&scenario.path, &scenario.robot);
+    Limits {
+        top_speed_mps: path.speed_mps,
+        accel_mps2: robot.accel_mps2,
+        braking_mps2: robot.braking_mps2,
+        turn_rate_rad_s: path.turn_rate_rad_s,
+        turn_accel_rad_s2: path.turn_rate_rad_s / 0.2,
+        reaction_s: robot.reaction_time_s,
+    }
 }
 
 /// The simulated scan source of a scenario, over its world: beams cast by
-/// the world's [`SceneWorld`].
+/// the world's [`SceneWorld`], the vehicle on its planned drive or, with a
+/// closed-loop `[controller]`, standing at the path's start to be steered.
 pub fn sim_source(scenario: &Scenario, world: World) -> Result<SimSource<SceneWorld>, RunError> {
     let drive = drive(scenario)?;
     let end = run_end_s(scenario, &drive);
     let ground = ground(scenario, &world);
+    let course: sim::Course = if scenario.controller.is_closed() {
+        Steered::new(drive.pose_at(0.0), limits(scenario)).into()
+    } else {
+        drive.into()
+    };
     Ok(SimSource::new(
         SceneWorld::new(world),
         laser_config(scenario),
-        drive,
+        course,
         scenario.noise.odometry,
         Some(end),
     )
@@ -370,10 +446,29 @@ pub fn run_with<S: JudgedSource>(
     let mut next_evaluation = 0.0;
     let mut t_s = 0.0;
     let mut scans = 0u64;
+    let mut contacts = ContactWatch::new(scenario.robot);
+    let mut pilot = Pilot::new(scenario);
+    let mut driven = vec![xy(&source.true_pose_at(0.0))];
     while source.next_scan(&mut scan)? {
         scans += 1;
         mapper.integrate(&scan);
+        let dt = scan.motion.end.t_s - t_s;
         t_s = scan.motion.end.t_s;
+        contacts.check(source.world(), t_s, &|t| source.true_pose_at(t), &|t| {
+            source.true_speed_at(t)
+        });
+        note_driven(&mut driven, &source.true_pose_at(t_s));
+        if scenario.people.react {
+            let robot = source.true_pose_at(t_s);
+            let yield_m = scenario.people.yield_distance_m;
+            for (o, detour) in make_way(source.world(), (t_s, dt), &robot, &scenario.robot, yield_m)
+            {
+                source.set_detour(o, detour);
+            }
+        }
+        if let Some(pilot) = &mut pilot {
+            steer(pilot, &mut source, &scan, mapper.grid(), t_s);
+        }
         judge.observe(
             &scan,
             |t| source.true_pose_at(t).to_isometry3() * sensor_to_vehicle,
@@ -394,13 +489,26 @@ pub fn run_with<S: JudgedSource>(
             t_s,
             progress: (t_s / end_s.max(1e-9)).min(1.0),
         });
-        if t_s >= end_s {
+        if t_s >= end_s || pilot.as_ref().is_some_and(|p| p.end().is_some()) {
             break;
         }
     }
     let true_pose = source.true_pose_at(t_s);
     judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
-    let report = build_report(scenario, &judge, &mapper, source.world(), t_s, scans);
+    let mut report = build_report(scenario, &judge, &mapper, source.world(), t_s, scans);
+    let ran_out = options
+        .until_s
+        .is_some_and(|u| u < source.end_s() && t_s >= end_s);
+    let ending = Ending {
+        pilot: pilot.as_ref(),
+        judge: &judge,
+        contacts: &contacts,
+        to_map: scan.motion.end.pose.compose(&true_pose.inverse()),
+        true_pose,
+        cut_short: ran_out || (pilot.is_none() && t_s + 1e-9 < open_loop_end(scenario)),
+    };
+    ending.fill(scenario, source.world(), &mut report);
+    check_expectations(scenario, &judge.verdicts(source.world()), &mut report);
     observer.finish(&report);
     Ok(Outcome {
         report,
@@ -409,7 +517,130 @@ pub fn run_with<S: JudgedSource>(
         last_scan: scan,
         true_pose,
         mount: scenario.mount,
+        driven,
+        stops: pilot.map_or_else(Vec::new, |p| p.stops().iter().map(|s| s.xy).collect()),
     })
+}
+
+fn xy(pose: &Pose2) -> [f64; 2] {
+    [pose.x, pose.y]
+}
+
+/// Adds the robot's position to the driven path once it is
+/// [`DRIVEN_STEP_M`] from the last point.
+fn note_driven(driven: &mut Vec<[f64; 2]>, pose: &Pose2) {
+    let last = driven[driven.len() - 1];
+    if (pose.x - last[0]).hypot(pose.y - last[1]) >= DRIVEN_STEP_M {
+        driven.push(xy(pose));
+    }
+}
+
+/// When the open loop's drive is over, seconds.
+fn open_loop_end(scenario: &Scenario) -> f64 {
+    drive(scenario).map_or(0.0, |d| d.duration_s())
+}
+
+/// Asks the pilot, after a scan ending at `t_s`, for the wheels' command
+/// and gives it.
+fn steer<S: JudgedSource>(
+    pilot: &mut Pilot,
+    source: &mut S,
+    scan: &Scan,
+    map: &map::Grid,
+    t_s: f64,
+) {
+    let Some(vehicle) = source.steered() else {
+        return;
+    };
+    let ahead = vehicle.predict(t_s + vehicle.limits().reaction_s);
+    let truth = source.true_pose_at(t_s);
+    if let Some(command) = pilot.step(t_s, (scan.motion.end.pose, truth), ahead, map) {
+        source.command(command);
+    }
+}
+
+/// What the report says of how the run ended.
+struct Ending<'a> {
+    pilot: Option<&'a Pilot>,
+    judge: &'a Judge,
+    contacts: &'a ContactWatch,
+    /// From the world to the map's (odometry) frame, at the end.
+    to_map: Pose2,
+    true_pose: Pose2,
+    /// The run was stopped before its end (`until_s`, or the open loop's
+    /// `duration_s` before the drive's end).
+    cut_short: bool,
+}
+
+impl Ending<'_> {
+    fn fill(&self, scenario: &Scenario, world: &World, report: &mut ScenarioReport) {
+        report.controller = scenario.controller.kind.name().to_string();
+        report.collisions = self.contacts.collisions().to_vec();
+        report.stopped = self
+            .pilot
+            .and_then(|p| p.standing())
+            .map(|s| self.stop_report(scenario, world, s));
+        let goal = *scenario.path.waypoints.last().unwrap_or(&[0.0, 0.0]);
+        report.goal_distance_m = Some(round6(
+            (self.true_pose.x - goal[0]).hypot(self.true_pose.y - goal[1]),
+        ));
+        report.outcome = if !report.collisions.is_empty() {
+            Some(OutcomeKind::Collided)
+        } else if self.cut_short {
+            None
+        } else {
+            Some(match self.pilot.and_then(Pilot::end) {
+                None if self.pilot.is_none() => OutcomeKind::ReachedGoal,
+                Some(End::Goal) => OutcomeKind::ReachedGoal,
+                Some(End::GaveUp {
+                    blocked_at: Some(_),
+                }) => OutcomeKind::Stopped,
+                _ if report.stopped.is_some() => OutcomeKind::Stopped,
+                _ => OutcomeKind::Stuck,
+            })
+        };
+    }
+
+    /// Before what the robot stands: the obstacle whose hazard footprint
+    /// holds the lethal cell it stands for (within a cell), and the
+    /// distance from its footprint to that footprint; or, when none does,
+    /// to the cell.
+    fn stop_report(&self, scenario: &Scenario, world: &World, stop: Standing) -> Stop {
+        let config = scenario.judge_config();
+        let res = config.resolution_m;
+        let (cx, cy) = self
+            .to_map
+            .inverse()
+            .transform_point(stop.blocked_at[0], stop.blocked_at[1]);
+        let cell = map::CellIndex::containing(cx, cy, res);
+        let holder = (0..world.obstacles().len() as ObstacleIndex).find_map(|o| {
+            let cells = hazard_cells(world, o, &config);
+            cells
+                .iter()
+                .any(|h| (h.x - cell.x).abs() <= 1 && (h.y - cell.y).abs() <= 1)
+                .then_some((o, cells))
+        });
+        let (before, kind, cells) = match holder {
+            Some((o, cells)) => {
+                let ob = &world.obstacles()[o as usize];
+                (Some(ob.id.clone()), Some(ob.kind), cells)
+            }
+            None => (None, None, vec![cell]),
+        };
+        Stop {
+            before,
+            kind,
+            clearance_m: round6(distance_to_cells(
+                &self.true_pose,
+                &scenario.robot,
+                &cells,
+                res,
+            )),
+            ghost: self.judge.is_ghost(cell),
+            t_s: round6(stop.t_s),
+            xy: [round6(stop.xy[0]), round6(stop.xy[1])],
+        }
+    }
 }
 
 fn build_report(
@@ -431,7 +662,7 @@ fn build_report(
     let false_positive = judge.false_positive_cells();
     let (elevation_rmse_m, elevation_error_m) =
         elevation_errors(mapper, world, scenario.mount.height_m);
-    let mut report = ScenarioReport {
+    ScenarioReport {
         name: scenario.name.clone(),
         file: scenario.file.display().to_string(),
         world: scenario.world.display().to_string(),
@@ -465,10 +696,13 @@ fn build_report(
         ghost_cells_in_path: judge.ghost_cells_in_path(),
         elevation_rmse_m,
         elevation_error_m,
+        controller: scenario.controller.kind.name().to_string(),
+        outcome: None,
+        collisions: Vec::new(),
+        stopped: None,
+        goal_distance_m: None,
         failures: Vec::new(),
-    };
-    check_expectations(scenario, &verdicts, &mut report);
-    report
+    }
 }
 
 fn round6(x: f64) -> f64 {

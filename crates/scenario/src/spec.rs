@@ -110,6 +110,10 @@ pub struct Expectations {
     /// Every obstacle expected detected must be detected at least the
     /// robot's stopping distance away (reaction plus braking at its speed).
     pub stop_in_time: bool,
+    /// How the run must end (`outcome`), if asked.
+    pub outcome: Option<crate::outcome::OutcomeKind>,
+    /// The robot's body must touch nothing (`no_collision`).
+    pub no_collision: bool,
 }
 
 impl Expectations {
@@ -258,6 +262,91 @@ pub struct MapSpec {
     pub size_m: f64,
 }
 
+/// How the robot drives: `[controller]`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// Along the path whatever the map shows (the open loop).
+    Open,
+    /// Along the path, braking for lethal cells on it.
+    Stop,
+    /// Around what the map shows, back to the path.
+    Avoid,
+}
+
+impl ControllerKind {
+    /// The words used in scenario files.
+    pub const NAMES: [&'static str; 3] = ["open", "stop", "avoid"];
+
+    /// The word used in scenario files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Open => "open",
+            ControllerKind::Stop => "stop",
+            ControllerKind::Avoid => "avoid",
+        }
+    }
+
+    fn from_name(name: &str) -> ControllerKind {
+        match name {
+            "stop" => ControllerKind::Stop,
+            "avoid" => ControllerKind::Avoid,
+            _ => ControllerKind::Open,
+        }
+    }
+}
+
+/// The closed loop: which controller drives and how (see
+/// [`crate::steering`]).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ControllerSpec {
+    /// Which controller.
+    pub kind: ControllerKind,
+    /// What the stopping controller keeps beyond its braking distance,
+    /// metres.
+    pub margin_m: f64,
+    /// What both keep between the robot's side and a lethal cell, metres.
+    pub clearance_m: f64,
+    /// How often the controller decides, seconds.
+    pub period_s: f64,
+    /// After this long without 0.1 m of progress the run ends: `stopped`
+    /// when the controller stands before a lethal cell, else `stuck`.
+    pub give_up_s: f64,
+    /// How near the goal counts as there, metres.
+    pub goal_tolerance_m: f64,
+    /// The longest a closed-loop run lasts, seconds (default: twice the
+    /// open loop's drive and `give_up_s`).
+    pub time_limit_s: Option<f64>,
+}
+
+impl ControllerSpec {
+    /// The open loop, with the closed loop's defaults for the rest.
+    pub const OPEN: ControllerSpec = ControllerSpec {
+        kind: ControllerKind::Open,
+        margin_m: 0.3,
+        clearance_m: 0.05,
+        period_s: 0.1,
+        give_up_s: 10.0,
+        goal_tolerance_m: 0.1,
+        time_limit_s: None,
+    };
+
+    /// Whether a controller reads the map (not the open loop).
+    pub fn is_closed(&self) -> bool {
+        self.kind != ControllerKind::Open
+    }
+}
+
+/// How people behave: `[people]`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct PeopleSpec {
+    /// Whether walkers wait for the robot when it is in their way
+    /// (default: with a closed-loop controller, not with the open loop).
+    pub react: bool,
+    /// How far ahead of a walker the robot is in its way, metres.
+    pub yield_distance_m: f64,
+}
+
 /// How the judge decides.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct JudgeSpec {
@@ -305,6 +394,10 @@ pub struct Scenario {
     pub map: MapSpec,
     /// The judge.
     pub judge: JudgeSpec,
+    /// How the robot drives.
+    pub controller: ControllerSpec,
+    /// How people behave.
+    pub people: PeopleSpec,
     /// What the run must show.
     pub expect: Expectations,
 }
@@ -418,6 +511,8 @@ fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
     let errors = read_errors(top);
     let map = read_map(top);
     let judge = read_judge(top);
+    let controller = read_controller(top);
+    let people = read_people(top, controller.is_some_and(|c| c.is_closed()));
     let expect = read_expectations(doc, top);
     let folder = doc.path().parent().unwrap_or(Path::new("."));
     let (variant, units) = scanner?;
@@ -437,6 +532,8 @@ fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
         errors: errors?,
         map: map?,
         judge: judge?,
+        controller: controller?,
+        people: people?,
         expect: expect?,
     })
 }
@@ -626,6 +723,48 @@ fn read_judge(top: &Table) -> Option<JudgeSpec> {
     Some(spec)
 }
 
+fn read_controller(top: &Table) -> Option<ControllerSpec> {
+    let d = ControllerSpec::OPEN;
+    let Some(t) = top.opt_table("controller", "[controller]") else {
+        return Some(d);
+    };
+    let spec = ControllerSpec {
+        kind: ControllerKind::from_name(t.choice_or("kind", &ControllerKind::NAMES, "open")),
+        margin_m: t.f64_or("margin_m", d.margin_m, Check::range(0.0, 10.0)),
+        clearance_m: t.f64_or("clearance_m", d.clearance_m, Check::range(0.0, 2.0)),
+        period_s: t.f64_or("period_s", d.period_s, Check::range(0.01, 2.0)),
+        give_up_s: t.f64_or("give_up_s", d.give_up_s, Check::positive_at_most(1e4)),
+        goal_tolerance_m: t.f64_or(
+            "goal_tolerance_m",
+            d.goal_tolerance_m,
+            Check::positive_at_most(10.0),
+        ),
+        time_limit_s: t.opt_f64("time_limit_s", Check::positive_at_most(1e5)),
+    };
+    t.finish();
+    Some(spec)
+}
+
+fn read_people(top: &Table, closed_loop: bool) -> Option<PeopleSpec> {
+    let default_distance = 1.0;
+    let Some(t) = top.opt_table("people", "[people]") else {
+        return Some(PeopleSpec {
+            react: closed_loop,
+            yield_distance_m: default_distance,
+        });
+    };
+    let spec = PeopleSpec {
+        react: t.bool_or("react", closed_loop),
+        yield_distance_m: t.f64_or(
+            "yield_distance_m",
+            default_distance,
+            Check::positive_at_most(20.0),
+        ),
+    };
+    t.finish();
+    Some(spec)
+}
+
 fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
     let Some(t) = top.opt_table("expect", "[expect]") else {
         return Some(Expectations {
@@ -636,6 +775,8 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
             max_false_positive_cells: None,
             max_ghost_cells_in_path: None,
             stop_in_time: false,
+            outcome: None,
+            no_collision: false,
         });
     };
     let others = Expected::from_name(t.choice_or("others", &Expected::NAMES, "any"));
@@ -643,6 +784,11 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
     let max_false_positive_fraction =
         t.f64_or("max_false_positive_fraction", 0.02, Check::range(0.0, 1.0));
     let stop_in_time = t.bool_or("stop_in_time", false);
+    let outcome = t
+        .get("outcome")
+        .and_then(|v| v.choice(&crate::outcome::OutcomeKind::NAMES))
+        .map(crate::outcome::OutcomeKind::from_name);
+    let no_collision = t.bool_or("no_collision", false);
     let count = |key: &str| {
         t.get(key)
             .and_then(|v| v.i64(0, i64::MAX))
@@ -688,5 +834,7 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
         max_false_positive_cells,
         max_ghost_cells_in_path,
         stop_in_time,
+        outcome,
+        no_collision,
     })
 }

@@ -83,3 +83,41 @@ fn a_replayed_scenario_maps_exactly_as_the_live_run_did() {
     let diff = judged.diff_from_recorded().unwrap();
     assert!(diff.is_empty(), "{diff}");
 }
+
+#[test]
+fn a_closed_loop_recording_maps_again_but_is_not_judged_again() {
+    // The stopping controller's motion followed its map: the scenario file
+    // does not rebuild it, so the replay maps the scans and says why it
+    // does not judge them.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("closed-loop-record");
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+    std::fs::copy(data.join("box_in_path_world.toml"), dir.join("world.toml")).unwrap();
+    let file = dir.join("stop.toml");
+    std::fs::write(
+        &file,
+        "world = \"world.toml\"\n[mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+         [path]\nwaypoints = [[0.0, 0.0], [10.0, 0.0]]\n[controller]\nkind = \"stop\"\n",
+    )
+    .unwrap();
+    let scenario = Scenario::load(&file).unwrap();
+    let path = dir.join("stop.mcap");
+    let mut recorder = RunRecorder::start(&path, &scenario, "closed_loop").unwrap();
+    let live = scenario::run(&scenario, RunOptions { until_s: Some(3.0) }, &mut recorder).unwrap();
+    recorder.finished().unwrap();
+    let replay = Replay::open(&path).unwrap();
+    assert!(replay.has_truth());
+    assert!(!JudgedReplay::can_judge(&replay));
+    let mapped = MappedReplay::run(Replay::open(&path).unwrap(), scenario.mount).unwrap();
+    assert_eq!(mapped.scans, live.report.scans);
+    let error = JudgedReplay::run(replay)
+        .err()
+        .expect("not judged")
+        .to_string();
+    assert!(
+        error.ends_with(
+            "stop.mcap was a closed loop (the `stop` controller, with people who wait for the robot): the robot's motion followed its map, so it cannot be rebuilt and judged again; its scans still replay and map (without judging)"
+        ),
+        "{error}"
+    );
+}

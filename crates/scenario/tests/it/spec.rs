@@ -219,3 +219,39 @@ fn a_scenario_parsed_from_text_is_named_after_its_path_and_finds_its_world_besid
     let text = std::fs::read_to_string(&loaded.file).unwrap();
     assert_eq!(Scenario::parse(&text, &loaded.file).unwrap(), loaded);
 }
+
+#[test]
+fn the_controller_and_people_take_their_defaults_and_bad_values_are_named() {
+    let open = parse(GOOD).unwrap();
+    assert_eq!(open.controller, scenario::ControllerSpec::OPEN);
+    assert!(
+        !open.people.react,
+        "people do not react to the open loop by default"
+    );
+    assert_eq!(open.expect.outcome, None);
+    assert!(!open.expect.no_collision);
+    let text = format!(
+        "{GOOD}\n[controller]\nkind = \"avoid\"\nmargin_m = 0.5\n[people]\nyield_distance_m = 2.0\n"
+    );
+    let closed = parse(&text).unwrap();
+    assert_eq!(closed.controller.kind, scenario::ControllerKind::Avoid);
+    assert_eq!(closed.controller.margin_m, 0.5);
+    assert!(
+        closed.people.react,
+        "people react to a closed loop by default"
+    );
+    assert_eq!(closed.people.yield_distance_m, 2.0);
+    let bad = GOOD.replace(
+        "[[expect.obstacle]]",
+        "[controller]\nkind = \"drift\"\ngive_up_s = -1\n[expect]\noutcome = \"arrived\"\nno_collision = 1\n[[expect.obstacle]]",
+    );
+    assert_eq!(
+        errors(&bad),
+        [
+            "14:8: `kind` must be one of \"open\", \"stop\", \"avoid\", found \"drift\"",
+            "15:13: `give_up_s` must be greater than 0 and at most 10000, found -1",
+            "17:11: `outcome` must be one of \"reached_goal\", \"stopped\", \"collided\", \"stuck\", found \"arrived\"",
+            "18:16: `no_collision` must be true or false, found integer",
+        ]
+    );
+}

@@ -1,0 +1,169 @@
+//! The closed loop: controllers that read the map, the robot's body
+//! against the world, people who wait for it, and how a run ends.
+
+use std::path::Path;
+
+use scenario::{NoObserver, Outcome, OutcomeKind, Scenario, run};
+
+/// A run from (0, 0) to (10, 0) at 0.5 m/s through `world` (in
+/// `tests/data`) with `controller` and `extra` lines.
+fn corridor_run(world: &str, controller: &str, extra: &str) -> Outcome {
+    let text = format!(
+        "world = \"../tests/data/{world}\"\n\
+         [mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+         [path]\nwaypoints = [[0.0, 0.0], [10.0, 0.0]]\nspeed_mps = 0.5\n\
+         [controller]\nkind = \"{controller}\"\n{extra}"
+    );
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/corridor.toml");
+    let scenario = Scenario::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    run(&scenario, Default::default(), &mut NoObserver).unwrap()
+}
+
+const BOX: &str = "box_in_path_world.toml";
+const NURSE: &str = "walker_crossing_world.toml";
+
+#[test]
+fn the_open_loop_collides_when_its_front_meets_the_box() {
+    // The box's near face is at x = 5.75; the robot's front is 0.3 m ahead
+    // of its reference point, which reaches x = 5.45 after 1 s speeding up
+    // (0.25 m) and 5.2 m at 0.5 m/s: at t = 11.4 s, at 0.5 m/s.
+    let report = corridor_run(BOX, "open", "[expect]\nno_collision = true\n").report;
+    assert_eq!(
+        report.outcome,
+        Some(OutcomeKind::Collided),
+        "{}",
+        report.table()
+    );
+    let [hit] = &report.collisions[..] else {
+        panic!("{:?}", report.collisions)
+    };
+    assert_eq!((hit.with.as_str(), hit.kind), ("box", world::Kind::Box));
+    assert!((hit.t_s - 11.4).abs() < 1e-4, "{hit:?}");
+    assert!(
+        (hit.xy[0] - 5.45).abs() < 1e-4 && hit.xy[1].abs() < 1e-9,
+        "{hit:?}"
+    );
+    assert!((hit.speed_mps - 0.5).abs() < 1e-9, "{hit:?}");
+    assert!(!report.passed);
+    assert!(
+        report
+            .failures
+            .iter()
+            .any(|f| f.starts_with("the robot collided with `box` (box) at 11.40 s")),
+        "{:?}",
+        report.failures
+    );
+}
+
+#[test]
+fn the_stopping_controller_stands_before_the_box_until_it_gives_up() {
+    let outcome = corridor_run(BOX, "stop", "[expect]\noutcome = \"reached_goal\"\n");
+    let report = &outcome.report;
+    assert_eq!(
+        report.outcome,
+        Some(OutcomeKind::Stopped),
+        "{}",
+        report.table()
+    );
+    assert!(report.collisions.is_empty());
+    let stop = report.stopped.as_ref().unwrap();
+    assert_eq!(stop.before.as_deref(), Some("box"));
+    // It brakes once the box is within its braking distance (0.25 m at
+    // 0.5 m/s and 0.5 m/s²) and 0.3 m margin of its front, half a second
+    // (its reaction time) after the map shows it: it stands at least the
+    // margin short, and nearer than the box was when first detected.
+    let detected = report.obstacles.iter().find(|o| o.id == "box").unwrap();
+    assert!(stop.clearance_m >= 0.3 - 0.05, "{stop:?}");
+    assert!(
+        stop.clearance_m < detected.warning_distance_m.unwrap(),
+        "{stop:?}"
+    );
+    // It gave up 10 s after it came to stand.
+    assert!(
+        (report.duration_s - (stop.t_s + 10.0)).abs() < 0.2,
+        "{stop:?} {}",
+        report.duration_s
+    );
+    assert_eq!(outcome.stops.len(), 1);
+    assert_eq!(
+        report.failures,
+        ["the run ended stopped, expected reached_goal"],
+        "{}",
+        report.table()
+    );
+}
+
+#[test]
+fn the_avoiding_controller_drives_round_the_box_to_the_goal() {
+    let outcome = corridor_run(
+        BOX,
+        "avoid",
+        "[expect]\noutcome = \"reached_goal\"\nno_collision = true\n",
+    );
+    let report = &outcome.report;
+    assert!(report.passed, "{}", report.table());
+    assert!(
+        report.goal_distance_m.unwrap() < 0.2,
+        "{:?}",
+        report.goal_distance_m
+    );
+    // Beside the box (x 5.75..6.25, |y| ≤ 0.25) the 0.5 m wide robot's
+    // reference point is more than 0.5 m off the path's line.
+    let beside: Vec<_> = outcome
+        .driven
+        .iter()
+        .filter(|p| (5.5..=6.5).contains(&p[0]))
+        .collect();
+    assert!(!beside.is_empty());
+    assert!(beside.iter().all(|p| p[1].abs() > 0.5), "{beside:?}");
+    // And back on it at the end, within 10 cm.
+    let last = outcome.driven.last().unwrap();
+    assert!(last[1].abs() < 0.1 && last[0] > 9.8, "{last:?}");
+}
+
+#[test]
+fn a_walker_who_waits_lets_the_blind_robot_pass_and_one_who_does_not_is_hit() {
+    let blind = corridor_run(NURSE, "open", "[people]\nreact = false\n").report;
+    assert_eq!(
+        blind.outcome,
+        Some(OutcomeKind::Collided),
+        "{}",
+        blind.table()
+    );
+    let hit = &blind.collisions[0];
+    assert_eq!(hit.with, "nurse");
+    // She reaches the robot's side (y = 0.25) near t = 10 s, while it
+    // passes (9.2 s to 11.8 s).
+    assert!((9.2..=11.8).contains(&hit.t_s), "{hit:?}");
+    let waiting = corridor_run(NURSE, "open", "[people]\nreact = true\n").report;
+    assert_eq!(
+        waiting.outcome,
+        Some(OutcomeKind::ReachedGoal),
+        "{}",
+        waiting.table()
+    );
+    assert!(waiting.collisions.is_empty());
+}
+
+#[test]
+fn the_stopping_controller_keeps_to_an_l_shaped_path_and_stands_at_its_end() {
+    let text = "world = \"../tests/data/box_in_path_world.toml\"\n\
+         [mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+         [path]\nwaypoints = [[0.0, 0.0], [3.0, 0.0], [3.0, 1.0]]\nspeed_mps = 0.5\n\
+         [controller]\nkind = \"stop\"\n[expect]\noutcome = \"reached_goal\"\nno_collision = true\n";
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/corner.toml");
+    let scenario = Scenario::parse(text, &path).unwrap_or_else(|e| panic!("{e}"));
+    let outcome = run(&scenario, Default::default(), &mut NoObserver).unwrap();
+    assert!(outcome.report.passed, "{}", outcome.report.table());
+    // Every point driven lies within 3 cm of the path's two legs.
+    for p in &outcome.driven {
+        let off = if p[0] <= 3.0 {
+            p[1].abs()
+                .min((p[0] - 3.0).hypot(p[1] - p[1].clamp(0.0, 1.0)))
+        } else {
+            (p[0] - 3.0).abs()
+        };
+        assert!(off < 0.03, "{p:?} is {off} m off the path");
+    }
+    assert!(outcome.report.goal_distance_m.unwrap() < 0.1);
+}
