@@ -150,6 +150,9 @@ mod tests {
             false_positive_fraction_p95: 0.0123,
             phantom_drop_off_cells: 3,
             failing_targets: vec![("water_fountain".to_string(), 3)],
+            outcome: "stopped".to_string(),
+            collisions: 2,
+            stopped_clearance_m: Some(0.375),
         }
     }
 
@@ -167,6 +170,12 @@ mod tests {
         assert!(lines[1].starts_with(
             "a,5.000,0.500,4,3,1,0,,2,4.875,,0.500,0.500,2,1,false,true,1000,0,,water_fountain,"
         ));
+        // The closed loop's columns come last: outcome, collisions, clearance.
+        assert!(
+            lines[1].ends_with(",water_fountain:3,stopped,2,0.375"),
+            "{}",
+            lines[1]
+        );
         assert!(lines[2].starts_with("a,5.000,1.100,"));
         assert!(lines[3].starts_with("a,20.000,0.500,"));
         assert!(lines[4].starts_with("b,0.000,"));

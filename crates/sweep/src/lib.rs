@@ -87,6 +87,9 @@
 //! | `false_positive_fraction_p95` | the 95th percentile (nearest rank) over trials of the false-positive share of observed cells (four decimals) |
 //! | `phantom_drop_off_cells` | the most false-positive cells any trial's map held as drop-offs (floor taken for missing) |
 //! | `failing_targets` | each target some trial did not detect in time, `id:trials`, joined by `;` |
+//! | `outcome` | how the (first trial's) run ended: `reached_goal`, `stopped`, `collided`, `stuck` (the scenario's `[controller]`; the open loop reaches its goal unless it collides); empty when cut short |
+//! | `collisions` | how many times the robot's body met an obstacle, a person or a drop-off, over all trials: a mount with any is never recommended in the summary |
+//! | `stopped_clearance_m` | when a closed-loop run ended standing before a lethal cell, the clearance from the robot's footprint to what it stood before; empty otherwise |
 //!
 //! # Trials
 //! `--trials N` runs every point N times; trial k draws the scenario's

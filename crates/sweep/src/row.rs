@@ -85,10 +85,19 @@ pub struct Row {
     /// Each target that some trial failed to detect in time, with how many
     /// trials did, sorted by id.
     pub failing_targets: Vec<(String, u32)>,
+    /// How the (first trial's) run ended: `reached_goal`, `stopped`,
+    /// `collided`, `stuck`; empty when it was cut short.
+    pub outcome: String,
+    /// How many collisions the robot's body had, over all trials: a mount
+    /// whose runs collide is never recommended.
+    pub collisions: u32,
+    /// When a closed-loop run ended standing before a lethal cell, the
+    /// clearance to what it stood before, metres (the first trial's).
+    pub stopped_clearance_m: Option<f64>,
 }
 
 /// The CSV header, in column order.
-pub const COLUMNS: [&str; 28] = [
+pub const COLUMNS: [&str; 31] = [
     "scenario",
     "tilt_deg",
     "height_m",
@@ -117,6 +126,9 @@ pub const COLUMNS: [&str; 28] = [
     "false_positive_fraction_p95",
     "phantom_drop_off_cells",
     "failing_targets",
+    "outcome",
+    "collisions",
+    "stopped_clearance_m",
 ];
 
 /// A field that does not hold what its column needs.
@@ -258,6 +270,11 @@ impl Row {
             failing_targets: failing,
             undetected_targets: undetected,
             late_targets: late,
+            outcome: report
+                .outcome
+                .map_or_else(String::new, |o| o.name().to_string()),
+            collisions: report.collisions.len() as u32,
+            stopped_clearance_m: report.stopped.as_ref().map(|s| round3(s.clearance_m)),
         }
     }
 
@@ -291,6 +308,7 @@ impl Row {
                 .max()
                 .unwrap_or(0),
             failing_targets: failing,
+            collisions: trials.iter().map(|r| r.collisions).sum(),
             ..first.clone()
         })
     }
@@ -366,6 +384,9 @@ impl Row {
                 .map(|(id, k)| format!("{id}:{k}"))
                 .collect::<Vec<_>>()
                 .join(";"),
+            self.outcome.clone(),
+            self.collisions.to_string(),
+            opt(self.stopped_clearance_m),
         ]
     }
 
@@ -401,6 +422,9 @@ impl Row {
             false_positive_fraction_p95: reader.number()?,
             phantom_drop_off_cells: reader.count()?,
             failing_targets: reader.counted_ids()?,
+            outcome: reader.text()?,
+            collisions: reader.count()? as u32,
+            stopped_clearance_m: reader.optional_number()?,
         })
     }
 }

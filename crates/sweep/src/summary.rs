@@ -93,12 +93,41 @@ fn section(out: &mut String, entry: &ScenarioEntry, speed: &str, rows: &[&Row], 
             targets.join(", ")
         }
     );
+    let (collided, rows) = apart_collided(rows);
+    if !collided.is_empty() {
+        let _ = writeln!(
+            out,
+            "Not recommended, for their robot collided: {} ({}).\n",
+            mounts(collided.len()),
+            collided
+                .iter()
+                .map(|r| format!(
+                    "{} ° at {} m, {} collisions",
+                    short_value(&format_value(r.tilt_deg)),
+                    short_value(&format_value(r.height_m)),
+                    r.collisions
+                ))
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+    }
+    let rows = &rows[..];
+    if rows.is_empty() {
+        let _ = writeln!(out, "Every mount's runs collided: none is recommended.");
+        return;
+    }
     if trials > 1 {
         ranked_by_trials(out, rows);
     } else {
         best_mounts(out, rows);
         limits(out, rows);
     }
+}
+
+/// The rows whose runs collided, and the others: a mount whose robot
+/// collides is never recommended, however early it detects.
+fn apart_collided<'a>(rows: &[&'a Row]) -> (Vec<&'a Row>, Vec<&'a Row>) {
+    rows.iter().partition(|r| r.collisions > 0)
 }
 
 /// The mounts in the order that survives errors: the share of trials that

@@ -90,6 +90,9 @@ fn row(tilt_deg: f64, height_m: f64) -> Row {
         } else {
             vec![]
         },
+        outcome: "reached_goal".to_string(),
+        collisions: 0,
+        stopped_clearance_m: None,
     }
 }
 
@@ -210,6 +213,35 @@ fn the_summary_names_the_best_mount_and_what_limits_the_others() {
     // 20° at 0.5 m warns 2 − 2 = 0 m: below the 0.5 m stopping distance.
     assert!(text.contains("- `bench` is detected too late"), "{text}");
     assert!(text.contains("at 1 mount: 20° at 0.5 m."), "{text}");
+}
+
+#[test]
+fn a_mount_whose_robot_collided_is_never_recommended() {
+    // 10° at 1.1 m warns most, but its robot hit something: 20° at 1.1 m
+    // (2.4 m) leads instead, and 10° at 1.1 m is named apart.
+    let mut rows = all_rows();
+    let best = rows
+        .iter_mut()
+        .find(|r| r.tilt_deg == 10.0 && r.height_m == 1.1)
+        .unwrap();
+    best.collisions = 2;
+    best.outcome = "collided".to_string();
+    let text = sweep::summary(&grid(), Shard::WHOLE, &rows);
+    let table: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| tilt"))
+        .collect();
+    assert!(table[0].starts_with("| 20 | 1.1 | 2.40 |"), "{text}");
+    assert!(
+        !table.iter().any(|l| l.starts_with("| 10 | 1.1 |")),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "Not recommended, for their robot collided: 1 mount (10 ° at 1.1 m, 2 collisions)."
+        ),
+        "{text}"
+    );
 }
 
 #[test]
