@@ -102,5 +102,5 @@ pub use obstacles::{
 };
 pub use scans::{scan_plot, scan_points_world};
 pub use snapshot::{
-    BUILDING_KINDS, CameraPlacement, Snapshot, View, camera_3d, figure_path, robot,
+    BUILDING_KINDS, CameraPlacement, Snapshot, Trail, View, camera_3d, figure_path, robot,
 };

@@ -42,19 +42,44 @@ pub struct Snapshot<'a> {
     pub world: Option<&'a World>,
     /// Where the 3D view's camera stands relative to the robot.
     pub camera: CameraPlacement,
+    /// The robot's way: the path planned, the path driven, its stops and
+    /// collisions (drawn in the top view, in the world's frame).
+    pub trail: Trail<'a>,
+}
+
+/// The robot's way through a run, for the top view: all in the world's
+/// frame (as the true outlines are), empty when not known (a replay).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Trail<'a> {
+    /// The path's waypoints.
+    pub planned: &'a [[f64; 2]],
+    /// Where the robot truly drove.
+    pub driven: &'a [[f64; 2]],
+    /// Where a closed-loop controller stood before a lethal cell.
+    pub stops: &'a [[f64; 2]],
+    /// Each collision of the robot's body.
+    pub collisions: &'a [scenario::Collision],
 }
 
 impl<'a> Snapshot<'a> {
     /// The end of a scenario run: its map, last scan and world, the robot
     /// of the scenario at the last scan's odometry pose.
     pub fn of_run(scenario: &'a Scenario, outcome: &'a Outcome) -> Snapshot<'a> {
-        Snapshot::of_mapper(
-            &scenario.name,
-            &outcome.mapper,
-            &outcome.last_scan,
-            Some(&scenario.robot),
-            Some(&outcome.world),
-        )
+        Snapshot {
+            trail: Trail {
+                planned: &scenario.path.waypoints,
+                driven: &outcome.driven,
+                stops: &outcome.stops,
+                collisions: &outcome.report.collisions,
+            },
+            ..Snapshot::of_mapper(
+                &scenario.name,
+                &outcome.mapper,
+                &outcome.last_scan,
+                Some(&scenario.robot),
+                Some(&outcome.world),
+            )
+        }
     }
 
     /// A mapper's state after `last_scan`, as a replay ends: the mapper's
@@ -84,6 +109,7 @@ impl<'a> Snapshot<'a> {
             robot_height_m: robot.map_or(mapper.config().robot.height_m, |r| r.height_m),
             world,
             camera: CameraPlacement::default(),
+            trail: Trail::default(),
         }
     }
 
@@ -115,6 +141,10 @@ impl<'a> Snapshot<'a> {
             title: Some(format!("{} — map at {:.1} s", self.label, self.t_s())),
             grid,
             robot: self.robot,
+            planned_path_xy: self.trail.planned.to_vec(),
+            driven_path_xy: self.trail.driven.to_vec(),
+            stops_xy: self.trail.stops.to_vec(),
+            collisions_xy: self.trail.collisions.iter().map(|c| c.xy).collect(),
         }
     }
 

@@ -304,6 +304,14 @@ pub struct TopScene {
     pub scan_points_xy: Vec<[f64; 2]>,
     /// A line of text drawn at the top of the image (e.g. the scenario and time).
     pub title: Option<String>,
+    /// The path the robot was to drive, world xy (may be empty): a dashed line.
+    pub planned_path_xy: Vec<[f64; 2]>,
+    /// The path it drove, world xy (may be empty): a solid line.
+    pub driven_path_xy: Vec<[f64; 2]>,
+    /// Where it came to stand before an obstacle (may be empty): rings.
+    pub stops_xy: Vec<[f64; 2]>,
+    /// Where it collided (may be empty): crosses.
+    pub collisions_xy: Vec<[f64; 2]>,
 }
 
 /// How one obstacle of the world looks in 3D: a triangle mesh.

@@ -36,6 +36,14 @@ pub struct Palette {
     pub footprint: Rgba8,
     /// True obstacle outlines in the top view.
     pub truth_outline: Rgba8,
+    /// The planned path in the top view.
+    pub planned_path: Rgba8,
+    /// The driven path in the top view.
+    pub driven_path: Rgba8,
+    /// Where the robot stood before an obstacle.
+    pub stop_mark: Rgba8,
+    /// Where it collided.
+    pub collision_mark: Rgba8,
     /// Obstacle colours in the 3D view, one per kind (assigned in order of
     /// first appearance, then reused).
     pub kinds: [Rgba8; 6],
@@ -75,6 +83,10 @@ impl Default for Palette {
             robot: [36, 92, 255, 255],
             footprint: [0, 40, 140, 255],
             truth_outline: [0, 200, 255, 255],
+            planned_path: [255, 255, 255, 255],
+            driven_path: [255, 200, 0, 255],
+            stop_mark: [0, 230, 120, 255],
+            collision_mark: [255, 0, 255, 255],
             kinds: [
                 [0, 190, 255, 255],
                 [255, 210, 0, 255],

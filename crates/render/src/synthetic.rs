@@ -78,6 +78,7 @@ impl Room {
             outlines: self.outlines.clone(),
             scan_points_xy: self.scan_points.iter().map(|p| [p[0], p[1]]).collect(),
             title: Some("synthetic room".into()),
+            ..TopScene::default()
         }
     }
 

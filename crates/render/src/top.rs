@@ -68,8 +68,10 @@ pub(crate) fn build(
     let px = style.text_px_for(size);
     let mut canvas = Canvas::new(atlas);
     draw_outlines(&mut canvas, scene, &layout, style);
+    draw_paths(&mut canvas, scene, &layout, style);
     draw_scan_points(&mut canvas, scene, &layout, style, px);
     draw_robot(&mut canvas, scene, &layout, style, px);
+    draw_marks(&mut canvas, scene, &layout, style, px);
     if style.label_outlines {
         label_outlines(&mut canvas, atlas, scene, &layout, style, px);
     }
@@ -152,6 +154,57 @@ fn draw_outlines(canvas: &mut Canvas, scene: &TopScene, layout: &TopLayout, styl
             .collect();
         canvas.polyline(&points, true, 4.0, halo);
         canvas.polyline(&points, true, 2.0, style.palette.truth_outline);
+    }
+}
+
+/// The planned path dashed (0.25 m on, 0.25 m off), the driven one solid
+/// over it.
+fn draw_paths(canvas: &mut Canvas, scene: &TopScene, layout: &TopLayout, style: &Style) {
+    let dash_m = 0.25;
+    for leg in scene.planned_path_xy.windows(2) {
+        let (a, b) = (leg[0], leg[1]);
+        let length = (b[0] - a[0]).hypot(b[1] - a[1]);
+        if !length.is_finite() {
+            continue;
+        }
+        let dashes = (length / (2.0 * dash_m)).ceil() as usize;
+        for k in 0..dashes {
+            let (f0, f1) = (
+                (2 * k) as f64 * dash_m / length,
+                (((2 * k + 1) as f64 * dash_m) / length).min(1.0),
+            );
+            let at = |f: f64| layout.px(a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f);
+            canvas.line(at(f0), at(f1), 2.0, style.palette.planned_path);
+        }
+    }
+    let driven: Vec<[f32; 2]> = scene
+        .driven_path_xy
+        .iter()
+        .filter_map(|&p| finite_px(layout, p))
+        .collect();
+    canvas.polyline(&driven, false, 2.0, style.palette.driven_path);
+}
+
+/// A ring where the robot stood, a cross where it collided.
+fn draw_marks(canvas: &mut Canvas, scene: &TopScene, layout: &TopLayout, style: &Style, px: f32) {
+    let size = (px * 0.6).max(6.0);
+    for &p in &scene.stops_xy {
+        if let Some(c) = finite_px(layout, p) {
+            let ring: Vec<[f32; 2]> = (0..24)
+                .map(|k| {
+                    let a = k as f32 / 24.0 * std::f32::consts::TAU;
+                    [c[0] + size * a.cos(), c[1] + size * a.sin()]
+                })
+                .collect();
+            canvas.polyline(&ring, true, 3.0, style.palette.stop_mark);
+        }
+    }
+    for &p in &scene.collisions_xy {
+        if let Some([x, y]) = finite_px(layout, p) {
+            let colour = style.palette.collision_mark;
+            canvas.line([x - size, y - size], [x + size, y + size], 3.0, colour);
+            canvas.line([x - size, y + size], [x + size, y - size], 3.0, colour);
+        }
     }
 }
 
@@ -296,6 +349,18 @@ fn legend_entries(scene: &TopScene, style: &Style) -> Vec<Entry> {
     }
     if !scene.outlines.is_empty() {
         entries.push(Entry::new(Swatch::Line(p.truth_outline), "true obstacles"));
+    }
+    if !scene.planned_path_xy.is_empty() {
+        entries.push(Entry::new(Swatch::Line(p.planned_path), "planned path"));
+    }
+    if !scene.driven_path_xy.is_empty() {
+        entries.push(Entry::new(Swatch::Line(p.driven_path), "driven path"));
+    }
+    if !scene.stops_xy.is_empty() {
+        entries.push(Entry::new(Swatch::Dot(p.stop_mark), "stopped"));
+    }
+    if !scene.collisions_xy.is_empty() {
+        entries.push(Entry::new(Swatch::Dot(p.collision_mark), "collision"));
     }
     entries.push(Entry::new(Swatch::Arrow(p.robot), "robot"));
     entries

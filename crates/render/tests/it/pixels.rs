@@ -692,6 +692,10 @@ fn garbage_values_inside_a_scene_are_drawn_around() {
             }],
             scan_points_xy: vec![[f64::INFINITY, 1.0]],
             title: Some(String::new()),
+            planned_path_xy: vec![[f64::NAN, 0.0], [1e300, -1e300], [1.0, 1.0]],
+            driven_path_xy: vec![[0.0, f64::INFINITY], [1.0, 1.0]],
+            stops_xy: vec![[f64::NAN, f64::NAN]],
+            collisions_xy: vec![[f64::NEG_INFINITY, 0.0]],
         };
         assert!(r.top(&top, (1, 1), &Style::default()).is_ok());
         assert!(r.top(&top, (97, 61), &Style::default()).is_ok());
@@ -714,5 +718,49 @@ fn garbage_values_inside_a_scene_are_drawn_around() {
             title: None,
         };
         assert!(r.scan(&plot, (97, 61), &Style::default()).is_ok());
+    });
+}
+
+#[test]
+fn the_top_view_draws_the_planned_and_driven_paths_and_marks_stops_and_collisions() {
+    with_renderer(|r| {
+        let grid = floor_grid();
+        let scene = TopScene {
+            grid: grid.clone(),
+            robot: Robot::default(),
+            planned_path_xy: vec![[-1.5, -1.0], [1.5, -1.0]],
+            driven_path_xy: vec![[-1.5, 1.0], [0.0, 1.0], [1.5, 1.0]],
+            stops_xy: vec![[-1.0, -0.5]],
+            collisions_xy: vec![[1.0, 0.5]],
+            ..Default::default()
+        };
+        let style = bare();
+        let size = (400, 300);
+        let img = r.top(&scene, size, &style).expect("renders");
+        let at = HandLayout::new(&grid, (0.0, 0.0), size, f64::from(style.margin_px));
+        let world = |x: f64, y: f64| (at.centre_px.0 + x * at.scale, at.centre_px.1 - y * at.scale);
+        let p = &style.palette;
+        // The driven path is solid along y = 1.
+        for x in [-1.2, -0.5, 0.7] {
+            let (u, v) = world(x, 1.0);
+            assert_eq!(px(&img, u, v), p.driven_path, "driven at x = {x}");
+        }
+        // The planned one is dashed, 0.25 m on and 0.25 m off from its start.
+        let (u, v) = world(-1.4, -1.0);
+        assert_eq!(px(&img, u, v), p.planned_path, "a dash");
+        let (u, v) = world(-1.125, -1.0);
+        assert_eq!(px(&img, u, v), p.floor, "a gap");
+        // A cross where it collided, a ring (open in the middle) where it stood.
+        let (u, v) = world(1.0, 0.5);
+        assert_eq!(px(&img, u, v), p.collision_mark, "the cross's middle");
+        let (u, v) = world(-1.0, -0.5);
+        assert_eq!(px(&img, u, v), p.floor, "the ring's middle");
+        let window = (u as u32 - 20, v as u32 - 20, u as u32 + 20, v as u32 + 20);
+        let (cx, cy, n) = centroid_of(&img, p.stop_mark, window).expect("the ring");
+        assert!(n > 20, "{n} ring pixels");
+        assert!(
+            (cx - u).abs() < 1.5 && (cy - v).abs() < 1.5,
+            "ring about ({cx}, {cy})"
+        );
     });
 }
