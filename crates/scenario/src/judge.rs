@@ -13,7 +13,19 @@
 //! *unobservable* when no beam ever returned from it (above the sensor, or
 //! hidden). Detection counts only once at least `min_swept_share` of the
 //! part of the footprint the whole run sweeps has been swept, so that a few
-//! cells seen first (a table's leg) do not stand for the whole. A static
+//! cells seen first (a table's leg) do not stand for the whole — or once
+//! its *front face* is in plain view: the boundary cells of its footprint
+//! with a side facing the robot, of which one unbroken run, consecutive in
+//! bearing from the robot and holding at least three quarters of them, is
+//! swept and marked (a lethal or drop-off cell among the 3 × 3 around
+//! each; [`crate::front_face`]). A chest whose top lies below the sensor
+//! is seen face-on long before beams reach its top, and counts then as a
+//! taller one does; a table's leg marks a cell or two of its top's near
+//! edge, not the edge. A drop-off counts once its front face, the edge
+//! nearest the robot, is in plain view, however little of the hole's
+//! area is marked: beyond its edge the scanner sees the hole only at
+//! grazing angles, if at all, and a planner that will not cross the edge
+//! needs no more. A static
 //! obstacle's detection must *hold* until the robot has passed it (all
 //! its footprint behind the robot's centre): if its lethal cells fall
 //! below half the most they had been since, while it lies within the
@@ -43,6 +55,7 @@ use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
 use world::{Kind, ObstacleIndex, World};
 
 use crate::cells::{CellLists, CellSet, ListedCells};
+use crate::front_face::{self, BoundaryCell};
 use crate::spec::RobotSpec;
 use crate::terrain;
 
@@ -219,8 +232,14 @@ struct Sample {
     t_s: f64,
     swept: u32,
     marked: u32,
-    /// The robot's distance to it, when enough was marked to detect it.
+    /// The robot's distance to it, when enough was marked to detect it
+    /// (a share of the swept footprint, or the front face).
     distance_m: Option<f64>,
+    /// Enough of the swept footprint was marked (`detect_fraction`): a
+    /// detection once enough of the footprint is swept.
+    share_marked: bool,
+    /// Its front face was in plain view: a detection at once.
+    face_in_view: bool,
 }
 
 /// What the evaluations with one number of swept cells found: all a
@@ -248,6 +267,14 @@ struct Track {
     echoes: u64,
     /// The evaluations, grouped by how many hazard cells were swept.
     by_swept: std::collections::BTreeMap<u32, SweptGroup>,
+    /// The first evaluation (by its number) at which its front face was
+    /// in plain view.
+    face_detection: Option<(u64, Sample)>,
+    /// Whether it is a drop-off: its front face in plain view is enough,
+    /// however little of the rest is marked.
+    drop_off: bool,
+    /// The boundary of its hazard footprint, where its front face is.
+    boundary: Vec<BoundaryCell>,
     /// Whether its detection held until the robot passed it.
     hold: Hold,
 }
@@ -323,15 +350,19 @@ impl Track {
             most_marked: 0,
         });
         group.most_marked = group.most_marked.max(sample.marked);
-        if group.first_detection.is_none() && sample.distance_m.is_some() {
+        if group.first_detection.is_none() && sample.share_marked {
             group.first_detection = Some((n, sample));
+        }
+        if self.face_detection.is_none() && sample.face_in_view {
+            self.face_detection = Some((n, sample));
         }
     }
 
     /// The first sample that detects the obstacle: enough of the swept
     /// footprint lethal, over at least `min_swept_share` of all the footprint
     /// the run ever swept (so that a few lucky cells seen first do not count
-    /// for the whole), and the best share of the swept footprint marked.
+    /// for the whole), or its front face in plain view; and the best share
+    /// of the swept footprint marked at those that count.
     fn detection(&self, config: &JudgeConfig) -> (Option<Sample>, f64) {
         let max_swept = self.by_swept.keys().next_back().copied().unwrap_or(0);
         let needed = (config.min_swept_share * f64::from(max_swept))
@@ -340,10 +371,13 @@ impl Track {
         let eligible = || self.by_swept.range(needed..);
         let first = eligible()
             .filter_map(|(_, g)| g.first_detection)
+            .chain(self.face_detection)
             .min_by_key(|&(n, _)| n)
             .map(|(_, sample)| sample);
+        let share = |swept: u32, marked: u32| f64::from(marked) / f64::from(swept.max(1));
         let best = eligible()
-            .map(|(&swept, g)| f64::from(g.most_marked) / f64::from(swept.max(1)))
+            .map(|(&swept, g)| share(swept, g.most_marked))
+            .chain(self.face_detection.map(|(_, s)| share(s.swept, s.marked)))
             .fold(0.0, f64::max);
         (first, best)
     }
@@ -447,10 +481,13 @@ impl Judge {
                 index,
                 moving,
                 reach: reach_of(&hazard),
+                boundary: front_face::boundary_of(&hazard),
                 hazard,
                 cached: None,
                 echoes: 0,
                 by_swept: std::collections::BTreeMap::new(),
+                face_detection: None,
+                drop_off: obstacle.kind == Kind::DropOff,
                 hold: Hold::default(),
             });
         }
@@ -589,6 +626,7 @@ impl Judge {
         for track in &mut self.tracks {
             if track.moving {
                 track.hazard = hazard_cells(world, track.index, &config);
+                track.boundary = front_face::boundary_of(&track.hazard);
                 moving_near.extend(track.hazard.iter().copied());
             }
             let (swept, marked) = match track.cached {
@@ -603,17 +641,29 @@ impl Judge {
             if swept == 0 {
                 continue;
             }
-            let detects = marked > 0 && marked as f64 >= config.detect_fraction * swept as f64;
+            let share_marked = marked > 0 && marked as f64 >= config.detect_fraction * swept as f64;
+            let most_swept = track.by_swept.keys().next_back().map_or(0, |&k| k as usize);
+            let enough = swept as f64 >= config.min_swept_share * most_swept.max(swept) as f64;
+            // The face is looked at only when it can change the outcome:
+            // a first detection by it, or one that the share rule does
+            // not make now.
+            let face_in_view = (share_marked || track.drop_off)
+                && (track.face_detection.is_none() || !(share_marked && enough))
+                && front_face::in_plain_view(
+                    &track.boundary,
+                    robot,
+                    &self.swept,
+                    grid,
+                    config.resolution_m,
+                );
             if !track.moving {
-                let most_swept = track.by_swept.keys().next_back().map_or(0, |&k| k as usize);
-                let enough = swept as f64 >= config.min_swept_share * most_swept.max(swept) as f64;
                 let passed = passed_by(robot, track.reach, config.resolution_m);
                 let in_window = window.is_none_or(|w| w.contains_rect(track.reach));
-                track
-                    .hold
-                    .update(t_s, (passed, in_window), marked, detects && enough);
+                let detects = (share_marked && enough) || face_in_view;
+                track.hold.update(t_s, (passed, in_window), marked, detects);
             }
-            let distance_m = detects.then(|| {
+            let sighted = share_marked || face_in_view;
+            let distance_m = sighted.then(|| {
                 distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m)
             });
             let sample = Sample {
@@ -621,6 +671,8 @@ impl Judge {
                 swept: u32::try_from(swept).unwrap_or(u32::MAX),
                 marked: u32::try_from(marked).unwrap_or(u32::MAX),
                 distance_m,
+                share_marked,
+                face_in_view,
             };
             track.record(self.evaluations, sample);
         }
@@ -1064,9 +1116,15 @@ mod tests {
         let needed = (config.min_swept_share * f64::from(max_swept))
             .ceil()
             .max(1.0) as u32;
-        let eligible = || samples.iter().filter(move |s| s.swept >= needed);
-        let first = eligible().find(|s| s.distance_m.is_some()).copied();
-        let best = eligible()
+        let counts = |s: &&Sample| (s.swept >= needed && s.share_marked) || s.face_in_view;
+        let first = samples.iter().find(counts).copied();
+        // The best share over the evaluations with enough swept, and the
+        // first with the face in view.
+        let first_face = samples.iter().find(|s| s.face_in_view);
+        let best = samples
+            .iter()
+            .filter(|s| s.swept >= needed)
+            .chain(first_face)
             .map(|s| f64::from(s.marked) / f64::from(s.swept.max(1)))
             .fold(0.0, f64::max);
         (first, best)
@@ -1095,6 +1153,9 @@ mod tests {
                 cached: None,
                 echoes: 0,
                 by_swept: std::collections::BTreeMap::new(),
+                face_detection: None,
+                drop_off: trial % 3 == 0,
+                boundary: Vec::new(),
                 hold: Hold::default(),
             };
             let mut samples = Vec::new();
@@ -1108,11 +1169,16 @@ mod tests {
                 };
                 let marked = (uniform() * f64::from(swept + 1)) as u32;
                 let detects = f64::from(marked) >= config.detect_fraction * f64::from(swept);
+                // Now and then the front face is in plain view (a drop-off's
+                // even when too little of the rest is marked).
+                let face_in_view = (detects || track.drop_off) && uniform() < 0.02;
                 let sample = Sample {
                     t_s: n as f64 * 0.2,
                     swept,
                     marked,
-                    distance_m: detects.then(|| uniform() * 5.0),
+                    distance_m: (detects || face_in_view).then(|| uniform() * 5.0),
+                    share_marked: detects,
+                    face_in_view,
                 };
                 samples.push(sample);
                 track.record(n, sample);

@@ -43,6 +43,7 @@ pub mod cells;
 pub mod elevation;
 mod errors;
 mod expect;
+pub mod front_face;
 pub mod judge;
 mod report;
 mod runner;

@@ -2,6 +2,7 @@
 
 mod errors;
 mod floor_edge;
+mod front_face;
 mod judge;
 mod judge_incremental;
 mod spec;
