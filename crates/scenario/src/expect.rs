@@ -64,6 +64,7 @@ pub fn check_expectations(
             status: v.status,
             first_detected_s: v.first_detected_s.map(round3),
             warning_distance_m: v.warning_distance_m.map(round3),
+            path_warning_distance_m: v.path_warning_distance_m.map(round3),
             expected,
             min_warning_m: if expected == Expected::Detected {
                 min_warning
@@ -162,6 +163,7 @@ mod tests {
             status: Status::Detected,
             first_detected_s: Some(2.0),
             warning_distance_m: Some(3.0),
+            path_warning_distance_m: Some(3.0),
             hazard_cells: 40,
             swept_cells: 30,
             best_lethal_fraction: 0.8,

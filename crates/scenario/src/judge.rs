@@ -54,6 +54,7 @@ use nalgebra::{Isometry3, Point3};
 use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
 use world::{Kind, ObstacleIndex, World};
 
+use crate::along_path::PlannedPath;
 use crate::cells::{CellLists, CellSet, ListedCells};
 use crate::front_face::{self, BoundaryCell};
 use crate::spec::RobotSpec;
@@ -211,6 +212,10 @@ pub struct ObstacleVerdict {
     pub first_detected_s: Option<f64>,
     /// The robot's distance to it then, metres.
     pub warning_distance_m: Option<f64>,
+    /// How far the robot then still had to drive along its path to meet
+    /// it ([`crate::along_path`]), metres; `None` when it was not detected
+    /// or the judge was given no path ([`Judge::with_path`]).
+    pub path_warning_distance_m: Option<f64>,
     /// The cells of its hazard footprint (at the end of the run).
     pub hazard_cells: usize,
     /// How many of them a beam swept.
@@ -240,6 +245,12 @@ struct Sample {
     share_marked: bool,
     /// Its front face was in plain view: a detection at once.
     face_in_view: bool,
+    /// Where the robot truly was.
+    robot: Pose2,
+    /// The warning distance along the path, for a moving obstacle (where
+    /// it was then), when enough was marked; a static one's is worked out
+    /// for its first detection alone ([`Judge::verdicts`]).
+    path_warning_m: Option<f64>,
 }
 
 /// What the evaluations with one number of swept cells found: all a
@@ -415,6 +426,8 @@ pub struct Judge {
     corridor: CellSet,
     /// Of the ghosts, those found in the corridor ahead of the robot.
     ghosts_in_path: CellSet,
+    /// The robot's path (none unless the judge was given it).
+    path: PlannedPath,
     /// Evaluations so far.
     evaluations: u64,
     /// The earliest beam observed since the last evaluation: every cell
@@ -508,6 +521,7 @@ impl Judge {
             ghosts: CellSet::covering(lo, hi, res),
             corridor: CellSet::covering(lo, hi, res),
             ghosts_in_path: CellSet::covering(lo, hi, res),
+            path: PlannedPath::default(),
             evaluations: 0,
             earliest_beam_since_evaluation_s: None,
             scratch: Scratch::default(),
@@ -523,8 +537,11 @@ impl Judge {
     /// The judge, told the robot's path (`waypoints`): its corridor is
     /// every cell within half the robot's width (and a cell more) of it,
     /// and ghosts found there ahead of the robot count apart
-    /// ([`Judge::ghost_cells_in_path`]): a planner stops for them.
+    /// ([`Judge::ghost_cells_in_path`]): a planner stops for them; and
+    /// warning distances are measured along it too
+    /// ([`ObstacleVerdict::path_warning_distance_m`]).
     pub fn with_path(mut self, waypoints: &[[f64; 2]]) -> Judge {
+        self.path = PlannedPath::new(waypoints);
         let res = self.config.resolution_m;
         let half = 0.5 * self.config.robot.width_m + res;
         for leg in waypoints.windows(2) {
@@ -666,6 +683,12 @@ impl Judge {
             let distance_m = sighted.then(|| {
                 distance_to_cells(robot, &config.robot, &track.hazard, config.resolution_m)
             });
+            let path_warning_m = (sighted && track.moving)
+                .then(|| {
+                    let res = config.resolution_m;
+                    (self.path).warning_distance(robot, &config.robot, &track.hazard, res)
+                })
+                .flatten();
             let sample = Sample {
                 t_s,
                 swept: u32::try_from(swept).unwrap_or(u32::MAX),
@@ -673,6 +696,8 @@ impl Judge {
                 distance_m,
                 share_marked,
                 face_in_view,
+                robot: *robot,
+                path_warning_m,
             };
             track.record(self.evaluations, sample);
         }
@@ -787,6 +812,7 @@ impl Judge {
                     status,
                     first_detected_s: first.map(|d| d.t_s),
                     warning_distance_m: first.and_then(|d| d.distance_m),
+                    path_warning_distance_m: first.and_then(|d| self.path_warning(t, &d)),
                     hazard_cells: t.hazard.len(),
                     swept_cells: swept,
                     best_lethal_fraction: best,
@@ -798,6 +824,17 @@ impl Judge {
                 }
             })
             .collect()
+    }
+
+    /// The warning distance along the path of `track` at `detection`: the
+    /// one worked out then for a moving obstacle, from the robot's pose
+    /// then for a static one.
+    fn path_warning(&self, track: &Track, detection: &Sample) -> Option<f64> {
+        if track.moving {
+            return detection.path_warning_m;
+        }
+        let (spec, res) = (&self.config.robot, self.config.resolution_m);
+        (self.path).warning_distance(&detection.robot, spec, &track.hazard, res)
     }
 
     /// Distinct cells the map ever held as known.
@@ -1179,6 +1216,8 @@ mod tests {
                     distance_m: (detects || face_in_view).then(|| uniform() * 5.0),
                     share_marked: detects,
                     face_in_view,
+                    robot: Pose2::default(),
+                    path_warning_m: None,
                 };
                 samples.push(sample);
                 track.record(n, sample);

@@ -39,6 +39,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod along_path;
 pub mod cells;
 pub mod elevation;
 mod errors;

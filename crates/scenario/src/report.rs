@@ -53,6 +53,11 @@ pub struct ObstacleReport {
     pub first_detected_s: Option<f64>,
     /// How far the robot's footprint was from it then, metres.
     pub warning_distance_m: Option<f64>,
+    /// How far the robot then still had to drive along its path to meet
+    /// it, metres ([`crate::along_path`]); `null` when it was not detected
+    /// or the run had no path. Reports written before it read as `null`.
+    #[serde(default)]
+    pub path_warning_distance_m: Option<f64>,
     /// What the scenario expected (`detected`, `missed`, `unobservable`, `not_detected`, `any`).
     pub expected: Expected,
     /// The least warning distance expected, metres.
@@ -160,7 +165,8 @@ pub struct ScenarioReport {
 }
 
 impl ScenarioReport {
-    /// The table printed for the scenario: obstacle, kind, status, warning distance.
+    /// The table printed for the scenario: obstacle, kind, status, warning
+    /// distance (straight and along the path).
     pub fn table(&self) -> String {
         let mut out = String::new();
         let id_width = self
@@ -183,24 +189,25 @@ impl ScenarioReport {
         );
         let _ = writeln!(
             out,
-            "  {:<id_width$}  {:<15}  {:<12}  {:>9}  {:<12}  ok",
-            "obstacle", "kind", "status", "warning", "expected"
+            "  {:<id_width$}  {:<15}  {:<12}  {:>9}  {:>10}  {:<12}  ok",
+            "obstacle", "kind", "status", "warning", "along path", "expected"
         );
+        let metres = |m: Option<f64>| m.map_or_else(|| "-".to_string(), |m| format!("{m:.2} m"));
         for o in &self.obstacles {
-            let warning = o
-                .warning_distance_m
-                .map_or_else(|| "-".to_string(), |w| format!("{w:.2} m"));
+            let warning = metres(o.warning_distance_m);
+            let along_path = metres(o.path_warning_distance_m);
             let expected = match o.min_warning_m {
                 Some(w) if o.expected == Expected::Detected => format!("det ≥{w:.1} m"),
                 _ => o.expected.name().to_string(),
             };
             let _ = writeln!(
                 out,
-                "  {:<id_width$}  {:<15}  {:<12}  {:>9}  {:<12}  {}",
+                "  {:<id_width$}  {:<15}  {:<12}  {:>9}  {:>10}  {:<12}  {}",
                 o.id,
                 o.kind.as_str(),
                 o.status.name(),
                 warning,
+                along_path,
                 expected,
                 if o.ok { "✓" } else { "✗" }
             );
@@ -232,7 +239,8 @@ impl ScenarioReport {
 impl ScenarioReport {
     /// How the verdicts of `after` differ from this report's: the overall
     /// pass, and obstacle by obstacle (matched by id) the status, the time
-    /// of the first detection and the warning distance, or the obstacle
+    /// of the first detection and the warning distances (straight and
+    /// along the path), or the obstacle
     /// itself when only one report has it. Obstacles come in this report's
     /// order, then those only `after` has in its order.
     pub fn diff<'a>(&'a self, after: &'a ScenarioReport) -> ReportDiff<'a> {
@@ -361,14 +369,17 @@ pub enum VerdictField {
     FirstDetected,
     /// [`ObstacleReport::warning_distance_m`].
     WarningDistance,
+    /// [`ObstacleReport::path_warning_distance_m`].
+    PathWarningDistance,
 }
 
 impl VerdictField {
     /// Every field compared, in the order differences are listed.
-    pub const ALL: [VerdictField; 3] = [
+    pub const ALL: [VerdictField; 4] = [
         VerdictField::Status,
         VerdictField::FirstDetected,
         VerdictField::WarningDistance,
+        VerdictField::PathWarningDistance,
     ];
 
     /// The field's name in the report's JSON.
@@ -377,6 +388,7 @@ impl VerdictField {
             VerdictField::Status => "status",
             VerdictField::FirstDetected => "first_detected_s",
             VerdictField::WarningDistance => "warning_distance_m",
+            VerdictField::PathWarningDistance => "path_warning_distance_m",
         }
     }
 
@@ -386,6 +398,9 @@ impl VerdictField {
             VerdictField::Status => a.status == b.status,
             VerdictField::FirstDetected => a.first_detected_s == b.first_detected_s,
             VerdictField::WarningDistance => a.warning_distance_m == b.warning_distance_m,
+            VerdictField::PathWarningDistance => {
+                a.path_warning_distance_m == b.path_warning_distance_m
+            }
         }
     }
 
@@ -396,6 +411,7 @@ impl VerdictField {
             VerdictField::Status => o.status.to_string(),
             VerdictField::FirstDetected => or_dash(o.first_detected_s),
             VerdictField::WarningDistance => or_dash(o.warning_distance_m),
+            VerdictField::PathWarningDistance => or_dash(o.path_warning_distance_m),
         }
     }
 }
@@ -525,6 +541,27 @@ pub(crate) mod tests {
             diff.to_string(),
             "bed: warning_distance_m 2.5 before, 2.25 after\n"
         );
+    }
+
+    #[test]
+    fn a_warning_distance_along_the_path_alone_is_a_difference_and_old_reports_read_it_as_none() {
+        let before = ward();
+        assert_eq!(before.obstacles[0].path_warning_distance_m, None);
+        let mut after = ward();
+        after.obstacles[1].path_warning_distance_m = Some(4.25);
+        let diff = before.diff(&after);
+        assert!(matches!(
+            &diff.obstacles[..],
+            [ObstacleDiff::Changed { fields, .. }] if fields == &[VerdictField::PathWarningDistance]
+        ));
+        assert_eq!(
+            diff.to_string(),
+            "cart: path_warning_distance_m - before, 4.25 after\n"
+        );
+        let json = serde_json::to_value(&after).unwrap();
+        assert_eq!(json["obstacles"][1]["path_warning_distance_m"], json!(4.25));
+        assert_eq!(json["obstacles"][0]["path_warning_distance_m"], Value::Null);
+        assert!(after.table().contains("4.25 m"), "{}", after.table());
     }
 
     #[test]

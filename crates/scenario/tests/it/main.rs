@@ -5,5 +5,6 @@ mod floor_edge;
 mod front_face;
 mod judge;
 mod judge_incremental;
+mod path_warning;
 mod spec;
 mod terrain;
