@@ -48,12 +48,14 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod along_path;
 pub mod cells;
 pub mod closed_loop;
 pub mod contact;
 pub mod elevation;
 mod errors;
 mod expect;
+pub mod front_face;
 pub mod judge;
 pub mod outcome;
 pub mod path_track;

@@ -3,7 +3,9 @@
 mod closed_loop;
 mod errors;
 mod floor_edge;
+mod front_face;
 mod judge;
 mod judge_incremental;
+mod path_warning;
 mod spec;
 mod terrain;
