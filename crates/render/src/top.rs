@@ -157,6 +157,9 @@ fn draw_outlines(canvas: &mut Canvas, scene: &TopScene, layout: &TopLayout, styl
     }
 }
 
+/// The most dashes one leg of the planned path is drawn in (a 2.5 km leg).
+const MOST_DASHES: usize = 5000;
+
 /// The planned path dashed (0.25 m on, 0.25 m off), the driven one solid
 /// over it.
 fn draw_paths(canvas: &mut Canvas, scene: &TopScene, layout: &TopLayout, style: &Style) {
@@ -168,6 +171,16 @@ fn draw_paths(canvas: &mut Canvas, scene: &TopScene, layout: &TopLayout, style: 
             continue;
         }
         let dashes = (length / (2.0 * dash_m)).ceil() as usize;
+        if dashes > MOST_DASHES {
+            // Farther than any map shows: a plain line.
+            canvas.line(
+                layout.px(a[0], a[1]),
+                layout.px(b[0], b[1]),
+                2.0,
+                style.palette.planned_path,
+            );
+            continue;
+        }
         for k in 0..dashes {
             let (f0, f1) = (
                 (2 * k) as f64 * dash_m / length,

@@ -42,6 +42,9 @@ pub struct ContactWatch {
     touching: Vec<Touch>,
     last_t_s: f64,
     collisions: Vec<Collision>,
+    /// Each obstacle's plan bounds, for those that never move (worked out
+    /// at the first test); `None` for walkers, drop-offs and floor patches.
+    fixed_bounds: Vec<Option<([f64; 2], [f64; 2])>>,
 }
 
 /// How precisely the moment of contact is found, seconds.
@@ -55,6 +58,7 @@ impl ContactWatch {
             touching: Vec::new(),
             last_t_s: 0.0,
             collisions: Vec::new(),
+            fixed_bounds: Vec::new(),
         }
     }
 
@@ -73,6 +77,16 @@ impl ContactWatch {
         pose_at: &dyn Fn(f64) -> Pose2,
         speed_at: &dyn Fn(f64) -> f64,
     ) {
+        if self.fixed_bounds.len() != world.obstacles().len() {
+            self.fixed_bounds = (0..world.obstacles().len() as ObstacleIndex)
+                .map(|o| {
+                    let ob = &world.obstacles()[o as usize];
+                    let fixed =
+                        ob.walk.is_none() && !matches!(ob.kind, Kind::DropOff | Kind::Floor);
+                    fixed.then(|| world.footprint_aabb(o))
+                })
+                .collect();
+        }
         let now = self.touches(world, &pose_at(t_s), t_s);
         for &touch in &now {
             if self.touching.contains(&touch) {
@@ -136,7 +150,10 @@ impl ContactWatch {
             if matches!(obstacle.kind, Kind::DropOff | Kind::Floor) {
                 continue;
             }
-            let (lo, hi) = world.footprint_aabb(o);
+            let (lo, hi) = match self.fixed_bounds.get(o as usize) {
+                Some(Some(bounds)) => *bounds,
+                _ => world.footprint_aabb(o),
+            };
             let near = lo[0] - reach <= pose.x
                 && pose.x <= hi[0] + reach
                 && lo[1] - reach <= pose.y

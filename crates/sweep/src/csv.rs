@@ -245,19 +245,16 @@ mod tests {
     #[test]
     fn a_quote_left_open_in_the_last_field_is_an_error() {
         let mut last_empty = row("a", 0.0, 0.5);
-        last_empty.failing_targets.clear();
+        last_empty.stopped_clearance_m = None;
         let good = write(&[last_empty]);
-        // The row's last field (failing_targets) is empty: open a quote in it.
-        let open = format!("{}\"late", good.trim_end());
+        // The row's last field (stopped_clearance_m) is empty: open a quote in it.
+        let open = format!("{}\"0.25", good.trim_end());
         let e = read(&open).unwrap_err();
         assert_eq!(
             (e.line, e.reason.as_str()),
             (2, "a quoted field is not closed")
         );
-        let closed = format!("{}\"late:2\"\n", good.trim_end());
-        assert_eq!(
-            read(&closed).unwrap()[0].failing_targets,
-            [("late".to_string(), 2)]
-        );
+        let closed = format!("{}\"0.250\"\n", good.trim_end());
+        assert_eq!(read(&closed).unwrap()[0].stopped_clearance_m, Some(0.25));
     }
 }

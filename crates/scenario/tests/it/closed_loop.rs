@@ -167,3 +167,70 @@ fn the_stopping_controller_keeps_to_an_l_shaped_path_and_stands_at_its_end() {
     }
     assert!(outcome.report.goal_distance_m.unwrap() < 0.1);
 }
+
+const DOCK: &str = "dock_edge_world.toml";
+
+#[test]
+fn over_a_dock_edge_the_open_loop_falls_and_the_closed_loops_stand_short() {
+    // The front wheels (0.3 m ahead) reach the edge at x = 6 when the
+    // reference point is at 5.7: 1 s and 0.25 m speeding up, then 5.45 m
+    // at 0.5 m/s, at t = 11.9 s.
+    let open = corridor_run(DOCK, "open", "").report;
+    assert_eq!(
+        open.outcome,
+        Some(OutcomeKind::Collided),
+        "{}",
+        open.table()
+    );
+    let fall = &open.collisions[0];
+    assert_eq!(
+        (fall.with.as_str(), fall.kind),
+        ("dock", world::Kind::DropOff)
+    );
+    assert!(
+        (fall.t_s - 11.9).abs() < 1e-4 && (fall.xy[0] - 5.7).abs() < 1e-4,
+        "{fall:?}"
+    );
+    for controller in ["stop", "avoid"] {
+        let report = corridor_run(DOCK, controller, "give_up_s = 3\n").report;
+        assert!(
+            report.collisions.is_empty(),
+            "{controller}: {}",
+            report.table()
+        );
+        assert_eq!(
+            report.outcome,
+            Some(OutcomeKind::Stopped),
+            "{controller}: {}",
+            report.table()
+        );
+        let stop = report.stopped.as_ref().unwrap();
+        assert_eq!(stop.before.as_deref(), Some("dock"), "{controller}");
+        assert!(stop.clearance_m > 0.0, "{controller}: {stop:?}");
+    }
+}
+
+#[test]
+fn a_stopping_robot_stands_before_the_ghost_a_crossing_walker_leaves() {
+    // The nurse crosses ahead, waits for the robot and steps aside; the
+    // tilted scanner keeps her legs' trail across the corridor (it looks
+    // over it from ever higher as the robot nears), and the robot stands
+    // before that trail.
+    let report = corridor_run(NURSE, "stop", "give_up_s = 3\n").report;
+    assert!(report.collisions.is_empty(), "{}", report.table());
+    assert_eq!(
+        report.outcome,
+        Some(OutcomeKind::Stopped),
+        "{}",
+        report.table()
+    );
+    let stop = report.stopped.as_ref().unwrap();
+    // The cell it stands for is a ghost (the nurse may stand beside it
+    // again by the end, when `before` names her).
+    assert!(stop.ghost, "{stop:?}");
+    assert!(
+        matches!(stop.before.as_deref(), None | Some("nurse")),
+        "{stop:?}"
+    );
+    assert!(report.ghost_cells_in_path > 0);
+}
