@@ -155,10 +155,7 @@ impl World {
         z_lo: f64,
         z_hi: f64,
     ) -> bool {
-        let (Some(obstacle), Some(handles)) = (
-            self.obstacles.get(o as usize),
-            self.colliders.get(o as usize),
-        ) else {
+        let Some((obstacle, handles)) = self.with_colliders(o) else {
             return false;
         };
         let lo = [xy_min[0], xy_min[1], z_lo];
@@ -205,10 +202,7 @@ impl World {
         pose: &Isometry3<f64>,
         half_extents: [f64; 3],
     ) -> bool {
-        let (Some(obstacle), Some(handles)) = (
-            self.obstacles.get(o as usize),
-            self.colliders.get(o as usize),
-        ) else {
+        let Some((obstacle, handles)) = self.with_colliders(o) else {
             return false;
         };
         let finite = half_extents.iter().all(|h| h.is_finite() && *h >= 0.0)
@@ -234,6 +228,14 @@ impl World {
             )
             .is_ok_and(|r| r.intersecting)
         })
+    }
+
+    /// Obstacle `o` and its colliders; `None` for an unknown index.
+    fn with_colliders(&self, o: ObstacleIndex) -> Option<(&Obstacle, &[ColliderHandle])> {
+        Some((
+            self.obstacles.get(o as usize)?,
+            self.colliders.get(o as usize)?,
+        ))
     }
 
     /// Whether any of `handles`' colliders touches `shape` at `pose`.

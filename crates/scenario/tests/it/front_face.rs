@@ -8,10 +8,7 @@ use std::path::{Path, PathBuf};
 use map::CellIndex;
 use scan::Pose2;
 use scenario::judge::{MapView, hazard_cells};
-use scenario::{
-    Judge, JudgeConfig, NoObserver, ObstacleVerdict, RobotSpec, Scenario, ScenarioReport, Status,
-    run,
-};
+use scenario::{Judge, NoObserver, ObstacleVerdict, Scenario, ScenarioReport, Status, run};
 use world::World;
 
 /// The scanner: tilted 12° down at 1.1 m, at the footprint's front (0.3 m
@@ -87,18 +84,7 @@ fn a_tool_chest_below_the_scanner_is_detected_as_early_as_one_above_it() {
     assert!((low_m - tall_m).abs() < 0.25, "{low_m} vs {tall_m}");
 }
 
-/// Cells of 0.1 m, for the judge driven by hand.
-const RES: f64 = 0.1;
-
-fn config() -> JudgeConfig {
-    JudgeConfig {
-        resolution_m: RES,
-        robot: RobotSpec::default(),
-        detect_fraction: 0.5,
-        min_swept_share: 0.25,
-        grace_s: 1.0,
-    }
-}
+use crate::by_hand::{RES, config};
 
 /// A map that knows and marks exactly the cells it is given: lethal, or
 /// held as drop-offs (missing floor).

@@ -1,5 +1,6 @@
 //! The `scenario` integration tests, in one binary (one link instead of one per file).
 
+mod by_hand;
 mod closed_loop;
 mod errors;
 mod floor_edge;

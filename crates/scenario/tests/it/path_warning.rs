@@ -6,20 +6,10 @@ use std::path::Path;
 use map::CellIndex;
 use scan::Pose2;
 use scenario::judge::MapView;
-use scenario::{Judge, JudgeConfig, ObstacleVerdict, RobotSpec, Status};
+use scenario::{Judge, ObstacleVerdict, Status};
 use world::World;
 
-const RES: f64 = 0.1;
-
-fn config() -> JudgeConfig {
-    JudgeConfig {
-        resolution_m: RES,
-        robot: RobotSpec::default(),
-        detect_fraction: 0.5,
-        min_swept_share: 0.25,
-        grace_s: 1.0,
-    }
-}
+use crate::by_hand::{RES, config};
 
 /// A map in which every cell is lethal.
 struct AllLethal;
