@@ -49,11 +49,10 @@ pub enum JudgeReplayError {
         #[source]
         source: WorldError,
     },
-    /// The run was driven by a closed-loop controller, or its people
-    /// waited for the robot: its motion and theirs followed the map and
-    /// are not rebuilt from the scenario.
+    /// The run was driven by a closed-loop controller: its motion
+    /// followed the map and is not rebuilt from the scenario.
     #[error(
-        "{path} was a closed loop (the `{controller}` controller{people}): the robot's motion \
+        "{path} was a closed loop (the `{controller}` controller): the robot's motion \
          followed its map, so it cannot be rebuilt and judged again; its scans still replay \
          and map (without judging)"
     )]
@@ -62,8 +61,6 @@ pub enum JudgeReplayError {
         path: String,
         /// The controller's name.
         controller: &'static str,
-        /// ", with people who wait for the robot", or nothing.
-        people: &'static str,
     },
     /// The scenario's path cannot be driven.
     #[error(transparent)]
@@ -125,6 +122,16 @@ impl JudgedSource for ReplaySource {
         self.drive.pose_at(t_s)
     }
 
+    fn true_speed_at(&self, t_s: f64) -> f64 {
+        self.drive.speed_at(t_s)
+    }
+
+    /// People made way for the robot in the live run as they do here: the
+    /// robot's motion is rebuilt, and so is theirs.
+    fn set_detour(&mut self, o: world::ObstacleIndex, detour: world::Detour) {
+        self.world.set_detour(o, detour);
+    }
+
     fn end_s(&self) -> f64 {
         // The recording ends where it ends (cut short, or where the run stopped).
         f64::INFINITY
@@ -164,14 +171,14 @@ pub struct JudgedReplay {
 impl JudgedReplay {
     /// True when `replay` can be judged: it holds ground truth, and the
     /// scenario and world it came from, and that scenario's motion is
-    /// rebuilt from it (an open loop, people who do not wait: see
+    /// rebuilt from it (an open loop: see
     /// [`JudgeReplayError::ClosedLoop`]).
     pub fn can_judge(replay: &Replay) -> bool {
         let info = replay.info();
         let rebuilt = info.scenario.as_ref().is_some_and(|file| {
             // One that does not parse is judged, to say so.
             Scenario::parse(&file.text, Path::new(&file.path))
-                .map_or(true, |s| !s.controller.is_closed() && !s.people.react)
+                .map_or(true, |s| !s.controller.is_closed())
         });
         replay.has_truth() && rebuilt && info.world.is_some()
     }
@@ -222,15 +229,10 @@ impl JudgedReplay {
                 path: scenario_file.path.clone(),
                 source,
             })?;
-        if scenario.controller.is_closed() || scenario.people.react {
+        if scenario.controller.is_closed() {
             return Err(JudgeReplayError::ClosedLoop {
                 path: replay.path().display().to_string(),
                 controller: scenario.controller.kind.name(),
-                people: if scenario.people.react {
-                    ", with people who wait for the robot"
-                } else {
-                    ""
-                },
             });
         }
         // The scans were taken as the recording says, whatever the file says now.

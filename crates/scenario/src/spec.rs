@@ -340,8 +340,8 @@ impl ControllerSpec {
 /// How people behave: `[people]`.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct PeopleSpec {
-    /// Whether walkers wait for the robot when it is in their way
-    /// (default: with a closed-loop controller, not with the open loop).
+    /// Whether walkers stop and step aside when the robot is in their way
+    /// (default: they do, as people do; `false`: they walk through it).
     pub react: bool,
     /// How far ahead of a walker the robot is in its way, metres.
     pub yield_distance_m: f64,
@@ -512,7 +512,7 @@ fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
     let map = read_map(top);
     let judge = read_judge(top);
     let controller = read_controller(top);
-    let people = read_people(top, controller.is_some_and(|c| c.is_closed()));
+    let people = read_people(top);
     let expect = read_expectations(doc, top);
     let folder = doc.path().parent().unwrap_or(Path::new("."));
     let (variant, units) = scanner?;
@@ -745,16 +745,16 @@ fn read_controller(top: &Table) -> Option<ControllerSpec> {
     Some(spec)
 }
 
-fn read_people(top: &Table, closed_loop: bool) -> Option<PeopleSpec> {
+fn read_people(top: &Table) -> Option<PeopleSpec> {
     let default_distance = 1.0;
     let Some(t) = top.opt_table("people", "[people]") else {
         return Some(PeopleSpec {
-            react: closed_loop,
+            react: true,
             yield_distance_m: default_distance,
         });
     };
     let spec = PeopleSpec {
-        react: t.bool_or("react", closed_loop),
+        react: t.bool_or("react", true),
         yield_distance_m: t.f64_or(
             "yield_distance_m",
             default_distance,

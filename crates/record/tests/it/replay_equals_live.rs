@@ -116,8 +116,44 @@ fn a_closed_loop_recording_maps_again_but_is_not_judged_again() {
         .to_string();
     assert!(
         error.ends_with(
-            "stop.mcap was a closed loop (the `stop` controller, with people who wait for the robot): the robot's motion followed its map, so it cannot be rebuilt and judged again; its scans still replay and map (without judging)"
+            "stop.mcap was a closed loop (the `stop` controller): the robot's motion followed its map, so it cannot be rebuilt and judged again; its scans still replay and map (without judging)"
         ),
         "{error}"
     );
+}
+
+#[test]
+fn people_who_make_way_for_an_open_loop_make_it_again_in_the_replay() {
+    // The nurse stops and steps aside for the robot driving past: the
+    // replay rebuilds the robot's drive, so she does the same, and the
+    // judged replay's report is the live run's.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("making-way-record");
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+    std::fs::copy(
+        data.join("walker_crossing_world.toml"),
+        dir.join("world.toml"),
+    )
+    .unwrap();
+    let file = dir.join("open.toml");
+    std::fs::write(
+        &file,
+        "world = \"world.toml\"\n[mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+         [path]\nwaypoints = [[0.0, 0.0], [10.0, 0.0]]\nspeed_mps = 0.5\n",
+    )
+    .unwrap();
+    let scenario = Scenario::load(&file).unwrap();
+    assert!(scenario.people.react);
+    let path = dir.join("open.mcap");
+    let mut recorder = RunRecorder::start(&path, &scenario, "making_way").unwrap();
+    let live = scenario::run(&scenario, RunOptions::default(), &mut recorder).unwrap();
+    recorder.finished().unwrap();
+    assert!(live.report.collisions.is_empty(), "{}", live.report.table());
+    let nurse = live.world.find("nurse").unwrap();
+    assert!(live.world.detour(nurse).waited_s > 0.5, "she waited");
+    let replay = Replay::open(&path).unwrap();
+    assert!(JudgedReplay::can_judge(&replay));
+    let judged = JudgedReplay::run(replay).unwrap();
+    assert_eq!(judged.outcome.report, live.report);
+    assert_eq!(judged.outcome.world.detour(nurse), live.world.detour(nurse));
 }

@@ -224,22 +224,16 @@ fn a_scenario_parsed_from_text_is_named_after_its_path_and_finds_its_world_besid
 fn the_controller_and_people_take_their_defaults_and_bad_values_are_named() {
     let open = parse(GOOD).unwrap();
     assert_eq!(open.controller, scenario::ControllerSpec::OPEN);
-    assert!(
-        !open.people.react,
-        "people do not react to the open loop by default"
-    );
+    assert!(open.people.react, "people make way by default");
     assert_eq!(open.expect.outcome, None);
     assert!(!open.expect.no_collision);
     let text = format!(
-        "{GOOD}\n[controller]\nkind = \"avoid\"\nmargin_m = 0.5\n[people]\nyield_distance_m = 2.0\n"
+        "{GOOD}\n[controller]\nkind = \"avoid\"\nmargin_m = 0.5\n[people]\nreact = false\nyield_distance_m = 2.0\n"
     );
     let closed = parse(&text).unwrap();
     assert_eq!(closed.controller.kind, scenario::ControllerKind::Avoid);
     assert_eq!(closed.controller.margin_m, 0.5);
-    assert!(
-        closed.people.react,
-        "people react to a closed loop by default"
-    );
+    assert!(!closed.people.react);
     assert_eq!(closed.people.yield_distance_m, 2.0);
     let bad = GOOD.replace(
         "[[expect.obstacle]]",
