@@ -93,13 +93,13 @@ impl Pilot {
 
     /// After a scan ending at `t_s`: the robot believes it is at
     /// `believed` (its odometry, the map's frame) and truly is at `truth`;
-    /// `ahead` is the true state when a command given now takes effect.
-    /// Returns the command to give, when a decision is due.
+    /// `(now, ahead)` are its true states now and when a command given now
+    /// takes effect. Returns the command to give, when a decision is due.
     pub fn step(
         &mut self,
         t_s: f64,
         (believed, truth): (Pose2, Pose2),
-        ahead: State,
+        (now, ahead): (State, State),
         map: &Grid,
     ) -> Option<Command> {
         if self.end.is_some() || t_s + 1e-9 < self.next_decision_s {
@@ -122,7 +122,8 @@ impl Pilot {
             decision.progress_m,
             decision.blocked_at,
         );
-        if decision.at_goal && ahead.speed_mps < STANDING_MPS {
+        // At the goal once it stands there, now and when the wheels follow.
+        if decision.at_goal && ahead.speed_mps < STANDING_MPS && now.speed_mps < STANDING_MPS {
             let since = *self.at_goal_since.get_or_insert(t_s);
             if t_s - since >= self.linger_s {
                 self.end = Some(End::Goal);

@@ -552,9 +552,12 @@ fn steer<S: JudgedSource>(
     let Some(vehicle) = source.steered() else {
         return;
     };
-    let ahead = vehicle.predict(t_s + vehicle.limits().reaction_s);
+    let (now, ahead) = (
+        vehicle.state_at(t_s),
+        vehicle.predict(t_s + vehicle.limits().reaction_s),
+    );
     let truth = source.true_pose_at(t_s);
-    if let Some(command) = pilot.step(t_s, (scan.motion.end.pose, truth), ahead, map) {
+    if let Some(command) = pilot.step(t_s, (scan.motion.end.pose, truth), (now, ahead), map) {
         source.command(command);
     }
 }

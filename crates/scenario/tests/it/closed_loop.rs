@@ -102,8 +102,9 @@ fn the_avoiding_controller_drives_round_the_box_to_the_goal() {
     );
     let report = &outcome.report;
     assert!(report.passed, "{}", report.table());
+    // It stands within the goal tolerance (0.1 m).
     assert!(
-        report.goal_distance_m.unwrap() < 0.2,
+        report.goal_distance_m.unwrap() <= 0.1,
         "{:?}",
         report.goal_distance_m
     );
