@@ -9,12 +9,12 @@ use sim::{
 };
 use world::{ObstacleIndex, World};
 
-use crate::closed_loop::{End, Pilot, Standing};
+use crate::closed_loop::Pilot;
 use crate::contact::ContactWatch;
 use crate::elevation::elevation_errors;
 use crate::expect::check_expectations;
-use crate::judge::{Judge, distance_to_cells, hazard_cells};
-use crate::outcome::{OutcomeKind, Stop};
+use crate::judge::Judge;
+use crate::outcome::RunEnd;
 use crate::report::{MountReport, ScenarioReport};
 use crate::spec::{Scenario, ScenarioError};
 use crate::yielding::make_way;
@@ -499,7 +499,7 @@ pub fn run_with<S: JudgedSource>(
     let ran_out = options
         .until_s
         .is_some_and(|u| u < source.end_s() && t_s >= end_s);
-    let ending = Ending {
+    let ending = RunEnd {
         pilot: pilot.as_ref(),
         judge: &judge,
         contacts: &contacts,
@@ -559,90 +559,6 @@ fn steer<S: JudgedSource>(
     let truth = source.true_pose_at(t_s);
     if let Some(command) = pilot.step(t_s, (scan.motion.end.pose, truth), (now, ahead), map) {
         source.command(command);
-    }
-}
-
-/// What the report says of how the run ended.
-struct Ending<'a> {
-    pilot: Option<&'a Pilot>,
-    judge: &'a Judge,
-    contacts: &'a ContactWatch,
-    /// From the world to the map's (odometry) frame, at the end.
-    to_map: Pose2,
-    true_pose: Pose2,
-    /// The run was stopped before its end (`until_s`, or the open loop's
-    /// `duration_s` before the drive's end).
-    cut_short: bool,
-}
-
-impl Ending<'_> {
-    fn fill(&self, scenario: &Scenario, world: &World, report: &mut ScenarioReport) {
-        report.controller = scenario.controller.kind.name().to_string();
-        report.collisions = self.contacts.collisions().to_vec();
-        report.stopped = self
-            .pilot
-            .and_then(|p| p.standing())
-            .map(|s| self.stop_report(scenario, world, s));
-        let goal = *scenario.path.waypoints.last().unwrap_or(&[0.0, 0.0]);
-        report.goal_distance_m = Some(round6(
-            (self.true_pose.x - goal[0]).hypot(self.true_pose.y - goal[1]),
-        ));
-        report.outcome = if !report.collisions.is_empty() {
-            Some(OutcomeKind::Collided)
-        } else if self.cut_short {
-            None
-        } else {
-            Some(match self.pilot.and_then(Pilot::end) {
-                None if self.pilot.is_none() => OutcomeKind::ReachedGoal,
-                Some(End::Goal) => OutcomeKind::ReachedGoal,
-                Some(End::GaveUp {
-                    blocked_at: Some(_),
-                }) => OutcomeKind::Stopped,
-                _ if report.stopped.is_some() => OutcomeKind::Stopped,
-                _ => OutcomeKind::Stuck,
-            })
-        };
-    }
-
-    /// Before what the robot stands: the obstacle whose hazard footprint
-    /// holds the lethal cell it stands for (within a cell), and the
-    /// distance from its footprint to that footprint; or, when none does,
-    /// to the cell.
-    fn stop_report(&self, scenario: &Scenario, world: &World, stop: Standing) -> Stop {
-        let config = scenario.judge_config();
-        let res = config.resolution_m;
-        let (cx, cy) = self
-            .to_map
-            .inverse()
-            .transform_point(stop.blocked_at[0], stop.blocked_at[1]);
-        let cell = map::CellIndex::containing(cx, cy, res);
-        let holder = (0..world.obstacles().len() as ObstacleIndex).find_map(|o| {
-            let cells = hazard_cells(world, o, &config);
-            cells
-                .iter()
-                .any(|h| (h.x - cell.x).abs() <= 1 && (h.y - cell.y).abs() <= 1)
-                .then_some((o, cells))
-        });
-        let (before, kind, cells) = match holder {
-            Some((o, cells)) => {
-                let ob = &world.obstacles()[o as usize];
-                (Some(ob.id.clone()), Some(ob.kind), cells)
-            }
-            None => (None, None, vec![cell]),
-        };
-        Stop {
-            before,
-            kind,
-            clearance_m: round6(distance_to_cells(
-                &self.true_pose,
-                &scenario.robot,
-                &cells,
-                res,
-            )),
-            ghost: self.judge.is_ghost(cell),
-            t_s: round6(stop.t_s),
-            xy: [round6(stop.xy[0]), round6(stop.xy[1])],
-        }
     }
 }
 

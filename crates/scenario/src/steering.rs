@@ -442,8 +442,10 @@ impl Controller for AvoidController {
             _ => {
                 let track = self.follower.track();
                 let half = 0.5 * self.robot.width_m + self.clearance_m;
+                // Standing before what lies on its path, if anything does;
+                // else it is hemmed in beside it (stuck).
                 let blocked = first_lethal_along(view.map, track, (s, s + 2.0), half);
-                decision(Command::default(), blocked.or(Some(target)))
+                decision(Command::default(), blocked)
             }
         }
     }
