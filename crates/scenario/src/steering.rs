@@ -290,6 +290,8 @@ const SPEEDS: usize = 6;
 const TURNS: usize = 15;
 /// The step the candidates are driven in, seconds.
 const STEP_S: f64 = 0.1;
+/// How far ahead along the path the avoiding planner aims, metres.
+pub const AIM_AHEAD_M: f64 = 1.5;
 
 impl AvoidController {
     /// Avoiding along the path `follower` keeps to.
@@ -319,11 +321,12 @@ impl AvoidController {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// The target on the path ahead: `lookahead` along, moved on while the
-    /// body could not stand there, but never past the next corner.
+    /// The target on the path ahead: [`AIM_AHEAD_M`] along, moved on
+    /// while the body could not stand there, but never past the next
+    /// corner.
     fn target_s(&self, field: &DistanceField) -> f64 {
         let stand = self.follower.next_stand_m();
-        let mut s = (self.follower.progress_m() + 1.5).min(stand);
+        let mut s = (self.follower.progress_m() + AIM_AHEAD_M).min(stand);
         let track = self.follower.track();
         while s < stand {
             let p = track.point_at(s);
@@ -375,6 +378,36 @@ impl AvoidController {
     }
 }
 
+impl AvoidController {
+    /// The best scored of the speeds up to `top` and the turn rates the
+    /// robot has, from `pose`; `None` when none is admissible.
+    fn best_command(
+        &self,
+        ground: &Ground,
+        pose: &Pose2,
+        top: f64,
+        target: [f64; 2],
+    ) -> Option<Command> {
+        let mut best: Option<(f64, Command)> = None;
+        for i in 0..SPEEDS {
+            let speed = top * i as f64 / (SPEEDS - 1) as f64;
+            for j in 0..TURNS {
+                let turn = self.turn_rate_rad_s * (2.0 * j as f64 / (TURNS - 1) as f64 - 1.0);
+                if let Some(score) = self.score(ground, pose, speed, turn, target)
+                    && best.is_none_or(|(b, _)| score > b)
+                {
+                    let command = Command {
+                        speed_mps: speed,
+                        turn_rad_s: turn,
+                    };
+                    best = Some((score, command));
+                }
+            }
+        }
+        best.map(|(_, command)| command)
+    }
+}
+
 /// What the avoiding planner knows of the ground around the robot: how
 /// far each cell is from a lethal one, and how far the target is from it
 /// around them.
@@ -417,26 +450,8 @@ impl Controller for AvoidController {
         let top = self
             .follower
             .speed_to_stand_in(self.follower.next_stand_m() - s);
-        let mut best: Option<(f64, Command)> = None;
-        for i in 0..SPEEDS {
-            let speed = top * i as f64 / (SPEEDS - 1) as f64;
-            for j in 0..TURNS {
-                let turn = self.turn_rate_rad_s * (2.0 * j as f64 / (TURNS - 1) as f64 - 1.0);
-                if let Some(score) = self.score(&ground, &view.pose, speed, turn, target)
-                    && best.is_none_or(|(b, _)| score > b)
-                {
-                    best = Some((
-                        score,
-                        Command {
-                            speed_mps: speed,
-                            turn_rad_s: turn,
-                        },
-                    ));
-                }
-            }
-        }
-        match best {
-            Some((_, command)) if command.speed_mps > 0.0 || command.turn_rad_s != 0.0 => {
+        match self.best_command(&ground, &view.pose, top, target) {
+            Some(command) if command.speed_mps > 0.0 || command.turn_rad_s != 0.0 => {
                 decision(command, None)
             }
             _ => {
