@@ -78,14 +78,7 @@ impl ContactWatch {
         speed_at: &dyn Fn(f64) -> f64,
     ) {
         if self.fixed_bounds.len() != world.obstacles().len() {
-            self.fixed_bounds = (0..world.obstacles().len() as ObstacleIndex)
-                .map(|o| {
-                    let ob = &world.obstacles()[o as usize];
-                    let fixed =
-                        ob.walk.is_none() && !matches!(ob.kind, Kind::DropOff | Kind::Floor);
-                    fixed.then(|| world.footprint_aabb(o))
-                })
-                .collect();
+            self.fixed_bounds = fixed_bounds(world);
         }
         let now = self.touches(world, &pose_at(t_s), t_s);
         for &touch in &now {
@@ -114,7 +107,7 @@ impl ContactWatch {
     }
 
     /// The first moment in `span` the body touches `touch`, by bisection
-    /// (the end of the span when it touched at its start).
+    /// (the span's start when it touched already then: at the run's start).
     fn moment_of(
         &self,
         world: &World,
@@ -220,6 +213,18 @@ impl ContactWatch {
         );
         Some((body, [0.5 * r.length_m, 0.5 * r.width_m, half_height]))
     }
+}
+
+/// Each obstacle's plan bounds when it never moves and is a box obstacle
+/// of the body's (not a walker, a drop-off or a floor patch).
+fn fixed_bounds(world: &World) -> Vec<Option<([f64; 2], [f64; 2])>> {
+    (0..world.obstacles().len() as ObstacleIndex)
+        .map(|o| {
+            let ob = &world.obstacles()[o as usize];
+            let fixed = ob.walk.is_none() && !matches!(ob.kind, Kind::DropOff | Kind::Floor);
+            fixed.then(|| world.footprint_aabb(o))
+        })
+        .collect()
 }
 
 /// What the wheels touch: a drop-off's hole too wide to roll across, the

@@ -235,3 +235,34 @@ fn a_stopping_robot_stands_before_the_ghost_a_crossing_walker_leaves() {
     );
     assert!(report.ghost_cells_in_path > 0);
 }
+
+#[test]
+fn a_closed_loop_out_of_time_before_anything_stopped_it_is_stuck() {
+    // Its first command reaches the wheels after its 0.5 s reaction time;
+    // then 1 s speeding up (0.25 m) and 3.5 s at 0.5 m/s: 2 m of the 10 m
+    // in 5 s, nowhere near the box at 6 m.
+    let outcome = corridor_run(
+        BOX,
+        "stop",
+        "time_limit_s = 5\n[expect]\noutcome = \"reached_goal\"\n",
+    );
+    let report = &outcome.report;
+    assert_eq!(
+        report.outcome,
+        Some(OutcomeKind::Stuck),
+        "{}",
+        report.table()
+    );
+    assert!(report.stopped.is_none() && report.collisions.is_empty());
+    assert!(
+        (report.duration_s - 5.0).abs() < 0.05,
+        "{}",
+        report.duration_s
+    );
+    let last = outcome.driven.last().unwrap();
+    assert!((last[0] - 2.0).abs() < 0.1, "{last:?}");
+    assert_eq!(
+        report.failures,
+        ["the run ended stuck, expected reached_goal"]
+    );
+}
