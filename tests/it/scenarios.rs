@@ -110,3 +110,27 @@ fn accessible_building_the_tilted_scanner_catches_the_fountain_and_maps_the_ramp
     assert_eq!(status(&tilted, "mezzanine"), Status::Detected);
     assert_eq!(status(&tilted, "step_1"), Status::Detected);
 }
+
+#[test]
+fn nist_hallway_stop_the_stopping_robot_reaches_the_end_untouched_and_sees_what_the_open_loop_sees()
+{
+    let (open, stop) = (report("nist_hallway"), report("nist_hallway_stop"));
+    assert_eq!(stop.controller, "stop");
+    assert_eq!(
+        stop.outcome,
+        Some(scenario::OutcomeKind::ReachedGoal),
+        "{}",
+        stop.table()
+    );
+    assert!(stop.collisions.is_empty());
+    assert!(stop.goal_distance_m.unwrap() <= 0.1);
+    // Nothing on the path stops it, so it sees each obstacle as the open
+    // loop does: the same statuses.
+    let statuses = |r: &ScenarioReport| -> Vec<(String, Status)> {
+        r.obstacles
+            .iter()
+            .map(|o| (o.id.clone(), o.status))
+            .collect()
+    };
+    assert_eq!(statuses(&stop), statuses(&open));
+}
