@@ -5,11 +5,11 @@ use std::path::Path;
 
 use scenario::{NoObserver, Outcome, OutcomeKind, Scenario, run};
 
-/// A run from (0, 0) to (10, 0) at 0.5 m/s through `world` (in
-/// `tests/data`) with `controller` and `extra` lines.
+/// A run from (0, 0) to (10, 0) at 0.5 m/s through `world` (a path
+/// from `scenarios/`, or absolute) with `controller` and `extra` lines.
 fn corridor_run(world: &str, controller: &str, extra: &str) -> Outcome {
     let text = format!(
-        "world = \"../tests/data/{world}\"\n\
+        "world = \"{world}\"\n\
          [mount]\ntilt_deg = 12\nheight_m = 1.1\n\
          [path]\nwaypoints = [[0.0, 0.0], [10.0, 0.0]]\nspeed_mps = 0.5\n\
          [controller]\nkind = \"{controller}\"\n{extra}"
@@ -19,8 +19,8 @@ fn corridor_run(world: &str, controller: &str, extra: &str) -> Outcome {
     run(&scenario, Default::default(), &mut NoObserver).unwrap()
 }
 
-const BOX: &str = "box_in_path_world.toml";
-const NURSE: &str = "walker_crossing_world.toml";
+const BOX: &str = "../tests/data/box_in_path_world.toml";
+const NURSE: &str = "../tests/data/walker_crossing_world.toml";
 
 #[test]
 fn the_open_loop_collides_when_its_front_meets_the_box() {
@@ -169,7 +169,7 @@ fn the_stopping_controller_keeps_to_an_l_shaped_path_and_stands_at_its_end() {
     assert!(outcome.report.goal_distance_m.unwrap() < 0.1);
 }
 
-const DOCK: &str = "dock_edge_world.toml";
+const DOCK: &str = "../tests/data/dock_edge_world.toml";
 
 #[test]
 fn over_a_dock_edge_the_open_loop_falls_and_the_closed_loops_stand_short() {
@@ -265,4 +265,45 @@ fn a_closed_loop_out_of_time_before_anything_stopped_it_is_stuck() {
         report.failures,
         ["the run ended stuck, expected reached_goal"]
     );
+}
+
+#[test]
+fn a_groove_the_wheels_roll_across_is_no_collision_and_a_wider_gap_is() {
+    // 0.2 m wheels with a 3 cm step roll across 2·√(0.1² − 0.07²) =
+    // 0.143 m: a 10 cm groove across the path is crossed, a 30 cm one
+    // swallows the front wheels when they reach its near edge at x = 6
+    // (the reference point at 5.7, t = 11.9 s).
+    // (Wheels are the footprint's corners, 0.3 m either side of the
+    // reference point.)
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("grooves");
+    std::fs::create_dir_all(&dir).unwrap();
+    let groove = |width: f64| {
+        let file = dir.join(format!("groove_{width}.toml"));
+        std::fs::write(
+            &file,
+            format!(
+                "[floor]\nbounds = {{ min = [-2, -2], max = [14, 2] }}\n\
+                 [[obstacle]]\nid = \"groove\"\nkind = \"drop_off\"\n\
+                 min = [6.0, -2.0]\nmax = [{}, 2.0]\ndepth_m = 0.2\n",
+                6.0 + width
+            ),
+        )
+        .unwrap();
+        corridor_run(file.to_str().unwrap(), "open", "").report
+    };
+    let narrow = groove(0.1);
+    assert!(narrow.collisions.is_empty(), "{:?}", narrow.collisions);
+    assert_eq!(narrow.outcome, Some(OutcomeKind::ReachedGoal));
+    // The robot rolls on (the simulation has no fall): the rear wheels
+    // reach the edge 0.6 m later, at 13.1 s, a contact of their own.
+    let wide = groove(0.3);
+    let [front, rear] = &wide.collisions[..] else {
+        panic!("{:?}", wide.collisions)
+    };
+    assert_eq!(
+        (front.with.as_str(), rear.with.as_str()),
+        ("groove", "groove")
+    );
+    assert!((front.t_s - 11.9).abs() < 1e-4, "{front:?}");
+    assert!((rear.t_s - 13.1).abs() < 1e-4, "{rear:?}");
 }
