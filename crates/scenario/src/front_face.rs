@@ -28,8 +28,8 @@ pub const FRONT_FACE_SHARE: f64 = 0.75;
 /// The four sides of a cell, as the step to the neighbour across each.
 const SIDES: [(i64, i64); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
 
-/// A boundary cell of a footprint and which of its [`SIDES`] are open
-/// (on no cell of the footprint), as bits.
+/// A boundary cell of a footprint and which of its four sides (+x, −x,
+/// +y, −y) are open (on no cell of the footprint), as bits.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub struct BoundaryCell {
     cell: CellIndex,
