@@ -123,3 +123,45 @@ walk = { path = [[0, 0], [10, 0], [10, 5]], leg_speeds_mps = [1, 1], pause_s = [
     assert!(err.contains("bad.toml:5:"), "{err}");
     assert!(err.contains("a group stands"), "{err}");
 }
+
+#[test]
+fn a_walker_who_made_way_stands_where_it_waited_off_its_path_for_casts_and_bodies() {
+    // Out along y = 0 at 2 m/s, rigid legs: at t = 3 s it would be at
+    // x = 6. Having waited 1 s and stepped 0.5 m to +y it stands at x = 4,
+    // y = 0.5: a level ray along y = 0 misses it, one along y = 0.5 meets
+    // its torso (radius 0.14) at x = 4 − 0.14.
+    let mut w = world(
+        r#"
+[[obstacle]]
+id = "p"
+kind = "person"
+swing_legs = false
+walk = { path = [[0, 0], [20, 0]], speed_mps = 2.0 }
+"#,
+    );
+    let p = w.find("p").unwrap();
+    w.set_detour(
+        p,
+        world::Detour {
+            waited_s: 1.0,
+            aside_m: [0.0, 0.5],
+        },
+    );
+    w.set_time(3.0);
+    assert_eq!(w.walk_time_s(p, 3.0), 2.0);
+    let (xy, heading) = w.person_at(p, 3.0).unwrap();
+    assert!((xy[0] - 4.0).abs() < 1e-12 && (xy[1] - 0.5).abs() < 1e-12 && heading == 0.0);
+    assert!(range_to(&w, 0.0, 1.2).is_none_or(|(r, _)| r > 20.0));
+    let (r, target) = range_to(&w, 0.5, 1.2).unwrap();
+    assert_eq!(target, Target::Obstacle(p));
+    assert!((r - 5.0 - (4.0 - 0.14)).abs() < 1e-5, "{r}");
+    // A 0.2 m box just short of the torso's front (x 3.66..3.84) does not
+    // touch it; moved 3 cm on, it does. At t = 3 s as the world stands,
+    // and at any other time where the walk (and the detour) put it.
+    let body = |x: f64| nalgebra::Isometry3::translation(x, 0.5, 1.2);
+    assert!(!w.touches_box(p, 3.0, &body(3.75), [0.09, 0.09, 0.09]));
+    assert!(w.touches_box(p, 3.0, &body(3.78), [0.09, 0.09, 0.09]));
+    assert!(w.touches_box(p, 2.5, &body(2.78), [0.09, 0.09, 0.09]));
+    // Nothing else has a detour.
+    assert_eq!(w.detour(p + 1), world::Detour::default());
+}
