@@ -147,6 +147,14 @@
 //! evidence (scan, beam, time, sensed height, kind) that raised what the
 //! class rests on.
 //!
+//! Three layers, then: the *elevation* layer (each cell's heights), the
+//! *obstacle* layer (its class and the cost for the robot, lethal where it
+//! must not go), and the *hallway* layer ([`hallway::Hallway`]): the free
+//! corridor ahead of the vehicle, read off the cost layer station by
+//! station as a centre line and a width, ending where something lethal or
+//! unseen lies across the way. The hallway layer is computed on demand
+//! from a pose; it is not yet recorded.
+//!
 //! # Raised floors: ramps and the levels they lead to
 //!
 //! The floor is at z = 0, but a ramp rises from it and a level it leads
@@ -252,6 +260,7 @@ mod archive;
 mod cell;
 mod config;
 mod grid;
+pub mod hallway;
 mod map_server;
 mod mapper;
 pub mod synth;
