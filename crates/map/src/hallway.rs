@@ -5,10 +5,12 @@
 //! up to a reach, a *station* looks sideways (square to the heading) for
 //! the nearest cell on each side that is lethal or unknown: the free
 //! stretch between them is the corridor there, its middle a point of the
-//! centre line and its length the width. The corridor ends at the first
-//! station whose own cell is lethal or unknown (something across the way,
-//! or floor no beam has seen), or whose free stretch is narrower than
-//! `min_width_m` (a gap the vehicle does not fit through). Sideways the
+//! centre line and its length the width. It begins at the first station
+//! whose cell the map knows (a tilted scanner sees the floor ahead before
+//! the floor under the vehicle) and ends at the next whose own cell is
+//! lethal or unknown (something across the way, or floor no beam has seen),
+//! or whose free stretch is narrower than `min_width_m` (a gap the vehicle
+//! does not fit through). Sideways the
 //! search stops at `max_half_width_m`: an open floor is a corridor that
 //! wide.
 
@@ -63,6 +65,15 @@ impl Hallway {
         while ahead_m <= reach_m {
             let at = [pose.x + dx * ahead_m, pose.y + dy * ahead_m];
             if !is_free(grid, at) {
+                // Floor not yet seen before the first station is skipped
+                // (a tilted scanner sees the floor ahead first).
+                let unseen = grid
+                    .get(grid.cell_of(at[0], at[1]))
+                    .is_none_or(|c| !c.is_known());
+                if stations.is_empty() && unseen {
+                    ahead_m += Hallway::STEP_M;
+                    continue;
+                }
                 break;
             }
             let left_m = free_run(grid, at, left, max_half_width_m);

@@ -153,7 +153,8 @@
 //! corridor ahead of the vehicle, read off the cost layer station by
 //! station as a centre line and a width, ending where something lethal or
 //! unseen lies across the way. The hallway layer is computed on demand
-//! from a pose; it is not yet recorded.
+//! from a pose; recordings carry it with every map frame (`/hallway`, the
+//! `record` crate).
 //!
 //! # Raised floors: ramps and the levels they lead to
 //!

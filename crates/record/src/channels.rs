@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use foxglove::Encode;
 use foxglove::messages::{FrameTransforms, Grid, LaserScan, PointCloud, SceneUpdate};
 
-use crate::records::{RAW_SCHEMA, SCAN_SCHEMA, TRUTH_SCHEMA};
+use crate::records::{HALLWAY_SCHEMA, RAW_SCHEMA, SCAN_SCHEMA, TRUTH_SCHEMA};
 
 /// One channel of a recording.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -27,11 +27,13 @@ pub enum Topic {
     Truth,
     /// `/lms200/raw`: `cowcatcher.Lms200Telegram` (JSON), telegrams as received.
     Raw,
+    /// `/hallway`: `cowcatcher.Hallway` (JSON), the map's hallway layer.
+    Hallway,
 }
 
 impl Topic {
     /// Every topic, in the order above.
-    pub const ALL: [Topic; 8] = [
+    pub const ALL: [Topic; 9] = [
         Topic::Scan,
         Topic::Tf,
         Topic::Points,
@@ -40,6 +42,7 @@ impl Topic {
         Topic::Lms200Scan,
         Topic::Truth,
         Topic::Raw,
+        Topic::Hallway,
     ];
 
     /// The topic's name in the file.
@@ -53,6 +56,7 @@ impl Topic {
             Topic::Lms200Scan => "/lms200/scan",
             Topic::Truth => "/truth",
             Topic::Raw => "/lms200/raw",
+            Topic::Hallway => "/hallway",
         }
     }
 
@@ -67,6 +71,7 @@ impl Topic {
             Topic::Lms200Scan => "cowcatcher.Lms200Scan",
             Topic::Truth => "cowcatcher.BeamTruth",
             Topic::Raw => "cowcatcher.Lms200Telegram",
+            Topic::Hallway => "cowcatcher.Hallway",
         }
     }
 
@@ -88,6 +93,7 @@ impl Topic {
             Topic::Lms200Scan => json_spec(self, SCAN_SCHEMA),
             Topic::Truth => json_spec(self, TRUTH_SCHEMA),
             Topic::Raw => json_spec(self, RAW_SCHEMA),
+            Topic::Hallway => json_spec(self, HALLWAY_SCHEMA),
         }
     }
 
@@ -161,7 +167,7 @@ mod tests {
             assert_eq!(spec.message_encoding, "protobuf");
             assert!(!spec.schema_data.is_empty());
         }
-        for topic in [Topic::Lms200Scan, Topic::Truth, Topic::Raw] {
+        for topic in [Topic::Lms200Scan, Topic::Truth, Topic::Raw, Topic::Hallway] {
             let spec = topic.spec();
             assert_eq!(spec.schema_encoding, "jsonschema");
             assert_eq!(spec.message_encoding, "json");

@@ -62,6 +62,7 @@
 //! | `/lms200/scan` | `cowcatcher.Lms200Scan`      | json     | —           | each scan beam for beam (angle, time, range, status) with its motion: what replay reads |
 //! | `/truth`       | `cowcatcher.BeamTruth`       | json     | —           | per-beam ground truth (hit `nothing`/`floor`/`obstacle`, obstacle index and id or null, noise-free range or null) and the true pose |
 //! | `/lms200/raw`  | `cowcatcher.Lms200Telegram`  | json     | —           | telegrams as the host received them (hex, STX to CRC) with their receive time |
+//! | `/hallway`     | `cowcatcher.Hallway`         | json     | —           | with every `/map` frame (not the final one): the map's hallway layer, the free corridor ahead of the scan's odometry pose (stations every 0.25 m up to 8 m: how far ahead, the centre in the world, free left and right, the width; [`map::hallway`]) |
 //!
 //! Channels appear at their first message: a device recording has no
 //! `/truth` or `/world`. Message log times are the scans' own clock in
@@ -237,6 +238,7 @@ pub use judged_replay::{JudgeReplayError, JudgedReplay, ReplaySource};
 pub use live::{LIVE_HOST, LIVE_TOPICS, LiveError, LiveOptions, LiveView, Pace};
 pub use mapped_replay::{MapReplayError, MappedReplay};
 pub use recorder::{Frame, Profile, RecordError, RecordOptions, RecordTotals, Recorder};
+pub use records::{HALLWAY_MOST_HALF_WIDTH_M, HALLWAY_REACH_M, HallwayRecord, HallwayStation};
 pub use replay::{RawReplay, RawTelegram, RecordingCounts, RecordingInfo, Replay, ReplayError};
 pub use ros2::Ros2Topic;
 pub use run::{LiveObserver, RunRecorder};

@@ -27,7 +27,7 @@ use crate::info::{
     REPORT_ATTACHMENT, RUN_METADATA, RunInfo, SCENARIO_ATTACHMENT, TOTALS_METADATA,
     WORLD_ATTACHMENT,
 };
-use crate::records::{RawRecord, ScanRecord, TruthRecord, to_hex};
+use crate::records::{HallwayRecord, RawRecord, ScanRecord, TruthRecord, to_hex};
 use crate::ros2::{self, Ros2Map, Ros2Topic};
 use crate::schedule::{SceneDue, Schedule};
 
@@ -245,16 +245,20 @@ enum Event {
     },
 }
 
-/// The map's layers packed on the run's thread for the recording's profile.
+/// The map's layers packed on the run's thread for the recording's profile
+/// (with the hallway ahead of the vehicle, when its pose is known).
 enum MapFrame {
-    Foxglove(MapSnapshot),
+    Foxglove(MapSnapshot, Option<HallwayRecord>),
     Ros2(Ros2Map),
 }
 
 impl MapFrame {
-    fn of(profile: Profile, grid: &Grid, t_s: f64) -> MapFrame {
+    fn of(profile: Profile, grid: &Grid, t_s: f64, pose: Option<&Pose2>) -> MapFrame {
         match profile {
-            Profile::Foxglove => MapFrame::Foxglove(MapSnapshot::of(grid, t_s)),
+            Profile::Foxglove => MapFrame::Foxglove(
+                MapSnapshot::of(grid, t_s),
+                pose.map(|p| HallwayRecord::of(grid, p, t_s)),
+            ),
             Profile::Ros2 => MapFrame::Ros2(Ros2Map::of(grid, t_s)),
         }
     }
@@ -352,7 +356,8 @@ impl Recorder {
 
     /// Records a scan (`/scan`, `/tf`, `/points`, `/lms200/scan`, and
     /// `/truth` when the scan has truth) and, when their periods are due,
-    /// the map (`/map`) and the world's obstacles (`/world`).
+    /// the map (`/map`, and its hallway ahead of the scan's odometry pose on
+    /// `/hallway`) and the world's obstacles (`/world`).
     pub fn scan(&mut self, frame: &Frame<'_>) -> Result<(), RecordError> {
         let scan = frame.scan;
         let end_s = scan.motion.end.t_s.max(scan.t_s);
@@ -371,7 +376,8 @@ impl Recorder {
             && self.schedule.map_due(end_s)
         {
             let t_s = end_s + self.clock_offset_s;
-            self.offer_map(MapFrame::of(self.profile, grid, t_s))?;
+            let pose = scan.motion.end.pose;
+            self.offer_map(MapFrame::of(self.profile, grid, t_s, Some(&pose)))?;
         }
         Ok(())
     }
@@ -405,7 +411,12 @@ impl Recorder {
     /// Waits for room in the queue.
     pub fn map(&mut self, grid: &Grid, t_s: f64) -> Result<(), RecordError> {
         let t_s = t_s + self.clock_offset_s;
-        self.send(Event::Map(Box::new(MapFrame::of(self.profile, grid, t_s))))
+        self.send(Event::Map(Box::new(MapFrame::of(
+            self.profile,
+            grid,
+            t_s,
+            None,
+        ))))
     }
 
     /// Records a telegram as the host received it (`/lms200/raw`): `t_s` is
@@ -689,9 +700,12 @@ impl WriterState {
 
     fn write_map(&mut self, frame: MapFrame) -> Result<(), RecordError> {
         match frame {
-            MapFrame::Foxglove(snapshot) => {
+            MapFrame::Foxglove(snapshot, hallway) => {
                 let t = snapshot.t_s;
                 self.write_proto(Topic::Map, t, &snapshot.into_message())?;
+                if let Some(hallway) = hallway {
+                    self.write_json(Topic::Hallway, t, &hallway)?;
+                }
             }
             MapFrame::Ros2(map) => {
                 let t = map.t_s;

@@ -322,6 +322,95 @@ pub(crate) const RAW_SCHEMA: &str = r##"{
   }
 }"##;
 
+/// The map's hallway layer at one moment (schema `cowcatcher.Hallway`):
+/// the free corridor ahead of the vehicle ([`map::hallway::Hallway`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HallwayRecord {
+    /// When, seconds.
+    pub t_s: f64,
+    /// The vehicle's odometry pose it was read from: x, y (m), yaw (rad).
+    pub pose: [f64; 3],
+    /// Each station, nearest first: how far ahead, the centre (world x, y),
+    /// the free stretch left and right of the heading line, the width.
+    pub stations: Vec<HallwayStation>,
+}
+
+/// One station of a [`HallwayRecord`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HallwayStation {
+    /// Metres ahead of the vehicle.
+    pub ahead_m: f64,
+    /// The corridor's middle there, world metres.
+    pub centre: [f64; 2],
+    /// Free to the left, metres.
+    pub left_m: f64,
+    /// Free to the right, metres.
+    pub right_m: f64,
+    /// The width, metres.
+    pub width_m: f64,
+}
+
+/// How far ahead the recorded hallway reaches, metres: the LMS 200's
+/// range in mm mode.
+pub const HALLWAY_REACH_M: f64 = 8.0;
+/// How far to each side a station looks, metres.
+pub const HALLWAY_MOST_HALF_WIDTH_M: f64 = 5.0;
+
+impl HallwayRecord {
+    /// The hallway ahead of `pose` in `grid` at `t_s`: up to
+    /// [`HALLWAY_REACH_M`], any width, [`HALLWAY_MOST_HALF_WIDTH_M`] to a side.
+    pub fn of(grid: &map::Grid, pose: &Pose2, t_s: f64) -> HallwayRecord {
+        let hallway = map::hallway::Hallway::ahead(
+            grid,
+            pose,
+            HALLWAY_REACH_M,
+            (0.0, HALLWAY_MOST_HALF_WIDTH_M),
+        );
+        HallwayRecord {
+            t_s,
+            pose: [pose.x, pose.y, pose.yaw],
+            stations: hallway
+                .stations
+                .iter()
+                .map(|s| HallwayStation {
+                    ahead_m: s.ahead_m,
+                    centre: s.centre,
+                    left_m: s.left_m,
+                    right_m: s.right_m,
+                    width_m: s.width_m(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// JSON schema of [`HallwayRecord`] (schema name `cowcatcher.Hallway`).
+pub(crate) const HALLWAY_SCHEMA: &str = r##"{
+  "$schema": "https://json-schema.org/draft/2020-12/schema",
+  "title": "cowcatcher.Hallway",
+  "description": "The map's hallway layer: the free corridor ahead of the vehicle along its heading, station by station every 0.25 m, ending where something lethal or unseen lies across the way.",
+  "type": "object",
+  "required": ["t_s", "pose", "stations"],
+  "properties": {
+    "t_s": {"type": "number", "description": "seconds on the scans' clock"},
+    "pose": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3, "description": "odometry x, y (m), yaw (rad) it was read from"},
+    "stations": {
+      "type": "array",
+      "items": {
+        "type": "object",
+        "required": ["ahead_m", "centre", "left_m", "right_m", "width_m"],
+        "properties": {
+          "ahead_m": {"type": "number"},
+          "centre": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2, "description": "world x, y of the corridor's middle"},
+          "left_m": {"type": "number"},
+          "right_m": {"type": "number"},
+          "width_m": {"type": "number"}
+        }
+      }
+    }
+  }
+}"##;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -339,7 +428,7 @@ mod tests {
 
     #[test]
     fn the_json_schemas_are_json() {
-        for schema in [SCAN_SCHEMA, TRUTH_SCHEMA, RAW_SCHEMA] {
+        for schema in [SCAN_SCHEMA, TRUTH_SCHEMA, RAW_SCHEMA, HALLWAY_SCHEMA] {
             let value: serde_json::Value = serde_json::from_str(schema).unwrap();
             assert_eq!(value["type"], "object");
         }

@@ -157,3 +157,67 @@ fn people_who_make_way_for_an_open_loop_make_it_again_in_the_replay() {
     assert_eq!(judged.outcome.report, live.report);
     assert_eq!(judged.outcome.world.detour(nurse), live.world.detour(nurse));
 }
+
+#[test]
+fn every_map_frame_comes_with_the_corridor_ahead_of_the_robot() {
+    // The walls' inner faces stand at y = ±1.45: the corridor is 2.9 m
+    // wide, less at most a cell at each wall (a face's returns fall into
+    // the floor cell before it), centred on y = 0, and it ends before the
+    // box whose near face is at x = 5.75.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("hallway-layer-record");
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+    std::fs::copy(data.join("box_in_path_world.toml"), dir.join("world.toml")).unwrap();
+    let file = dir.join("corridor.toml");
+    std::fs::write(
+        &file,
+        "world = \"world.toml\"\n[mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+         [path]\nwaypoints = [[-1.5, 0.0], [4.0, 0.0]]\nspeed_mps = 0.5\n",
+    )
+    .unwrap();
+    let scenario = Scenario::load(&file).unwrap();
+    let path = dir.join("corridor.mcap");
+    let mut recorder = RunRecorder::start(&path, &scenario, "hallway_layer").unwrap();
+    scenario::run(&scenario, RunOptions::default(), &mut recorder).unwrap();
+    recorder.finished().unwrap();
+    let messages = crate::common::messages(&path);
+    let maps = messages
+        .iter()
+        .filter(|(topic, ..)| topic == "/map")
+        .count();
+    let hallways: Vec<record::HallwayRecord> = messages
+        .into_iter()
+        .filter(|(topic, ..)| topic == "/hallway")
+        .map(|(_, schema, _, data)| {
+            assert_eq!(schema, "cowcatcher.Hallway");
+            serde_json::from_slice(&data).unwrap()
+        })
+        .collect();
+    // One with each map frame taken as a scan came in; the final map
+    // (recorded when the run ends, without a pose) has none.
+    assert!(
+        maps >= hallways.len() && maps <= hallways.len() + 1,
+        "{maps} maps, {} hallways",
+        hallways.len()
+    );
+    // Cruising from x = 2 to 3 (before it brakes and pitches at the end):
+    // the floor the scan plane has swept runs from x = 3.7 (5.2 m ahead of
+    // the start) to the box.
+    let cruising: Vec<_> = hallways
+        .iter()
+        .filter(|h| (2.0..3.0).contains(&h.pose[0]))
+        .collect();
+    assert!(!cruising.is_empty());
+    for h in cruising {
+        assert!(!h.stations.is_empty(), "{h:?}");
+        for s in &h.stations {
+            assert!((2.79..=2.9).contains(&s.width_m), "{s:?}");
+            assert!(s.centre[1].abs() <= 0.05, "{s:?}");
+        }
+        let end = h.pose[0] + h.stations.last().unwrap().ahead_m;
+        assert!(
+            (5.25..5.75).contains(&end),
+            "the corridor ends at x = {end}"
+        );
+    }
+}

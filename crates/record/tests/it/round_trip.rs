@@ -350,6 +350,7 @@ fn channels_carry_foxglove_s_schema_names_and_a_summary() {
     assert_eq!(
         channels,
         [
+            expect("/hallway", "cowcatcher.Hallway", "jsonschema", "json"),
             expect(
                 "/lms200/scan",
                 "cowcatcher.Lms200Scan",
