@@ -329,8 +329,11 @@ impl ScenarioReport {
                 obstacles.push(ObstacleDiff::OnlyAfter(after));
             }
         }
+        let (hits, hits_after) = (self.collisions.len(), after.collisions.len());
         ReportDiff {
             passed: (self.passed != after.passed).then_some((self.passed, after.passed)),
+            outcome: (self.outcome != after.outcome).then_some((self.outcome, after.outcome)),
+            collisions: (hits != hits_after).then_some((hits, hits_after)),
             obstacles,
         }
     }
@@ -342,6 +345,10 @@ impl ScenarioReport {
 pub struct ReportDiff<'a> {
     /// The overall verdict (before, after), when it differs.
     pub passed: Option<(bool, bool)>,
+    /// How the run ended (before, after), when it differs.
+    pub outcome: Option<(Option<OutcomeKind>, Option<OutcomeKind>)>,
+    /// How many collisions there were (before, after), when it differs.
+    pub collisions: Option<(usize, usize)>,
     /// The obstacles whose verdicts differ.
     pub obstacles: Vec<ObstacleDiff<'a>>,
 }
@@ -349,7 +356,10 @@ pub struct ReportDiff<'a> {
 impl ReportDiff<'_> {
     /// True when the verdicts are the same.
     pub fn is_empty(&self) -> bool {
-        self.passed.is_none() && self.obstacles.is_empty()
+        self.passed.is_none()
+            && self.outcome.is_none()
+            && self.collisions.is_none()
+            && self.obstacles.is_empty()
     }
 }
 
@@ -357,6 +367,13 @@ impl fmt::Display for ReportDiff<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if let Some((before, after)) = self.passed {
             writeln!(f, "passed: {before} before, {after} after")?;
+        }
+        if let Some((before, after)) = self.outcome {
+            let name = |o: Option<OutcomeKind>| o.map_or("cut short", OutcomeKind::name);
+            writeln!(f, "outcome: {} before, {} after", name(before), name(after))?;
+        }
+        if let Some((before, after)) = self.collisions {
+            writeln!(f, "collisions: {before} before, {after} after")?;
         }
         for obstacle in &self.obstacles {
             writeln!(f, "{obstacle}")?;
@@ -601,6 +618,28 @@ pub(crate) mod tests {
             diff.to_string(),
             "bed: warning_distance_m 2.5 before, 2.25 after\n"
         );
+    }
+
+    #[test]
+    fn how_the_run_ended_is_a_difference_and_an_old_report_ended_unknown() {
+        let before = ward();
+        assert_eq!((before.outcome, before.collisions.len()), (None, 0));
+        let mut after = ward();
+        after.outcome = Some(OutcomeKind::Collided);
+        after.collisions.push(Collision {
+            with: "cart".into(),
+            kind: world::Kind::Cart,
+            t_s: 4.5,
+            xy: [3.0, 0.0],
+            speed_mps: 0.5,
+        });
+        let diff = before.diff(&after);
+        assert!(!diff.is_empty() && diff.obstacles.is_empty());
+        assert_eq!(
+            diff.to_string(),
+            "outcome: cut short before, collided after\ncollisions: 0 before, 1 after\n"
+        );
+        assert!(after.diff(&after).is_empty());
     }
 
     #[test]
