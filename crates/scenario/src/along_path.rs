@@ -19,6 +19,7 @@ use map::CellIndex;
 use scan::Pose2;
 
 use crate::judge::distance_to_cells;
+use crate::path_track::PathTrack;
 use crate::spec::RobotSpec;
 
 /// Nearer than this, the footprint touches: a millimetre. It is also the
@@ -33,87 +34,7 @@ const TURN_STEP_RAD: f64 = std::f64::consts::PI / 36.0;
 /// obstacle for one beside the path): a thousand metres of grazing.
 const MAX_STEPS: usize = 1_000_000;
 
-/// The robot's planned path: its waypoints, and the arc length at each.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct PlannedPath {
-    points: Vec<[f64; 2]>,
-    arc_m: Vec<f64>,
-}
-
-/// One leg of a path: from `a` to `b`, starting at arc length `start_m`.
-#[derive(Copy, Clone, Debug)]
-struct Leg {
-    a: [f64; 2],
-    b: [f64; 2],
-    start_m: f64,
-    length_m: f64,
-}
-
-impl Leg {
-    fn heading(&self) -> f64 {
-        (self.b[1] - self.a[1]).atan2(self.b[0] - self.a[0])
-    }
-
-    fn end_m(&self) -> f64 {
-        self.start_m + self.length_m
-    }
-
-    /// The point at arc length `s_m` (within the leg).
-    fn point_at(&self, s_m: f64) -> [f64; 2] {
-        let t = ((s_m - self.start_m) / self.length_m).clamp(0.0, 1.0);
-        [
-            self.a[0] + t * (self.b[0] - self.a[0]),
-            self.a[1] + t * (self.b[1] - self.a[1]),
-        ]
-    }
-
-    /// The arc length of the point of the leg nearest `p`, no earlier than
-    /// `from_m`, and its distance from `p`.
-    fn nearest_to(&self, p: [f64; 2], from_m: f64) -> (f64, f64) {
-        let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
-        let along = ((p[0] - self.a[0]) * dx + (p[1] - self.a[1]) * dy) / self.length_m;
-        let s_m = (self.start_m + along).clamp(from_m.max(self.start_m), self.end_m());
-        let q = self.point_at(s_m);
-        (s_m, (p[0] - q[0]).hypot(p[1] - q[1]))
-    }
-}
-
-impl PlannedPath {
-    /// The path through `waypoints`; waypoints that are not finite, and
-    /// repeats of the one before, are left out.
-    pub fn new(waypoints: &[[f64; 2]]) -> PlannedPath {
-        let mut path = PlannedPath::default();
-        for &p in waypoints {
-            if !(p[0].is_finite() && p[1].is_finite()) {
-                continue;
-            }
-            let arc_m = match (path.points.last(), path.arc_m.last()) {
-                (Some(q), _) if *q == p => continue,
-                (Some(q), Some(&s)) => s + (p[0] - q[0]).hypot(p[1] - q[1]),
-                _ => 0.0,
-            };
-            if !arc_m.is_finite() {
-                break;
-            }
-            path.points.push(p);
-            path.arc_m.push(arc_m);
-        }
-        path
-    }
-
-    /// Its legs, in order.
-    fn legs(&self) -> impl Iterator<Item = Leg> + '_ {
-        self.points
-            .windows(2)
-            .zip(&self.arc_m)
-            .map(|(w, &start_m)| Leg {
-                a: w[0],
-                b: w[1],
-                start_m,
-                length_m: (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]),
-            })
-    }
-
+impl PathTrack {
     /// The arc length of the point of the path nearest `p` (the earliest
     /// of equally near ones); `None` for a path with no leg or a `p` that
     /// is not finite.
@@ -149,7 +70,7 @@ impl PlannedPath {
             return Some(contact_m - from_m);
         }
         let nearest_m = self.nearest_to_cells(from_m, cells, res)?;
-        let overhang_m = 0.5 * spec.length_m + spec.footprint_offset_m;
+        let overhang_m = spec.front_and_rear_m().0;
         Some((nearest_m - from_m - overhang_m).max(0.0))
     }
 
@@ -227,7 +148,7 @@ mod tests {
 
     #[test]
     fn progress_is_the_arc_length_of_the_nearest_point() {
-        let path = PlannedPath::new(&[[0.0, 0.0], [4.0, 0.0], [4.0, 3.0]]);
+        let path = PathTrack::new(&[[0.0, 0.0], [4.0, 0.0], [4.0, 3.0]]);
         assert_eq!(path.progress_of([1.0, 0.5]), Some(1.0));
         assert_eq!(path.progress_of([5.0, 2.0]), Some(6.0));
         assert_eq!(path.progress_of([f64::NAN, 0.0]), None);
@@ -235,14 +156,14 @@ mod tests {
 
     #[test]
     fn bad_waypoints_are_left_out_and_no_leg_measures_nothing() {
-        let path = PlannedPath::new(&[[0.0, 0.0], [0.0, 0.0], [f64::NAN, 1.0], [2.0, 0.0]]);
+        let path = PathTrack::new(&[[0.0, 0.0], [0.0, 0.0], [f64::NAN, 1.0], [2.0, 0.0]]);
         assert_eq!(path.progress_of([1.0, 1.0]), Some(1.0));
-        let point = PlannedPath::new(&[[1.0, 1.0]]);
+        let point = PathTrack::new(&[[1.0, 1.0]]);
         let cells = [CellIndex::new(10, 10)];
         let robot = Pose2::new(1.0, 1.0, 0.0);
         let spec = RobotSpec::default();
         assert_eq!(point.warning_distance(&robot, &spec, &cells, 0.1), None);
-        let huge = PlannedPath::new(&[[0.0, 0.0], [f64::MAX, 0.0], [f64::MAX, f64::MAX]]);
+        let huge = PathTrack::new(&[[0.0, 0.0], [f64::MAX, 0.0], [f64::MAX, f64::MAX]]);
         let _ = huge.warning_distance(&robot, &spec, &cells, 0.1);
     }
 

@@ -3,7 +3,8 @@
 //!
 //! The body is a box over the robot's footprint, from its step height to
 //! its height above the floor under its wheels, pitched and rolled with
-//! that floor (the wheels are the footprint's corners). It touches an
+//! that floor as the simulator stands the body on it ([`sim::Ground`]: the
+//! wheels are the footprint's corners). It touches an
 //! obstacle when parry's intersection test says the box meets one of the
 //! obstacle's solids (a person where its walk puts it then). A wheel over a
 //! drop-off's hole wider than the robot rolls across, or beyond the floor's
@@ -18,11 +19,13 @@
 //! between the two (to a microsecond), and reported with where the robot
 //! was and its speed then.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Translation3};
 use scan::Pose2;
+use sim::{Ground, Stance};
 use world::{Kind, ObstacleIndex, World};
 
 use crate::outcome::{Collision, FLOOR_EDGE};
+use crate::runner::round6;
 use crate::spec::RobotSpec;
 
 /// What the body can touch.
@@ -45,6 +48,9 @@ pub struct ContactWatch {
     /// Each obstacle's plan bounds, for those that never move (worked out
     /// at the first test); `None` for walkers, drop-offs and floor patches.
     fixed_bounds: Vec<Option<([f64; 2], [f64; 2])>>,
+    /// The floor under the wheels, as the simulator stands the body on it
+    /// (taken from the world at the first test).
+    ground: Option<Ground>,
 }
 
 /// How precisely the moment of contact is found, seconds.
@@ -59,6 +65,7 @@ impl ContactWatch {
             last_t_s: 0.0,
             collisions: Vec::new(),
             fixed_bounds: Vec::new(),
+            ground: None,
         }
     }
 
@@ -79,6 +86,16 @@ impl ContactWatch {
     ) {
         if self.fixed_bounds.len() != world.obstacles().len() {
             self.fixed_bounds = fixed_bounds(world);
+        }
+        if self.ground.is_none() {
+            let r = &self.robot;
+            let floor = world.floor().clone();
+            self.ground = Some(Ground::new(
+                floor,
+                r.length_m,
+                r.width_m,
+                r.footprint_offset_m,
+            ));
         }
         let now = self.touches(world, &pose_at(t_s), t_s);
         for &touch in &now {
@@ -177,40 +194,31 @@ impl ContactWatch {
     /// The footprint's corners (front left, front right, rear left, rear
     /// right) and the floor's height under each (`None` off the floor).
     fn wheels(&self, world: &World, pose: &Pose2) -> [([f64; 2], Option<f64>); 4] {
-        let r = &self.robot;
-        let (front, rear) = (
-            r.footprint_offset_m + 0.5 * r.length_m,
-            r.footprint_offset_m - 0.5 * r.length_m,
-        );
-        let half = 0.5 * r.width_m;
-        [(front, half), (front, -half), (rear, half), (rear, -half)].map(|(x, y)| {
+        self.robot.footprint_corners().map(|(x, y)| {
             let (wx, wy) = pose.transform_point(x, y);
             ([wx, wy], world.floor_at(wx, wy).map(|f| f.z_m))
         })
     }
 
     /// The body's box (its pose and half extents) on the floor under its
-    /// wheels; `None` with a wheel off the floor (that is a collision of
-    /// its own).
+    /// wheels, standing as the simulator stands it ([`Ground::stance`]);
+    /// `None` with a wheel off the floor (that is a collision of its own).
     fn body(
         &self,
         pose: &Pose2,
         wheels: &[([f64; 2], Option<f64>); 4],
     ) -> Option<(Isometry3<f64>, [f64; 3])> {
+        if wheels.iter().any(|w| w.1.is_none()) {
+            return None;
+        }
         let r = &self.robot;
-        let [fl, fr, rl, rr] = [wheels[0].1?, wheels[1].1?, wheels[2].1?, wheels[3].1?];
-        let z = 0.25 * (fl + fr + rl + rr);
-        let pitch = -(0.5 * (fl + fr - rl - rr) / r.length_m).atan();
-        let roll = (0.5 * (fl + rl - fr - rr) / r.width_m).atan();
-        let rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, pose.yaw)
-            * UnitQuaternion::from_euler_angles(roll, pitch, 0.0);
-        let (x, y) = pose.transform_point(r.footprint_offset_m, 0.0);
+        let stance = self
+            .ground
+            .as_ref()
+            .map_or_else(|| Stance::level(*pose), |g| g.stance(*pose));
         let half_height = 0.5 * (r.height_m - r.step_height_m);
-        let centre = rotation * nalgebra::Vector3::new(0.0, 0.0, r.step_height_m + half_height);
-        let body = Isometry3::from_parts(
-            Translation3::new(x + centre.x, y + centre.y, z + centre.z),
-            rotation,
-        );
+        let centre = Translation3::new(r.footprint_offset_m, 0.0, r.step_height_m + half_height);
+        let body = stance.to_isometry3() * centre;
         Some((body, [0.5 * r.length_m, 0.5 * r.width_m, half_height]))
     }
 }
@@ -277,8 +285,4 @@ fn hole_under(world: &World, xy: [f64; 2]) -> Option<(ObstacleIndex, f64)> {
             .occupies(o, [xy[0] - e, xy[1] - e], [xy[0] + e, xy[1] + e], -e, 0.0)
             .then(|| (o, hole.narrowest_width_m()))
     })
-}
-
-fn round6(x: f64) -> f64 {
-    (x * 1e6).round() / 1e6
 }

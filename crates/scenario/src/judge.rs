@@ -54,9 +54,9 @@ use nalgebra::{Isometry3, Point3};
 use scan::{HitTruth, Pose2, Reading, Scan, beam_direction_sensor};
 use world::{Kind, ObstacleIndex, World};
 
-use crate::along_path::PlannedPath;
 use crate::cells::{CellLists, CellSet, ListedCells};
 use crate::front_face::{self, BoundaryCell};
+use crate::path_track::PathTrack;
 use crate::spec::RobotSpec;
 use crate::terrain;
 
@@ -427,7 +427,7 @@ pub struct Judge {
     /// Of the ghosts, those found in the corridor ahead of the robot.
     ghosts_in_path: CellSet,
     /// The robot's path (none unless the judge was given it).
-    path: PlannedPath,
+    path: PathTrack,
     /// Evaluations so far.
     evaluations: u64,
     /// The earliest beam observed since the last evaluation: every cell
@@ -521,7 +521,7 @@ impl Judge {
             ghosts: CellSet::covering(lo, hi, res),
             corridor: CellSet::covering(lo, hi, res),
             ghosts_in_path: CellSet::covering(lo, hi, res),
-            path: PlannedPath::default(),
+            path: PathTrack::default(),
             evaluations: 0,
             earliest_beam_since_evaluation_s: None,
             scratch: Scratch::default(),
@@ -541,7 +541,7 @@ impl Judge {
     /// warning distances are measured along it too
     /// ([`ObstacleVerdict::path_warning_distance_m`]).
     pub fn with_path(mut self, waypoints: &[[f64; 2]]) -> Judge {
-        self.path = PlannedPath::new(waypoints);
+        self.path = PathTrack::new(waypoints);
         let res = self.config.resolution_m;
         let half = 0.5 * self.config.robot.width_m + res;
         for leg in waypoints.windows(2) {

@@ -9,6 +9,7 @@ use crate::closed_loop::{End, Pilot, Standing};
 use crate::contact::ContactWatch;
 use crate::judge::{Judge, distance_to_cells, hazard_cells};
 use crate::report::ScenarioReport;
+use crate::runner::round6;
 use crate::spec::Scenario;
 
 /// How a run ended.
@@ -179,8 +180,4 @@ impl RunEnd<'_> {
             xy: [round6(stop.xy[0]), round6(stop.xy[1])],
         }
     }
-}
-
-fn round6(x: f64) -> f64 {
-    (x * 1e6).round() / 1e6
 }

@@ -1,5 +1,6 @@
-//! A path as a closed-loop controller follows it: a polyline measured by
-//! arc length, how far along it the robot has come, and what lies ahead.
+//! The robot's path as the closed loop follows it and the judge measures
+//! along it: a polyline named by arc length, its legs, how far along it a
+//! point lies, and what lies ahead.
 
 /// A polyline of waypoints, each point named by its arc length `s` (metres
 /// from the first waypoint along the legs).
@@ -10,30 +11,93 @@ pub struct PathTrack {
     at: Vec<f64>,
 }
 
+/// One leg of a path: from `a` to `b`, starting at arc length `start_m`.
+#[derive(Copy, Clone, Debug)]
+pub(crate) struct Leg {
+    pub(crate) a: [f64; 2],
+    pub(crate) b: [f64; 2],
+    pub(crate) start_m: f64,
+    pub(crate) length_m: f64,
+}
+
+impl Leg {
+    /// Its heading, radians.
+    pub(crate) fn heading(&self) -> f64 {
+        (self.b[1] - self.a[1]).atan2(self.b[0] - self.a[0])
+    }
+
+    /// The arc length at its end.
+    pub(crate) fn end_m(&self) -> f64 {
+        self.start_m + self.length_m
+    }
+
+    /// The point at arc length `s_m` (within the leg).
+    pub(crate) fn point_at(&self, s_m: f64) -> [f64; 2] {
+        let t = ((s_m - self.start_m) / self.length_m).clamp(0.0, 1.0);
+        [
+            self.a[0] + t * (self.b[0] - self.a[0]),
+            self.a[1] + t * (self.b[1] - self.a[1]),
+        ]
+    }
+
+    /// The arc length of the point of the leg nearest `p`, no earlier than
+    /// `from_m`, and its distance from `p`.
+    pub(crate) fn nearest_to(&self, p: [f64; 2], from_m: f64) -> (f64, f64) {
+        let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
+        let along = ((p[0] - self.a[0]) * dx + (p[1] - self.a[1]) * dy) / self.length_m;
+        let s_m = (self.start_m + along).clamp(from_m.max(self.start_m), self.end_m());
+        (s_m, distance(p, self.point_at(s_m)))
+    }
+}
+
+impl Default for PathTrack {
+    /// No path: a single point at the origin, with no leg.
+    fn default() -> PathTrack {
+        PathTrack::new(&[])
+    }
+}
+
 impl PathTrack {
-    /// The path through `waypoints` (repeated points dropped); a single
-    /// waypoint is a path of length 0.
+    /// The path through `waypoints`: waypoints that are not finite, and
+    /// repeats of the one before, are left out (and every one after a leg
+    /// too long to measure); a single waypoint is a path of length 0, and
+    /// none at all a single point at the origin.
     pub fn new(waypoints: &[[f64; 2]]) -> PathTrack {
         let mut points: Vec<[f64; 2]> = Vec::new();
-        let mut at = Vec::new();
-        for &p in waypoints {
-            match points.last() {
-                Some(&q) if distance(p, q) < 1e-9 => {}
-                Some(&q) => {
-                    at.push(at.last().copied().unwrap_or(0.0) + distance(p, q));
-                    points.push(p);
-                }
-                None => {
-                    at.push(0.0);
-                    points.push(p);
-                }
+        let mut at: Vec<f64> = Vec::new();
+        for &p in waypoints
+            .iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+        {
+            let arc_m = match (points.last(), at.last()) {
+                (Some(&q), _) if distance(p, q) < 1e-9 => continue,
+                (Some(&q), Some(&s)) => s + distance(p, q),
+                _ => 0.0,
+            };
+            if !arc_m.is_finite() {
+                break;
             }
+            points.push(p);
+            at.push(arc_m);
         }
         if points.is_empty() {
             points.push([0.0, 0.0]);
             at.push(0.0);
         }
         PathTrack { points, at }
+    }
+
+    /// Its legs, in order.
+    pub(crate) fn legs(&self) -> impl Iterator<Item = Leg> + '_ {
+        self.points
+            .windows(2)
+            .zip(&self.at)
+            .map(|(w, &start_m)| Leg {
+                a: w[0],
+                b: w[1],
+                start_m,
+                length_m: distance(w[0], w[1]),
+            })
     }
 
     /// The path's length, metres.
@@ -82,23 +146,25 @@ impl PathTrack {
     /// The arc length of the point of the path nearest `p` among those
     /// between `from_s` and `to_s`, and its distance from `p`.
     pub fn nearest(&self, p: [f64; 2], from_s: f64, to_s: f64) -> (f64, f64) {
-        let mut best = (from_s.clamp(0.0, self.length_m()), f64::INFINITY);
-        for i in 0..self.points.len().saturating_sub(1) {
-            let (s0, s1) = (self.at[i], self.at[i + 1]);
-            if s1 < from_s || s0 > to_s {
+        let start = (
+            from_s.clamp(0.0, self.length_m()),
+            distance(p, self.points[0]),
+        );
+        let mut best = if self.points.len() == 1 {
+            start
+        } else {
+            (start.0, f64::INFINITY)
+        };
+        for leg in self.legs() {
+            if leg.end_m() < from_s || leg.start_m > to_s {
                 continue;
             }
-            let (a, b) = (self.points[i], self.points[i + 1]);
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let along = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy);
-            let s = (s0 + along.clamp(0.0, 1.0) * (s1 - s0)).clamp(from_s, to_s);
-            let d = distance(p, self.point_at(s));
+            let (s, _) = leg.nearest_to(p, from_s);
+            let s = s.min(to_s);
+            let d = distance(p, leg.point_at(s));
             if d < best.1 {
                 best = (s, d);
             }
-        }
-        if self.points.len() == 1 {
-            best.1 = distance(p, self.points[0]);
         }
         best
     }

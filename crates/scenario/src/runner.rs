@@ -624,7 +624,8 @@ fn build_report(
     }
 }
 
-fn round6(x: f64) -> f64 {
+/// `x` to a millionth, as reports give times, distances and speeds.
+pub(crate) fn round6(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
 }
 

@@ -197,6 +197,23 @@ impl RobotSpec {
         speed_mps * self.reaction_time_s + speed_mps * speed_mps / (2.0 * self.braking_mps2)
     }
 
+    /// How far ahead of the reference point the footprint's front and its
+    /// rear lie, metres (the rear behind it: negative).
+    pub fn front_and_rear_m(&self) -> (f64, f64) {
+        (
+            self.footprint_offset_m + 0.5 * self.length_m,
+            self.footprint_offset_m - 0.5 * self.length_m,
+        )
+    }
+
+    /// The footprint's corners in the vehicle's frame (x ahead, y left):
+    /// front left, front right, rear left, rear right.
+    pub fn footprint_corners(&self) -> [(f64, f64); 4] {
+        let (front, rear) = self.front_and_rear_m();
+        let half = 0.5 * self.width_m;
+        [(front, half), (front, -half), (rear, half), (rear, -half)]
+    }
+
     /// The widest gap in the floor its wheels roll across, metres: a wheel
     /// of radius r over a gap w dips r − √(r² − w²/4) into it, and a dip up
     /// to the step height is a step it takes. So w = 2√(r² − (r − s)²)

@@ -226,7 +226,7 @@ impl Controller for StopController {
         let mut command = self.follower.follow(&view.pose);
         let speed = view.speed_mps.max(command.speed_mps);
         let braking = speed * speed / (2.0 * self.robot.braking_mps2);
-        let front = s + self.robot.footprint_offset_m + 0.5 * self.robot.length_m;
+        let front = s + self.robot.front_and_rear_m().0;
         let half = 0.5 * self.robot.width_m + self.clearance_m;
         let blocked_at = first_lethal_along(
             view.map,

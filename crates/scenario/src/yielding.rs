@@ -87,19 +87,11 @@ fn shrink(aside: [f64; 2], step_m: f64) -> [f64; 2] {
 /// cross through both sides, which a 0.7 m lane and a robot's footprint
 /// cannot make).
 fn in_lane(walker: &Pose2, robot: &Pose2, spec: &RobotSpec, ahead_m: f64) -> bool {
-    let (front, rear) = (
-        spec.footprint_offset_m + 0.5 * spec.length_m,
-        spec.footprint_offset_m - 0.5 * spec.length_m,
-    );
+    let (front, rear) = spec.front_and_rear_m();
     let half = 0.5 * spec.width_m;
-    let robot_points = [
-        (front, half),
-        (front, -half),
-        (rear, half),
-        (rear, -half),
-        (spec.footprint_offset_m, 0.0),
-    ]
-    .map(|(x, y)| robot.transform_point(x, y));
+    let [fl, fr, rl, rr] = spec.footprint_corners();
+    let robot_points =
+        [fl, fr, rl, rr, (spec.footprint_offset_m, 0.0)].map(|(x, y)| robot.transform_point(x, y));
     let to_walker = walker.inverse();
     let in_lane_frame = |(x, y): (f64, f64)| {
         let (lx, ly) = to_walker.transform_point(x, y);
