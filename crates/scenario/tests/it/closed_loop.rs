@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use scenario::{NoObserver, Outcome, OutcomeKind, Scenario, run};
+use scenario::{NoObserver, Outcome, OutcomeKind, Scenario, ScenarioReport, run};
 
 /// A run from (0, 0) to (10, 0) at 0.5 m/s through `world` (a path
 /// from `scenarios/`, or absolute) with `controller` and `extra` lines.
@@ -306,4 +306,46 @@ fn a_groove_the_wheels_roll_across_is_no_collision_and_a_wider_gap_is() {
     );
     assert!((front.t_s - 11.9).abs() < 1e-4, "{front:?}");
     assert!((rear.t_s - 13.1).abs() < 1e-4, "{rear:?}");
+}
+
+#[test]
+fn an_obstacle_far_outside_the_corridor_changes_no_verdict_or_outcome() {
+    // The box corridor, and the same with a crate behind the left wall
+    // (x = 9, y = 1.8), where no beam from the corridor reaches.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("far-obstacle");
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+    let text = std::fs::read_to_string(data.join("box_in_path_world.toml")).unwrap();
+    let file = dir.join("far.toml");
+    std::fs::write(
+        &file,
+        format!("{text}\n[[obstacle]]\nid = \"far\"\nkind = \"box\"\nat = [9, 1.8]\nsize_m = [0.3, 0.3, 0.3]\n"),
+    )
+    .unwrap();
+    for controller in ["open", "stop", "avoid"] {
+        let (near, far) = (
+            corridor_run(BOX, controller, "").report,
+            corridor_run(file.to_str().unwrap(), controller, "").report,
+        );
+        let verdicts = |r: &ScenarioReport| -> Vec<_> {
+            r.obstacles
+                .iter()
+                .filter(|o| o.id != "far")
+                .map(|o| {
+                    (
+                        o.id.clone(),
+                        o.status,
+                        o.first_detected_s,
+                        o.warning_distance_m,
+                    )
+                })
+                .collect()
+        };
+        assert_eq!(verdicts(&near), verdicts(&far), "{controller}");
+        assert_eq!(
+            (near.outcome, &near.collisions, &near.stopped),
+            (far.outcome, &far.collisions, &far.stopped),
+            "{controller}"
+        );
+    }
 }
