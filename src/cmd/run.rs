@@ -45,6 +45,12 @@ pub struct Args {
     /// that never leans, thin rays answered as at normal incidence.
     #[arg(long)]
     pub ideal: bool,
+    /// An a priori map (ROS map_server's YAML, e.g. from `cowcatcher
+    /// world plan`) fused into every scenario's world model, the robot
+    /// localised against it; the report lists where the map differs from
+    /// it. Replaces a scenario's `[prior] map`, keeping its other keys.
+    #[arg(long, value_name = "MAP.yaml")]
+    pub prior: Option<PathBuf>,
 }
 
 /// The folder of bundled scenarios: `scenarios/` in the working directory,
@@ -245,6 +251,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut scenarios = load_scenarios(&args.scenarios)?;
     if args.ideal {
         scenarios.iter_mut().for_each(|s| s.errors.ideal = true);
+    }
+    if let Some(map) = &args.prior {
+        for s in &mut scenarios {
+            s.set_prior_map(map.clone());
+        }
     }
     let recordings = args
         .record

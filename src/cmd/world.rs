@@ -1,4 +1,5 @@
-//! `cowcatcher world check|export`: validate world files, export their geometry.
+//! `cowcatcher world check|export|import|plan`: validate world files,
+//! export their geometry, import a building's mesh, draw its plan.
 
 use std::fs::File;
 use std::io::{BufWriter, Write as _};
@@ -49,6 +50,27 @@ pub enum Command {
         #[arg(long, value_name = "MAP")]
         kinds: Option<PathBuf>,
     },
+    /// Draw a world's building plan as a ROS map_server map (a YAML file
+    /// and the PGM image it names, beside it): its structure's cells
+    /// occupied (walls, doors, glass, pillars, handrails, fountains,
+    /// drop-offs, meshes; `--kinds` for others), the rest of its floor
+    /// free. The a priori map `run --prior` and a scenario's `[prior]` read.
+    Plan {
+        /// The world file (TOML).
+        file: PathBuf,
+        /// Where to write the YAML (the image: the same name, `.pgm`).
+        #[arg(long, value_name = "PLAN.yaml")]
+        out: PathBuf,
+        /// The side of a cell, metres.
+        #[arg(long, default_value_t = 0.05)]
+        resolution: f64,
+        /// The kinds to draw, comma-separated (default: the structure).
+        #[arg(long, value_delimiter = ',', value_name = "KIND,...")]
+        kinds: Option<Vec<String>>,
+        /// Draw what stands between the floor and this height, metres.
+        #[arg(long, default_value_t = 2.0)]
+        top_m: f64,
+    },
 }
 
 /// Runs a `world` subcommand.
@@ -62,7 +84,65 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
             up,
             kinds,
         } => import(&file, &out, up.as_deref(), kinds.as_deref()),
+        Command::Plan {
+            file,
+            out,
+            resolution,
+            kinds,
+            top_m,
+        } => plan(&file, &out, resolution, kinds.as_deref(), top_m),
     }
+}
+
+/// Writes a world's plan as map_server's YAML and PGM.
+fn plan(
+    file: &Path,
+    out: &Path,
+    resolution_m: f64,
+    kinds: Option<&[String]>,
+    top_m: f64,
+) -> anyhow::Result<ExitCode> {
+    let kinds = match kinds {
+        None => world::STRUCTURE.to_vec(),
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                Kind::from_name(n.trim())
+                    .with_context(|| format!("--kinds: `{n}` is not a kind of obstacle"))
+            })
+            .collect::<anyhow::Result<_>>()?,
+    };
+    let world = World::load(file)?;
+    let options = world::PlanOptions {
+        resolution_m,
+        kinds,
+        top_m,
+    };
+    let plan = world.plan(&options).with_context(|| {
+        format!(
+            "--resolution {resolution_m}: not a positive number, or the plan would be over {} cells a side",
+            world::MAX_PLAN_CELLS
+        )
+    })?;
+    let image = scenario::prior::plan_image(&plan);
+    let pgm = out.with_extension("pgm");
+    let pgm_name = pgm
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .context("--out must name a file")?;
+    std::fs::write(&pgm, image.pgm()).with_context(|| format!("cannot write {}", pgm.display()))?;
+    std::fs::write(out, image.yaml(&pgm_name))
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    println!(
+        "wrote {} and {}: {} × {} cells of {} m, {} occupied",
+        out.display(),
+        pgm.display(),
+        plan.width,
+        plan.height,
+        resolution_m,
+        plan.occupied_cells()
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Writes the world of a mesh file and checks it loads.

@@ -1,4 +1,4 @@
-//! `cowcatcher world check|export|import`, end to end.
+//! `cowcatcher world check|export|import|plan`, end to end.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -332,4 +332,101 @@ fn import_reads_a_gltf_building_y_up_one_obstacle_per_node() {
     assert!(w.occupies(wall, [4.9, 0.95], [5.1, 1.05], 2.3, 2.4));
     assert!(!w.occupies(wall, [4.9, 0.85], [5.1, 0.95], 0.0, 2.4));
     assert!(!w.occupies(wall, [4.9, 0.95], [5.1, 1.05], 2.6, 2.7));
+}
+
+#[test]
+fn plan_draws_a_map_server_map_that_run_reads_as_its_prior() {
+    let dir = scratch("plan");
+    let yaml = dir.join("plan.yaml").to_string_lossy().into_owned();
+    let out = cowcatcher(&[
+        "world",
+        "plan",
+        "tests/data/prior_corridor_before_world.toml",
+        "--kinds",
+        "wall,box",
+        "--out",
+        &yaml,
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // 18 m × 4 m at 5 cm; two walls of 360 × 2 cells and the 0.6 m crate's 12 × 12.
+    assert_eq!(
+        text(&out.stdout).trim_end(),
+        format!(
+            "wrote {yaml} and {}: 360 × 80 cells of 0.05 m, {} occupied",
+            dir.join("plan.pgm").display(),
+            2 * 360 * 2 + 144
+        )
+    );
+    let description = std::fs::read_to_string(&yaml).unwrap();
+    assert!(
+        description.starts_with(
+            "image: plan.pgm\nmode: trinary\nresolution: 0.05\norigin: [-2.0, -2.0, 0.0]\n"
+        ),
+        "{description}"
+    );
+    let json = dir.join("run.json").to_string_lossy().into_owned();
+    let out = cowcatcher(&[
+        "run",
+        "-q",
+        "--json",
+        &json,
+        "--prior",
+        &yaml,
+        "tests/data/prior_corridor_today.toml",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let changes = &report["scenarios"][0]["prior"]["changes"];
+    let kinds: Vec<(&str, &str)> = changes
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["kind"].as_str().unwrap(),
+                c["obstacle"].as_str().unwrap_or("-"),
+            )
+        })
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            ("vanished", "-"),
+            ("appeared", "crate"),
+            ("appeared", "partition")
+        ]
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn plan_refuses_an_unknown_kind_and_a_bad_resolution() {
+    let dir = scratch("plan-bad");
+    let yaml = dir.join("plan.yaml").to_string_lossy().into_owned();
+    let world = "tests/data/prior_corridor_before_world.toml";
+    let out = cowcatcher(&[
+        "world",
+        "plan",
+        world,
+        "--kinds",
+        "wall,sofa",
+        "--out",
+        &yaml,
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("--kinds: `sofa` is not a kind of obstacle"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = cowcatcher(&["world", "plan", world, "--resolution", "0", "--out", &yaml]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("--resolution 0: not a positive number"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!Path::new(&yaml).exists());
+    std::fs::remove_dir_all(dir).unwrap();
 }

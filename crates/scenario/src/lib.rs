@@ -21,7 +21,9 @@
 //! `evaluate_period_s`), the controller (`[controller] kind` — `open`,
 //! `stop`, `avoid` —, `margin_m`, `clearance_m`, `period_s`, `give_up_s`,
 //! `goal_tolerance_m`, `time_limit_s`; see [`steering`]), the people
-//! (`[people] react`, `yield_distance_m`; see [`yielding`]) and the
+//! (`[people] react`, `yield_distance_m`; see [`yielding`]), an a priori
+//! map (`[prior] map`, `weight`, `localise`, `change_margin_m`,
+//! `change_min_cells`; see [`prior`]) and the
 //! expectations (`[expect] others`,
 //! `others_min_warning_m`, `max_false_positive_fraction`,
 //! `max_false_positive_cells`, `max_ghost_cells_in_path`, `outcome`,
@@ -59,6 +61,7 @@ pub mod front_face;
 pub mod judge;
 pub mod outcome;
 pub mod path_track;
+pub mod prior;
 mod report;
 mod runner;
 mod spec;
@@ -86,6 +89,6 @@ pub use runner::{
 pub use spec::{
     ControllerKind, ControllerSpec, DEFAULT_MAX_SLOPE_DEG, DEFAULT_WHEEL_DIAMETER_M, Expectation,
     Expectations, Expected, JudgeSpec, MapSpec, NoiseSpec, ObstacleExpectation, PathSpec,
-    PeopleSpec, RobotSpec, Scenario, ScenarioError, SunSpec,
+    PeopleSpec, PriorSpec, RobotSpec, Scenario, ScenarioError, SunSpec,
 };
 pub use stream::ScenarioStream;

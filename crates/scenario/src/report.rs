@@ -181,6 +181,10 @@ pub struct ScenarioReport {
     /// waypoint, metres.
     #[serde(default)]
     pub goal_distance_m: Option<f64>,
+    /// The a priori map the run was fused with and the changes from it
+    /// (absent without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior: Option<crate::prior::PriorReport>,
     /// Every expectation that failed, in words.
     pub failures: Vec<String>,
 }

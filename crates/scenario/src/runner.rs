@@ -15,6 +15,7 @@ use crate::elevation::elevation_errors;
 use crate::expect::check_expectations;
 use crate::judge::Judge;
 use crate::outcome::RunEnd;
+use crate::prior::PriorChanges;
 use crate::report::{MountReport, ScenarioReport};
 use crate::spec::{Scenario, ScenarioError};
 use crate::yielding::make_way;
@@ -46,6 +47,15 @@ pub enum RunError {
     /// The scan source failed (a recording that cannot be read on).
     #[error("the scan source failed: {0}")]
     Source(#[source] Box<dyn std::error::Error + Send + Sync>),
+    /// The a priori map could not be read.
+    #[error("{at}: the prior map could not be read: {source}")]
+    Prior {
+        /// `file:line:column` of the `[prior] map`, or `--prior`.
+        at: String,
+        /// Why.
+        #[source]
+        source: map::PriorError,
+    },
     /// An expectation names an obstacle the world does not have.
     #[error("{at}: the world `{world}` has no obstacle `{id}`")]
     UnknownObstacle {
@@ -449,6 +459,7 @@ pub fn run_with<S: JudgedSource>(
     let mut contacts = ContactWatch::new(scenario.robot);
     let mut pilot = Pilot::new(scenario);
     let mut driven = vec![xy(&source.true_pose_at(0.0))];
+    let mut prior = load_prior(scenario)?;
     while source.next_scan(&mut scan)? {
         scans += 1;
         mapper.integrate(&scan);
@@ -477,6 +488,9 @@ pub fn run_with<S: JudgedSource>(
         let true_pose = source.true_pose_at(t_s);
         if t_s >= next_evaluation {
             judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
+            if let Some(prior) = &mut prior {
+                prior.look(mapper.grid(), t_s);
+            }
             next_evaluation = t_s + scenario.judge.evaluate_period_s;
         }
         observer.scan(&RunState {
@@ -496,6 +510,10 @@ pub fn run_with<S: JudgedSource>(
     let true_pose = source.true_pose_at(t_s);
     judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
     let mut report = build_report(scenario, &judge, &mapper, source.world(), t_s, scans);
+    if let Some(prior) = &mut prior {
+        prior.look(mapper.grid(), t_s);
+        report.prior = Some(prior.report(source.world()));
+    }
     let ran_out = options
         .until_s
         .is_some_and(|u| u < source.end_s() && t_s >= end_s);
@@ -520,6 +538,24 @@ pub fn run_with<S: JudgedSource>(
         driven,
         stops: pilot.map_or_else(Vec::new, |p| p.stops().iter().map(|s| s.xy).collect()),
     })
+}
+
+/// The scenario's prior map and its changes tracker, when it names one.
+fn load_prior(scenario: &Scenario) -> Result<Option<PriorChanges>, RunError> {
+    let Some(spec) = &scenario.prior else {
+        return Ok(None);
+    };
+    let at = if spec.map_at == (0, 0) {
+        format!("--prior {}", spec.map.display())
+    } else {
+        scenario.locate(spec.map_at)
+    };
+    let map = map::PriorMap::load(&spec.map).map_err(|source| RunError::Prior { at, source })?;
+    Ok(Some(PriorChanges::new(
+        map,
+        spec.clone(),
+        scenario.map.resolution_m,
+    )))
 }
 
 fn xy(pose: &Pose2) -> [f64; 2] {
@@ -620,6 +656,7 @@ fn build_report(
         collisions: Vec::new(),
         stopped: None,
         goal_distance_m: None,
+        prior: None,
         failures: Vec::new(),
     }
 }

@@ -364,6 +364,42 @@ pub struct PeopleSpec {
     pub yield_distance_m: f64,
 }
 
+/// The a priori map a run is fused with and localised against: `[prior]`
+/// (or `cowcatcher run --prior MAP.yaml`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PriorSpec {
+    /// map_server's YAML, resolved against the scenario file's folder.
+    pub map: PathBuf,
+    /// Where it was named (line, column; (0, 0) when given on the command line).
+    pub map_at: (usize, usize),
+    /// How many consistent returns the prior is worth in a cell's
+    /// evidence (default 4: a plan outweighs a glimpse, not a look).
+    pub weight: f64,
+    /// Whether the robot corrects its odometry by registering its scans
+    /// against the prior (default true, as a robot with a plan would).
+    pub localise: bool,
+    /// How far from where the prior says the same a difference must lie to
+    /// be a change, metres (default 0.1: the plan's drawing and the map's
+    /// cells may be a cell or two apart).
+    pub change_margin_m: f64,
+    /// The fewest cells a change holds (default 8, 0.02 m² at 5 cm).
+    pub change_min_cells: usize,
+}
+
+impl PriorSpec {
+    /// A prior named on the command line, with the defaults.
+    pub fn from_map(map: PathBuf) -> PriorSpec {
+        PriorSpec {
+            map,
+            map_at: (0, 0),
+            weight: 4.0,
+            localise: true,
+            change_margin_m: 0.1,
+            change_min_cells: 8,
+        }
+    }
+}
+
 /// How the judge decides.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct JudgeSpec {
@@ -415,6 +451,8 @@ pub struct Scenario {
     pub controller: ControllerSpec,
     /// How people behave.
     pub people: PeopleSpec,
+    /// The a priori map, when there is one.
+    pub prior: Option<PriorSpec>,
     /// What the run must show.
     pub expect: Expectations,
 }
@@ -462,6 +500,20 @@ impl Scenario {
         // here without errors means every part was read.
         scenario
             .ok_or_else(|| Errors::from(doc.error_at(0..0, "the scenario is incomplete")).into())
+    }
+
+    /// Takes `map` (named on the command line) for the a priori map: the
+    /// `[prior]`'s other keys stay, or the defaults without one.
+    pub fn set_prior_map(&mut self, map: PathBuf) {
+        let spec = self
+            .prior
+            .take()
+            .unwrap_or_else(|| PriorSpec::from_map(PathBuf::new()));
+        self.prior = Some(PriorSpec {
+            map,
+            map_at: (0, 0),
+            ..spec
+        });
     }
 
     /// `file:line:column` of a position in the scenario file.
@@ -530,8 +582,9 @@ fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
     let judge = read_judge(top);
     let controller = read_controller(top);
     let people = read_people(top);
-    let expect = read_expectations(doc, top);
     let folder = doc.path().parent().unwrap_or(Path::new("."));
+    let prior = read_prior(doc, top, folder);
+    let expect = read_expectations(doc, top);
     let (variant, units) = scanner?;
     Some(Scenario {
         name,
@@ -551,6 +604,7 @@ fn read_scenario(doc: &Document, top: &Table) -> Option<Scenario> {
         judge: judge?,
         controller: controller?,
         people: people?,
+        prior: prior?,
         expect: expect?,
     })
 }
@@ -780,6 +834,29 @@ fn read_people(top: &Table) -> Option<PeopleSpec> {
     };
     t.finish();
     Some(spec)
+}
+
+fn read_prior(doc: &Document, top: &Table, folder: &Path) -> Option<Option<PriorSpec>> {
+    let Some(t) = top.opt_table("prior", "[prior]") else {
+        return Some(None);
+    };
+    let map_value = t.req("map");
+    let map_at = map_value
+        .as_ref()
+        .map_or((0, 0), |v| doc.line_column(v.span().start));
+    let map = map_value.as_ref().and_then(|v| v.str());
+    let d = PriorSpec::from_map(PathBuf::new());
+    let spec = PriorSpec {
+        map: folder.join(map?),
+        map_at,
+        weight: t.f64_or("weight", d.weight, Check::range(0.0, 1e3)),
+        localise: t.bool_or("localise", d.localise),
+        change_margin_m: t.f64_or("change_margin_m", d.change_margin_m, Check::range(0.0, 5.0)),
+        change_min_cells: t.i64_or("change_min_cells", d.change_min_cells as i64, 1, 1_000_000)
+            as usize,
+    };
+    t.finish();
+    Some(Some(spec))
 }
 
 fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {

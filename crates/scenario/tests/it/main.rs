@@ -8,5 +8,6 @@ mod front_face;
 mod judge;
 mod judge_incremental;
 mod path_warning;
+mod prior;
 mod spec;
 mod terrain;

@@ -7,3 +7,4 @@ mod geometry;
 mod meshes;
 mod overhead;
 mod people;
+mod plan;

@@ -1,0 +1,121 @@
+//! Runs against an a priori map: the changes between what the scanner
+//! saw and the plan, against where the two worlds put things.
+
+use std::path::{Path, PathBuf};
+
+use scenario::prior::{ChangeKind, PriorChange, plan_image};
+use scenario::{NoObserver, RunError, Scenario, ScenarioReport, run};
+use world::{Kind, PlanOptions, World};
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(name)
+}
+
+/// Writes the plan of the surveyed corridor (walls and the crate where it
+/// stood) as map_server's YAML and PGM in a folder of its own.
+fn surveyed_plan(tag: &str) -> PathBuf {
+    let world = World::load(&data("prior_corridor_before_world.toml")).unwrap();
+    let options = PlanOptions {
+        kinds: vec![Kind::Wall, Kind::Box],
+        ..PlanOptions::default()
+    };
+    let image = plan_image(&world.plan(&options).unwrap());
+    let dir = std::env::temp_dir().join(format!("cowcatcher-prior-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("plan.pgm"), image.pgm()).unwrap();
+    let yaml = dir.join("plan.yaml");
+    std::fs::write(&yaml, image.yaml("plan.pgm")).unwrap();
+    yaml
+}
+
+/// A drive down the corridor as it is today, from x = 0 to 15 at 0.5 m/s.
+fn scenario_today(prior: &str) -> Scenario {
+    let text = format!(
+        "world = \"prior_corridor_after_world.toml\"\n\
+         [mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+         [path]\nwaypoints = [[0.0, 0.0], [15.0, 0.0]]\nspeed_mps = 0.5\n{prior}"
+    );
+    Scenario::parse(&text, &data("prior_today.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn inside(c: &PriorChange, lo: [f64; 2], hi: [f64; 2]) -> bool {
+    (0..2).all(|i| c.min_xy[i] >= lo[i] - 1e-9 && c.max_xy[i] <= hi[i] + 1e-9)
+}
+
+#[test]
+fn a_moved_crate_and_a_new_partition_are_the_changes_from_the_plan() {
+    let plan = surveyed_plan("changes");
+    let scenario = scenario_today(&format!(
+        "[prior]\nmap = {:?}\n",
+        plan.display().to_string()
+    ));
+    let report = run(&scenario, Default::default(), &mut NoObserver)
+        .unwrap()
+        .report;
+    let prior = report.prior.as_ref().expect("a prior report");
+    assert_eq!(prior.map, plan.display().to_string());
+    let [gone, crate_now, partition] = &prior.changes[..] else {
+        panic!("{:#?}", prior.changes);
+    };
+    // The crate stood on [6.7, 7.3] × [−1.2, −0.6]: its floor, seen open
+    // now, less the 0.1 m margin round the plan's free cells.
+    assert_eq!(gone.kind, ChangeKind::Vanished);
+    assert!(inside(gone, [6.8, -1.1], [7.2, -0.7]), "{gone:?}");
+    assert!(gone.cells >= 40, "{gone:?}");
+    assert_eq!(gone.obstacle, None);
+    // It stands on [9.7, 10.3] × [−1.2, −0.6] now (its cells as the map
+    // holds them: a cell or so round its faces).
+    assert_eq!(crate_now.kind, ChangeKind::Appeared);
+    assert_eq!(crate_now.obstacle.as_deref(), Some("crate"));
+    assert!(
+        inside(crate_now, [9.55, -1.35], [10.45, -0.45]),
+        "{crate_now:?}"
+    );
+    assert!((crate_now.centre_xy[0] - 10.0).abs() < 0.1, "{crate_now:?}");
+    // The partition: x 12.45..12.55 from y 0.7 to the wall's face, less
+    // the margin by the wall the plan draws.
+    assert_eq!(partition.kind, ChangeKind::Appeared);
+    assert_eq!(partition.obstacle.as_deref(), Some("partition"));
+    assert!(
+        inside(partition, [12.35, 0.6], [12.65, 1.4]),
+        "{partition:?}"
+    );
+    // Seen in the order the robot came upon them.
+    assert!(gone.first_seen_s < crate_now.first_seen_s);
+    assert!(crate_now.first_seen_s < partition.first_seen_s);
+    assert!(prior.cells_agreeing < prior.cells_compared);
+    assert!(
+        prior.cells_agreeing as f64 > 0.95 * prior.cells_compared as f64,
+        "{prior:?}"
+    );
+    std::fs::remove_dir_all(plan.parent().unwrap()).unwrap();
+}
+
+#[test]
+fn without_a_prior_the_report_has_no_prior_block() {
+    let mut scenario = scenario_today("");
+    scenario.path.waypoints = vec![[0.0, 0.0], [2.0, 0.0]];
+    let report: ScenarioReport = run(&scenario, Default::default(), &mut NoObserver)
+        .unwrap()
+        .report;
+    assert!(report.prior.is_none());
+    let json = serde_json::to_string(&report).unwrap();
+    assert!(!json.contains("\"prior\""), "{json}");
+}
+
+#[test]
+fn a_missing_prior_names_where_the_scenario_named_it() {
+    let scenario = scenario_today("[prior]\nmap = \"no_such_plan.yaml\"\n");
+    let Err(err) = run(&scenario, Default::default(), &mut NoObserver) else {
+        panic!("ran without its prior");
+    };
+    assert!(matches!(err, RunError::Prior { .. }), "{err}");
+    let message = err.to_string();
+    assert!(
+        message.contains("prior_today.toml:9:7: the prior map could not be read"),
+        "{message}"
+    );
+    assert!(message.contains("no_such_plan.yaml"), "{message}");
+}
