@@ -282,7 +282,9 @@ pub use map_server::{
 pub use mapper::{
     GRAZE_DISTANCE_M, IntegrateStats, LEVEL_DEG, MAX_POSITION_M, Mapper, STEADY_ACCEL_MPS2,
 };
-pub use prior::{PriorCell, PriorError, PriorMap, PriorMode, plan_pixel};
+pub use prior::{
+    Fused, Fusion, PriorCell, PriorError, PriorMap, PriorMode, Traversability, plan_pixel,
+};
 pub use transform::{SensorRig, beam_endpoint_world, sensor_pose_in_world};
 pub use traverse::{MAX_SEGMENT_CELLS, for_each_cell_on_segment, for_each_index_on_segment};
 

@@ -25,7 +25,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::{CellIndex, GridImage, OccupancyImage};
+use crate::{
+    COST_FREE, COST_LETHAL, COST_UNKNOWN, Cell, CellIndex, Grid, GridImage, OccupancyImage,
+};
 
 /// What the prior says of a place.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
@@ -608,6 +610,158 @@ impl<T> GridImage<T> {
     }
 }
 
+/// The prior fused into the world model with its own weight.
+///
+/// A cell's sensor evidence says occupied (lethal: 1), free (0) or, for
+/// something below the step height, its cost's share of lethal; it is
+/// worth `confidence / hit_rise` returns (the returns that raised it to
+/// where it is). The prior says its occupancy and is worth `weight`
+/// returns. The fused occupancy is their weighted mean,
+///
+/// ```text
+/// fused = (weight · prior + n · sensor) / (weight + n),   n = confidence / hit_rise,
+/// ```
+///
+/// either side dropping out where it knows nothing. Where the scanner
+/// has not looked the plan stands. With a weight of 1 (the scenarios'
+/// default) the plan counts as one return: the two returns that make a
+/// cell lethal on the scanner's own evidence (0.6 ≥ the 0.5 threshold,
+/// with the default `hit_rise` 0.3) make it lethal against a plan that
+/// says free (2 / 3 = 0.67 occupied); a plan's wall the scanner sees as
+/// floor at full confidence (the cap, 1 / 0.3 = 3.3 returns) falls to
+/// 1 / 4.3 = 0.23: a costly cell, no longer lethal. A weight of 4 makes
+/// the plan outweigh the scanner's fullest look (a new partition stays
+/// at 0.45, costly, not lethal). The fused cost ([`Fusion::cost`]) is
+/// lethal above map_server's `occupied_thresh` (0.65), the cell's own
+/// cost below `free_thresh` (0.196; free where only the prior speaks),
+/// and between the two a cost rising from 1 to 253 with the occupancy: a
+/// planner goes round it if it can.
+#[derive(Clone, Debug)]
+pub struct Fusion {
+    prior: PriorMap,
+    weight: f32,
+    hit_rise: f32,
+}
+
+impl Fusion {
+    /// `prior` worth `weight` returns, against evidence that rises by
+    /// `hit_rise` a return ([`crate::SensorModel::hit_rise`]).
+    pub fn new(prior: PriorMap, weight: f64, hit_rise: f64) -> Fusion {
+        Fusion {
+            prior,
+            weight: weight.max(0.0) as f32,
+            hit_rise: hit_rise.max(1e-6) as f32,
+        }
+    }
+
+    /// The prior.
+    pub fn prior(&self) -> &PriorMap {
+        &self.prior
+    }
+
+    /// The prior's occupancy at the centre of map cell `c` (cells of side
+    /// `res`); `None` where it says nothing.
+    pub fn prior_at(&self, c: CellIndex, res: f64) -> Option<f32> {
+        let (x, y) = c.centre(res);
+        self.prior.occupancy_at(x, y)
+    }
+
+    /// The fused occupancy of a cell whose evidence is `cell` (`None`:
+    /// outside the map) where the prior says `prior`; `None` when neither
+    /// knows anything.
+    pub fn occupancy(&self, cell: Option<&Cell>, prior: Option<f32>) -> Option<f32> {
+        let (sensor, n) = match cell {
+            Some(cell) if cell.is_known() => {
+                (sensor_occupancy(cell), cell.confidence / self.hit_rise)
+            }
+            _ => (0.0, 0.0),
+        };
+        let (p, w) = match prior {
+            Some(p) if self.weight > 0.0 => (p, self.weight),
+            _ => (0.0, 0.0),
+        };
+        (n + w > 0.0).then(|| (w * p + n * sensor) / (w + n))
+    }
+
+    /// The fused cost of a cell (see the type's documentation).
+    pub fn cost(&self, cell: Option<&Cell>, prior: Option<f32>) -> u8 {
+        let Some(o) = self.occupancy(cell, prior) else {
+            return COST_UNKNOWN;
+        };
+        let (occupied, free) = (
+            self.prior.occupied_thresh as f32,
+            self.prior.free_thresh as f32,
+        );
+        if o > occupied {
+            COST_LETHAL
+        } else if o < free {
+            cell.filter(|c| c.is_known())
+                .map_or(COST_FREE, |c| c.cost.min(COST_LETHAL - 1))
+        } else {
+            let share = ((o - free) / (occupied - free).max(1e-6)).clamp(0.0, 1.0);
+            1 + (share * 252.0).round() as u8
+        }
+    }
+
+    /// The fused cost of map cell `c` of `grid`.
+    pub fn cost_of(&self, grid: &Grid, c: CellIndex) -> u8 {
+        self.cost(grid.get(c), self.prior_at(c, grid.resolution_m()))
+    }
+}
+
+/// A map a robot plans on: what each cell costs it to enter.
+pub trait Traversability {
+    /// The side of a cell, metres.
+    fn cell_side_m(&self) -> f64;
+    /// The cost of cell `c` ([`COST_FREE`] .. [`COST_LETHAL`], or
+    /// [`COST_UNKNOWN`], also outside the map).
+    fn cost_at(&self, c: CellIndex) -> u8;
+    /// Whether the robot must not enter cell `c`.
+    fn lethal_at(&self, c: CellIndex) -> bool {
+        self.cost_at(c) == COST_LETHAL
+    }
+}
+
+impl Traversability for Grid {
+    fn cell_side_m(&self) -> f64 {
+        self.resolution_m()
+    }
+    fn cost_at(&self, c: CellIndex) -> u8 {
+        self.get(c).map_or(COST_UNKNOWN, |cell| cell.cost)
+    }
+    fn lethal_at(&self, c: CellIndex) -> bool {
+        self.get(c).is_some_and(Cell::is_lethal)
+    }
+}
+
+/// A grid fused with a prior: its [`Fusion::cost_of`] each cell.
+#[derive(Copy, Clone)]
+pub struct Fused<'a> {
+    /// The scanner's map.
+    pub grid: &'a Grid,
+    /// The prior and its weight.
+    pub fusion: &'a Fusion,
+}
+
+impl Traversability for Fused<'_> {
+    fn cell_side_m(&self) -> f64 {
+        self.grid.resolution_m()
+    }
+    fn cost_at(&self, c: CellIndex) -> u8 {
+        self.fusion.cost_of(self.grid, c)
+    }
+}
+
+/// What a known cell's evidence says of its occupancy: 1 lethal, 0 free,
+/// a low obstacle's cost as its share of lethal.
+fn sensor_occupancy(cell: &Cell) -> f32 {
+    match cell.cost {
+        COST_LETHAL => 1.0,
+        COST_UNKNOWN => 0.0,
+        c => f32::from(c) / f32::from(COST_LETHAL),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -763,5 +917,66 @@ mod tests {
         }
         let sixteen = read_pgm(b"P5\n2 1\n65535\n\xff\xff\x80\x00").ok().unwrap();
         assert_eq!(sixteen.pixels, vec![255, 128]);
+    }
+
+    /// A known cell of `class` and `cost` at `confidence`.
+    fn cell(class: crate::Class, cost: u8, confidence: f32) -> Cell {
+        let mut c = Cell::default();
+        (c.class, c.cost, c.confidence) = (class, cost, confidence);
+        c
+    }
+
+    fn fusion(weight: f64) -> Fusion {
+        let img = image(1, 1, vec![crate::OCCUPIED]);
+        Fusion::new(PriorMap::from_image(&img), weight, 0.3)
+    }
+
+    #[test]
+    fn the_fused_occupancy_is_the_weighted_mean_of_plan_and_returns() {
+        use crate::Class;
+        let f = fusion(1.0);
+        let wall = cell(Class::Obstacle, COST_LETHAL, 0.6);
+        let floor = cell(Class::Floor, COST_FREE, 1.0);
+        // Neither knows: unknown.
+        assert_eq!(f.occupancy(None, None), None);
+        assert_eq!(f.cost(Some(&Cell::default()), None), COST_UNKNOWN);
+        // The plan alone: its word, lethal or free.
+        assert_eq!(f.occupancy(None, Some(1.0)), Some(1.0));
+        assert_eq!(f.cost(None, Some(1.0)), COST_LETHAL);
+        assert_eq!(f.cost(None, Some(0.0)), COST_FREE);
+        // Two returns (0.6 / 0.3) of a new partition against a plan that
+        // says free: 2 / 3 occupied, above 0.65: lethal.
+        let o = f.occupancy(Some(&wall), Some(0.0)).unwrap();
+        assert!((o - 2.0 / 3.0).abs() < 1e-6, "{o}");
+        assert_eq!(f.cost(Some(&wall), Some(0.0)), COST_LETHAL);
+        // A plan's wall seen as floor at full confidence (3.33 returns):
+        // 1 / 4.33 = 0.231, between the thresholds: costly, 1 + 252 ·
+        // (0.231 − 0.196) / (0.65 − 0.196), rounded: 1 + 19 = 20.
+        let o = f.occupancy(Some(&floor), Some(1.0)).unwrap();
+        assert!((o - 1.0 / (1.0 + 1.0 / 0.3)).abs() < 1e-6, "{o}");
+        assert_eq!(f.cost(Some(&floor), Some(1.0)), 20);
+        // Weighted 4, the plan's wall outweighs it: 4 / 7.33 = 0.545, cost 195.
+        assert_eq!(fusion(4.0).cost(Some(&floor), Some(1.0)), 195);
+        // Weight 0: the scanner alone.
+        assert_eq!(fusion(0.0).cost(Some(&floor), Some(1.0)), COST_FREE);
+        assert_eq!(fusion(0.0).occupancy(None, Some(1.0)), None);
+    }
+
+    #[test]
+    fn below_the_free_threshold_a_cell_keeps_its_own_cost() {
+        use crate::Class;
+        let f = fusion(1.0);
+        // A 2 cm lip the robot steps over: cost 100 of 254, seen fully
+        // (3.33 returns) where the plan says free: 3.33 · 100/254 / 4.33
+        // = 0.303 occupied: costly by the fusion's scale (1 + round(252 ·
+        // 0.107 / 0.454) = 1 + round(59.3) = 60).
+        let lip = cell(Class::Obstacle, 100, 1.0);
+        assert_eq!(f.cost(Some(&lip), Some(0.0)), 60);
+        // A faint lip (cost 20): 0.06, below 0.196: its own cost stands.
+        let faint = cell(Class::Obstacle, 20, 1.0);
+        assert_eq!(f.cost(Some(&faint), Some(0.0)), 20);
+        // And the prior's lookup: the single occupied pixel of 0.5 m at (−1, 2).
+        assert_eq!(f.prior_at(CellIndex::new(-2, 4), 0.5), Some(1.0));
+        assert_eq!(f.prior_at(CellIndex::new(0, 4), 0.5), None);
     }
 }

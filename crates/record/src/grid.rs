@@ -12,6 +12,14 @@
 //! | `class`      | 20     | UINT8   | [`CLASS_CODES`]                                      |
 //! | `cost`       | 21     | UINT8   | 0 free, 1–253 low obstacle, 254 lethal, 255 unknown  |
 //!
+//! A run with an a priori map ([`map::Fusion`]) packs [`FUSED_CELL_STRIDE`]
+//! bytes a cell, two more fields after these:
+//!
+//! | field        | offset | type    | meaning                                              |
+//! |--------------|--------|---------|------------------------------------------------------|
+//! | `prior`      | 22     | UINT8   | the prior's occupancy, per cent; 255 where it says nothing |
+//! | `fused_cost` | 23     | UINT8   | the cost fused with the prior, as `cost`             |
+//!
 //! Rows run along world y, columns along world x (row-major, "y-major" as
 //! Foxglove documents it): the cell of column `c`, row `r` is world cell
 //! `(window.min.x + c, window.min.y + r)`, its bytes start at
@@ -21,18 +29,21 @@
 
 use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{Grid as FoxgloveGrid, PackedElementField, Vector2};
-use map::{Class, Grid};
+use map::{Class, Fusion, Grid};
 
 use crate::convert::{identity_pose_at, timestamp};
 
 /// Bytes per cell.
 pub const CELL_STRIDE: usize = 22;
 
+/// Bytes per cell with the prior's two fields.
+pub const FUSED_CELL_STRIDE: usize = 24;
+
 /// The codes of the `class` field.
 pub const CLASS_CODES: &str = "0=unknown,1=floor,2=obstacle,3=overhang,4=drop_off";
 
 /// The fields of one cell, as channel metadata.
-pub(crate) const FIELDS_DOC: &str = "elevation:f32@0,min:f32@4,max:f32@8,confidence:f32@12,clearance:f32@16,class:u8@20,cost:u8@21 (metres; NaN unknown)";
+pub(crate) const FIELDS_DOC: &str = "elevation:f32@0,min:f32@4,max:f32@8,confidence:f32@12,clearance:f32@16,class:u8@20,cost:u8@21 (metres; NaN unknown); with a prior also prior:u8@22 (per cent, 255 unknown),fused_cost:u8@23";
 
 /// The code of a class in the `class` field.
 pub fn class_code(class: Class) -> u8 {
@@ -47,12 +58,17 @@ pub fn class_code(class: Class) -> u8 {
 
 /// The grid's fields, in the order of the table above.
 pub fn grid_fields() -> Vec<PackedElementField> {
+    grid_fields_of(false)
+}
+
+/// The grid's fields, with the prior's two when `fused`.
+pub fn grid_fields_of(fused: bool) -> Vec<PackedElementField> {
     let field = |name: &str, offset: u32, t: NumericType| PackedElementField {
         name: name.to_string(),
         offset,
         r#type: t as i32,
     };
-    vec![
+    let mut fields = vec![
         field("elevation", 0, NumericType::Float32),
         field("min", 4, NumericType::Float32),
         field("max", 8, NumericType::Float32),
@@ -60,7 +76,12 @@ pub fn grid_fields() -> Vec<PackedElementField> {
         field("clearance", 16, NumericType::Float32),
         field("class", 20, NumericType::Uint8),
         field("cost", 21, NumericType::Uint8),
-    ]
+    ];
+    if fused {
+        fields.push(field("prior", 22, NumericType::Uint8));
+        fields.push(field("fused_cost", 23, NumericType::Uint8));
+    }
+    fields
 }
 
 /// The map's layers at one time, packed and ready to be written: what the
@@ -80,14 +101,27 @@ pub struct MapSnapshot {
     pub rows: usize,
     /// The packed cells, row by row.
     pub data: Vec<u8>,
+    /// Whether each cell carries the prior's fields ([`FUSED_CELL_STRIDE`]).
+    pub fused: bool,
 }
 
 impl MapSnapshot {
     /// Packs the grid's window.
     pub fn of(grid: &Grid, t_s: f64) -> MapSnapshot {
+        MapSnapshot::of_fused(grid, None, t_s)
+    }
+
+    /// Packs the grid's window, with the prior's fields when `fusion` is given.
+    pub fn of_fused(grid: &Grid, fusion: Option<&Fusion>, t_s: f64) -> MapSnapshot {
         let window = grid.window();
-        let mut data = vec![0u8; window.width * window.height * CELL_STRIDE];
-        for (out, (_, cell)) in data.chunks_exact_mut(CELL_STRIDE).zip(grid.cells()) {
+        let stride = if fusion.is_some() {
+            FUSED_CELL_STRIDE
+        } else {
+            CELL_STRIDE
+        };
+        let res = grid.resolution_m();
+        let mut data = vec![0u8; window.width * window.height * stride];
+        for (out, (c, cell)) in data.chunks_exact_mut(stride).zip(grid.cells()) {
             out[0..4].copy_from_slice(&cell.elevation_mean_m.to_le_bytes());
             out[4..8].copy_from_slice(&cell.elevation_min_m.to_le_bytes());
             out[8..12].copy_from_slice(&cell.elevation_max_m.to_le_bytes());
@@ -95,6 +129,11 @@ impl MapSnapshot {
             out[16..20].copy_from_slice(&cell.clearance_m.to_le_bytes());
             out[20] = class_code(cell.class);
             out[21] = cell.cost;
+            if let Some(fusion) = fusion {
+                let prior = fusion.prior_at(c, res);
+                out[22] = prior.map_or(255, |p| (p * 100.0).round() as u8);
+                out[23] = fusion.cost(Some(cell), prior);
+            }
         }
         MapSnapshot {
             t_s,
@@ -103,12 +142,18 @@ impl MapSnapshot {
             columns: window.width,
             rows: window.height,
             data,
+            fused: fusion.is_some(),
         }
     }
 
     /// The Foxglove message.
     pub fn into_message(self) -> FoxgloveGrid {
         let res = self.resolution_m;
+        let stride = if self.fused {
+            FUSED_CELL_STRIDE
+        } else {
+            CELL_STRIDE
+        };
         let corner = [
             self.min_cell.0 as f64 * res,
             self.min_cell.1 as f64 * res,
@@ -120,9 +165,9 @@ impl MapSnapshot {
             pose: Some(identity_pose_at(corner)),
             column_count: u32::try_from(self.columns).unwrap_or(u32::MAX),
             cell_size: Some(Vector2 { x: res, y: res }),
-            row_stride: u32::try_from(self.columns * CELL_STRIDE).unwrap_or(u32::MAX),
-            cell_stride: CELL_STRIDE as u32,
-            fields: grid_fields(),
+            row_stride: u32::try_from(self.columns * stride).unwrap_or(u32::MAX),
+            cell_stride: stride as u32,
+            fields: grid_fields_of(self.fused),
             data: foxglove::bytes::Bytes::from(self.data),
         }
     }
@@ -141,12 +186,14 @@ mod tests {
                 1
             }
         };
-        let mut end = 0;
-        for f in grid_fields() {
-            assert_eq!(f.offset, end, "{}", f.name);
-            end += size(f.r#type);
+        for (fused, stride) in [(false, CELL_STRIDE), (true, FUSED_CELL_STRIDE)] {
+            let mut end = 0;
+            for f in grid_fields_of(fused) {
+                assert_eq!(f.offset, end, "{}", f.name);
+                end += size(f.r#type);
+            }
+            assert_eq!(end as usize, stride);
         }
-        assert_eq!(end as usize, CELL_STRIDE);
     }
 
     #[test]

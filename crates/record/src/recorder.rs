@@ -10,7 +10,7 @@ use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 
 use foxglove::Encode;
-use map::Grid;
+use map::{Fusion, Grid};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions, Writer};
 use scan::{Mount, Pose2, Scan};
@@ -253,10 +253,15 @@ enum MapFrame {
 }
 
 impl MapFrame {
-    fn of(profile: Profile, grid: &Grid, t_s: f64, pose: Option<&Pose2>) -> MapFrame {
+    fn of(
+        profile: Profile,
+        (grid, fusion): (&Grid, Option<&Fusion>),
+        t_s: f64,
+        pose: Option<&Pose2>,
+    ) -> MapFrame {
         match profile {
             Profile::Foxglove => MapFrame::Foxglove(
-                MapSnapshot::of(grid, t_s),
+                MapSnapshot::of_fused(grid, fusion, t_s),
                 pose.map(|p| HallwayRecord::of(grid, p, t_s)),
             ),
             Profile::Ros2 => MapFrame::Ros2(Ros2Map::of(grid, t_s)),
@@ -294,9 +299,23 @@ pub struct Recorder {
     thread: Option<JoinHandle<Result<RecordTotals, RecordError>>>,
     schedule: Schedule,
     map_frames_dropped: u64,
+    /// The a priori map fused into the run's map, whose layers the map
+    /// frames carry beside the map's own.
+    fusion: Option<Fusion>,
 }
 
 impl Recorder {
+    /// Records the prior `fusion` holds, fused, in every map frame from
+    /// now on (the `prior` and `fused_cost` fields of the Foxglove grid).
+    pub fn set_fusion(&mut self, fusion: Fusion) {
+        self.fusion = Some(fusion);
+    }
+
+    /// Whether the map frames carry a prior's layers.
+    pub fn has_fusion(&self) -> bool {
+        self.fusion.is_some()
+    }
+
     /// Creates (or replaces) the recording at `path` and writes the run's
     /// description to it: a file, or for [`Profile::Ros2`] a bag folder
     /// (made if missing; an earlier bag's files are removed first).
@@ -342,6 +361,7 @@ impl Recorder {
                 Profile::Ros2 => info.clock_unix_s.unwrap_or(0.0),
                 Profile::Foxglove => 0.0,
             },
+            fusion: None,
             tx: Some(tx),
             thread: Some(thread),
             schedule: Schedule::new(options.map_period_s, options.scene_period_s),
@@ -377,7 +397,8 @@ impl Recorder {
         {
             let t_s = end_s + self.clock_offset_s;
             let pose = scan.motion.end.pose;
-            self.offer_map(MapFrame::of(self.profile, grid, t_s, Some(&pose)))?;
+            let layers = (grid, self.fusion.as_ref());
+            self.offer_map(MapFrame::of(self.profile, layers, t_s, Some(&pose)))?;
         }
         Ok(())
     }
@@ -413,7 +434,7 @@ impl Recorder {
         let t_s = t_s + self.clock_offset_s;
         self.send(Event::Map(Box::new(MapFrame::of(
             self.profile,
-            grid,
+            (grid, self.fusion.as_ref()),
             t_s,
             None,
         ))))

@@ -129,6 +129,12 @@ impl RunRecorder {
 impl Observer for RunRecorder {
     fn scan(&mut self, state: &RunState<'_>) {
         if let Some(recorder) = &mut self.recorder
+            && let Some(fusion) = state.fusion
+            && !recorder.has_fusion()
+        {
+            recorder.set_fusion(fusion.clone());
+        }
+        if let Some(recorder) = &mut self.recorder
             && let Err(stopped) = recorder.scan(&Frame::of_run(state))
         {
             let cause = self

@@ -3,7 +3,7 @@
 //! when they follow; how far along the path it has come; and when the run
 //! is over (at the goal, given up, out of time).
 
-use map::Grid;
+use map::Traversability;
 use scan::Pose2;
 use sim::{Command, State};
 
@@ -100,7 +100,7 @@ impl Pilot {
         t_s: f64,
         (believed, truth): (Pose2, Pose2),
         (now, ahead): (State, State),
-        map: &Grid,
+        map: &dyn Traversability,
     ) -> Option<Command> {
         if self.end.is_some() || t_s + 1e-9 < self.next_decision_s {
             return None;

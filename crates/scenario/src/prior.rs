@@ -17,7 +17,7 @@
 
 use std::collections::BTreeMap;
 
-use map::{CellIndex, Class, Grid, GridImage, OccupancyImage, PriorCell, PriorMap};
+use map::{CellIndex, Class, Fusion, Grid, GridImage, OccupancyImage, PriorCell};
 use serde::{Deserialize, Serialize};
 use world::{ObstacleIndex, Plan, PlanCell, World};
 
@@ -164,7 +164,7 @@ struct Seen {
 
 /// Follows the map against the prior through a run.
 pub struct PriorChanges {
-    prior: PriorMap,
+    fusion: Fusion,
     spec: PriorSpec,
     res: f64,
     margin_cells: i64,
@@ -176,11 +176,11 @@ pub struct PriorChanges {
 }
 
 impl PriorChanges {
-    /// Starts following a map of cells of `res` against `prior`.
-    pub fn new(prior: PriorMap, spec: PriorSpec, res: f64) -> PriorChanges {
+    /// Starts following a map of cells of `res` against the prior `fusion` holds.
+    pub fn new(fusion: Fusion, spec: PriorSpec, res: f64) -> PriorChanges {
         let margin_cells = (spec.change_margin_m / res).round() as i64;
         PriorChanges {
-            prior,
+            fusion,
             spec,
             res,
             margin_cells,
@@ -190,9 +190,9 @@ impl PriorChanges {
         }
     }
 
-    /// The prior.
-    pub fn prior(&self) -> &PriorMap {
-        &self.prior
+    /// The prior, fused with its weight.
+    pub fn fusion(&self) -> &Fusion {
+        &self.fusion
     }
 
     /// Looks at the cells beams reached since the last look, at `t_s`.
@@ -212,7 +212,7 @@ impl PriorChanges {
     }
 
     fn judge_cell(&mut self, c: CellIndex, cell: &map::Cell, t_s: f64) {
-        let here = self.prior.at_cell(c, self.res);
+        let here = self.fusion.prior().at_cell(c, self.res);
         if here == PriorCell::Unknown {
             return;
         }
@@ -245,7 +245,7 @@ impl PriorChanges {
     fn near(&self, c: CellIndex, what: PriorCell) -> bool {
         std::iter::once((c.x, c.y))
             .chain(around((c.x, c.y), self.margin_cells))
-            .any(|(x, y)| self.prior.at_cell(CellIndex::new(x, y), self.res) == what)
+            .any(|(x, y)| self.fusion.prior().at_cell(CellIndex::new(x, y), self.res) == what)
     }
 
     /// The report: the prior, the cells compared and the changes, each

@@ -1,7 +1,7 @@
 //! The runner: a scenario's world, simulated scanner and mapper, driven at
 //! the scanner's rate, with the judge watching.
 
-use map::{MapConfig, Mapper};
+use map::{Fused, Fusion, MapConfig, Mapper, Traversability};
 use nalgebra::Vector3;
 use scan::{Pose2, Scan, ScanSource};
 use sim::{
@@ -78,6 +78,8 @@ pub struct RunState<'a> {
     pub true_pose: Pose2,
     /// The map after the scan.
     pub mapper: &'a Mapper,
+    /// The a priori map fused into it, when the run has one.
+    pub fusion: Option<&'a Fusion>,
     /// The world at the scan's time.
     pub world: &'a World,
     /// The scanner's mount (sensor poses are the vehicle's pose with it).
@@ -478,7 +480,16 @@ pub fn run_with<S: JudgedSource>(
             }
         }
         if let Some(pilot) = &mut pilot {
-            steer(pilot, &mut source, &scan, mapper.grid(), t_s);
+            let grid = mapper.grid();
+            let fused = prior.as_ref().map(|p| Fused {
+                grid,
+                fusion: p.fusion(),
+            });
+            let map: &dyn Traversability = match &fused {
+                Some(f) => f,
+                None => grid,
+            };
+            steer(pilot, &mut source, &scan, map, t_s);
         }
         judge.observe(
             &scan,
@@ -498,6 +509,7 @@ pub fn run_with<S: JudgedSource>(
             scan: &scan,
             true_pose,
             mapper: &mapper,
+            fusion: prior.as_ref().map(PriorChanges::fusion),
             world: source.world(),
             mount: &scenario.mount,
             t_s,
@@ -551,8 +563,9 @@ fn load_prior(scenario: &Scenario) -> Result<Option<PriorChanges>, RunError> {
         scenario.locate(spec.map_at)
     };
     let map = map::PriorMap::load(&spec.map).map_err(|source| RunError::Prior { at, source })?;
+    let fusion = Fusion::new(map, spec.weight, map_config(scenario).sensor.hit_rise);
     Ok(Some(PriorChanges::new(
-        map,
+        fusion,
         spec.clone(),
         scenario.map.resolution_m,
     )))
@@ -582,7 +595,7 @@ fn steer<S: JudgedSource>(
     pilot: &mut Pilot,
     source: &mut S,
     scan: &Scan,
-    map: &map::Grid,
+    map: &dyn Traversability,
     t_s: f64,
 ) {
     let Some(vehicle) = source.steered() else {

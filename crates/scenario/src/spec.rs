@@ -373,7 +373,8 @@ pub struct PriorSpec {
     /// Where it was named (line, column; (0, 0) when given on the command line).
     pub map_at: (usize, usize),
     /// How many consistent returns the prior is worth in a cell's
-    /// evidence (default 4: a plan outweighs a glimpse, not a look).
+    /// evidence (default 1: the scanner's two returns that make a cell
+    /// lethal outweigh the plan; see [`map::Fusion`]).
     pub weight: f64,
     /// Whether the robot corrects its odometry by registering its scans
     /// against the prior (default true, as a robot with a plan would).
@@ -392,7 +393,7 @@ impl PriorSpec {
         PriorSpec {
             map,
             map_at: (0, 0),
-            weight: 4.0,
+            weight: 1.0,
             localise: true,
             change_margin_m: 0.1,
             change_min_cells: 8,

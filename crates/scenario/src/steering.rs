@@ -22,7 +22,7 @@
 //! controllers see: with drifting odometry the robot follows the path as
 //! it believes it to be.
 
-use map::{CellIndex, Grid};
+use map::{CellIndex, Traversability};
 use scan::{Pose2, wrap_angle};
 use sim::Command;
 
@@ -48,7 +48,7 @@ pub struct ControlView<'a> {
     /// Turn rate, rad/s.
     pub turn_rad_s: f64,
     /// The map.
-    pub map: &'a Grid,
+    pub map: &'a dyn Traversability,
 }
 
 /// What a controller decided.
@@ -249,25 +249,25 @@ impl Controller for StopController {
 /// The first lethal cell within `half_m` of the path between arc lengths
 /// `span.0` and `span.1`, walking along it.
 pub fn first_lethal_along(
-    map: &Grid,
+    map: &dyn Traversability,
     track: &PathTrack,
     span: (f64, f64),
     half_m: f64,
 ) -> Option<[f64; 2]> {
-    let res = map.resolution_m();
+    let res = map.cell_side_m();
     let reach = (half_m / res).ceil() as i64 + 1;
     track.samples(span.0, span.1, 0.5 * res).find_map(|p| {
-        let centre = map.cell_of(p[0], p[1]);
+        let centre = CellIndex::containing(p[0], p[1], res);
         (-reach..=reach)
             .flat_map(|dy| (-reach..=reach).map(move |dx| (dx, dy)))
             .map(|(dx, dy)| CellIndex::new(centre.x + dx, centre.y + dy))
             .filter(|&c| {
-                let (x, y) = map.cell_center(c);
+                let (x, y) = c.centre(res);
                 distance([x, y], p) <= half_m + 0.5 * res
             })
-            .find(|&c| map.get(c).is_some_and(|cell| cell.is_lethal()))
+            .find(|&c| map.lethal_at(c))
             .map(|c| {
-                let (x, y) = map.cell_center(c);
+                let (x, y) = c.centre(res);
                 [x, y]
             })
     })
@@ -494,17 +494,17 @@ struct DistanceField {
 impl DistanceField {
     const FAR: f64 = 1e3;
 
-    fn around(map: &Grid, pose: &Pose2, half_m: f64) -> DistanceField {
-        let res = map.resolution_m();
+    fn around(map: &dyn Traversability, pose: &Pose2, half_m: f64) -> DistanceField {
+        let res = map.cell_side_m();
         let half = (half_m / res).ceil() as i64;
-        let centre = map.cell_of(pose.x, pose.y);
+        let centre = CellIndex::containing(pose.x, pose.y, res);
         let origin = CellIndex::new(centre.x - half, centre.y - half);
         let side = (2 * half + 1) as usize;
         let mut metres = vec![Self::FAR; side * side];
         for row in 0..side {
             for col in 0..side {
                 let c = CellIndex::new(origin.x + col as i64, origin.y + row as i64);
-                if map.get(c).is_some_and(|cell| cell.is_lethal()) {
+                if map.lethal_at(c) {
                     metres[row * side + col] = 0.0;
                 }
             }

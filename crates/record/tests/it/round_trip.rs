@@ -323,6 +323,90 @@ fn map_frames_follow_foxglove_s_grid_layout_cell_for_cell() {
 }
 
 #[test]
+fn a_prior_s_layers_follow_the_map_s_in_each_cell() {
+    use map::{FREE, Fusion, GridImage, OCCUPIED, PriorMap};
+    // A plan from x = 0 to 10, y = −5 to 5 at 5 cm: free, but for a
+    // "wall" on [5.0, 5.5] × [0.5, 1.5], where the scanner sees floor.
+    let (width, height) = (200, 200);
+    let mut pixels = vec![FREE; width * height];
+    for row in 0..height {
+        for col in 0..width {
+            let (x, y) = (col as f64 * 0.05 + 0.025, 5.0 - row as f64 * 0.05 - 0.025);
+            if (5.0..5.5).contains(&x) && (0.5..1.5).contains(&y) {
+                pixels[row * width + col] = OCCUPIED;
+            }
+        }
+    }
+    let plan = GridImage {
+        width,
+        height,
+        pixels,
+        resolution_m: 0.05,
+        origin_m: [0.0, -5.0],
+    };
+    let fusion = Fusion::new(PriorMap::from_image(&plan), 1.0, 0.3);
+    let path = scratch("grid-prior");
+    let scene = Scene::hallway_with_table();
+    let mut mapper = Mapper::new(MapConfig::default(), mount()).unwrap();
+    let mut recorder = Recorder::create(&path, &common::info(), RecordOptions::default()).unwrap();
+    recorder.set_fusion(fusion);
+    for i in 0..20 {
+        let s = common::scan(&scene, i);
+        mapper.integrate(&s);
+        recorder
+            .scan(&Frame {
+                grid: Some(mapper.grid()),
+                ..Frame::scan(&s)
+            })
+            .unwrap();
+    }
+    recorder.map(mapper.grid(), 1.0).unwrap();
+    recorder.finish::<()>(None).unwrap();
+    let (.., data) = common::messages(&path)
+        .into_iter()
+        .rfind(|(t, ..)| t == "/map")
+        .unwrap();
+    let msg: Grid = decode(&data);
+    let n = mapper.grid().cells_per_side();
+    assert_eq!(msg.cell_stride, 24);
+    assert_eq!(msg.data.len(), 24 * n * n);
+    let tail: Vec<(&str, u32)> = msg.fields[7..]
+        .iter()
+        .map(|f| (f.name.as_str(), f.offset))
+        .collect();
+    assert_eq!(tail, [("prior", 22), ("fused_cost", 23)]);
+    let origin = msg.pose.unwrap().position.unwrap();
+    let grid = mapper.grid();
+    let bytes_at = |x: f64, y: f64| {
+        let col = ((x - origin.x) / 0.05).floor() as usize;
+        let row = ((y - origin.y) / 0.05).floor() as usize;
+        let i = row * msg.row_stride as usize + col * 24;
+        (msg.data[i + 21], msg.data[i + 22], msg.data[i + 23])
+    };
+    // On the plan's wall, seen as floor: the weighted mean of the plan (1,
+    // worth one return) and the floor (0, worth confidence / 0.3 returns).
+    let floor = grid.get(grid.cell_of(5.17, 1.0)).unwrap();
+    assert_eq!(floor.class, map::Class::Floor);
+    let o = 1.0 / (1.0 + f64::from(floor.confidence) / 0.3);
+    let expected = if o > 0.65 {
+        254
+    } else {
+        1 + (252.0 * (o - 0.196) / 0.454).round() as u8
+    };
+    assert_eq!(bytes_at(5.17, 1.0), (0, 100, expected), "occupancy {o}");
+    // Where the plan is free, the map's own cost where the map knows the
+    // cell, free where only the plan does; beyond the plan, 255 and the map's.
+    assert_eq!(
+        grid.get(grid.cell_of(5.17, -1.0)).unwrap().class,
+        map::Class::Floor
+    );
+    assert_eq!(bytes_at(5.17, -1.0), (0, 0, 0));
+    assert_eq!(bytes_at(6.0, -4.0), (255, 0, 0));
+    let (cost, prior, fused) = bytes_at(-3.0, 0.3);
+    assert_eq!((prior, fused), (255, cost));
+}
+
+#[test]
 fn channels_carry_foxglove_s_schema_names_and_a_summary() {
     let path = scratch("schemas");
     record_drive(&path, 10, RecordOptions::default());

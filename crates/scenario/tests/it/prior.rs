@@ -119,3 +119,82 @@ fn a_missing_prior_names_where_the_scenario_named_it() {
     );
     assert!(message.contains("no_such_plan.yaml"), "{message}");
 }
+
+/// The plan of the corridor as it is today, with a block drawn across the
+/// path on [6.0, 6.5] × [−0.5, 0.5] that is not there (the tilted scan
+/// line, 5.2 m ahead, sweeps it from x = 0.8 on).
+fn plan_with_a_phantom_block(tag: &str) -> PathBuf {
+    let world = World::load(&data("prior_corridor_after_world.toml")).unwrap();
+    let options = PlanOptions {
+        kinds: vec![Kind::Wall, Kind::Box],
+        ..PlanOptions::default()
+    };
+    let mut image = plan_image(&world.plan(&options).unwrap());
+    for row in 0..image.height {
+        for col in 0..image.width {
+            let (x, y) = image.pixel_centre(col, row);
+            if (6.0..6.5).contains(&x) && (-0.5..0.5).contains(&y) {
+                image.pixels[row * image.width + col] = map::OCCUPIED;
+            }
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("cowcatcher-prior-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("plan.pgm"), image.pgm()).unwrap();
+    let yaml = dir.join("plan.yaml");
+    std::fs::write(&yaml, image.yaml("plan.pgm")).unwrap();
+    yaml
+}
+
+fn stopping_run(plan: &Path, weight: f64) -> ScenarioReport {
+    let mut scenario = scenario_today(&format!(
+        "[controller]\nkind = \"stop\"\ngive_up_s = 3\n\
+         [prior]\nmap = {:?}\nweight = {weight}\nlocalise = false\n",
+        plan.display().to_string()
+    ));
+    scenario.path.waypoints = vec![[0.0, 0.0], [9.0, 0.0]];
+    run(&scenario, Default::default(), &mut NoObserver)
+        .unwrap()
+        .report
+}
+
+#[test]
+fn the_robot_believes_the_plan_as_far_as_its_weight_against_what_it_sees() {
+    let plan = plan_with_a_phantom_block("weight");
+    // Weighted as one return, the plan's block gives way to the floor the
+    // scanner sees there long before the robot comes near: it drives on
+    // to the goal, and the block is a change.
+    let light = stopping_run(&plan, 1.0);
+    assert_eq!(
+        light.outcome,
+        Some(scenario::OutcomeKind::ReachedGoal),
+        "{}",
+        light.table()
+    );
+    let changes = &light.prior.as_ref().unwrap().changes;
+    let block = changes
+        .iter()
+        .find(|c| c.kind == ChangeKind::Vanished)
+        .unwrap_or_else(|| panic!("{changes:#?}"));
+    assert!(inside(block, [6.0, -0.5], [6.5, 0.5]), "{block:?}");
+    // Weighted as a hundred returns, the plan outweighs anything the
+    // scanner sees: the robot stands before the block (its front 0.3 m
+    // ahead of its reference point) until it gives up.
+    let heavy = stopping_run(&plan, 100.0);
+    assert_eq!(
+        heavy.outcome,
+        Some(scenario::OutcomeKind::Stopped),
+        "{}",
+        heavy.table()
+    );
+    let stop = heavy.stopped.as_ref().unwrap();
+    assert_eq!(stop.before, None);
+    assert!(stop.clearance_m > 0.0 && stop.clearance_m < 1.0, "{stop:?}");
+    // Its front stands `clearance_m` short of the block's face at x = 6.
+    let front_x = 9.0 - heavy.goal_distance_m.unwrap() + 0.3;
+    assert!(
+        (front_x + stop.clearance_m - 6.0).abs() < 0.06,
+        "front at {front_x}: {stop:?}"
+    );
+    std::fs::remove_dir_all(plan.parent().unwrap()).unwrap();
+}
