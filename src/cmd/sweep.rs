@@ -80,6 +80,10 @@ pub struct RunArgs {
     /// Run every mount without errors (as `ideal = true` in `[errors]`).
     #[arg(long)]
     pub ideal: bool,
+    /// An a priori map (map_server's YAML) every scenario's runs are fused
+    /// with and localised against, as `run --prior`.
+    #[arg(long, value_name = "MAP.yaml")]
+    pub prior: Option<PathBuf>,
 }
 
 /// `--shard`: a given `K/N`, or `auto` from the environment.
@@ -126,11 +130,16 @@ fn run_sweep(args: RunArgs) -> anyhow::Result<ExitCode> {
     let (Some(tilts), Some(heights), Some(out)) = (args.tilt_deg, args.height_m, args.out) else {
         anyhow::bail!("a sweep needs --tilt-deg, --height-m and --out");
     };
-    let scenarios = args
+    let mut scenarios = args
         .scenarios
         .iter()
         .map(|p| Scenario::load(p).map_err(anyhow::Error::from))
         .collect::<anyhow::Result<Vec<_>>>()?;
+    if let Some(map) = &args.prior {
+        scenarios
+            .iter_mut()
+            .for_each(|s| s.set_prior_map(map.clone()));
+    }
     let plan = Plan::new(scenarios, tilts, heights, args.speed_mps)?.with_trials(TrialErrors {
         trials: args.trials,
         tolerance: args.tolerance.unwrap_or_default(),

@@ -55,7 +55,7 @@ pub enum PriorMode {
 #[derive(Debug, thiserror::Error)]
 pub enum PriorError {
     /// A file could not be read.
-    #[error("{}: {source}", path.display())]
+    #[error("cannot read {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,

@@ -48,7 +48,7 @@ pub enum RunError {
     #[error("the scan source failed: {0}")]
     Source(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// The a priori map could not be read.
-    #[error("{at}: the prior map could not be read: {source}")]
+    #[error("{at}: the prior map could not be read")]
     Prior {
         /// `file:line:column` of the `[prior] map`, or `--prior`.
         at: String,

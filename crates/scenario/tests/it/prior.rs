@@ -114,10 +114,14 @@ fn a_missing_prior_names_where_the_scenario_named_it() {
     assert!(matches!(err, RunError::Prior { .. }), "{err}");
     let message = err.to_string();
     assert!(
-        message.contains("prior_today.toml:9:7: the prior map could not be read"),
+        message.ends_with("prior_today.toml:9:7: the prior map could not be read"),
         "{message}"
     );
-    assert!(message.contains("no_such_plan.yaml"), "{message}");
+    let why = std::error::Error::source(&err).unwrap().to_string();
+    assert!(
+        why.starts_with("cannot read ") && why.ends_with("no_such_plan.yaml"),
+        "{why}"
+    );
 }
 
 /// The plan of the corridor as it is today, with a block drawn across the
