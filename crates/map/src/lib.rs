@@ -156,6 +156,13 @@
 //! from a pose; recordings carry it with every map frame (`/hallway`, the
 //! `record` crate).
 //!
+//! An a priori map ([`PriorMap`], a building plan as map_server stores
+//! it) is what the scans can be registered against: the
+//! [`localise::Localiser`] matches the wall points of each quarter second
+//! of scans on the plan's walls and keeps the correction (world ←
+//! odometry) that takes the odometry's drift out; a scan corrected by it
+//! before the mapper integrates it maps in the plan's frame.
+//!
 //! # Raised floors: ramps and the levels they lead to
 //!
 //! The floor is at z = 0, but a ramp rises from it and a level it leads
@@ -262,6 +269,7 @@ mod cell;
 mod config;
 mod grid;
 pub mod hallway;
+pub mod localise;
 mod map_server;
 mod mapper;
 mod prior;
