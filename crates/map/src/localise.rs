@@ -23,16 +23,27 @@
 //! # The likelihood field
 //!
 //! [`LikelihoodField`] holds, for every pixel of the prior, the distance
-//! from its centre to the nearest occupied pixel's centre (an exact
-//! Euclidean distance transform, Felzenszwalb and Huttenlocher's two
-//! passes of lower envelopes of parabolas: linear in the pixels, about
-//! 10 ms for a 60 m × 20 m plan at 5 cm), capped at a maximum. A world
-//! point's distance is interpolated bilinearly between the four pixel
-//! centres around it, and scored `exp(−d² / 2σ²)` through a table at
-//! 0.25 mm steps (0 beyond the cap and off the map). The distance is what
-//! is interpolated, not the score: interpolating scores makes the sum over
-//! two facing walls flat across a pixel (one wall's gain is the other's
-//! loss, linearly), interpolating distances keeps a peak between them.
+//! from its centre to the nearest face of the occupied pixels: from a free
+//! (or unknown) pixel, the distance to the nearest occupied pixel's centre
+//! less half a pixel; from an occupied pixel, the distance to the nearest
+//! pixel that is not, less half a pixel, negative. The distances between
+//! centres are an exact Euclidean distance transform (Felzenszwalb and
+//! Huttenlocher's two passes of lower envelopes of parabolas: linear in
+//! the pixels, two of them per field, tens of milliseconds for a
+//! 60 m × 20 m plan at 5 cm); the distance to a face so found is exact
+//! for faces along the pixel grid and within a fraction of a pixel for
+//! others. A world point's signed distance is interpolated bilinearly
+//! between the four pixel centres around it, and scored `exp(−d² / 2σ²)`
+//! through a table at 0.25 mm steps, 0 from the cap on (and off the map).
+//!
+//! So a point on a wall's face scores 1, and the score falls off on both
+//! sides of it: inside a thick wall too. Scoring the distance to the
+//! occupied pixels' *centres* instead puts a face half a pixel down the
+//! slope, where two facing walls' gains and losses cancel to first order
+//! (a heading error is then hardly seen) and a face seen from one side
+//! pulls the points half a pixel into it. The distance is what is
+//! interpolated, not the score: interpolated scores make the sum over two
+//! facing walls flat across a pixel.
 //!
 //! # The matcher
 //!
@@ -40,24 +51,23 @@
 //! taken to the world by the guess, and turned about their centroid and
 //! shifted: every yaw of a coarse grid (the points turned once per yaw)
 //! with every shift of a coarse grid, then a fine grid around the best
-//! coarse candidate, a coarse step each way. A candidate's value is the
+//! coarse candidate, 0.6 of a coarse step each way. A candidate's value is the
 //! mean score of its points, less a small penalty for its distance from
 //! the guess ([`SearchWindow::guess_weight`] at the window's edge): where
 //! the score is flat (a straight wall's direction), the candidate nearest
 //! the guess wins, so a ridge never makes the correction jump along it,
-//! while a real peak is moved by a negligible amount (a tenth of a
-//! millimetre for a peak of σ = 5 cm).
+//! while a peak that many points make moves by a fraction of a
+//! millimetre, and one that few make (the sides of a doorway's recess,
+//! alone in saying where along the hallway the points lie) by a few.
 //!
 //! # Limitations
 //!
 //! - A long straight featureless hallway constrains only the lateral
 //!   position and the heading: the position along it stays where odometry
 //!   puts it until a doorway, a recess or a corner comes into view.
-//! - The field scores the distance to the nearest occupied pixel's
-//!   *centre*: a wall's face lies half a pixel before it. Two facing
-//!   walls cancel; a face seen from one side only (a recess's far side:
-//!   the tilted scanner never looks back) pulls the points half a pixel
-//!   (2.5 cm at 5 cm) into it.
+//! - The plan is only as good as its pixels: a face at a slant to the
+//!   pixel grid is a staircase, its distance known to a fraction of a
+//!   pixel; a wall one pixel thin has its faces at the pixel's edges.
 //! - The search window ([`SearchWindow::xy_m`], [`SearchWindow::yaw_rad`])
 //!   bounds the error that can be corrected in one match: odometry that
 //!   drifts more than that within [`LocaliserConfig::period_s`], or a
@@ -66,10 +76,11 @@
 //! - The floor is taken to be level at z = 0 (the vehicle's climb, which
 //!   the mapper tracks from the attitude, is not): on a ramp the height
 //!   band of the wall points is off by the climb.
-//! - Cost: a match evaluates (2·4 + 1) yaws × 13² shifts coarse and
-//!   11 × 11² fine, 2 852 candidates, each a bilinear lookup per point:
-//!   about 1.7 million lookups with the default 600 points, a few
-//!   milliseconds optimised, tens at the test profile's opt-level 1.
+//! - Cost: a match evaluates 9 yaws × 13² shifts coarse and 7 × 7² fine,
+//!   1 864 candidates, each a bilinear lookup and a table lookup per
+//!   point: 1.1 million lookups with the default 600 points, some 30 ms
+//!   at the test profile's opt-level 1 on a slow core. Building the field
+//!   is two distance transforms of the plan.
 //!   Things not on the prior (people, furniture) lower the mean score;
 //!   the acceptance floor ([`LocaliserConfig::min_score`]) rejects a
 //!   match where most points are not on its walls.
@@ -106,9 +117,10 @@ pub struct LikelihoodField {
     resolution_m: f64,
     /// The world pose of the image's lower-left corner.
     origin: Pose2,
-    /// The distance of each pixel centre to the nearest occupied pixel's,
-    /// metres, capped; `(width + 2) × (height + 2)` with a border at the
-    /// cap, rows from the lowest y up.
+    /// The signed distance of each pixel centre to the nearest face of the
+    /// occupied pixels (negative inside them), metres, within ± the cap;
+    /// `(width + 2) × (height + 2)` with a border at the cap, rows from
+    /// the lowest y up.
     distance_m: Vec<f32>,
     /// The score of distances in [`SCORE_TABLE_STEP_M`] steps, up to the
     /// cap; 0 at and beyond it.
@@ -137,13 +149,21 @@ impl LikelihoodField {
             return LikelihoodField::empty();
         }
         let (w, h, res) = (prior.width, prior.height, prior.resolution_m);
-        let squared = distance_transform(w, h, |col, up| prior.pixel_occupied(col, h - 1 - up));
+        let occupied = |col: usize, up: usize| prior.pixel_occupied(col, h - 1 - up);
+        let to_occupied = distance_transform(w, h, occupied);
+        let to_free = distance_transform(w, h, |col, up| !occupied(col, up));
         let cap = max_distance_m as f32;
         let mut distance_m = vec![cap; (w + 2) * (h + 2)];
         for up in 0..h {
             for col in 0..w {
-                let d = (squared[up * w + col].sqrt() * res) as f32;
-                distance_m[(up + 1) * (w + 2) + col + 1] = d.min(cap);
+                let i = up * w + col;
+                // A face lies half a pixel from the centres either side of it.
+                let d = if to_occupied[i] == 0.0 {
+                    0.5 * res - to_free[i].sqrt() * res
+                } else {
+                    to_occupied[i].sqrt() * res - 0.5 * res
+                };
+                distance_m[(up + 1) * (w + 2) + col + 1] = (d as f32).clamp(-cap, cap);
             }
         }
         let [ox, oy, yaw] = prior.origin;
@@ -208,7 +228,7 @@ impl LikelihoodField {
         let d = &self.distance_m;
         let low = d[at] + (d[at + 1] - d[at]) * a;
         let high = d[at + stride] + (d[at + stride + 1] - d[at + stride]) * a;
-        let distance = low + (high - low) * b;
+        let distance = (low + (high - low) * b).abs();
         let step = (distance * (1.0 / SCORE_TABLE_STEP_M as f32) + 0.5) as usize;
         self.table.get(step).copied().unwrap_or(0.0)
     }
@@ -627,12 +647,13 @@ impl Default for LocaliserConfig {
     /// - `max_points` 600: the matcher's cost grows with the points; 600
     ///   spread over 4 m of wall either side constrain it as well as all.
     /// - `sigma_m` 0.05 and `max_distance_m` 0.3: σ of a plan's pixel (the
-    ///   plan's and the range's errors are a few cm); the field is 0 from
-    ///   6σ, and the cap keeps it cheap to build.
+    ///   plan's and the range's errors are a few cm), wide enough for the
+    ///   5 cm coarse grid not to step over a peak; the field is 0 from 6σ.
     /// - `min_score` 0.4: most of the points on the plan's walls.
-    /// - `margin` 0.002: the match must be better than the guess, not
-    ///   equal to it within rounding; small, because the penalty of the
-    ///   search already keeps flat directions at the guess.
+    /// - `margin` 0.0005: the match must be better than the guess, not
+    ///   equal to it within rounding; small, because a heading error of
+    ///   0.1° costs a hallway's points only some 0.001 of score, and the
+    ///   penalty of the search already keeps flat directions at the guess.
     fn default() -> LocaliserConfig {
         LocaliserConfig {
             period_s: 0.25,
@@ -645,7 +666,7 @@ impl Default for LocaliserConfig {
             max_distance_m: 0.3,
             window: SearchWindow::default(),
             min_score: 0.4,
-            margin: 0.002,
+            margin: 0.0005,
         }
     }
 }
@@ -864,7 +885,8 @@ mod tests {
 
     #[test]
     fn one_occupied_pixel_scores_its_distance() {
-        // 41 × 41 pixels of 5 cm; the middle one's centre at the origin.
+        // 41 × 41 pixels of 5 cm; the middle one's centre at the origin,
+        // its faces at ±2.5 cm.
         let prior = prior_of(
             &[([-0.01, -0.01], [0.01, 0.01])],
             (-1.025, -1.025),
@@ -880,17 +902,22 @@ mod tests {
                 "({x}, {y}): {got} against {want}"
             );
         };
-        close(0.0, 0.0, 0.0);
-        // Pixel centres three to the right; three right and four up.
-        close(0.15, 0.0, 0.15);
-        close(-0.15, 0.2, 0.25);
-        // Half way between two centres along a row: the distances 0 and
-        // 5 cm interpolate to 2.5 cm.
-        close(0.025, 0.0, 0.025);
-        close(0.0, -0.075, 0.075);
-        // Beyond the cap, and off the map.
-        assert_eq!(field.score_at(0.35, 0.0), 0.0);
-        assert_eq!(field.score_at(0.0, 0.3), 0.0);
+        // On a face, and half a pixel inside it (the centre).
+        close(0.025, 0.0, 0.0);
+        close(0.0, -0.025, 0.0);
+        close(0.0, 0.0, 0.025);
+        // Pixel centres three to the right (12.5 cm from the face), and
+        // three right and four up (25 cm between centres, 22.5 cm by the
+        // field; 21.5 cm from the pixel's corner: within half a pixel).
+        close(0.15, 0.0, 0.125);
+        close(-0.15, 0.2, 0.225);
+        // Between two centres along a row: 5 and 10 cm from the face.
+        close(0.075, 0.0, 0.05);
+        close(0.0, -0.1, 0.075);
+        // Beyond the cap (0.3 m from the face: the pixel centres 0.35 m
+        // and more from the pixel), and off the map.
+        assert_eq!(field.score_at(0.4, 0.0), 0.0);
+        assert_eq!(field.score_at(0.0, -0.45), 0.0);
         assert_eq!(field.score_at(1.2, 0.0), 0.0);
         assert_eq!(field.score_at(-3.0, 7.0), 0.0);
         assert_eq!(field.score_at(f64::NAN, 0.0), 0.0);
@@ -1010,9 +1037,8 @@ mod tests {
         assert!((c.x - truth.x).abs() <= window.fine_xy_m, "{c:?}");
         assert!((c.y - truth.y).abs() <= window.fine_xy_m, "{c:?}");
         assert!((c.yaw - truth.yaw).abs() <= window.fine_yaw_rad, "{c:?}");
-        // A face lies half a pixel before its pixels' centres: 2.5 cm, a
-        // score of exp(−1/8) = 0.88.
-        assert!(r.score > 0.85 && r.guess_score < 0.7, "{r:?}");
+        // Every point on a face: a perfect score.
+        assert!(r.score > 0.95 && r.guess_score < 0.7, "{r:?}");
         assert_eq!(r.points, odometry.len());
     }
 
@@ -1043,5 +1069,224 @@ mod tests {
             let (_, y) = c.transform_point(o[0], o[1]);
             assert!((y - w[1]).abs() < 0.015, "{o:?} → {y} against {w:?}");
         }
+    }
+
+    use crate::synth::{Scene, SceneBox};
+    use scan::{Attitude, Motion, Reading, StampedPose, Units, Variant};
+
+    const VARIANT: Variant = Variant::FOV180_RES05;
+
+    fn mount() -> Mount {
+        Mount::from_tilt_height_deg(12.0, 1.1).unwrap()
+    }
+
+    /// The wall segments along x from `x0` to `x1` with `gaps` left open.
+    fn between(x0: f64, x1: f64, gaps: &[f64]) -> Vec<(f64, f64)> {
+        let mut segments = Vec::new();
+        let mut from = x0;
+        for &g in gaps {
+            segments.push((from, g));
+            from = g + 1.0;
+        }
+        segments.push((from, x1));
+        segments
+    }
+
+    /// A hallway 2.4 m wide along +x from x = −2 to 30, walls 2.5 m high,
+    /// with recesses 1 m wide and 0.3 m deep every 6 m on either side, 3 m
+    /// apart: wherever the vehicle is, a recess's far side lies within the
+    /// 4.4 m of wall the tilted scan line sees ahead.
+    fn recessed_hallway() -> Vec<Rect> {
+        let left = [4.0, 10.0, 16.0, 22.0];
+        let right = [7.0, 13.0, 19.0, 25.0];
+        let mut walls = Vec::new();
+        for (gaps, sign) in [(&left[..], 1.0f64), (&right[..], -1.0)] {
+            let (near, far) = (1.2 * sign, 1.7 * sign);
+            for (a, b) in between(-2.0, 30.0, gaps) {
+                walls.push(([a, near.min(far)], [b, near.max(far)]));
+            }
+            for &g in gaps {
+                let back = 1.5 * sign;
+                walls.push(([g, back.min(far)], [g + 1.0, back.max(far)]));
+            }
+        }
+        walls
+    }
+
+    fn scene_of(walls: &[Rect]) -> Scene {
+        Scene {
+            boxes: walls
+                .iter()
+                .map(|(lo, hi)| SceneBox::solid([lo[0], lo[1], 0.0], [hi[0], hi[1], 2.5]))
+                .collect(),
+            ..Scene::default()
+        }
+    }
+
+    /// A vehicle driving along y = 0 at `speed` m/s, and odometry that
+    /// reads the same speed but turns `drift` rad/s to the left.
+    struct Drift {
+        speed: f64,
+        drift: f64,
+    }
+
+    impl Drift {
+        fn truth(&self, t: f64) -> Pose2 {
+            Pose2::new(self.speed * t, 0.0, 0.0)
+        }
+
+        fn odometry(&self, t: f64) -> Pose2 {
+            let (v, w) = (self.speed, self.drift);
+            Pose2::new(v * (w * t).sin() / w, v * (1.0 - (w * t).cos()) / w, w * t)
+        }
+
+        fn motion(pose: impl Fn(f64) -> Pose2, t0: f64, t1: f64) -> Motion {
+            Motion {
+                start: StampedPose {
+                    t_s: t0,
+                    pose: pose(t0),
+                },
+                end: StampedPose {
+                    t_s: t1,
+                    pose: pose(t1),
+                },
+            }
+        }
+
+        /// Scan `i` as the scanner saw it, with the odometry's motion.
+        fn scan(&self, scene: &Scene, i: u64) -> Scan {
+            let dt = VARIANT.scan_duration_s();
+            let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
+            let truth = Drift::motion(|t| self.truth(t), t0, t1);
+            let mut scan = scene.scan(VARIANT, Units::Mm, &mount(), truth, i, t0);
+            scan.motion = Drift::motion(|t| self.odometry(t), t0, t1);
+            scan
+        }
+    }
+
+    #[test]
+    fn the_localiser_takes_a_heading_drift_out_of_odometry() {
+        let walls = recessed_hallway();
+        let scene = scene_of(&walls);
+        let prior = prior_of(&walls, (-3.0, -2.5), (31.0, 2.5), 0.05);
+        let mut localiser = Localiser::new(&prior, mount(), LocaliserConfig::default());
+        // 0.4°/s for 16 s along 16 m: 6.4° and 0.9 m off by the end.
+        let drive = Drift {
+            speed: 1.0,
+            drift: 0.4f64.to_radians(),
+        };
+        let dt = VARIANT.scan_duration_s();
+        let scans = (16.0 / dt).round() as u64;
+        let (mut accepted, mut matches, mut worst, mut worst_yaw) = (0, 0, 0.0f64, 0.0f64);
+        let mut slowest = std::time::Duration::ZERO;
+        for i in 0..scans {
+            let mut scan = drive.scan(&scene, i);
+            let started = std::time::Instant::now();
+            let result = localiser.observe(&scan);
+            slowest = slowest.max(started.elapsed());
+            if let Some(r) = result {
+                matches += 1;
+                accepted += usize::from(r.outcome == Outcome::Accepted);
+            }
+            localiser.correct(&mut scan);
+            let (t, pose) = (scan.motion.end.t_s, scan.motion.end.pose);
+            if t > 1.0 {
+                worst = worst.max(pose.distance_to(&drive.truth(t)));
+                worst_yaw = worst_yaw.max(pose.yaw.abs());
+            }
+        }
+        let t = scans as f64 * dt;
+        let (truth, raw) = (drive.truth(t), drive.odometry(t));
+        let corrected = localiser.correction().compose(&raw);
+        eprintln!(
+            "{accepted} of {matches} matches accepted, slowest scan {slowest:?}; \
+             worst error after 1 s {worst:.3} m, {:.3}°; at the end {corrected:?} against {truth:?}",
+            worst_yaw.to_degrees()
+        );
+        assert!(raw.distance_to(&truth) > 0.8 && raw.yaw > 6f64.to_radians());
+        assert!(corrected.distance_to(&truth) < 0.02, "{corrected:?}");
+        assert!(corrected.yaw.abs() < 0.2f64.to_radians(), "{corrected:?}");
+        // All along: the drift of a quarter second between matches (0.1°),
+        // the points' gathering over it (half of that), the fine grid's
+        // half step (0.05°) and a rejected match now and then.
+        assert!(
+            worst < 0.02 && worst_yaw < 0.3f64.to_radians(),
+            "{worst} m, {worst_yaw} rad"
+        );
+        assert!(
+            matches >= 60 && accepted >= matches / 4,
+            "{accepted} of {matches}"
+        );
+    }
+
+    #[test]
+    fn bad_scans_and_an_empty_prior_change_nothing() {
+        let walls = recessed_hallway();
+        let scene = scene_of(&walls);
+        let prior = prior_of(&walls, (-3.0, -2.5), (31.0, 2.5), 0.05);
+        let drive = Drift {
+            speed: 1.0,
+            drift: 0.4f64.to_radians(),
+        };
+        let mut localiser = Localiser::new(&prior, mount(), LocaliserConfig::default());
+        let mut outcomes = Vec::new();
+        for i in 0..40u64 {
+            let mut scan = drive.scan(&scene, i);
+            match i % 4 {
+                0 => {
+                    scan.motion.start.pose.x = f64::NAN;
+                    scan.motion.end.pose.yaw = f64::NAN;
+                }
+                1 => {
+                    for b in &mut scan.beams {
+                        b.reading = match b.reading {
+                            Reading::Range(_) => Reading::Range(f64::NAN),
+                            other => other,
+                        };
+                    }
+                }
+                2 => {
+                    for b in &mut scan.beams {
+                        b.reading = Reading::NoEcho;
+                    }
+                    scan.attitude = Some(Attitude {
+                        pitch_rad: f64::NAN,
+                        roll_rad: 0.0,
+                    });
+                }
+                _ => {
+                    for b in &mut scan.beams {
+                        b.t_s = f64::NAN;
+                    }
+                }
+            }
+            outcomes.extend(localiser.observe(&scan).map(|r| r.outcome));
+            assert_eq!(localiser.correction(), Pose2::default());
+        }
+        // A scan without a time is ignored.
+        let mut timeless = drive.scan(&scene, 40);
+        timeless.t_s = f64::NAN;
+        assert_eq!(localiser.observe(&timeless), None);
+        assert!(!outcomes.is_empty());
+        assert!(
+            outcomes.iter().all(|o| *o == Outcome::TooFewPoints),
+            "{outcomes:?}"
+        );
+
+        // Good scans against an empty prior: no match is good enough.
+        let empty = PriorMap::from_image(&GridImage {
+            width: 0,
+            height: 0,
+            pixels: vec![],
+            resolution_m: 0.05,
+            origin_m: [0.0, 0.0],
+        });
+        let mut localiser = Localiser::new(&empty, mount(), LocaliserConfig::default());
+        let mut outcomes = Vec::new();
+        for i in 0..20u64 {
+            outcomes.extend(localiser.observe(&drive.scan(&scene, i)).map(|r| r.outcome));
+        }
+        assert_eq!(outcomes, vec![Outcome::Rejected, Outcome::Rejected]);
+        assert_eq!(localiser.correction(), Pose2::default());
     }
 }
