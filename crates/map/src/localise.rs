@@ -29,8 +29,8 @@
 //! pixel that is not, less half a pixel, negative. The distances between
 //! centres are an exact Euclidean distance transform (Felzenszwalb and
 //! Huttenlocher's two passes of lower envelopes of parabolas: linear in
-//! the pixels, two of them per field, tens of milliseconds for a
-//! 60 m × 20 m plan at 5 cm); the distance to a face so found is exact
+//! the pixels, two of them per field: about 0.1 s for a 60 m × 20 m
+//! plan at 5 cm at the test profile's opt-level 1 on a busy machine); the distance to a face so found is exact
 //! for faces along the pixel grid and within a fraction of a pixel for
 //! others. A world point's signed distance is interpolated bilinearly
 //! between the four pixel centres around it, and scored `exp(−d² / 2σ²)`
@@ -80,7 +80,8 @@
 //!   1 864 candidates, each a bilinear lookup and a table lookup per
 //!   point: 1.1 million lookups with the default 600 points, some 30 ms
 //!   at the test profile's opt-level 1 on a slow core. Building the field
-//!   is two distance transforms of the plan.
+//!   is two distance transforms of the plan (16 bytes a pixel while it
+//!   is built, 4 bytes a pixel kept).
 //!   Things not on the prior (people, furniture) lower the mean score;
 //!   the acceptance floor ([`LocaliserConfig::min_score`]) rejects a
 //!   match where most points are not on its walls.
@@ -106,7 +107,8 @@ const MAX_STEPS: i32 = 100;
 const FAR: f64 = 1e12;
 
 /// For every pixel of a prior, how likely a wall point there is: the
-/// distance to the nearest occupied pixel, scored `exp(−d² / 2σ²)`.
+/// distance to the nearest face of the occupied pixels, scored
+/// `exp(−d² / 2σ²)`. Built once per prior; see the [module](self).
 #[derive(Clone, Debug)]
 pub struct LikelihoodField {
     /// Pixels along the image's x (columns), as the prior's.
@@ -149,9 +151,12 @@ impl LikelihoodField {
             return LikelihoodField::empty();
         }
         let (w, h, res) = (prior.width, prior.height, prior.resolution_m);
-        let occupied = |col: usize, up: usize| prior.pixel_occupied(col, h - 1 - up);
-        let to_occupied = distance_transform(w, h, occupied);
-        let to_free = distance_transform(w, h, |col, up| !occupied(col, up));
+        let occupied: Vec<bool> = (0..h)
+            .flat_map(|up| (0..w).map(move |col| (col, h - 1 - up)))
+            .map(|(col, row)| prior.pixel_occupied(col, row))
+            .collect();
+        let to_occupied = distance_transform(w, h, |col, up| occupied[up * w + col]);
+        let to_free = distance_transform(w, h, |col, up| !occupied[up * w + col]);
         let cap = max_distance_m as f32;
         let mut distance_m = vec![cap; (w + 2) * (h + 2)];
         for up in 0..h {
@@ -196,9 +201,9 @@ impl LikelihoodField {
         self.width == 0 || self.height == 0
     }
 
-    /// The score (0..=1) of a wall point at world (x, y): 1 on an occupied
-    /// pixel's centre, 0 off the map and where the nearest occupied pixel
-    /// lies at the cap or beyond.
+    /// The score (0..=1) of a wall point at world (x, y): 1 on a face of
+    /// the occupied pixels, `exp(−d² / 2σ²)` at a distance d from the
+    /// nearest (either side), 0 off the map and from the cap on.
     pub fn score_at(&self, x: f64, y: f64) -> f64 {
         let (u, v) = self.image_coordinates(x, y);
         f64::from(self.sample(u, v))
@@ -1288,5 +1293,52 @@ mod tests {
         }
         assert_eq!(outcomes, vec![Outcome::Rejected, Outcome::Rejected]);
         assert_eq!(localiser.correction(), Pose2::default());
+    }
+
+    #[test]
+    fn a_hallway_plan_of_480_000_pixels_scores_its_walls() {
+        // 60 m × 20 m at 5 cm: a 2.4 m hallway along x at y = 10 m, in a
+        // plan with the rest unknown.
+        let walls = [([0.0, 8.6], [60.0, 8.8]), ([0.0, 11.2], [60.0, 11.4])];
+        let prior = prior_of(&walls, (0.0, 0.0), (60.0, 20.0), 0.05);
+        assert_eq!(prior.width * prior.height, 480_000);
+        let started = std::time::Instant::now();
+        let field = LikelihoodField::new(&prior, 0.05, 0.3);
+        eprintln!("a field of 480 000 pixels: {:?}", started.elapsed());
+        let close = |x: f64, y: f64, d: f64| {
+            let (got, want) = (field.score_at(x, y), gaussian(d, 0.05));
+            assert!(
+                (got - want).abs() < 2e-3,
+                "({x}, {y}): {got} against {want}"
+            );
+        };
+        close(30.0, 8.8, 0.0);
+        close(12.34, 11.2, 0.0);
+        // 7 cm out into the hallway, 3 cm into a wall.
+        close(30.0, 8.87, 0.07);
+        close(30.0, 11.23, 0.03);
+        assert_eq!(field.score_at(30.0, 10.0), 0.0);
+    }
+
+    #[test]
+    fn a_corrected_scan_moves_by_the_correction() {
+        use std::f64::consts::FRAC_PI_2;
+        let mut localiser = Localiser::new(
+            &prior_of(&recessed_hallway(), (-3.0, -2.5), (31.0, 2.5), 0.05),
+            mount(),
+            LocaliserConfig::default(),
+        );
+        // Odometry's frame 1 m along x and 2 m along y of the world's,
+        // turned a quarter left: odometry's (1, 0) heading 0 is the world's
+        // (1, 3) heading 90°.
+        localiser.correction = Pose2::new(1.0, 2.0, FRAC_PI_2);
+        let mut scan = Scan::with_variant(VARIANT, Units::Mm);
+        scan.motion = Motion::stationary(Pose2::new(1.0, 0.0, 0.0), 0.0);
+        scan.motion.end.pose = Pose2::new(0.0, -1.0, -0.5);
+        localiser.correct(&mut scan);
+        let (start, end) = (scan.motion.start.pose, scan.motion.end.pose);
+        let eq = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(eq(start.x, 1.0) && eq(start.y, 3.0) && eq(start.yaw, FRAC_PI_2));
+        assert!(eq(end.x, 2.0) && eq(end.y, 2.0) && eq(end.yaw, FRAC_PI_2 - 0.5));
     }
 }
