@@ -109,7 +109,7 @@ const FAR: f64 = 1e12;
 /// For every pixel of a prior, how likely a wall point there is: the
 /// distance to the nearest face of the occupied pixels, scored
 /// `exp(−d² / 2σ²)`. Built once per prior; see the [module](self).
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct LikelihoodField {
     /// Pixels along the image's x (columns), as the prior's.
     width: usize,
@@ -129,6 +129,18 @@ pub struct LikelihoodField {
     table: Vec<f32>,
     /// The padded image coordinates a sample must lie below, (u, v).
     limits: (f64, f64),
+}
+
+impl std::fmt::Debug for LikelihoodField {
+    /// The field's extent, not its pixels.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LikelihoodField")
+            .field("width", &self.width)
+            .field("height", &self.height)
+            .field("resolution_m", &self.resolution_m)
+            .field("origin", &self.origin)
+            .finish_non_exhaustive()
+    }
 }
 
 impl LikelihoodField {
@@ -1076,7 +1088,7 @@ mod tests {
         }
     }
 
-    use crate::synth::{Scene, SceneBox};
+    use crate::synth::{RangeNoise, Scene, SceneBox};
     use scan::{Attitude, Motion, Reading, StampedPose, Units, Variant};
 
     const VARIANT: Variant = Variant::FOV180_RES05;
@@ -1124,6 +1136,12 @@ mod tests {
                 .iter()
                 .map(|(lo, hi)| SceneBox::solid([lo[0], lo[1], 0.0], [hi[0], hi[1], 2.5]))
                 .collect(),
+            // The LMS 200's range noise in its mm mode.
+            noise: RangeNoise {
+                bias_m: 0.0,
+                sigma_m: 0.01,
+            },
+            seed: 7,
             ..Scene::default()
         }
     }
@@ -1172,7 +1190,14 @@ mod tests {
     #[test]
     fn the_localiser_takes_a_heading_drift_out_of_odometry() {
         let walls = recessed_hallway();
-        let scene = scene_of(&walls);
+        // A table and a cabinet the plan does not know of.
+        let mut scene = scene_of(&walls);
+        scene
+            .boxes
+            .extend(crate::synth::table(8.0, -1.2, 0.8, 1.0, 0.75));
+        scene
+            .boxes
+            .push(SceneBox::solid([11.5, 0.8, 0.0], [12.3, 1.2, 1.9]));
         let prior = prior_of(&walls, (-3.0, -2.5), (31.0, 2.5), 0.05);
         let mut localiser = Localiser::new(&prior, mount(), LocaliserConfig::default());
         // 0.4°/s for 16 s along 16 m: 6.4° and 0.9 m off by the end.
@@ -1183,13 +1208,14 @@ mod tests {
         let dt = VARIANT.scan_duration_s();
         let scans = (16.0 / dt).round() as u64;
         let (mut accepted, mut matches, mut worst, mut worst_yaw) = (0, 0, 0.0f64, 0.0f64);
-        let mut slowest = std::time::Duration::ZERO;
+        let (mut slowest, mut matching) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
         for i in 0..scans {
             let mut scan = drive.scan(&scene, i);
             let started = std::time::Instant::now();
             let result = localiser.observe(&scan);
             slowest = slowest.max(started.elapsed());
             if let Some(r) = result {
+                matching += started.elapsed();
                 matches += 1;
                 accepted += usize::from(r.outcome == Outcome::Accepted);
             }
@@ -1204,8 +1230,9 @@ mod tests {
         let (truth, raw) = (drive.truth(t), drive.odometry(t));
         let corrected = localiser.correction().compose(&raw);
         eprintln!(
-            "{accepted} of {matches} matches accepted, slowest scan {slowest:?}; \
+            "{accepted} of {matches} matches accepted, {:?} a match, slowest {slowest:?}; \
              worst error after 1 s {worst:.3} m, {:.3}°; at the end {corrected:?} against {truth:?}",
+            matching / matches.max(1) as u32,
             worst_yaw.to_degrees()
         );
         assert!(raw.distance_to(&truth) > 0.8 && raw.yaw > 6f64.to_radians());
@@ -1213,9 +1240,10 @@ mod tests {
         assert!(corrected.yaw.abs() < 0.2f64.to_radians(), "{corrected:?}");
         // All along: the drift of a quarter second between matches (0.1°),
         // the points' gathering over it (half of that), the fine grid's
-        // half step (0.05°) and a rejected match now and then.
+        // half step (0.05°), a rejected match now and then, and the pull
+        // of the furniture's points near the walls.
         assert!(
-            worst < 0.02 && worst_yaw < 0.3f64.to_radians(),
+            worst < 0.02 && worst_yaw < 0.4f64.to_radians(),
             "{worst} m, {worst_yaw} rad"
         );
         assert!(
