@@ -102,6 +102,10 @@ const FINE_SPAN: f64 = 0.6;
 /// given in steps far finer than its extent is searched only this far.
 const MAX_STEPS: i32 = 100;
 
+/// The most wall points gathered between two matches: a source whose
+/// clock stands still never reaches the period, and must not fill memory.
+const MAX_GATHERED: usize = 100_000;
+
 /// A squared distance for "no occupied pixel", finite so that the
 /// transform's arithmetic never meets ∞ − ∞.
 const FAR: f64 = 1e12;
@@ -307,9 +311,11 @@ impl LikelihoodField {
 }
 
 /// `exp(−d² / 2σ²)` for d in [`SCORE_TABLE_STEP_M`] steps below the cap
-/// (the last entry, at the cap, 0).
+/// or 10σ, whichever is less (beyond 10σ the score is below 10⁻²¹); the
+/// last entry 0.
 fn score_table(sigma_m: f64, max_distance_m: f64) -> Vec<f32> {
-    let steps = (max_distance_m / SCORE_TABLE_STEP_M).round() as usize;
+    let extent = max_distance_m.min(10.0 * sigma_m);
+    let steps = (extent / SCORE_TABLE_STEP_M).round() as usize;
     let mut table: Vec<f32> = (0..steps)
         .map(|i| {
             let d = i as f64 * SCORE_TABLE_STEP_M;
@@ -755,7 +761,8 @@ impl Localiser {
     /// wall points, and once [`LocaliserConfig::period_s`] of scans has
     /// gathered, matches them and says what became of it. A scan whose
     /// time is not finite is ignored; one whose time lies before the
-    /// gathered scans' starts the gathering afresh.
+    /// gathered scans' starts the gathering afresh. At most 100 000
+    /// points are gathered between matches (a clock that stands still).
     pub fn observe(&mut self, scan: &Scan) -> Option<MatchResult> {
         if !scan.t_s.is_finite() {
             return None;
@@ -802,7 +809,8 @@ impl Localiser {
             .beams
             .iter()
             .filter_map(|beam| wall_point(&self.config, &rig, scan, beam));
-        self.points.extend(points);
+        let room = MAX_GATHERED.saturating_sub(self.points.len());
+        self.points.extend(points.take(room));
     }
 
     /// Matches the gathered points with the correction as the guess, and
@@ -1040,8 +1048,11 @@ mod tests {
         let truth = Pose2::new(0.12, -0.08, 1.2f64.to_radians());
         let odometry = seen_from(&truth, &corridor_points(true));
         let window = SearchWindow::default();
+        // Points that are not finite are left out.
+        let mut with_nans = odometry.clone();
+        with_nans.extend([[f64::NAN, 0.0], [1.0, f64::INFINITY]]);
         let started = std::time::Instant::now();
-        let r = field.register(&odometry, Pose2::default(), &window);
+        let r = field.register(&with_nans, Pose2::default(), &window);
         eprintln!(
             "a match of {} points: {:?}, {:?}, score {:.3} (guess {:.3})",
             r.points,
@@ -1057,6 +1068,10 @@ mod tests {
         // Every point on a face: a perfect score.
         assert!(r.score > 0.95 && r.guess_score < 0.7, "{r:?}");
         assert_eq!(r.points, odometry.len());
+        // A guess that is not finite comes back unmatched.
+        let lost = Pose2::new(f64::NAN, 0.0, 0.0);
+        let r = field.register(&odometry, lost, &window);
+        assert!(r.correction.x.is_nan() && r.score == 0.0, "{r:?}");
     }
 
     #[test]
@@ -1305,6 +1320,18 @@ mod tests {
             outcomes.iter().all(|o| *o == Outcome::TooFewPoints),
             "{outcomes:?}"
         );
+
+        // A clock that stands still never matches, and gathers no more
+        // than its cap (some 300 wall points a scan, 400 scans).
+        let mut localiser = Localiser::new(&prior, mount(), LocaliserConfig::default());
+        let mut stuck = drive.scan(&scene, 41);
+        for b in &mut stuck.beams {
+            b.t_s = stuck.t_s;
+        }
+        for _ in 0..400 {
+            assert_eq!(localiser.observe(&stuck), None);
+        }
+        assert_eq!(localiser.points.len(), MAX_GATHERED);
 
         // Good scans against an empty prior: no match is good enough.
         let empty = PriorMap::from_image(&GridImage {
