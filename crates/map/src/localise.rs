@@ -257,8 +257,8 @@ impl LikelihoodField {
     /// The correction (world ← odometry) that best lays `points` (in the
     /// odometry frame) on the field's walls, searched within `window`
     /// around `guess`. Points that are not finite are left out; with none
-    /// left, or a guess that is not finite, the guess comes back with a
-    /// score of 0.
+    /// left, a guess that is not finite or an empty field, the guess comes
+    /// back with a score of 0.
     pub fn register(
         &self,
         points: &[[f64; 2]],
@@ -279,7 +279,7 @@ impl LikelihoodField {
             guess_score: 0.0,
             points: world.len(),
         };
-        if world.is_empty() || !guess.is_finite() {
+        if world.is_empty() || !guess.is_finite() || self.is_empty() {
             return unmatched;
         }
         let search = Search::new(self, &world, window);
@@ -1215,6 +1215,7 @@ mod tests {
             .push(SceneBox::solid([11.5, 0.8, 0.0], [12.3, 1.2, 1.9]));
         let prior = prior_of(&walls, (-3.0, -2.5), (31.0, 2.5), 0.05);
         let mut localiser = Localiser::new(&prior, mount(), LocaliserConfig::default());
+        let mut mapper = crate::Mapper::new(crate::MapConfig::default(), mount()).unwrap();
         // 0.4°/s for 16 s along 16 m: 6.4° and 0.9 m off by the end.
         let drive = Drift {
             speed: 1.0,
@@ -1235,6 +1236,7 @@ mod tests {
                 accepted += usize::from(r.outcome == Outcome::Accepted);
             }
             localiser.correct(&mut scan);
+            mapper.integrate(&scan);
             let (t, pose) = (scan.motion.end.t_s, scan.motion.end.pose);
             if t > 1.0 {
                 worst = worst.max(pose.distance_to(&drive.truth(t)));
@@ -1265,6 +1267,18 @@ mod tests {
             matches >= 60 && accepted >= matches / 4,
             "{accepted} of {matches}"
         );
+        // The mapper fed the corrected scans mapped the walls where the
+        // plan has them: at x = 15 m (1 m behind the end, seen from 4.4 m
+        // back on, between recesses and furniture) the cells of both faces
+        // are obstacles and the hallway between them floor (raw odometry
+        // would have put them 0.8 m to the left).
+        let grid = mapper.grid();
+        let class = |x: f64, y: f64| grid.get(grid.cell_of(x, y)).map(|c| c.class);
+        assert_eq!(class(15.0, 1.225), Some(crate::Class::Obstacle));
+        assert_eq!(class(15.0, -1.225), Some(crate::Class::Obstacle));
+        for y in [-1.0, 0.0, 1.0] {
+            assert_eq!(class(15.0, y), Some(crate::Class::Floor), "y {y}");
+        }
     }
 
     #[test]
