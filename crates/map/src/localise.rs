@@ -78,13 +78,18 @@
 //!   band of the wall points is off by the climb.
 //! - Cost: a match evaluates 9 yaws × 13² shifts coarse and 7 × 7² fine,
 //!   1 864 candidates, each a bilinear lookup and a table lookup per
-//!   point: 1.1 million lookups with the default 600 points, some 30 ms
-//!   at the test profile's opt-level 1 on a slow core. Building the field
-//!   is two distance transforms of the plan (16 bytes a pixel while it
-//!   is built, 4 bytes a pixel kept).
-//!   Things not on the prior (people, furniture) lower the mean score;
-//!   the acceptance floor ([`LocaliserConfig::min_score`]) rejects a
-//!   match where most points are not on its walls.
+//!   point: 1.1 million lookups with the default 600 points, 30–45 ms
+//!   at the test profile's opt-level 1 on a busy two-core machine.
+//!   Building the field is two distance transforms of the plan (17 bytes
+//!   a pixel while it is built, 4 bytes a pixel kept).
+//! - The correction changes once a match, so it lags odometry's drift by
+//!   up to a period: with a heading drift of 0.4°/s the heading was off
+//!   by up to 0.24° in the drive test, the position by up to 1 cm.
+//! - Things not on the prior (people, furniture) lower the mean score,
+//!   and those within [`LocaliserConfig::max_distance_m`] of a wall pull
+//!   the match a little; the acceptance floor
+//!   ([`LocaliserConfig::min_score`]) rejects a match where most points
+//!   are not on its walls.
 
 use scan::{Beam, Mount, Pose2, Scan};
 
@@ -658,7 +663,7 @@ pub struct LocaliserConfig {
 
 impl Default for LocaliserConfig {
     /// - `period_s` 0.25: about nine scans of the LMS 200 (26.64 ms each),
-    ///   some 2 000 wall points in a hallway; odometry drifts little in
+    ///   some 3 000 wall points in a hallway; odometry drifts little in
     ///   that time, and the match costs a small share of it.
     /// - Wall points 0.15 m to 1.8 m up: above the floor's returns and
     ///   skirting boards, below what a plan's walls may not reach (door
@@ -672,11 +677,14 @@ impl Default for LocaliserConfig {
     /// - `sigma_m` 0.05 and `max_distance_m` 0.3: σ of a plan's pixel (the
     ///   plan's and the range's errors are a few cm), wide enough for the
     ///   5 cm coarse grid not to step over a peak; the field is 0 from 6σ.
-    /// - `min_score` 0.4: most of the points on the plan's walls.
-    /// - `margin` 0.0005: the match must be better than the guess, not
-    ///   equal to it within rounding; small, because a heading error of
-    ///   0.1° costs a hallway's points only some 0.001 of score, and the
-    ///   penalty of the search already keeps flat directions at the guess.
+    /// - `min_score` 0.4: a point on a face scores 1, one 5 cm off it
+    ///   0.61: below 0.4, most points are off the plan's walls.
+    /// - `margin` 0.0001: the match must be better than the guess, not
+    ///   equal to it within rounding; tiny, because a heading error of
+    ///   0.1° costs a hallway's points a thousandth of score or less (a
+    ///   margin of 0.0005 left the drive test's heading 0.33° behind, not
+    ///   0.24°), and the search's penalty already keeps flat directions at
+    ///   the guess.
     fn default() -> LocaliserConfig {
         LocaliserConfig {
             period_s: 0.25,
@@ -689,7 +697,7 @@ impl Default for LocaliserConfig {
             max_distance_m: 0.3,
             window: SearchWindow::default(),
             min_score: 0.4,
-            margin: 0.0005,
+            margin: 0.0001,
         }
     }
 }
@@ -1260,7 +1268,7 @@ mod tests {
         // half step (0.05°), a rejected match now and then, and the pull
         // of the furniture's points near the walls.
         assert!(
-            worst < 0.02 && worst_yaw < 0.4f64.to_radians(),
+            worst < 0.02 && worst_yaw < 0.3f64.to_radians(),
             "{worst} m, {worst_yaw} rad"
         );
         assert!(
@@ -1273,11 +1281,13 @@ mod tests {
         // are obstacles and the hallway between them floor (raw odometry
         // would have put them 0.8 m to the left).
         let grid = mapper.grid();
-        let class = |x: f64, y: f64| grid.get(grid.cell_of(x, y)).map(|c| c.class);
-        assert_eq!(class(15.0, 1.225), Some(crate::Class::Obstacle));
-        assert_eq!(class(15.0, -1.225), Some(crate::Class::Obstacle));
+        let cell = |x: f64, y: f64| grid.get(grid.cell_of(x, y)).copied();
+        for y in [1.225, -1.225] {
+            assert!(cell(15.0, y).is_some_and(|c| c.is_lethal()), "y {y}");
+        }
         for y in [-1.0, 0.0, 1.0] {
-            assert_eq!(class(15.0, y), Some(crate::Class::Floor), "y {y}");
+            let class = cell(15.0, y).map(|c| c.class);
+            assert_eq!(class, Some(crate::Class::Floor), "y {y}");
         }
     }
 
