@@ -48,7 +48,9 @@ pub struct Args {
     /// An a priori map (ROS map_server's YAML, e.g. from `cowcatcher
     /// world plan`) fused into every scenario's world model, the robot
     /// localised against it; the report lists where the map differs from
-    /// it. Replaces a scenario's `[prior] map`, keeping its other keys.
+    /// it. A world file (`.toml`) gives its building plan, drawn at the
+    /// map's resolution. Replaces a scenario's `[prior] map`, keeping its
+    /// other keys.
     #[arg(long, value_name = "MAP.yaml")]
     pub prior: Option<PathBuf>,
 }

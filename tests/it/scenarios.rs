@@ -134,3 +134,37 @@ fn nist_hallway_stop_the_stopping_robot_reaches_the_end_untouched_and_sees_what_
     };
     assert_eq!(statuses(&stop), statuses(&open));
 }
+
+#[test]
+fn nist_hallway_drift_the_plan_keeps_the_drifting_robot_where_it_is() {
+    // Its expectations hold (`report`), the pose error among them; the
+    // odometry alone strays: 1 % long and 0.2° a metre over 23 m is 4.6°
+    // of heading (the random walk moves it a little) and most of a metre.
+    let drift = report("nist_hallway_drift");
+    let l = drift
+        .prior
+        .as_ref()
+        .and_then(|p| p.localisation.as_ref())
+        .expect("localised");
+    assert!(l.odometry_heading_error_deg.max > 3.0, "{l:?}");
+    assert!(l.odometry_error_m.max > 0.5, "{l:?}");
+    assert!(
+        l.pose_error_m.max < 0.25 && l.heading_error_deg.max < 0.5,
+        "{l:?}"
+    );
+    // Aligned, it sees the hallway as the run with exact odometry does:
+    // each obstacle the same, but for the lab bench (seen only through
+    // its doorway, and reported either way).
+    let exact = report("nist_hallway");
+    for o in &exact.obstacles {
+        if o.id != "lab_bench" {
+            assert_eq!(
+                status(&drift, &o.id),
+                o.status,
+                "{}\n{}",
+                o.id,
+                drift.table()
+            );
+        }
+    }
+}

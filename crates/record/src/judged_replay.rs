@@ -235,6 +235,13 @@ impl JudgedReplay {
                 controller: scenario.controller.kind.name(),
             });
         }
+        // The scans hold the poses the robot localised to against its
+        // prior: localising them again would correct a correction. The
+        // pose errors (and their expectation) are the recorded run's.
+        if let Some(prior) = &mut scenario.prior {
+            prior.localise = false;
+        }
+        scenario.expect.max_pose_error_m = None;
         // The scans were taken as the recording says, whatever the file says now.
         scenario.mount = info.mount.unwrap_or(scenario.mount);
         scenario.variant = info.variant.unwrap_or(scenario.variant);
@@ -256,15 +263,23 @@ impl JudgedReplay {
             drive,
             pose_disagreement_m: Rc::clone(&pose_disagreement_m),
         };
-        let outcome = scenario::run_with(&scenario, source, RunOptions::default(), &mut observer)
-            .map_err(|source| JudgeReplayError::Run {
-            file: scenario.file.display().to_string(),
-            source,
-        })?;
-        let recorded_report = info
+        let mut outcome =
+            scenario::run_with(&scenario, source, RunOptions::default(), &mut observer).map_err(
+                |source| JudgeReplayError::Run {
+                    file: scenario.file.display().to_string(),
+                    source,
+                },
+            )?;
+        let recorded_report: Option<ScenarioReport> = info
             .report_json
             .as_deref()
             .and_then(|text| serde_json::from_str(text).ok());
+        if let (Some(prior), Some(recorded)) = (
+            &mut outcome.report.prior,
+            recorded_report.as_ref().and_then(|r| r.prior.as_ref()),
+        ) {
+            prior.localisation = recorded.localisation.clone();
+        }
         let judged = JudgedReplay {
             scenario,
             outcome,

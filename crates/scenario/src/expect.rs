@@ -93,7 +93,28 @@ pub fn check_expectations(
     }
     check_false_positives(scenario, report);
     check_outcome(scenario, report);
+    check_pose_error(scenario, report);
     report.passed = report.failures.is_empty();
+}
+
+/// The localised pose's largest error against `max_pose_error_m`.
+fn check_pose_error(scenario: &Scenario, report: &mut ScenarioReport) {
+    let Some(max) = scenario.expect.max_pose_error_m else {
+        return;
+    };
+    let localisation = report.prior.as_ref().and_then(|p| p.localisation.as_ref());
+    let failure = match localisation {
+        None => Some(
+            "no localisation to judge (`max_pose_error_m` needs `[prior]` with `localise`)"
+                .to_string(),
+        ),
+        Some(l) if l.pose_error_m.max > max => Some(format!(
+            "the localised pose strayed {:.3} m from the truth, more than the {max} m tolerated (odometry alone: {:.3} m)",
+            l.pose_error_m.max, l.odometry_error_m.max
+        )),
+        Some(_) => None,
+    };
+    report.failures.extend(failure);
 }
 
 /// The run's end against `outcome` and `no_collision`.

@@ -17,7 +17,9 @@
 
 use std::collections::BTreeMap;
 
+use map::localise::{self, Localiser, LocaliserConfig};
 use map::{CellIndex, Class, Fusion, Grid, GridImage, OccupancyImage, PriorCell};
+use scan::{Pose2, Scan, wrap_angle};
 use serde::{Deserialize, Serialize};
 use world::{ObstacleIndex, Plan, PlanCell, World};
 
@@ -86,7 +88,7 @@ pub struct PriorReport {
     /// The changes, first seen first.
     pub changes: Vec<PriorChange>,
     /// How well the robot knew where it was, when it localised against
-    /// the prior.
+    /// the prior ([`PriorSpec::localise`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub localisation: Option<LocalisationReport>,
 }
@@ -153,6 +155,65 @@ impl ErrorTally {
             last: round6(self.last),
         }
     }
+}
+
+/// The robot localising against the prior through a run: its
+/// [`Localiser`] and the pose errors with and without it.
+pub struct Localisation {
+    localiser: Localiser,
+    matches: u64,
+    accepted: u64,
+    corrected: (ErrorTally, ErrorTally),
+    odometry: (ErrorTally, ErrorTally),
+}
+
+impl Localisation {
+    /// Localising against `prior` with a scanner on `mount`, with the
+    /// localiser's defaults ([`LocaliserConfig`]).
+    pub fn new(prior: &map::PriorMap, mount: scan::Mount) -> Localisation {
+        Localisation {
+            localiser: Localiser::new(prior, mount, LocaliserConfig::default()),
+            matches: 0,
+            accepted: 0,
+            corrected: Default::default(),
+            odometry: Default::default(),
+        }
+    }
+
+    /// Takes a scan straight from the source (its motion the raw
+    /// odometry), matches when due, and puts it in the prior's frame;
+    /// `truth` is the vehicle's true pose at the scan's end, for the
+    /// errors.
+    pub fn step(&mut self, scan: &mut Scan, truth: &Pose2) {
+        let odometry = scan.motion.end.pose;
+        if let Some(m) = self.localiser.observe(scan) {
+            self.matches += u64::from(m.registration.is_some());
+            self.accepted += u64::from(m.outcome == localise::Outcome::Accepted);
+        }
+        self.localiser.correct(scan);
+        tally(&mut self.corrected, &scan.motion.end.pose, truth);
+        tally(&mut self.odometry, &odometry, truth);
+    }
+
+    /// The report of the run so far.
+    pub fn report(&self) -> LocalisationReport {
+        LocalisationReport {
+            matches: self.matches,
+            accepted: self.accepted,
+            pose_error_m: self.corrected.0.stats(),
+            heading_error_deg: self.corrected.1.stats(),
+            odometry_error_m: self.odometry.0.stats(),
+            odometry_heading_error_deg: self.odometry.1.stats(),
+        }
+    }
+}
+
+/// Adds the position and heading errors of `pose` against `truth`.
+fn tally(errors: &mut (ErrorTally, ErrorTally), pose: &Pose2, truth: &Pose2) {
+    errors.0.add((pose.x - truth.x).hypot(pose.y - truth.y));
+    errors
+        .1
+        .add(wrap_angle(pose.yaw - truth.yaw).abs().to_degrees());
 }
 
 /// What a cell's latest look said against the prior.

@@ -15,7 +15,7 @@ use crate::elevation::elevation_errors;
 use crate::expect::check_expectations;
 use crate::judge::Judge;
 use crate::outcome::RunEnd;
-use crate::prior::PriorChanges;
+use crate::prior::{Localisation, PriorChanges};
 use crate::report::{MountReport, ScenarioReport};
 use crate::spec::{Scenario, ScenarioError};
 use crate::yielding::make_way;
@@ -55,6 +55,15 @@ pub enum RunError {
         /// Why.
         #[source]
         source: map::PriorError,
+    },
+    /// The world whose plan is the a priori map could not be loaded.
+    #[error("{at}: the world whose plan is the prior could not be loaded")]
+    PriorPlan {
+        /// `file:line:column` of the `[prior] map`, or `--prior`.
+        at: String,
+        /// Why.
+        #[source]
+        source: world::WorldError,
     },
     /// An expectation names an obstacle the world does not have.
     #[error("{at}: the world `{world}` has no obstacle `{id}`")]
@@ -462,8 +471,16 @@ pub fn run_with<S: JudgedSource>(
     let mut pilot = Pilot::new(scenario);
     let mut driven = vec![xy(&source.true_pose_at(0.0))];
     let mut prior = load_prior(scenario)?;
+    let mut localisation = prior
+        .as_ref()
+        .filter(|_| scenario.prior.as_ref().is_some_and(|p| p.localise))
+        .map(|p| Localisation::new(p.fusion().prior(), scenario.mount));
     while source.next_scan(&mut scan)? {
         scans += 1;
+        if let Some(localisation) = &mut localisation {
+            let truth = source.true_pose_at(scan.motion.end.t_s);
+            localisation.step(&mut scan, &truth);
+        }
         mapper.integrate(&scan);
         let dt = scan.motion.end.t_s - t_s;
         t_s = scan.motion.end.t_s;
@@ -524,7 +541,9 @@ pub fn run_with<S: JudgedSource>(
     let mut report = build_report(scenario, &judge, &mapper, source.world(), t_s, scans);
     if let Some(prior) = &mut prior {
         prior.look(mapper.grid(), t_s);
-        report.prior = Some(prior.report(source.world()));
+        let mut block = prior.report(source.world());
+        block.localisation = localisation.as_ref().map(Localisation::report);
+        report.prior = Some(block);
     }
     let ran_out = options
         .until_s
@@ -562,13 +581,42 @@ fn load_prior(scenario: &Scenario) -> Result<Option<PriorChanges>, RunError> {
     } else {
         scenario.locate(spec.map_at)
     };
-    let map = map::PriorMap::load(&spec.map).map_err(|source| RunError::Prior { at, source })?;
+    let map = if spec.is_world_plan() {
+        world_plan(&spec.map, scenario.map.resolution_m)
+            .map_err(|source| RunError::PriorPlan { at, source })?
+    } else {
+        map::PriorMap::load(&spec.map).map_err(|source| RunError::Prior { at, source })?
+    };
     let fusion = Fusion::new(map, spec.weight, map_config(scenario).sensor.hit_rise);
     Ok(Some(PriorChanges::new(
         fusion,
         spec.clone(),
         scenario.map.resolution_m,
     )))
+}
+
+/// The building plan of the world file at `path` (its structure, as
+/// `cowcatcher world plan` draws it by default) in cells of `res`.
+fn world_plan(path: &std::path::Path, res: f64) -> Result<map::PriorMap, world::WorldError> {
+    let world = World::load(path)?;
+    let options = world::PlanOptions {
+        resolution_m: res,
+        ..world::PlanOptions::default()
+    };
+    // A scenario's resolution is checked positive; a world is bounded.
+    let image = world
+        .plan(&options)
+        .map(|plan| crate::prior::plan_image(&plan))
+        .unwrap_or_else(|| map::GridImage {
+            width: 0,
+            height: 0,
+            pixels: Vec::new(),
+            resolution_m: res,
+            origin_m: [0.0; 2],
+        });
+    let mut prior = map::PriorMap::from_image(&image);
+    prior.file = path.to_path_buf();
+    Ok(prior)
 }
 
 fn xy(pose: &Pose2) -> [f64; 2] {

@@ -114,6 +114,9 @@ pub struct Expectations {
     pub outcome: Option<crate::outcome::OutcomeKind>,
     /// The robot's body must touch nothing (`no_collision`).
     pub no_collision: bool,
+    /// The localised pose must stay this close to the truth, metres
+    /// (`max_pose_error_m`; needs a `[prior]` to localise against).
+    pub max_pose_error_m: Option<f64>,
 }
 
 impl Expectations {
@@ -368,7 +371,9 @@ pub struct PeopleSpec {
 /// (or `cowcatcher run --prior MAP.yaml`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PriorSpec {
-    /// map_server's YAML, resolved against the scenario file's folder.
+    /// map_server's YAML, or a world file (`.toml`) whose building plan
+    /// (its structure, as `cowcatcher world plan` draws it) is drawn at
+    /// the map's resolution; resolved against the scenario file's folder.
     pub map: PathBuf,
     /// Where it was named (line, column; (0, 0) when given on the command line).
     pub map_at: (usize, usize),
@@ -388,6 +393,11 @@ pub struct PriorSpec {
 }
 
 impl PriorSpec {
+    /// Whether [`PriorSpec::map`] names a world whose plan is drawn.
+    pub fn is_world_plan(&self) -> bool {
+        self.map.extension().is_some_and(|e| e == "toml")
+    }
+
     /// A prior named on the command line, with the defaults.
     pub fn from_map(map: PathBuf) -> PriorSpec {
         PriorSpec {
@@ -872,6 +882,7 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
             stop_in_time: false,
             outcome: None,
             no_collision: false,
+            max_pose_error_m: None,
         });
     };
     let others = Expected::from_name(t.choice_or("others", &Expected::NAMES, "any"));
@@ -884,6 +895,7 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
         .and_then(|v| v.choice(&crate::outcome::OutcomeKind::NAMES))
         .map(crate::outcome::OutcomeKind::from_name);
     let no_collision = t.bool_or("no_collision", false);
+    let max_pose_error_m = t.opt_f64("max_pose_error_m", Check::NON_NEGATIVE);
     let count = |key: &str| {
         t.get(key)
             .and_then(|v| v.i64(0, i64::MAX))
@@ -931,5 +943,6 @@ fn read_expectations(doc: &Document, top: &Table) -> Option<Expectations> {
         stop_in_time,
         outcome,
         no_collision,
+        max_pose_error_m,
     })
 }

@@ -3,17 +3,19 @@
 
 use crate::{Kind, ObstacleIndex, World};
 
-/// The kinds a building plan shows by default: the building's structure
-/// and its fixtures, not its furniture (tables, carts, boxes,
-/// wastebaskets, IV poles) and never its people.
-pub const STRUCTURE: [Kind; 9] = [
+/// The kinds a building plan shows by default: the building's structure,
+/// what stands from its floor up (walls, doors, glass, pillars,
+/// handrails, drop-offs, imported meshes); not its wall-mounted fixtures
+/// (a fountain's footprint drawn solid would hide the wall the scanner
+/// sees beneath it), its furniture (tables, carts, boxes, wastebaskets,
+/// IV poles) or ever its people.
+pub const STRUCTURE: [Kind; 8] = [
     Kind::Wall,
     Kind::Door,
     Kind::Doorknob,
     Kind::GlassWall,
     Kind::Pillar,
     Kind::Handrail,
-    Kind::WaterFountain,
     Kind::DropOff,
     Kind::Mesh,
 ];

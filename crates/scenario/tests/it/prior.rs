@@ -202,3 +202,91 @@ fn the_robot_believes_the_plan_as_far_as_its_weight_against_what_it_sees() {
     );
     std::fs::remove_dir_all(plan.parent().unwrap()).unwrap();
 }
+
+/// The corridor today, its odometry drifting 0.5° a metre, against the
+/// plan of the corridor as it is (walls and the partition; no crate).
+fn drifting_run(localise: bool) -> ScenarioReport {
+    let scenario = scenario_today(&format!(
+        "[noise.odometry]\nyaw_drift_deg_per_m = 0.5\n\
+         [prior]\nmap = \"prior_corridor_after_world.toml\"\nlocalise = {localise}\n"
+    ));
+    run(&scenario, Default::default(), &mut NoObserver)
+        .unwrap()
+        .report
+}
+
+#[test]
+fn localising_against_the_plan_keeps_a_drifting_robot_s_map_on_the_world() {
+    let localised = drifting_run(true);
+    let l = localised
+        .prior
+        .as_ref()
+        .and_then(|p| p.localisation.as_ref())
+        .expect("a localisation report");
+    // The odometry's heading errs 0.5° a metre: 7.5° after 15 m, and its
+    // position ∫ sin(0.5° s) ds ≈ 0.5° · 15² / 2 = 0.98 m to the side.
+    assert!(
+        (l.odometry_heading_error_deg.max - 7.5).abs() < 0.01,
+        "{l:?}"
+    );
+    assert!((l.odometry_error_m.last - 0.98).abs() < 0.02, "{l:?}");
+    // Registered against the plan's walls, the pose stays within 10 cm
+    // and half a degree all the way.
+    assert!(l.pose_error_m.max < 0.1, "{l:?}");
+    assert!(l.heading_error_deg.max < 0.5, "{l:?}");
+    assert!(l.accepted > 0 && l.accepted <= l.matches, "{l:?}");
+    // So its map lies on the world: no false positives, every obstacle
+    // caught, and the one change from the plan the crate it lacks.
+    assert!(localised.passed, "{}", localised.table());
+    assert_eq!(localised.false_positive_cells, 0, "{}", localised.table());
+    let changes: Vec<_> = localised
+        .prior
+        .as_ref()
+        .unwrap()
+        .changes
+        .iter()
+        .map(|c| (c.kind, c.obstacle.as_deref()))
+        .collect();
+    assert_eq!(changes, [(ChangeKind::Appeared, Some("crate"))]);
+    // Without, the same drive maps the walls where the drifting odometry
+    // puts them: false positives along them, the partition smeared.
+    let adrift = drifting_run(false);
+    assert!(adrift.prior.as_ref().unwrap().localisation.is_none());
+    assert!(adrift.false_positive_fraction > 0.05, "{}", adrift.table());
+    assert!(!adrift.passed);
+}
+
+#[test]
+fn a_pose_error_expectation_fails_a_run_that_strays_or_cannot_localise() {
+    let strict = scenario_today(
+        "[noise.odometry]\nyaw_drift_deg_per_m = 0.5\n\
+         [prior]\nmap = \"prior_corridor_after_world.toml\"\n\
+         [expect]\nmax_pose_error_m = 0.001\n",
+    );
+    let report = run(&strict, Default::default(), &mut NoObserver)
+        .unwrap()
+        .report;
+    assert!(!report.passed);
+    assert!(
+        report
+            .failures
+            .iter()
+            .any(|f| f.starts_with("the localised pose strayed")),
+        "{:?}",
+        report.failures
+    );
+    let mut unlocalised = strict.clone();
+    unlocalised.prior = None;
+    unlocalised.path.waypoints = vec![[0.0, 0.0], [2.0, 0.0]];
+    let report = run(&unlocalised, Default::default(), &mut NoObserver)
+        .unwrap()
+        .report;
+    assert!(
+        report
+            .failures
+            .iter()
+            .any(|f| f.starts_with("no localisation to judge")),
+        "{:?}",
+        report.failures
+    );
+}
