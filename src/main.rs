@@ -37,6 +37,8 @@ enum Command {
     Sweep(cmd::sweep::Args),
     /// Replay a recording (MCAP) through the mapper, and the judge when it holds ground truth.
     Replay(cmd::replay::Args),
+    /// Fit the map's fusion constants on simulated runs (cross-validated) and write them as a map-config file.
+    Calibrate(cmd::calibrate::Args),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cmd::render::run(args),
         Some(Command::Sweep(args)) => cmd::sweep::run(args),
         Some(Command::Replay(args)) => cmd::replay::run(args),
+        Some(Command::Calibrate(args)) => cmd::calibrate::run(args),
         None => cmd::run::run(cmd::run::Args::default()),
     };
     match result {

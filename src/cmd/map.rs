@@ -25,6 +25,8 @@ use super::recording::{program, say_recorded};
 pub struct Args {
     #[command(flatten)]
     pub device: DeviceArgs,
+    #[command(flatten)]
+    pub map_config: super::MapConfigArg,
     /// Where the odometry comes from: tcp://HOST:PORT (connect and read),
     /// udp://HOST:PORT (bind and receive), - (stdin) or a file (read as it
     /// grows). One JSON object per line or datagram:
@@ -189,16 +191,20 @@ fn open_session(
 
 /// The mount and map configuration: the scenario's, or the flags'.
 fn mount_and_map(args: &Args, scenario: Option<&Scenario>) -> anyhow::Result<(Mount, MapConfig)> {
-    match scenario {
-        Some(s) => Ok((s.mount, scenario::map_config(s))),
+    let (mount, mut config) = match scenario {
+        Some(s) => (s.mount, scenario::map_config(s)),
         None => {
             let mount =
                 Mount::from_tilt_height_deg(args.tilt_deg, args.height_m).with_context(|| {
                     format!("--tilt-deg {} --height-m {}", args.tilt_deg, args.height_m)
                 })?;
-            Ok((mount, MapConfig::default()))
+            (mount, MapConfig::default())
         }
+    };
+    if let Some(constants) = args.map_config.load()? {
+        constants.apply(&mut config.sensor);
     }
+    Ok((mount, config))
 }
 
 /// Maps without a judge: scans posed by odometry into the map, recorded

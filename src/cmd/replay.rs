@@ -73,6 +73,8 @@ pub struct Args {
     /// mapped without its scenario (default: the recording's, else 16).
     #[arg(long, value_name = "M")]
     pub window_m: Option<f64>,
+    #[command(flatten)]
+    pub map_config: super::MapConfigArg,
     /// The longest range the mapper trusts, metres, for a recording mapped
     /// without its scenario (default: the recording's, else 8.183, the
     /// LMS 200's millimetre mode; a log of centimetre-mode scans reaches
@@ -200,10 +202,16 @@ fn judge(
         );
     }
     let judged = match &args.record {
-        None => JudgedReplay::run(replay)?,
+        None => JudgedReplay::run_tuned(replay, args.map_config.load()?)?,
         Some(out) => {
-            let (judged, recorded) =
-                JudgedReplay::run_recorded(replay, out, args.profile.options(), &program())?;
+            let constants = args.map_config.load()?;
+            let (judged, recorded) = JudgedReplay::run_recorded(
+                replay,
+                constants,
+                out,
+                args.profile.options(),
+                &program(),
+            )?;
             say_recorded(out, recorded)?;
             judged
         }
@@ -324,6 +332,9 @@ pub fn replay_mapper(
     }
     if let Some(range_m) = args.range_m {
         config.sensor.range_limit_m = range_m;
+    }
+    if let Some(constants) = args.map_config.load()? {
+        constants.apply(&mut config.sensor);
     }
     let mut mapper = map::Mapper::new(config, mount).context("the map's configuration")?;
     if args.extent == MapExtent::Whole {

@@ -53,6 +53,8 @@ pub struct Args {
     /// other keys.
     #[arg(long, value_name = "MAP.yaml")]
     pub prior: Option<PathBuf>,
+    #[command(flatten)]
+    pub map_config: super::MapConfigArg,
 }
 
 /// The folder of bundled scenarios: `scenarios/` in the working directory,
@@ -258,6 +260,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         for s in &mut scenarios {
             s.set_prior_map(map.clone());
         }
+    }
+    if let Some(constants) = args.map_config.load()? {
+        scenarios
+            .iter_mut()
+            .for_each(|s| constants.apply(&mut s.map.sensor));
     }
     let recordings = args
         .record

@@ -84,6 +84,8 @@ pub struct RunArgs {
     /// with and localised against, as `run --prior`.
     #[arg(long, value_name = "MAP.yaml")]
     pub prior: Option<PathBuf>,
+    #[command(flatten)]
+    pub map_config: super::MapConfigArg,
 }
 
 /// `--shard`: a given `K/N`, or `auto` from the environment.

@@ -1,5 +1,6 @@
 //! The `cowcatcher` integration tests, in one binary (one link instead of one per file).
 
+mod calibrate_cli;
 mod common;
 mod lms200_cli;
 mod lms200_sim;

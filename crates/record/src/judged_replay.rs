@@ -10,6 +10,7 @@ use std::path::Path;
 use std::rc::Rc;
 
 use scan::{Pose2, Scan, ScanSource};
+use scenario::map_constants::MapConstants;
 use scenario::{
     JudgedSource, NoObserver, Observer, Outcome, ReportDiff, RunError, RunOptions, Scenario,
     ScenarioError, ScenarioReport,
@@ -185,7 +186,16 @@ impl JudgedReplay {
 
     /// Maps and judges the recording's scans as its scenario says.
     pub fn run(replay: Replay) -> Result<JudgedReplay, JudgeReplayError> {
-        Ok(JudgedReplay::run_observed(replay, |_, _| Ok(NoObserver))?.0)
+        JudgedReplay::run_tuned(replay, None)
+    }
+
+    /// [`JudgedReplay::run`] with the map's fusion `constants` (a
+    /// map-config file's) instead of the scenario's, when given.
+    pub fn run_tuned(
+        replay: Replay,
+        constants: Option<MapConstants>,
+    ) -> Result<JudgedReplay, JudgeReplayError> {
+        Ok(JudgedReplay::run_observed(replay, constants, |_, _| Ok(NoObserver))?.0)
     }
 
     /// [`JudgedReplay::run`], recorded again to `path` as `program`'s
@@ -193,26 +203,30 @@ impl JudgedReplay {
     /// `options`; what the recording holds, or why it failed, beside.
     pub fn run_recorded(
         replay: Replay,
+        constants: Option<MapConstants>,
         path: &Path,
         options: RecordOptions,
         program: &str,
     ) -> Result<(JudgedReplay, Result<RecordTotals, RecordError>), JudgeReplayError> {
-        let (judged, recorder) = JudgedReplay::run_observed(replay, |scenario, recorded| {
-            let mut info = RunInfo::new("replay", scenario.variant, scenario.units, scenario.mount);
-            info.map = Some(scenario::map_config(scenario));
-            info.scenario = recorded.scenario.clone();
-            info.world = recorded.world.clone();
-            info.seed = recorded.seed;
-            info.program = program.to_string();
-            RunRecorder::with_info(path, &info, options).map_err(JudgeReplayError::Record)
-        })?;
+        let (judged, recorder) =
+            JudgedReplay::run_observed(replay, constants, |scenario, recorded| {
+                let mut info =
+                    RunInfo::new("replay", scenario.variant, scenario.units, scenario.mount);
+                info.map = Some(scenario::map_config(scenario));
+                info.scenario = recorded.scenario.clone();
+                info.world = recorded.world.clone();
+                info.seed = recorded.seed;
+                info.program = program.to_string();
+                RunRecorder::with_info(path, &info, options).map_err(JudgeReplayError::Record)
+            })?;
         Ok((judged, recorder.finished()))
     }
 
-    /// [`JudgedReplay::run`], with the observer `observer_for` makes for
-    /// the recorded scenario shown each scan as the runner is.
+    /// [`JudgedReplay::run_tuned`], with the observer `observer_for` makes
+    /// for the recorded scenario shown each scan as the runner is.
     pub fn run_observed<O: Observer>(
         replay: Replay,
+        constants: Option<MapConstants>,
         observer_for: impl FnOnce(&Scenario, &RecordingInfo) -> Result<O, JudgeReplayError>,
     ) -> Result<(JudgedReplay, O), JudgeReplayError> {
         let info = replay.info().clone();
@@ -242,6 +256,9 @@ impl JudgedReplay {
             prior.localise = false;
         }
         scenario.expect.max_pose_error_m = None;
+        if let Some(constants) = constants {
+            constants.apply(&mut scenario.map.sensor);
+        }
         // The scans were taken as the recording says, whatever the file says now.
         scenario.mount = info.mount.unwrap_or(scenario.mount);
         scenario.variant = info.variant.unwrap_or(scenario.variant);

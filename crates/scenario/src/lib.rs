@@ -59,6 +59,7 @@ mod errors;
 mod expect;
 pub mod front_face;
 pub mod judge;
+pub mod map_constants;
 pub mod outcome;
 pub mod path_track;
 pub mod prior;

@@ -340,6 +340,7 @@ pub fn map_config(scenario: &Scenario) -> MapConfig {
             step_height_m: scenario.robot.step_height_m,
             max_slope_deg: scenario.robot.max_slope_deg,
         },
+        sensor: scenario.map.sensor,
         ..defaults
     }
 }

@@ -280,6 +280,9 @@ pub struct MapSpec {
     pub resolution_m: f64,
     /// Window side, metres.
     pub size_m: f64,
+    /// The fusion constants (the mapper's defaults, or a map-config file's:
+    /// [`crate::map_constants`], `--map-config`).
+    pub sensor: map::SensorModel,
 }
 
 /// How the robot drives: `[controller]`.
@@ -776,11 +779,13 @@ fn read_map(top: &Table) -> Option<MapSpec> {
         return Some(MapSpec {
             resolution_m: 0.05,
             size_m: 16.0,
+            sensor: map::SensorModel::default(),
         });
     };
     let spec = MapSpec {
         resolution_m: t.f64_or("resolution_m", 0.05, Check::range(0.005, 1.0)),
         size_m: t.f64_or("size_m", 16.0, Check::range(1.0, 200.0)),
+        sensor: map::SensorModel::default(),
     };
     t.finish();
     Some(spec)

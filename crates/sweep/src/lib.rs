@@ -149,6 +149,7 @@
 
 mod analytic;
 mod axis;
+pub mod calibrate;
 mod csv;
 mod figures;
 mod output;
