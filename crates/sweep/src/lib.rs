@@ -3,6 +3,8 @@
 //! `cowcatcher run` judges it, and the results written as a CSV, heatmaps
 //! and a Markdown summary. A large grid splits into shards (`K/N`) that run
 //! anywhere and merge into exactly what the whole sweep writes.
+//! [`calibrate`] runs scenarios the same way over the map's fusion
+//! constants instead of the mount, and fits them.
 //!
 //! ```
 //! use scan::{Mount, Units, Variant};
