@@ -1,18 +1,23 @@
 //! The hallway layer: the free corridor ahead of the vehicle, as a centre
 //! line and a width, read off the map's cost layer.
 //!
-//! From the vehicle's position along its heading, every [`Hallway::STEP_M`]
-//! up to a reach, a *station* looks sideways (square to the heading) for
-//! the nearest cell on each side that is lethal or unknown: the free
-//! stretch between them is the corridor there, its middle a point of the
-//! centre line and its length the width. It begins at the first station
-//! whose cell the map knows (a tilted scanner sees the floor ahead before
-//! the floor under the vehicle) and ends at the next whose own cell is
-//! lethal or unknown (something across the way, or floor no beam has seen),
-//! or whose free stretch is narrower than `min_width_m` (a gap the vehicle
-//! does not fit through). Sideways the
-//! search stops at `max_half_width_m`: an open floor is a corridor that
-//! wide.
+//! Every [`Hallway::STEP_M`] ahead of the vehicle along its heading, up to
+//! a reach, a *station* looks sideways (square to the heading) from its
+//! probe point for the nearest cell on each side that is lethal or
+//! unknown: the free stretch between them is the corridor there, its
+//! middle a point of the centre line and its length the width. The first
+//! probe lies on the vehicle's heading line; each next one a step ahead of
+//! the last station's centre, so the line follows the corridor. Where that
+//! point is lethal (a table in the middle of the way) the station takes
+//! the nearest free point across instead, either side within
+//! `max_half_width_m` (the left on a tie), whose free stretch is at least
+//! `min_width_m` wide: the corridor goes round it. The corridor begins at
+//! the first station whose cell the map knows (a tilted scanner sees the
+//! floor ahead before the floor under the vehicle) and ends at the next
+//! whose probe is unknown (floor no beam has seen) or lethal with no way
+//! round, or whose free stretch is narrower than `min_width_m` (a gap the
+//! vehicle does not fit through). Sideways the search stops at
+//! `max_half_width_m`: an open floor is a corridor that wide.
 
 use scan::Pose2;
 
@@ -60,22 +65,31 @@ impl Hallway {
     ) -> Hallway {
         let (dx, dy) = (pose.yaw.cos(), pose.yaw.sin());
         let left = [-dy, dx];
-        let mut stations = Vec::new();
+        let mut stations: Vec<Station> = Vec::new();
         let mut ahead_m = 0.0;
         while ahead_m <= reach_m {
-            let at = [pose.x + dx * ahead_m, pose.y + dy * ahead_m];
-            if !is_free(grid, at) {
+            let on_line = match stations.last() {
+                Some(last) => [
+                    last.centre[0] + dx * Hallway::STEP_M,
+                    last.centre[1] + dy * Hallway::STEP_M,
+                ],
+                None => [pose.x + dx * ahead_m, pose.y + dy * ahead_m],
+            };
+            let cell = grid.get(grid.cell_of(on_line[0], on_line[1]));
+            let probe = match cell {
+                Some(c) if c.is_known() && !c.is_lethal() => Some(on_line),
+                Some(c) if c.is_known() && !stations.is_empty() => {
+                    way_round(grid, on_line, left, (min_width_m, max_half_width_m))
+                }
                 // Floor not yet seen before the first station is skipped
                 // (a tilted scanner sees the floor ahead first).
-                let unseen = grid
-                    .get(grid.cell_of(at[0], at[1]))
-                    .is_none_or(|c| !c.is_known());
-                if stations.is_empty() && unseen {
+                _ if stations.is_empty() && cell.is_none_or(|c| !c.is_known()) => {
                     ahead_m += Hallway::STEP_M;
                     continue;
                 }
-                break;
-            }
+                _ => None,
+            };
+            let Some(at) = probe else { break };
             let left_m = free_run(grid, at, left, max_half_width_m);
             let right_m = free_run(grid, at, [-left[0], -left[1]], max_half_width_m);
             if left_m + right_m < min_width_m {
@@ -105,6 +119,33 @@ impl Hallway {
     pub fn length_m(&self) -> f64 {
         self.stations.last().map_or(0.0, |s| s.ahead_m)
     }
+}
+
+/// The nearest free point across from `at` (lethal), either side within
+/// `max_half_width_m`, the left first on a tie, whose free stretch is at
+/// least `min_width_m` wide.
+fn way_round(
+    grid: &Grid,
+    at: [f64; 2],
+    left: [f64; 2],
+    (min_width_m, max_half_width_m): (f64, f64),
+) -> Option<[f64; 2]> {
+    let step = 0.25 * grid.resolution_m();
+    let right = [-left[0], -left[1]];
+    let mut d = step;
+    while d <= max_half_width_m {
+        for side in [left, right] {
+            let q = [at[0] + side[0] * d, at[1] + side[1] * d];
+            if is_free(grid, q) {
+                let beyond = free_run(grid, q, side, max_half_width_m - d);
+                if beyond + step >= min_width_m {
+                    return Some(q);
+                }
+            }
+        }
+        d += step;
+    }
+    None
 }
 
 /// Whether the cell under `at` is known and not lethal.
@@ -172,23 +213,34 @@ mod tests {
     }
 
     #[test]
-    fn between_the_walls_the_corridor_is_the_hallway_and_it_ends_at_the_table() {
+    fn between_the_walls_the_corridor_is_the_hallway_and_it_goes_round_the_table() {
         // Driven to x = 3: the scan plane has met the table's top (0.75 m,
         // 1.65 m ahead of the sensor) since x = 2.35.
         let mapper = mapped_to(3.0);
         let robot = Pose2::new(3.0, 0.0, 0.0);
         let hallway = Hallway::ahead(mapper.grid(), &robot, 8.0, (0.5, 3.0));
-        assert!(!hallway.stations.is_empty());
+        let (before, round): (Vec<&Station>, Vec<&Station>) =
+            hallway.stations.iter().partition(|s| s.centre[0] < 4.0);
+        assert!(!before.is_empty() && !round.is_empty(), "{hallway:?}");
         // Walls at y = ±1.2: 2.4 m free, less at most a cell either side
         // (a wall face on a cell boundary puts some of its returns in the
         // floor cell before it); its middle on y = 0 within a cell.
-        for s in &hallway.stations {
+        for s in &before {
             assert!((2.29..=2.4).contains(&s.width_m()), "{s:?}");
             assert!(s.centre[1].abs() <= 0.05, "{s:?}");
         }
         // The table's top (lethal for the 1.2 m robot) spans y = −0.6..0.6
-        // from x = 4, 1 m ahead: the corridor ends before it.
-        assert!((0.5..1.0).contains(&hallway.length_m()), "{hallway:?}");
+        // from x = 4: the way round it on the left, 0.6 m between it and
+        // the wall (less a cell), is wide enough for 0.5 m.
+        for s in &round {
+            assert!((0.5..=0.6).contains(&s.width_m()), "{s:?}");
+            assert!((0.6..1.2).contains(&s.centre[1]), "{s:?}");
+        }
+        // A vehicle that needs 0.7 m finds no way round: its corridor ends
+        // before the table, 1 m ahead.
+        let wide = Hallway::ahead(mapper.grid(), &robot, 8.0, (0.7, 3.0));
+        assert!((0.5..1.0).contains(&wide.length_m()), "{wide:?}");
+        assert!(wide.stations.iter().all(|s| s.centre[1].abs() <= 0.05));
     }
 
     #[test]

@@ -151,8 +151,9 @@
 //! *obstacle* layer (its class and the cost for the robot, lethal where it
 //! must not go), and the *hallway* layer ([`hallway::Hallway`]): the free
 //! corridor ahead of the vehicle, read off the cost layer station by
-//! station as a centre line and a width, ending where something lethal or
-//! unseen lies across the way. The hallway layer is computed on demand
+//! station as a centre line and a width, going round what stands in the
+//! way where there is room and ending where nothing lets it through or no
+//! beam has seen. The hallway layer is computed on demand
 //! from a pose; recordings carry it with every map frame (`/hallway`, the
 //! `record` crate).
 //!

@@ -202,22 +202,37 @@ fn every_map_frame_comes_with_the_corridor_ahead_of_the_robot() {
     );
     // Cruising from x = 2 to 3 (before it brakes and pitches at the end):
     // the floor the scan plane has swept runs from x = 3.7 (5.2 m ahead of
-    // the start) to the box.
+    // the start) to the box, whose face is at x = 5.75; the corridor is the
+    // hallway there, and goes round the box on its left (1.2 m between
+    // its side at y = 0.25 and the wall's face at 1.45, less a cell) once
+    // the box is known.
     let cruising: Vec<_> = hallways
         .iter()
         .filter(|h| (2.0..3.0).contains(&h.pose[0]))
         .collect();
     assert!(!cruising.is_empty());
+    let mut went_round = 0;
     for h in cruising {
         assert!(!h.stations.is_empty(), "{h:?}");
+        let mut round = 0;
         for s in &h.stations {
-            assert!((2.79..=2.9).contains(&s.width_m), "{s:?}");
-            assert!(s.centre[1].abs() <= 0.05, "{s:?}");
+            if s.centre[0] < 5.7 {
+                assert!((2.79..=2.9).contains(&s.width_m), "{s:?}");
+                assert!(s.centre[1].abs() <= 0.05, "{s:?}");
+            } else if s.centre[0] <= 6.25 {
+                assert!((1.1..=1.2).contains(&s.width_m), "{s:?}");
+                assert!((0.25..1.45).contains(&s.centre[1]), "{s:?}");
+                round += 1;
+            }
         }
+        // Before the box's top is seen, the cell behind its face is unknown:
+        // the corridor ends at the face; after, it goes round.
         let end = h.pose[0] + h.stations.last().unwrap().ahead_m;
         assert!(
-            (5.25..5.75).contains(&end),
-            "the corridor ends at x = {end}"
+            round > 0 || (5.25..5.75).contains(&end),
+            "the corridor ends at x = {end}: {h:?}"
         );
+        went_round += usize::from(round > 0);
     }
+    assert!(went_round > 0, "no corridor went round the box");
 }
