@@ -233,12 +233,19 @@ fn points_lie_on_the_floor_where_hand_geometry_puts_them() {
     );
 }
 
-#[test]
-fn map_frames_follow_foxglove_s_grid_layout_cell_for_cell() {
-    let path = scratch("grid");
+/// Records 20 scans of the synthetic hallway with their map (fused with
+/// `fusion`'s prior, when given) and the final map at `t_end`; the mapper.
+fn record_twenty_mapped_scans(
+    path: &std::path::Path,
+    fusion: Option<map::Fusion>,
+    t_end: f64,
+) -> Mapper {
     let scene = Scene::hallway_with_table();
     let mut mapper = Mapper::new(MapConfig::default(), mount()).unwrap();
-    let mut recorder = Recorder::create(&path, &common::info(), RecordOptions::default()).unwrap();
+    let mut recorder = Recorder::create(path, &common::info(), RecordOptions::default()).unwrap();
+    if let Some(fusion) = fusion {
+        recorder.set_fusion(fusion);
+    }
     for i in 0..20 {
         let s = common::scan(&scene, i);
         mapper.integrate(&s);
@@ -249,9 +256,16 @@ fn map_frames_follow_foxglove_s_grid_layout_cell_for_cell() {
             })
             .unwrap();
     }
-    let t_end = 20.0 * VARIANT.scan_duration_s();
     recorder.map(mapper.grid(), t_end).unwrap();
     recorder.finish::<()>(None).unwrap();
+    mapper
+}
+
+#[test]
+fn map_frames_follow_foxglove_s_grid_layout_cell_for_cell() {
+    let path = scratch("grid");
+    let t_end = 20.0 * VARIANT.scan_duration_s();
+    let mapper = record_twenty_mapped_scans(&path, None, t_end);
     let (_, schema, log_time, data) = common::messages(&path)
         .into_iter()
         .rfind(|(t, ..)| t == "/map")
@@ -346,22 +360,7 @@ fn a_prior_s_layers_follow_the_map_s_in_each_cell() {
     };
     let fusion = Fusion::new(PriorMap::from_image(&plan), 1.0, 0.3);
     let path = scratch("grid-prior");
-    let scene = Scene::hallway_with_table();
-    let mut mapper = Mapper::new(MapConfig::default(), mount()).unwrap();
-    let mut recorder = Recorder::create(&path, &common::info(), RecordOptions::default()).unwrap();
-    recorder.set_fusion(fusion);
-    for i in 0..20 {
-        let s = common::scan(&scene, i);
-        mapper.integrate(&s);
-        recorder
-            .scan(&Frame {
-                grid: Some(mapper.grid()),
-                ..Frame::scan(&s)
-            })
-            .unwrap();
-    }
-    recorder.map(mapper.grid(), 1.0).unwrap();
-    recorder.finish::<()>(None).unwrap();
+    let mapper = record_twenty_mapped_scans(&path, Some(fusion), 1.0);
     let (.., data) = common::messages(&path)
         .into_iter()
         .rfind(|(t, ..)| t == "/map")

@@ -13,21 +13,31 @@ fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// Writes the plan of the surveyed corridor (walls and the crate where it
-/// stood) as map_server's YAML and PGM in a folder of its own.
-fn surveyed_plan(tag: &str) -> PathBuf {
-    let world = World::load(&data("prior_corridor_before_world.toml")).unwrap();
+/// The plan of a test world's walls and boxes.
+fn walls_and_boxes(world: &str) -> map::OccupancyImage {
+    let world = World::load(&data(world)).unwrap();
     let options = PlanOptions {
         kinds: vec![Kind::Wall, Kind::Box],
         ..PlanOptions::default()
     };
-    let image = plan_image(&world.plan(&options).unwrap());
+    plan_image(&world.plan(&options).unwrap())
+}
+
+/// Writes `image` as map_server's YAML and PGM in a folder of its own;
+/// the YAML's path.
+fn write_plan(image: &map::OccupancyImage, tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("cowcatcher-prior-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("plan.pgm"), image.pgm()).unwrap();
     let yaml = dir.join("plan.yaml");
     std::fs::write(&yaml, image.yaml("plan.pgm")).unwrap();
     yaml
+}
+
+/// The plan of the surveyed corridor (walls and the crate where it
+/// stood), written.
+fn surveyed_plan(tag: &str) -> PathBuf {
+    write_plan(&walls_and_boxes("prior_corridor_before_world.toml"), tag)
 }
 
 /// A drive down the corridor as it is today, from x = 0 to 15 at 0.5 m/s.
@@ -128,12 +138,7 @@ fn a_missing_prior_names_where_the_scenario_named_it() {
 /// path on [6.0, 6.5] × [−0.5, 0.5] that is not there (the tilted scan
 /// line, 5.2 m ahead, sweeps it from x = 0.8 on).
 fn plan_with_a_phantom_block(tag: &str) -> PathBuf {
-    let world = World::load(&data("prior_corridor_after_world.toml")).unwrap();
-    let options = PlanOptions {
-        kinds: vec![Kind::Wall, Kind::Box],
-        ..PlanOptions::default()
-    };
-    let mut image = plan_image(&world.plan(&options).unwrap());
+    let mut image = walls_and_boxes("prior_corridor_after_world.toml");
     for row in 0..image.height {
         for col in 0..image.width {
             let (x, y) = image.pixel_centre(col, row);
@@ -142,12 +147,7 @@ fn plan_with_a_phantom_block(tag: &str) -> PathBuf {
             }
         }
     }
-    let dir = std::env::temp_dir().join(format!("cowcatcher-prior-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("plan.pgm"), image.pgm()).unwrap();
-    let yaml = dir.join("plan.yaml");
-    std::fs::write(&yaml, image.yaml("plan.pgm")).unwrap();
-    yaml
+    write_plan(&image, tag)
 }
 
 fn stopping_run(plan: &Path, weight: f64) -> ScenarioReport {
