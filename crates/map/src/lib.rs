@@ -156,6 +156,14 @@
 //! from a pose; recordings carry it with every map frame (`/hallway`, the
 //! `record` crate).
 //!
+//! Beside them, the *type* layer ([`types::TypeLayer`]) says what kind of
+//! object each cell holds (wall, table, wall-mounted overhang, pole, low
+//! obstacle, something moving, drop-off, glass, floor), with a confidence
+//! per type raised or lowered linearly by each classification of the
+//! cell from the 2.5D geometry of it and its neighbours, as the seed
+//! paper's world model does. Its owner updates it with the cells beams
+//! reached since its last update; it reads the grid and never changes it.
+//!
 //! # Raised floors: ramps and the levels they lead to
 //!
 //! The floor is at z = 0, but a ramp rises from it and a level it leads
@@ -268,6 +276,7 @@ mod prior;
 pub mod synth;
 mod transform;
 mod traverse;
+pub mod types;
 
 pub use cell::{
     COST_FREE, COST_LETHAL, COST_UNKNOWN, Cell, Class, EvidenceKind, MAX_SPANS, Provenance, Span,
