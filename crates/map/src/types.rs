@@ -17,16 +17,23 @@
 //! A cell's *shape* is read from its lowest span of at least
 //! [`TypeModel::span_confidence_min`] when the cell is lethal
 //! ([`Class::Obstacle`] or [`Class::Overhang`] with the robot's cost
-//! lethal): *standing* when that span's underside lies within
-//! [`TypeModel::hanging_min_m`] of the cell's floor (or z = 0 where no
-//! floor was seen), *hanging* when higher (a table's top, a fountain:
-//! the tilted scanner sees a standing thing first near its foot, from
-//! afar, and a top only from above), *open* otherwise. A cell's *top* is
+//! lethal): *hanging* when that span's underside lies at least
+//! [`TypeModel::hanging_min_m`] above the floor seen in the cell (a
+//! table's top, a fountain), or above z = 0 with no floor seen where the
+//! lethal cells around fill an area ([`TypeModel::top_fill`]: a table's
+//! top seen from above, whose floor a scanner that started less than its
+//! look-ahead away never saw; a wall beside the start, seen only high,
+//! is a line); *standing* otherwise; *open* when the cell is not lethal. A cell's *top* is
 //! its highest return above its floor. The *component* of a standing
 //! cell is the set of standing cells 8-connected to it within
 //! [`TypeModel::wall_min_run_m`] of it (a bounded flood fill); its
 //! *extent* is the longer side of their bounding box, in metres (cells ×
-//! resolution).
+//! resolution). For a cell whose top reaches [`TypeModel::low_height_m`]
+//! the component holds only cells whose tops do too: a wall is a run of
+//! tall cells, and an IV pole's low base, spread 0.6 m around it, is no
+//! part of the pole; and cells seen only high (their lowest span
+//! [`TypeModel::hanging_min_m`] up or more) join only each other, so a
+//! table's legs and the rim of its top make no run.
 //!
 //! In order, the first that applies:
 //!
@@ -45,15 +52,21 @@
 //!    [`ObjectType::WallOverhang`] (0.5 m: a drinking fountain reaches
 //!    0.45 m from the wall's face); else [`ObjectType::Table`].
 //! 6. Standing, its component's extent at least
-//!    [`TypeModel::wall_min_run_m`] (0.5 m: longer than a pole's base,
-//!    shorter than any wall worth the name): top below
-//!    [`TypeModel::low_height_m`], [`ObjectType::LowObstacle`]; else seen
-//!    through (floor on both sides of the run within
-//!    [`TypeModel::glass_behind_m`], see below) or its span's confidence
-//!    below [`TypeModel::glass_span_confidence`], [`ObjectType::Glass`];
-//!    else [`ObjectType::Wall`].
+//!    [`TypeModel::wall_min_run_m`] (0.6 m): a run. Floor seen on both
+//!    sides of it within [`TypeModel::glass_behind_m`] means beams went
+//!    over or through it: [`ObjectType::LowObstacle`] when its top is below
+//!    [`TypeModel::low_height_m`] (seen over), [`ObjectType::Glass`] when
+//!    it is taller (seen through; see below). Otherwise the run casts a
+//!    shadow: [`ObjectType::Wall`], however low it was seen (a wall seen
+//!    from afar is seen near its foot: its top is not known to be low),
+//!    unless it is tall and its span's confidence is below
+//!    [`TypeModel::glass_span_confidence`] ([`ObjectType::Glass`]).
 //! 7. Standing, a hanging cell within [`TypeModel::table_leg_reach_m`]:
-//!    [`ObjectType::Table`] (a leg, a pedestal, a cart's post).
+//!    [`ObjectType::Table`] (a leg, a pedestal, a cart's post). This
+//!    comes before rule 6 for a cell seen only high (its lowest span
+//!    [`TypeModel::hanging_min_m`] up: the edge of a top whose floor was
+//!    not seen), so that a top's rim is no wall; a run seen from its foot
+//!    beside a fountain stays a wall.
 //! 8. Standing, top below [`TypeModel::low_height_m`]:
 //!    [`ObjectType::LowObstacle`].
 //! 9. Standing, extent at most [`TypeModel::pole_max_width_m`]:
@@ -195,16 +208,24 @@ pub struct TypeModel {
     /// 0.5: a box or a wastebasket, below a table's top and a fountain's
     /// underside).
     pub low_height_m: f32,
-    /// The shortest extent of a wall-like run, metres (default 0.5).
+    /// The shortest extent of a wall-like run, metres (default 0.6: longer
+    /// than a 0.5 m box or a person seen with a cell of noise each side,
+    /// shorter than any wall worth the name).
     pub wall_min_run_m: f32,
     /// The widest extent of a pole, metres (default 0.2: an IV pole or a
     /// thin column seen as a cell or three, with a cell of range noise).
     pub pole_max_width_m: f32,
-    /// A lethal span whose underside lies this high above the floor
-    /// hangs (a table's top, a fountain) rather than stands, metres
-    /// (default 0.5: the tilted scanner first sees a standing thing near
-    /// its foot, from afar; a top it sees only from above, high).
+    /// A lethal span whose underside lies this high above the floor seen
+    /// in its cell hangs (a table's top, a fountain) rather than stands,
+    /// metres (default 0.5: above a pane's span over the floor seen
+    /// behind it in its own cell, below a table's or a fountain's
+    /// underside).
     pub hanging_min_m: f32,
+    /// With no floor seen in a cell, the share of the 5 × 5 cells around
+    /// it that must be lethal for a high span to hang (default 0.6, 15
+    /// cells: a table's top seen from above fills them, but at its
+    /// corners; a wall seen only high, a line two cells thick, fills 10).
+    pub top_fill: f32,
     /// The least confidence of a span the shape is read from (default
     /// 0.5: the map's default occupied threshold).
     pub span_confidence_min: f32,
@@ -236,14 +257,15 @@ impl Default for TypeModel {
             max_confidence: 1.0,
             threshold: 0.5,
             low_height_m: 0.5,
-            wall_min_run_m: 0.5,
+            wall_min_run_m: 0.6,
             pole_max_width_m: 0.2,
             hanging_min_m: 0.5,
             span_confidence_min: 0.5,
+            top_fill: 0.6,
             wall_overhang_reach_m: 0.5,
             table_leg_reach_m: 0.15,
             glass_span_confidence: 0.9,
-            glass_behind_m: 0.3,
+            glass_behind_m: 0.6,
             moving_memory_s: 3.0,
         }
     }
@@ -350,7 +372,7 @@ impl TypeLayer {
                 continue;
             }
             pending.push(c);
-            if shape(cell, &self.model) == Shape::Hanging {
+            if shape(grid, c, cell, &self.model) == Shape::Hanging {
                 let last = pending.len() - 1;
                 pending.swap(overhangs, last);
                 overhangs += 1;
@@ -429,7 +451,7 @@ impl TypeLayer {
     /// The type cell `c` reads as now (the rules of the module doc), and
     /// its lethal history noted.
     fn classify(&mut self, grid: &Grid, c: CellIndex, cell: &Cell) -> Option<ObjectType> {
-        let form = shape(cell, &self.model);
+        let form = shape(grid, c, cell, &self.model);
         let solid = form != Shape::Open;
         let t = cell.last_seen_s;
         let memory = self.model.moving_memory_s;
@@ -478,29 +500,36 @@ impl TypeLayer {
     fn solid_type(&mut self, grid: &Grid, c: CellIndex, cell: &Cell) -> ObjectType {
         let m = self.model;
         let res = self.resolution_m;
-        let top = cell.elevation_max_m - cell.floor_height_m().unwrap_or(0.0);
-        // NaN (no return) counts as low.
-        let low = top.is_nan() || top < m.low_height_m;
-        let (extent, along_x) = self.component_extent_m(grid, c);
-        if extent >= f64::from(m.wall_min_run_m) - 1e-6 {
+        let low = is_low(cell, &m);
+        let high = seen_only_high(cell, &m);
+        let (extent, along_x) = self.component_extent_m(grid, c, (!low, high));
+        let run = extent >= f64::from(m.wall_min_run_m) - 1e-6;
+        // A leg (a small blob), or the edge of a top seen only high,
+        // beside a hanging top.
+        let k = cells_within(m.table_leg_reach_m, res);
+        let hanging = |n: CellIndex| {
+            grid.get(n)
+                .is_some_and(|cell| shape(grid, n, cell, &m) == Shape::Hanging)
+        };
+        if (!run || seen_only_high(cell, &m)) && around(c, k).any(hanging) {
+            return ObjectType::Table;
+        }
+        if run {
             let confidence = cell
                 .spans()
                 .iter()
                 .map(|s| s.confidence)
                 .fold(0.0f32, f32::max);
-            return if low {
-                ObjectType::LowObstacle
-            } else if confidence < m.glass_span_confidence || self.seen_through(grid, c, along_x) {
-                ObjectType::Glass
-            } else {
-                ObjectType::Wall
+            let through = self.seen_through(grid, c, along_x);
+            return match (low, through) {
+                (true, true) => ObjectType::LowObstacle,
+                (true, false) => ObjectType::Wall,
+                (false, true) => ObjectType::Glass,
+                (false, false) if confidence < m.glass_span_confidence => ObjectType::Glass,
+                (false, false) => ObjectType::Wall,
             };
         }
-        let k = cells_within(m.table_leg_reach_m, res);
-        let hanging = |n: &Cell| shape(n, &m) == Shape::Hanging;
-        if around(c, k).any(|n| grid.get(n).is_some_and(hanging)) {
-            ObjectType::Table
-        } else if low {
+        if low {
             ObjectType::LowObstacle
         } else if extent <= f64::from(m.pole_max_width_m) + 1e-6 {
             ObjectType::Pole
@@ -527,8 +556,17 @@ impl TypeLayer {
 
     /// The longer side, metres, of the bounding box of the solid cells
     /// 8-connected to `c` within [`TypeModel::wall_min_run_m`] of it, and
-    /// whether that side runs along x.
-    fn component_extent_m(&mut self, grid: &Grid, c: CellIndex) -> (f64, bool) {
+    /// whether that side runs along x; with `tall`, of the standing cells
+    /// whose top reaches [`TypeModel::low_height_m`] alone (an IV pole's
+    /// low base is no part of the pole); of the cells seen only high when
+    /// `high`, of the others when not (a table's legs and the rim of its
+    /// top seen from above are no run).
+    fn component_extent_m(
+        &mut self,
+        grid: &Grid,
+        c: CellIndex,
+        (tall, high): (bool, bool),
+    ) -> (f64, bool) {
         let res = self.resolution_m;
         let k = cells_within(self.model.wall_min_run_m, res);
         let side = 2 * k + 1;
@@ -553,7 +591,12 @@ impl TypeLayer {
             hi = CellIndex::new(hi.x.max(p.x), hi.y.max(p.y));
             for q in around(p, 1) {
                 let Some(i) = at(q) else { continue };
-                if !visited[i] && grid.get(q).is_some_and(|q| shape(q, &m) == Shape::Standing) {
+                let joins = |cell: &Cell| {
+                    shape(grid, q, cell, &m) == Shape::Standing
+                        && !(tall && is_low(cell, &m))
+                        && seen_only_high(cell, &m) == high
+                };
+                if !visited[i] && grid.get(q).is_some_and(joins) {
                     visited[i] = true;
                     stack.push(q);
                 }
@@ -562,6 +605,13 @@ impl TypeLayer {
         let (dx, dy) = (hi.x - lo.x, hi.y - lo.y);
         ((dx.max(dy) + 1) as f64 * res, dx >= dy)
     }
+}
+
+/// Whether the cell's top (its highest return above its floor, or z = 0)
+/// lies below [`TypeModel::low_height_m`]; no return counts as low.
+fn is_low(cell: &Cell, m: &TypeModel) -> bool {
+    let top = cell.elevation_max_m - cell.floor_height_m().unwrap_or(0.0);
+    top.is_nan() || top < m.low_height_m
 }
 
 /// What a cell's lethal evidence looks like.
@@ -580,9 +630,14 @@ enum Shape {
     Hanging,
 }
 
-/// The shape of a cell's lethal evidence: its lowest span of at least
-/// [`TypeModel::span_confidence_min`], against its floor (or z = 0).
-fn shape(cell: &Cell, m: &TypeModel) -> Shape {
+/// The shape of cell `c`'s lethal evidence: its lowest span of at least
+/// [`TypeModel::span_confidence_min`], against the floor seen in the cell;
+/// with no floor seen, against z = 0 where the lethal cells around fill
+/// an area (a table's top seen from above, whose floor the scanner never
+/// saw when it started less than its look-ahead away), and standing
+/// where they do not (a wall beside the robot's start, seen only high,
+/// is a line).
+fn shape(grid: &Grid, c: CellIndex, cell: &Cell, m: &TypeModel) -> Shape {
     let lethal = cell.is_lethal() && matches!(cell.class, Class::Obstacle | Class::Overhang);
     let lowest = cell
         .spans()
@@ -590,8 +645,11 @@ fn shape(cell: &Cell, m: &TypeModel) -> Shape {
         .find(|s| s.confidence >= m.span_confidence_min);
     match lowest {
         Some(s) if lethal => {
-            let underside = s.lo_m - cell.floor_height_m().unwrap_or(0.0);
-            if underside >= m.hanging_min_m {
+            let high = match cell.floor_height_m() {
+                Some(f) => s.lo_m - f >= m.hanging_min_m,
+                None => s.lo_m >= m.hanging_min_m && fills_area(grid, c, m),
+            };
+            if high {
                 Shape::Hanging
             } else {
                 Shape::Standing
@@ -599,6 +657,26 @@ fn shape(cell: &Cell, m: &TypeModel) -> Shape {
         }
         _ => Shape::Open,
     }
+}
+
+/// Whether the cell's lowest span of at least
+/// [`TypeModel::span_confidence_min`] begins [`TypeModel::hanging_min_m`]
+/// or more above z = 0 (or the floor seen in the cell).
+fn seen_only_high(cell: &Cell, m: &TypeModel) -> bool {
+    let floor = cell.floor_height_m().unwrap_or(0.0);
+    cell.spans()
+        .iter()
+        .find(|s| s.confidence >= m.span_confidence_min)
+        .is_some_and(|s| s.lo_m - floor >= m.hanging_min_m)
+}
+
+/// Whether at least [`TypeModel::top_fill`] of the 5 × 5 cells around `c`
+/// are lethal.
+fn fills_area(grid: &Grid, c: CellIndex, m: &TypeModel) -> bool {
+    let lethal = around(c, 2)
+        .filter(|&n| grid.get(n).is_some_and(Cell::is_lethal))
+        .count();
+    lethal as f32 >= m.top_fill * 25.0
 }
 
 /// How many cells of side `res` a distance covers, rounded up (at least

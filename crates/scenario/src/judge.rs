@@ -792,6 +792,20 @@ impl Judge {
         std::mem::swap(&mut self.moving_before, &mut self.moving_now);
     }
 
+    /// What it judges with.
+    pub fn config(&self) -> &JudgeConfig {
+        &self.config
+    }
+
+    /// Each obstacle with a hazard footprint, whether it moves, and its
+    /// footprint's cells: for a moving one, where it was at the last
+    /// evaluation.
+    pub fn hazards(&self) -> impl Iterator<Item = (ObstacleIndex, bool, &[CellIndex])> {
+        self.tracks
+            .iter()
+            .map(|t| (t.index, t.moving, t.hazard.as_slice()))
+    }
+
     /// The verdicts so far.
     pub fn verdicts(&self, world: &World) -> Vec<ObstacleVerdict> {
         self.tracks

@@ -40,6 +40,13 @@
 //! lethal in the map, `missed` when beams returned from it but it never
 //! was, and `unobservable` when no beam ever returned from it.
 //!
+//! Beside the map the runner keeps its type layer
+//! ([`map::types::TypeLayer`]: wall, table, wall overhang, pole, low
+//! obstacle, moving, drop-off, glass, floor), updated at each of the
+//! judge's evaluations; [`classes`] gives each world cell's true type
+//! from the obstacle standing in it and the report's `classes` block, the
+//! layer's precision and recall per type over the cells observed.
+//!
 //! ```no_run
 //! use scenario::{NoObserver, RunOptions, Scenario, run};
 //!
@@ -52,6 +59,7 @@
 
 pub mod along_path;
 pub mod cells;
+pub mod classes;
 pub mod closed_loop;
 pub mod contact;
 pub mod elevation;

@@ -185,6 +185,10 @@ pub struct ScenarioReport {
     /// (absent without one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prior: Option<crate::prior::PriorReport>,
+    /// The type layer's precision and recall per object type over the
+    /// cells the robot observed ([`crate::classes`]).
+    #[serde(default)]
+    pub classes: crate::classes::ClassesReport,
     /// Every expectation that failed, in words.
     pub failures: Vec<String>,
 }

@@ -9,6 +9,7 @@ use sim::{
 };
 use world::{ObstacleIndex, World};
 
+use crate::classes::TypeWatch;
 use crate::closed_loop::Pilot;
 use crate::contact::ContactWatch;
 use crate::elevation::elevation_errors;
@@ -460,6 +461,12 @@ pub fn run_with<S: JudgedSource>(
     let mut pilot = Pilot::new(scenario);
     let mut driven = vec![xy(&source.true_pose_at(0.0))];
     let mut prior = load_prior(scenario)?;
+    let mut types = TypeWatch::new(
+        map::types::TypeModel::default(),
+        mapper.grid(),
+        source.world(),
+        &judge,
+    );
     while source.next_scan(&mut scan)? {
         scans += 1;
         mapper.integrate(&scan);
@@ -488,6 +495,7 @@ pub fn run_with<S: JudgedSource>(
         let true_pose = source.true_pose_at(t_s);
         if t_s >= next_evaluation {
             judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
+            types.evaluate(mapper.grid(), &judge, t_s);
             if let Some(prior) = &mut prior {
                 prior.look(mapper.grid(), t_s);
             }
@@ -509,7 +517,9 @@ pub fn run_with<S: JudgedSource>(
     }
     let true_pose = source.true_pose_at(t_s);
     judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
+    types.evaluate(mapper.grid(), &judge, t_s);
     let mut report = build_report(scenario, &judge, &mapper, source.world(), t_s, scans);
+    report.classes = types.report();
     if let Some(prior) = &mut prior {
         prior.look(mapper.grid(), t_s);
         report.prior = Some(prior.report(source.world()));
@@ -657,6 +667,7 @@ fn build_report(
         stopped: None,
         goal_distance_m: None,
         prior: None,
+        classes: Default::default(),
         failures: Vec::new(),
     }
 }

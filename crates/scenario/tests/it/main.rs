@@ -1,6 +1,7 @@
 //! The `scenario` integration tests, in one binary (one link instead of one per file).
 
 mod by_hand;
+mod classes;
 mod closed_loop;
 mod errors;
 mod floor_edge;

@@ -1,0 +1,73 @@
+//! The type layer's object types against the world's truth: a corridor
+//! with one of each type beside the path (`tests/data/types_corridor_world.toml`).
+
+use std::path::Path;
+
+use map::types::ObjectType;
+use scenario::{NoObserver, Scenario, run};
+
+/// The drive from x = 0 to 11 along y = 0 at 0.5 m/s, the seed's mount.
+fn types_corridor() -> scenario::ScenarioReport {
+    let text = "world = \"types_corridor_world.toml\"\n\
+                [mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+                [path]\nwaypoints = [[0.0, 0.0], [11.0, 0.0]]\nspeed_mps = 0.5\n";
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/types_corridor.toml");
+    let scenario = Scenario::parse(text, &file).unwrap_or_else(|e| panic!("{e}"));
+    run(&scenario, Default::default(), &mut NoObserver)
+        .unwrap()
+        .report
+}
+
+#[test]
+fn each_type_beside_the_path_is_found_where_it_stands() {
+    let report = types_corridor();
+    let classes = &report.classes;
+    let json = serde_json::to_string_pretty(classes).unwrap();
+    // Measured (precision, recall), and the floors each must stay above,
+    // about a tenth below what was measured (a change of rules that loses
+    // a tenth of an object's cells is a regression), with what each says:
+    let floors = [
+        // 0.983, 0.998: the floor is floor; what is taken for something
+        // else is the edge of a thing a cell off.
+        (ObjectType::Floor, 0.9, 0.9),
+        // 0.989, 0.994: the walls, even those seen only high beside the
+        // start and only low at the far end.
+        (ObjectType::Wall, 0.9, 0.9),
+        // 0.921, 1.0: the top and its legs, every cell; the 19 extra are
+        // the fountain's front rows, which read as a table's rim.
+        (ObjectType::Table, 0.8, 0.9),
+        // 0.970, 0.753: the fountain; its row against the wall reads as
+        // the wall (10 cells) and its front rows as a table (10).
+        (ObjectType::WallOverhang, 0.85, 0.6),
+        // 0.968, 0.924: the box, and the IV pole's castored base.
+        (ObjectType::LowObstacle, 0.85, 0.8),
+        // 1.0, 0.793: the hole; its cells the scanner saw only as floor
+        // at its near edge (grazed) are missed.
+        (ObjectType::DropOff, 0.9, 0.65),
+    ];
+    for (t, precision, recall) in floors {
+        let s = classes.get(t).unwrap();
+        assert!(
+            s.precision >= precision && s.recall >= recall,
+            "{t}: {} and {} against {precision} and {recall}\n{json}",
+            s.precision,
+            s.recall
+        );
+    }
+    // The IV pole's upright is 4 cells of truth (2.5 cm across, touching
+    // four): measured 3 found, 3 strays elsewhere (where the walls beside
+    // the start go from seen high to seen from their foot). At least half
+    // of it found, and no more strays than pole.
+    let pole = classes.get(ObjectType::Pole).unwrap();
+    assert!(
+        pole.true_positive >= 2 && pole.precision >= 0.3,
+        "{pole:?}\n{json}"
+    );
+    // Nothing moves, and there is no glass: at most a handful of stray
+    // cells (measured 0 and 0; one `other`).
+    for t in [ObjectType::Moving, ObjectType::Glass, ObjectType::Other] {
+        let s = classes.get(t).unwrap();
+        assert!(s.truly == 0 && s.predicted <= 5, "{t}: {s:?}\n{json}");
+    }
+    assert!(classes.unpredicted <= 20, "{json}");
+}
