@@ -43,24 +43,30 @@
 //!    lethal at an update within that time (its lethal evidence came and
 //!    went): [`ObjectType::Moving`]. The map clears a person's trail in a
 //!    few scans, so a trail reads as cells that were lethal a moment ago.
+//!    A person who steps into view over floor seen long before reads as an
+//!    overhang (the map takes them for one), and so does what the map
+//!    keeps of them until beams pass beneath it again: a table, or a wall
+//!    overhang near a wall.
 //! 3. Nothing known ([`Class::Unknown`]): every type falls (a cell beams reached and
 //!    found nothing in; a cell the layer never held is skipped).
 //! 4. Open: [`ObjectType::Floor`] (floor, things below the step,
 //!    overhangs the robot fits under, a raised floor and its edge).
 //! 5. Hanging: within [`TypeModel::wall_overhang_reach_m`] of a cell
-//!    whose leading type is [`ObjectType::Wall`] or [`ObjectType::Glass`],
+//!    whose leading type is [`ObjectType::Wall`] or [`ObjectType::Glass`]
+//!    (along its row, its column or a diagonal),
 //!    [`ObjectType::WallOverhang`] (0.5 m: a drinking fountain reaches
 //!    0.45 m from the wall's face); else [`ObjectType::Table`].
 //! 6. Standing, its component's extent at least
-//!    [`TypeModel::wall_min_run_m`] (0.6 m): a run. Floor seen on both
-//!    sides of it within [`TypeModel::glass_behind_m`] means beams went
-//!    over or through it: [`ObjectType::LowObstacle`] when its top is below
-//!    [`TypeModel::low_height_m`] (seen over), [`ObjectType::Glass`] when
-//!    it is taller (seen through; see below). Otherwise the run casts a
-//!    shadow: [`ObjectType::Wall`], however low it was seen (a wall seen
-//!    from afar is seen near its foot: its top is not known to be low),
-//!    unless it is tall and its span's confidence is below
-//!    [`TypeModel::glass_span_confidence`] ([`ObjectType::Glass`]).
+//!    [`TypeModel::wall_min_run_m`] (0.6 m): a run. With its top below
+//!    [`TypeModel::low_height_m`], floor seen on both sides of it within
+//!    [`TypeModel::seen_over_m`] means beams went over it:
+//!    [`ObjectType::LowObstacle`]; otherwise the run casts a shadow and
+//!    is [`ObjectType::Wall`], however low it was seen (a wall seen from
+//!    afar is seen near its foot: its top is not known to be low). A
+//!    taller run with floor seen on both sides within
+//!    [`TypeModel::glass_behind_m`] (beams went through), or whose span's
+//!    confidence is below [`TypeModel::glass_span_confidence`], is
+//!    [`ObjectType::Glass`] (see below); else [`ObjectType::Wall`].
 //! 7. Standing, a hanging cell within [`TypeModel::table_leg_reach_m`]:
 //!    [`ObjectType::Table`] (a leg, a pedestal, a cart's post). This
 //!    comes before rule 6 for a cell seen only high (its lowest span
@@ -239,10 +245,16 @@ pub struct TypeModel {
     /// (default 0.9, with the map's default maximum of 1: an opaque face
     /// saturates, a pane's falls between its returns).
     pub glass_span_confidence: f32,
-    /// How far beyond a wall-like run floor seen on both sides makes it
-    /// glass, metres (default 0.3: past the back of a wall 0.2 m thick,
-    /// which beams seen from one side never reach).
+    /// How far beyond a tall wall-like run floor seen on both sides makes
+    /// it glass, metres (default 0.15: a pane is a centimetre thick and
+    /// the floor behind it is seen in the next cells; behind the face of
+    /// a wall 0.1 m thick or more lies the wall, and the floor beyond it
+    /// may be seen from the other side, through a doorway, further off).
     pub glass_behind_m: f32,
+    /// How far beyond a low wall-like run floor seen on both sides makes
+    /// it a low obstacle seen over rather than a wall seen near its foot,
+    /// metres (default 0.6: past the far side of a box 0.5 m deep).
+    pub seen_over_m: f32,
     /// How long a cell's lethal evidence that came and went counts as
     /// moving, seconds (default 3: the map clears a trail in a few scans;
     /// a person walks 3–4 m in that time).
@@ -265,7 +277,8 @@ impl Default for TypeModel {
             wall_overhang_reach_m: 0.5,
             table_leg_reach_m: 0.15,
             glass_span_confidence: 0.9,
-            glass_behind_m: 0.6,
+            glass_behind_m: 0.15,
+            seen_over_m: 0.6,
             moving_memory_s: 3.0,
         }
     }
@@ -323,8 +336,10 @@ pub struct TypeLayer {
     n: usize,
     resolution_m: f64,
     slots: Vec<Slot>,
-    /// The cells of the update under way: overhangs last.
+    /// The cells of the last update.
     pending: Vec<CellIndex>,
+    /// Its overhangs, classified last.
+    overhangs: Vec<CellIndex>,
     /// Room for the flood fill.
     stack: Vec<CellIndex>,
     visited: Vec<bool>,
@@ -340,6 +355,7 @@ impl TypeLayer {
             resolution_m: grid.resolution_m(),
             slots: vec![Slot::EMPTY; n * n],
             pending: Vec::new(),
+            overhangs: Vec::new(),
             stack: Vec::new(),
             visited: Vec::new(),
         }
@@ -363,29 +379,34 @@ impl TypeLayer {
             *self = TypeLayer::new(self.model, grid);
         }
         let mut pending = std::mem::take(&mut self.pending);
+        let mut overhangs = std::mem::take(&mut self.overhangs);
         pending.clear();
-        let mut overhangs = 0;
+        overhangs.clear();
         for (c, cell) in grid.cells_seen_since(since_s) {
             // An unknown cell counts only where the layer holds it: its
             // lethal evidence may just have gone.
-            if !cell.is_known() && self.get(c).is_none() {
+            if !cell.is_known() && !self.holds(c) {
                 continue;
             }
             pending.push(c);
-            if shape(grid, c, cell, &self.model) == Shape::Hanging {
-                let last = pending.len() - 1;
-                pending.swap(overhangs, last);
-                overhangs += 1;
+            if self.settled_floor(c, cell) {
+                continue;
             }
+            // Overhangs last: they read the walls this update made.
+            if shape(grid, c, cell, &self.model) == Shape::Hanging {
+                overhangs.push(c);
+                continue;
+            }
+            let t = self.classify(grid, c, cell);
+            self.apply(c, t);
         }
-        // Overhangs last: they read the walls this update made.
-        let (first, last) = pending.split_at(overhangs);
-        for &c in last.iter().chain(first) {
+        for &c in &overhangs {
             if let Some(cell) = grid.get(c) {
                 let t = self.classify(grid, c, cell);
                 self.apply(c, t);
             }
         }
+        self.overhangs = overhangs;
         self.pending = pending;
     }
 
@@ -428,6 +449,29 @@ impl TypeLayer {
             };
         }
         Some(slot)
+    }
+
+    /// Whether classifying `c` again would change nothing: open floor, at
+    /// the most floor confidence and none of any other type, not lethal
+    /// within the moving memory. Most cells a scan reaches are such.
+    fn settled_floor(&self, c: CellIndex, cell: &Cell) -> bool {
+        if cell.class != Class::Floor || cell.is_lethal() {
+            return false;
+        }
+        let Some(slot) = self.slot_of(c).and_then(|i| self.slots.get(i)) else {
+            return false;
+        };
+        let floor = ObjectType::Floor.index();
+        slot.index == Some(c)
+            && !slot.solid
+            && cell.last_seen_s - slot.solid_s > self.model.moving_memory_s
+            && slot.confidences.iter().enumerate().all(|(i, &v)| {
+                if i == floor {
+                    v >= self.model.max_confidence
+                } else {
+                    v <= 0.0
+                }
+            })
     }
 
     /// Raises `t`'s confidence in cell `c` and lowers the others'; with
@@ -480,12 +524,19 @@ impl TypeLayer {
         })
     }
 
-    /// A lethal overhang: wall-mounted beside a wall, else a table.
+    /// A lethal overhang: wall-mounted beside a wall, else a table. The
+    /// wall is looked for along the row, the column and the diagonals
+    /// through the cell, nearest first (a fountain's wall lies straight
+    /// behind it).
     fn overhang_type(&self, c: CellIndex) -> ObjectType {
         let k = cells_within(self.model.wall_overhang_reach_m, self.resolution_m);
-        let walled = around(c, k).any(|n| {
-            self.get(n).is_some_and(|tc| {
-                matches!(tc.leading, Some(ObjectType::Wall) | Some(ObjectType::Glass))
+        let walled = (1..=k).any(|d| {
+            AROUND.iter().any(|&(dx, dy)| {
+                let n = CellIndex::new(c.x + dx * d, c.y + dy * d);
+                matches!(
+                    self.leading(n),
+                    Some(ObjectType::Wall) | Some(ObjectType::Glass)
+                )
             })
         });
         if walled {
@@ -493,6 +544,36 @@ impl TypeLayer {
         } else {
             ObjectType::Table
         }
+    }
+
+    /// Whether the layer holds cell `c` (classified it since its slot last
+    /// held another).
+    fn holds(&self, c: CellIndex) -> bool {
+        self.slot_of(c)
+            .and_then(|i| self.slots.get(i))
+            .is_some_and(|slot| slot.index == Some(c))
+    }
+
+    /// The cells the last [`TypeLayer::update`] looked at (the cells beams
+    /// reached, known or held by the layer), in the order of
+    /// [`Grid::cells_seen_since`].
+    pub fn last_update(&self) -> &[CellIndex] {
+        &self.pending
+    }
+
+    /// The leading type of cell `c`: [`TypeLayer::get`]'s, without the rest.
+    pub fn leading(&self, c: CellIndex) -> Option<ObjectType> {
+        let slot = self.slots.get(self.slot_of(c)?)?;
+        if slot.index != Some(c) {
+            return None;
+        }
+        let (mut best, mut value) = (0, slot.confidences[0]);
+        for (i, &v) in slot.confidences.iter().enumerate() {
+            if v > value {
+                (best, value) = (i, v);
+            }
+        }
+        ObjectType::from_index(best).filter(|_| value >= self.model.threshold)
     }
 
     /// A solid cell: a wall or glass in a long run, a table's leg, low,
@@ -520,13 +601,17 @@ impl TypeLayer {
                 .iter()
                 .map(|s| s.confidence)
                 .fold(0.0f32, f32::max);
-            let through = self.seen_through(grid, c, along_x);
-            return match (low, through) {
-                (true, true) => ObjectType::LowObstacle,
-                (true, false) => ObjectType::Wall,
-                (false, true) => ObjectType::Glass,
-                (false, false) if confidence < m.glass_span_confidence => ObjectType::Glass,
-                (false, false) => ObjectType::Wall,
+            let beyond = |within_m| self.seen_beyond(grid, c, along_x, within_m);
+            return if low {
+                if beyond(m.seen_over_m) {
+                    ObjectType::LowObstacle
+                } else {
+                    ObjectType::Wall
+                }
+            } else if confidence < m.glass_span_confidence || beyond(m.glass_behind_m) {
+                ObjectType::Glass
+            } else {
+                ObjectType::Wall
             };
         }
         if low {
@@ -539,10 +624,10 @@ impl TypeLayer {
     }
 
     /// Whether floor was seen on both sides of a run through `c` (along x
-    /// or along y), between two cells and [`TypeModel::glass_behind_m`]
-    /// away from it: beams went through.
-    fn seen_through(&self, grid: &Grid, c: CellIndex, along_x: bool) -> bool {
-        let k = cells_within(self.model.glass_behind_m, self.resolution_m);
+    /// or along y), between two cells and `within_m` away from it: beams
+    /// went over or through.
+    fn seen_beyond(&self, grid: &Grid, c: CellIndex, along_x: bool, within_m: f32) -> bool {
+        let k = cells_within(within_m, self.resolution_m);
         let floor_at = |d: i64| {
             let q = if along_x {
                 CellIndex::new(c.x, c.y + d)
@@ -586,9 +671,16 @@ impl TypeLayer {
             visited[i] = true;
         }
         let (mut lo, mut hi) = (c, c);
+        // Depth first, and done as soon as the component makes a run: a
+        // wall's cell costs the cells to its run's length, not its
+        // neighbourhood's.
+        let run_cells = (f64::from(m.wall_min_run_m) / res - 1e-6).ceil() as i64;
         while let Some(p) = stack.pop() {
             lo = CellIndex::new(lo.x.min(p.x), lo.y.min(p.y));
             hi = CellIndex::new(hi.x.max(p.x), hi.y.max(p.y));
+            if (hi.x - lo.x).max(hi.y - lo.y) + 1 >= run_cells {
+                break;
+            }
             for q in around(p, 1) {
                 let Some(i) = at(q) else { continue };
                 let joins = |cell: &Cell| {
@@ -689,6 +781,18 @@ fn cells_within(distance_m: f32, res: f64) -> i64 {
         1
     }
 }
+
+/// The eight directions to a cell's neighbours.
+const AROUND: [(i64, i64); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
 
 /// The cells of the square of half-side `k` cells around `c`, `c` among
 /// them (x outer, y inner).

@@ -11,10 +11,10 @@
 //!
 //! | kind | type |
 //! |---|---|
-//! | wall, door, doorknob, mesh | wall |
+//! | wall, door, doorknob, mesh, handrail | wall |
 //! | glass_wall | glass |
 //! | table, cart | table |
-//! | water_fountain, sign, handrail | wall_overhang |
+//! | water_fountain, sign | wall_overhang |
 //! | iv_pole | pole |
 //! | pillar | pole when its footprint is at most [`POLE_MAX_WIDTH_M`] across, else other |
 //! | box, wastebasket, cuboid, cylinder, sphere, capsule | low_obstacle when its top is below [`LOW_HEIGHT_M`]; else pole when slender, else other |
@@ -27,14 +27,21 @@
 //! pole's castored base, 0.6 m across) are low_obstacle: the pole is
 //! the upright.
 //!
+//! A handrail is a wall: mounted 6 cm proud of a wall's face, the rail
+//! and the face share the map's 5 cm cells, and the map reads them as
+//! the wall (on the hospital ward, scored as wall overhangs, 1338 of the
+//! rails' cells read as wall and 699 as overhangs); on posts, it is a
+//! fence-like run.
+//!
 //! Where footprints overlap, the type first in [`PRIORITY`] holds the
 //! cell (a fountain over the wall it hangs on, a knob over its door).
 //! Everywhere else the truth is floor. A walking person's cells are
-//! moving while the person stands in them and for the type layer's
-//! [`map::types::TypeModel::moving_memory_s`] after (the layer calls a
-//! trail moving for as long: what it predicts is a cell whose lethal
-//! evidence came and went, and the truth it is scored against is a cell
-//! a person left).
+//! moving while the person stands in them. A cell a person left less than
+//! the type layer's [`map::types::TypeModel::moving_memory_s`] ago is
+//! moving where the layer predicts moving (what it predicts is a cell
+//! whose lethal evidence came and went: a trail), and floor otherwise
+//! (the trail of a person's whole footprint, most of which the scanner
+//! never saw lethal).
 //!
 //! A cell the map places a cell off an obstacle's edge (the face of a
 //! wall falls in the cell in front of it, a beam's range noise) would
@@ -55,6 +62,8 @@
 //! per type: the cells predicted it, the cells truly it, the cells both,
 //! precision (both over predicted) and recall (both over true), 0 when
 //! their denominator is.
+
+use std::collections::BTreeMap;
 
 use map::types::{ObjectType, TYPE_COUNT, TypeLayer, TypeModel};
 use map::{CellIndex, Grid};
@@ -97,10 +106,10 @@ pub fn truth_type(world: &World, o: ObstacleIndex) -> Option<ObjectType> {
     let slender = (hi[0] - lo[0]).max(hi[1] - lo[1]) <= POLE_MAX_WIDTH_M;
     let low = world.height_span(o).1 < LOW_HEIGHT_M;
     Some(match obstacle.kind {
-        Kind::Wall | Kind::Door | Kind::Doorknob | Kind::Mesh => ObjectType::Wall,
+        Kind::Wall | Kind::Door | Kind::Doorknob | Kind::Mesh | Kind::Handrail => ObjectType::Wall,
         Kind::GlassWall => ObjectType::Glass,
         Kind::Table | Kind::Cart => ObjectType::Table,
-        Kind::WaterFountain | Kind::Sign | Kind::Handrail => ObjectType::WallOverhang,
+        Kind::WaterFountain | Kind::Sign => ObjectType::WallOverhang,
         Kind::IvPole => ObjectType::Pole,
         Kind::Pillar if slender => ObjectType::Pole,
         Kind::Box
@@ -235,7 +244,9 @@ pub struct ClassScore {
     latest: Vec<[u8; 2]>,
     /// Where walking people stood at recent evaluations.
     recent: std::collections::VecDeque<(f64, Vec<CellIndex>)>,
-    /// The union of `recent`, at the last evaluation.
+    /// The union of `recent`, at the last evaluation: the trails.
+    trail: ListedCells,
+    /// Where walking people stand at the last evaluation.
     moving: ListedCells,
     memory_s: f64,
 }
@@ -260,6 +271,7 @@ impl ClassScore {
             truth: vec![floor; width * height],
             latest: vec![[NONE; 2]; width * height],
             recent: std::collections::VecDeque::new(),
+            trail: ListedCells::covering(lo, hi, res),
             moving: ListedCells::covering(lo, hi, res),
             memory_s,
         };
@@ -303,6 +315,12 @@ impl ClassScore {
     /// a neighbour is of that type.
     fn scored_truth(&self, c: CellIndex, predicted: Option<ObjectType>) -> Option<ObjectType> {
         let own = self.truth_at(c)?;
+        if own == ObjectType::Floor
+            && predicted == Some(ObjectType::Moving)
+            && self.trail.contains(c)
+        {
+            return Some(ObjectType::Moving);
+        }
         let Some(p) = predicted.filter(|&p| own == ObjectType::Floor && p != own) else {
             return Some(own);
         };
@@ -314,20 +332,19 @@ impl ClassScore {
 
     /// Takes where the walking people stand now (the judge's moving
     /// footprints after its evaluation at `t_s`), then records, for each
-    /// known cell of `grid` a beam reached at `since_s` or later, the
-    /// layer's prediction and the truth.
-    pub fn observe(
-        &mut self,
-        (layer, grid): (&TypeLayer, &Grid),
-        judge: &Judge,
-        since_s: f64,
-        t_s: f64,
-    ) {
+    /// known cell of `grid` the layer's last update looked at (the cells
+    /// beams reached since the update before), the layer's prediction and
+    /// the truth.
+    pub fn observe(&mut self, (layer, grid): (&TypeLayer, &Grid), judge: &Judge, t_s: f64) {
         let now: Vec<CellIndex> = judge
             .hazards()
             .filter(|&(_, moving, _)| moving)
             .flat_map(|(_, _, cells)| cells.iter().copied())
             .collect();
+        self.moving.clear();
+        for &c in &now {
+            self.moving.insert(c);
+        }
         self.recent.push_back((t_s, now));
         while self
             .recent
@@ -336,17 +353,17 @@ impl ClassScore {
         {
             self.recent.pop_front();
         }
-        self.moving.clear();
+        self.trail.clear();
         for (_, cells) in &self.recent {
             for &c in cells {
-                self.moving.insert(c);
+                self.trail.insert(c);
             }
         }
-        for (c, cell) in grid.cells_seen_since(since_s) {
-            if !cell.is_known() {
+        for &c in layer.last_update() {
+            if !grid.get(c).is_some_and(map::Cell::is_known) {
                 continue;
             }
-            let predicted = layer.get(c).and_then(|t| t.leading);
+            let predicted = layer.leading(c);
             let (Some(i), Some(truth)) = (self.slot(c), self.scored_truth(c, predicted)) else {
                 continue;
             };
@@ -388,6 +405,42 @@ impl ClassScore {
         }
     }
 
+    /// How many observed cells were predicted each type (`None`: no
+    /// type led) where the truth was each type: the confusion matrix.
+    pub fn confusion(&self) -> BTreeMap<(Option<ObjectType>, ObjectType), u64> {
+        let mut counts = BTreeMap::new();
+        for &[p, t] in &self.latest {
+            if let Some(truth) = ObjectType::from_index(usize::from(t)) {
+                let predicted = ObjectType::from_index(usize::from(p));
+                *counts.entry((predicted, truth)).or_insert(0) += 1;
+            }
+        }
+        counts
+    }
+
+    /// The observed cells predicted `predicted` where the truth was
+    /// `truth`, row by row.
+    pub fn cells_confused(
+        &self,
+        predicted: Option<ObjectType>,
+        truth: ObjectType,
+    ) -> Vec<CellIndex> {
+        let code = predicted.map_or(NONE, |t| t.index() as u8);
+        let want = [code, truth.index() as u8];
+        self.latest
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| **l == want)
+            .map(|(i, _)| {
+                let (dx, dy) = (
+                    (i % self.width.max(1)) as i64,
+                    (i / self.width.max(1)) as i64,
+                );
+                CellIndex::new(self.min.x + dx, self.min.y + dy)
+            })
+            .collect()
+    }
+
     /// The side of a cell, metres.
     pub fn resolution_m(&self) -> f64 {
         self.res
@@ -420,8 +473,7 @@ impl TypeWatch {
     /// evaluation and scores them, after the judge's evaluation at `t_s`.
     pub fn evaluate(&mut self, grid: &Grid, judge: &Judge, t_s: f64) {
         self.layer.update(grid, self.since_s);
-        self.score
-            .observe((&self.layer, grid), judge, self.since_s, t_s);
+        self.score.observe((&self.layer, grid), judge, t_s);
         self.since_s = t_s;
     }
 
@@ -596,6 +648,7 @@ depth_m = 1.0
             truth: vec![floor; latest.len()],
             latest,
             recent: Default::default(),
+            trail: ListedCells::covering([0.0, 0.0], [0.5, 0.05], 0.05),
             moving: ListedCells::covering([0.0, 0.0], [0.5, 0.05], 0.05),
             memory_s: 3.0,
         };

@@ -190,6 +190,8 @@ pub struct Outcome {
     pub driven: Vec<[f64; 2]>,
     /// Where a closed-loop controller came to stand before a lethal cell.
     pub stops: Vec<[f64; 2]>,
+    /// The type layer at the end, and its score against the world.
+    pub types: TypeWatch,
 }
 
 /// How far apart the points of [`Outcome::driven`] are, metres.
@@ -547,6 +549,7 @@ pub fn run_with<S: JudgedSource>(
         mount: scenario.mount,
         driven,
         stops: pilot.map_or_else(Vec::new, |p| p.stops().iter().map(|s| s.xy).collect()),
+        types,
     })
 }
 
