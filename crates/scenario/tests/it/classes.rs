@@ -71,3 +71,39 @@ fn each_type_beside_the_path_is_found_where_it_stands() {
     }
     assert!(classes.unpredicted <= 20, "{json}");
 }
+
+#[test]
+fn a_nurse_crossing_ahead_leaves_moving_cells_and_is_scored_as_moving() {
+    // The robot drives to x = 3.5 and stands there 8 s while the nurse
+    // walks back and forth across the corridor at x = 5.
+    let text = "world = \"walker_crossing_world.toml\"\n\
+                [mount]\ntilt_deg = 12\nheight_m = 1.1\n\
+                [path]\nwaypoints = [[0.0, 0.0], [3.5, 0.0]]\nspeed_mps = 0.5\nlinger_s = 8.0\n";
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/nurse_ahead.toml");
+    let scenario = Scenario::parse(text, &file).unwrap_or_else(|e| panic!("{e}"));
+    let report = run(&scenario, Default::default(), &mut NoObserver)
+        .unwrap()
+        .report;
+    let json = serde_json::to_string_pretty(&report.classes).unwrap();
+    // Measured: 79 cells called moving, 74 of them where she walked
+    // (precision 0.937); of the 259 cells she stood in when they were
+    // last seen, or left a moment before and the layer called moving,
+    // 74 (recall 0.286): while she stands in a cell it reads by its
+    // shape (the world has no table, pole or wall overhang, yet 60, 26
+    // and 23 cells were called so: her, and what the map kept of her),
+    // and only her trail, the lethal evidence that came and went, as
+    // moving. What is called
+    // moving must be where she walked (at least 0.8), and a fifth of her
+    // cells at least must be found moving.
+    let moving = report.classes.get(ObjectType::Moving).unwrap();
+    assert!(
+        moving.predicted >= 40 && moving.precision >= 0.8 && moving.recall >= 0.2,
+        "{moving:?}\n{json}"
+    );
+    // The walls are walls all the same (measured 0.891 and 0.974).
+    let wall = report.classes.get(ObjectType::Wall).unwrap();
+    assert!(
+        wall.precision >= 0.8 && wall.recall >= 0.9,
+        "{wall:?}\n{json}"
+    );
+}
