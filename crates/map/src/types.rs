@@ -18,12 +18,13 @@
 //! [`TypeModel::span_confidence_min`] when the cell is lethal
 //! ([`Class::Obstacle`] or [`Class::Overhang`] with the robot's cost
 //! lethal): *hanging* when that span's underside lies at least
-//! [`TypeModel::hanging_min_m`] above the floor seen in the cell (a
-//! table's top, a fountain), or above z = 0 with no floor seen where the
-//! lethal cells around fill an area ([`TypeModel::top_fill`]: a table's
-//! top seen from above, whose floor a scanner that started less than its
-//! look-ahead away never saw; a wall beside the start, seen only high,
-//! is a line); *standing* otherwise; *open* when the cell is not lethal. A cell's *top* is
+//! [`TypeModel::hanging_min_m`] above the floor seen in the cell (or
+//! z = 0 where none was: a table's top whose floor a scanner that started
+//! less than its look-ahead away never saw) and the lethal cells around
+//! fill an area ([`TypeModel::top_fill`]: a table's top, a fountain; a
+//! wall beside the start seen only high, a handrail on a wall, a rail in
+//! front of a pane are lines, and stand); *standing* otherwise; *open*
+//! when the cell is not lethal. A cell's *top* is
 //! its highest return above its floor. The *component* of a standing
 //! cell is the set of standing cells 8-connected to it within
 //! [`TypeModel::wall_min_run_m`] of it (a bounded flood fill); its
@@ -68,11 +69,13 @@
 //!    confidence is below [`TypeModel::glass_span_confidence`], is
 //!    [`ObjectType::Glass`] (see below); else [`ObjectType::Wall`].
 //! 7. Standing, a hanging cell within [`TypeModel::table_leg_reach_m`]:
-//!    [`ObjectType::Table`] (a leg, a pedestal, a cart's post). This
+//!    typed as that hanging cell would be by rule 5, a table's
+//!    ([`ObjectType::Table`]: a leg, a pedestal, a cart's post, the rim
+//!    of its top) or a wall overhang's. This
 //!    comes before rule 6 for a cell seen only high (its lowest span
 //!    [`TypeModel::hanging_min_m`] up: the edge of a top whose floor was
-//!    not seen), so that a top's rim is no wall; a run seen from its foot
-//!    beside a fountain stays a wall.
+//!    not seen, or a rim the area test leaves out), so that a top's rim is
+//!    no wall; a run seen from its foot beside a fountain stays a wall.
 //! 8. Standing, top below [`TypeModel::low_height_m`]:
 //!    [`ObjectType::LowObstacle`].
 //! 9. Standing, extent at most [`TypeModel::pole_max_width_m`]:
@@ -227,10 +230,12 @@ pub struct TypeModel {
     /// behind it in its own cell, below a table's or a fountain's
     /// underside).
     pub hanging_min_m: f32,
-    /// With no floor seen in a cell, the share of the 5 × 5 cells around
-    /// it that must be lethal for a high span to hang (default 0.6, 15
-    /// cells: a table's top seen from above fills them, but at its
-    /// corners; a wall seen only high, a line two cells thick, fills 10).
+    /// The share of the 5 × 5 cells around a cell that must be lethal for
+    /// its high span to hang (default 0.6, 15 cells: a table's top seen
+    /// from above fills them, but at its rim; a wall seen only high, or
+    /// a handrail on it, a line two cells thick, fills 10). On the
+    /// hospital ward 0.5 finds three times the tables' cells (294, not 64)
+    /// but takes a thousand handrail cells for overhangs.
     pub top_fill: f32,
     /// The least confidence of a span the shape is read from (default
     /// 0.5: the map's default occupied threshold).
@@ -593,7 +598,7 @@ impl TypeLayer {
                 .is_some_and(|cell| shape(grid, n, cell, &m) == Shape::Hanging)
         };
         if (!run || seen_only_high(cell, &m)) && around(c, k).any(hanging) {
-            return ObjectType::Table;
+            return self.overhang_type(c);
         }
         if run {
             let confidence = cell
@@ -737,10 +742,8 @@ fn shape(grid: &Grid, c: CellIndex, cell: &Cell, m: &TypeModel) -> Shape {
         .find(|s| s.confidence >= m.span_confidence_min);
     match lowest {
         Some(s) if lethal => {
-            let high = match cell.floor_height_m() {
-                Some(f) => s.lo_m - f >= m.hanging_min_m,
-                None => s.lo_m >= m.hanging_min_m && fills_area(grid, c, m),
-            };
+            let floor = cell.floor_height_m().unwrap_or(0.0);
+            let high = s.lo_m - floor >= m.hanging_min_m && fills_area(grid, c, m);
             if high {
                 Shape::Hanging
             } else {

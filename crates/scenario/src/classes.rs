@@ -29,9 +29,9 @@
 //!
 //! A handrail is a wall: mounted 6 cm proud of a wall's face, the rail
 //! and the face share the map's 5 cm cells, and the map reads them as
-//! the wall (on the hospital ward, scored as wall overhangs, 1338 of the
-//! rails' cells read as wall and 699 as overhangs); on posts, it is a
-//! fence-like run.
+//! the wall (on the hospital ward, scored as wall overhangs, twice as
+//! many of the rails' cells read as wall as read as overhangs); on
+//! posts, it is a fence-like run.
 //!
 //! Where footprints overlap, the type first in [`PRIORITY`] holds the
 //! cell (a fountain over the wall it hangs on, a knob over its door).

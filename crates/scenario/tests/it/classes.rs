@@ -27,18 +27,17 @@ fn each_type_beside_the_path_is_found_where_it_stands() {
     // about a tenth below what was measured (a change of rules that loses
     // a tenth of an object's cells is a regression), with what each says:
     let floors = [
-        // 0.983, 0.998: the floor is floor; what is taken for something
+        // 0.983, 0.999: the floor is floor; what is taken for something
         // else is the edge of a thing a cell off.
         (ObjectType::Floor, 0.9, 0.9),
         // 0.989, 0.994: the walls, even those seen only high beside the
         // start and only low at the far end.
         (ObjectType::Wall, 0.9, 0.9),
-        // 0.921, 1.0: the top and its legs, every cell; the 19 extra are
-        // the fountain's front rows, which read as a table's rim.
-        (ObjectType::Table, 0.8, 0.9),
-        // 0.970, 0.753: the fountain; its row against the wall reads as
-        // the wall (10 cells) and its front rows as a table (10).
-        (ObjectType::WallOverhang, 0.85, 0.6),
+        // 1.0, 1.0: the top and its legs, every cell and no other.
+        (ObjectType::Table, 0.9, 0.9),
+        // 0.976, 0.883: the fountain; its row against the wall reads as
+        // the wall.
+        (ObjectType::WallOverhang, 0.85, 0.75),
         // 0.968, 0.924: the box, and the IV pole's castored base.
         (ObjectType::LowObstacle, 0.85, 0.8),
         // 1.0, 0.793: the hole; its cells the scanner saw only as floor
@@ -89,8 +88,8 @@ fn a_nurse_crossing_ahead_leaves_moving_cells_and_is_scored_as_moving() {
     // (precision 0.937); of the 259 cells she stood in when they were
     // last seen, or left a moment before and the layer called moving,
     // 74 (recall 0.286): while she stands in a cell it reads by its
-    // shape (the world has no table, pole or wall overhang, yet 60, 26
-    // and 23 cells were called so: her, and what the map kept of her),
+    // shape (the world has no table, pole or wall overhang, yet 23, 26
+    // and 62 cells were called so: her, and what the map kept of her),
     // and only her trail, the lethal evidence that came and went, as
     // moving. What is called
     // moving must be where she walked (at least 0.8), and a fifth of her
