@@ -342,9 +342,9 @@ pub struct TypeLayer {
     resolution_m: f64,
     slots: Vec<Slot>,
     /// The cells of the last update.
-    pending: Vec<CellIndex>,
-    /// Its overhangs, classified last.
-    overhangs: Vec<CellIndex>,
+    pending: Vec<(CellIndex, Option<ObjectType>)>,
+    /// Its overhangs (indices into `pending`), classified last.
+    overhangs: Vec<usize>,
     /// Room for the flood fill.
     stack: Vec<CellIndex>,
     visited: Vec<bool>,
@@ -393,22 +393,26 @@ impl TypeLayer {
             if !cell.is_known() && !self.holds(c) {
                 continue;
             }
-            pending.push(c);
             if self.settled_floor(c, cell) {
+                let floor = self.model.max_confidence >= self.model.threshold;
+                pending.push((c, Some(ObjectType::Floor).filter(|_| floor)));
                 continue;
             }
             // Overhangs last: they read the walls this update made.
             if shape(grid, c, cell, &self.model) == Shape::Hanging {
-                overhangs.push(c);
+                overhangs.push(pending.len());
+                pending.push((c, None));
                 continue;
             }
             let t = self.classify(grid, c, cell);
-            self.apply(c, t);
+            pending.push((c, self.apply(c, t)));
         }
-        for &c in &overhangs {
-            if let Some(cell) = grid.get(c) {
+        for &i in &overhangs {
+            if let Some(&(c, _)) = pending.get(i)
+                && let Some(cell) = grid.get(c)
+            {
                 let t = self.classify(grid, c, cell);
-                self.apply(c, t);
+                pending[i].1 = self.apply(c, t);
             }
         }
         self.overhangs = overhangs;
@@ -480,21 +484,21 @@ impl TypeLayer {
     }
 
     /// Raises `t`'s confidence in cell `c` and lowers the others'; with
-    /// no type, lowers them all.
-    fn apply(&mut self, c: CellIndex, t: Option<ObjectType>) {
+    /// no type, lowers them all. Returns the cell's leading type.
+    fn apply(&mut self, c: CellIndex, t: Option<ObjectType>) -> Option<ObjectType> {
         let raised = t.map_or(usize::MAX, ObjectType::index);
         let (rise, fall, max) = (
             self.model.rise,
             self.model.fall,
             self.model.max_confidence.max(0.0),
         );
-        let Some(slot) = self.slot_mut(c) else {
-            return;
-        };
+        let slot = self.slot_mut(c)?;
         for (i, v) in slot.confidences.iter_mut().enumerate() {
             let change = if i == raised { rise } else { -fall };
             *v = (*v + change).clamp(0.0, max);
         }
+        let confidences = slot.confidences;
+        self.type_cell(&confidences).leading
     }
 
     /// The type cell `c` reads as now (the rules of the module doc), and
@@ -561,8 +565,8 @@ impl TypeLayer {
 
     /// The cells the last [`TypeLayer::update`] looked at (the cells beams
     /// reached, known or held by the layer), in the order of
-    /// [`Grid::cells_seen_since`].
-    pub fn last_update(&self) -> &[CellIndex] {
+    /// [`Grid::cells_seen_since`], each with its leading type after it.
+    pub fn last_update(&self) -> &[(CellIndex, Option<ObjectType>)] {
         &self.pending
     }
 
@@ -572,13 +576,7 @@ impl TypeLayer {
         if slot.index != Some(c) {
             return None;
         }
-        let (mut best, mut value) = (0, slot.confidences[0]);
-        for (i, &v) in slot.confidences.iter().enumerate() {
-            if v > value {
-                (best, value) = (i, v);
-            }
-        }
-        ObjectType::from_index(best).filter(|_| value >= self.model.threshold)
+        self.type_cell(&slot.confidences).leading
     }
 
     /// A solid cell: a wall or glass in a long run, a table's leg, low,

@@ -359,11 +359,10 @@ impl ClassScore {
                 self.trail.insert(c);
             }
         }
-        for &c in layer.last_update() {
+        for &(c, predicted) in layer.last_update() {
             if !grid.get(c).is_some_and(map::Cell::is_known) {
                 continue;
             }
-            let predicted = layer.leading(c);
             let (Some(i), Some(truth)) = (self.slot(c), self.scored_truth(c, predicted)) else {
                 continue;
             };
