@@ -9,6 +9,7 @@ use sim::{
 };
 use world::{ObstacleIndex, World};
 
+use crate::classes::TypeWatch;
 use crate::closed_loop::Pilot;
 use crate::contact::ContactWatch;
 use crate::elevation::elevation_errors;
@@ -200,6 +201,8 @@ pub struct Outcome {
     pub driven: Vec<[f64; 2]>,
     /// Where a closed-loop controller came to stand before a lethal cell.
     pub stops: Vec<[f64; 2]>,
+    /// The type layer at the end, and its score against the world.
+    pub types: TypeWatch,
 }
 
 /// How far apart the points of [`Outcome::driven`] are, metres.
@@ -476,6 +479,12 @@ pub fn run_with<S: JudgedSource>(
         .as_ref()
         .filter(|_| scenario.prior.as_ref().is_some_and(|p| p.localise))
         .map(|p| Localisation::new(p.fusion().prior(), scenario.mount));
+    let mut types = TypeWatch::new(
+        map::types::TypeModel::default(),
+        mapper.grid(),
+        source.world(),
+        &judge,
+    );
     while source.next_scan(&mut scan)? {
         scans += 1;
         if let Some(localisation) = &mut localisation {
@@ -517,6 +526,7 @@ pub fn run_with<S: JudgedSource>(
         let true_pose = source.true_pose_at(t_s);
         if t_s >= next_evaluation {
             judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
+            types.evaluate(mapper.grid(), &judge, t_s);
             if let Some(prior) = &mut prior {
                 prior.look(mapper.grid(), t_s);
             }
@@ -539,7 +549,9 @@ pub fn run_with<S: JudgedSource>(
     }
     let true_pose = source.true_pose_at(t_s);
     judge.evaluate(mapper.grid(), source.world(), &true_pose, t_s);
+    types.evaluate(mapper.grid(), &judge, t_s);
     let mut report = build_report(scenario, &judge, &mapper, source.world(), t_s, scans);
+    report.classes = types.report();
     if let Some(prior) = &mut prior {
         prior.look(mapper.grid(), t_s);
         let mut block = prior.report(source.world());
@@ -569,6 +581,7 @@ pub fn run_with<S: JudgedSource>(
         mount: scenario.mount,
         driven,
         stops: pilot.map_or_else(Vec::new, |p| p.stops().iter().map(|s| s.xy).collect()),
+        types,
     })
 }
 
@@ -719,6 +732,7 @@ fn build_report(
         stopped: None,
         goal_distance_m: None,
         prior: None,
+        classes: Default::default(),
         failures: Vec::new(),
     }
 }
