@@ -171,6 +171,8 @@
 //! cell from the 2.5D geometry of it and its neighbours, as the seed
 //! paper's world model does. Its owner updates it with the cells beams
 //! reached since its last update; it reads the grid and never changes it.
+//! [`type_cost::type_cost`] makes confidence a cost factor: a cell's cost
+//! from its height and its types' confidences.
 //!
 //! # Raised floors: ramps and the levels they lead to
 //!
@@ -285,6 +287,7 @@ mod prior;
 pub mod synth;
 mod transform;
 mod traverse;
+pub mod type_cost;
 pub mod types;
 
 pub use cell::{

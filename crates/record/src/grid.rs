@@ -12,13 +12,18 @@
 //! | `class`      | 20     | UINT8   | [`CLASS_CODES`]                                      |
 //! | `cost`       | 21     | UINT8   | 0 free, 1–253 low obstacle, 254 lethal, 255 unknown  |
 //!
-//! A run with an a priori map ([`map::Fusion`]) packs [`FUSED_CELL_STRIDE`]
-//! bytes a cell, two more fields after these:
+//! A run with an a priori map ([`map::Fusion`]) adds two fields after
+//! these, and a run with a type layer ([`map::types::TypeLayer`]) three
+//! after those (each block at the next offset; the message's `fields`
+//! say where):
 //!
-//! | field        | offset | type    | meaning                                              |
-//! |--------------|--------|---------|------------------------------------------------------|
-//! | `prior`      | 22     | UINT8   | the prior's occupancy, per cent; 255 where it says nothing |
-//! | `fused_cost` | 23     | UINT8   | the cost fused with the prior, as `cost`             |
+//! | field             | type  | meaning                                              |
+//! |-------------------|-------|------------------------------------------------------|
+//! | `prior`           | UINT8 | the prior's occupancy, per cent; 255 where it says nothing |
+//! | `fused_cost`      | UINT8 | the cost fused with the prior, as `cost`             |
+//! | `type`            | UINT8 | the leading object type, [`TYPE_CODES`]; 255 none    |
+//! | `type_confidence` | UINT8 | its confidence, per cent of the layer's maximum      |
+//! | `type_cost`       | UINT8 | the cost from height and type confidence ([`map::type_cost`]), as `cost` |
 //!
 //! Rows run along world y, columns along world x (row-major, "y-major" as
 //! Foxglove documents it): the cell of column `c`, row `r` is world cell
@@ -29,6 +34,7 @@
 
 use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{Grid as FoxgloveGrid, PackedElementField, Vector2};
+use map::types::TypeLayer;
 use map::{Class, Fusion, Grid};
 
 use crate::convert::{identity_pose_at, timestamp};
@@ -39,11 +45,33 @@ pub const CELL_STRIDE: usize = 22;
 /// Bytes per cell with the prior's two fields.
 pub const FUSED_CELL_STRIDE: usize = 24;
 
+/// The codes of the `type` field: each type's place in
+/// [`map::types::ObjectType::ALL`].
+pub const TYPE_CODES: &str = "0=floor,1=wall,2=table,3=wall_overhang,4=pole,5=low_obstacle,6=moving,7=drop_off,8=glass,9=other,255=none";
+
+/// The map's optional layers packed beside its own: the prior fused with
+/// it, the type layer.
+#[derive(Copy, Clone, Default)]
+pub struct ExtraLayers<'a> {
+    /// The a priori map and its weight.
+    pub fusion: Option<&'a Fusion>,
+    /// The type layer.
+    pub types: Option<&'a TypeLayer>,
+}
+
+/// Where a cell's optional fields lie: (prior's offset, types' offset, stride).
+fn layout(fused: bool, typed: bool) -> (Option<usize>, Option<usize>, usize) {
+    let prior_at = fused.then_some(CELL_STRIDE);
+    let types_at = typed.then_some(CELL_STRIDE + if fused { 2 } else { 0 });
+    let stride = CELL_STRIDE + 2 * usize::from(fused) + 3 * usize::from(typed);
+    (prior_at, types_at, stride)
+}
+
 /// The codes of the `class` field.
 pub const CLASS_CODES: &str = "0=unknown,1=floor,2=obstacle,3=overhang,4=drop_off";
 
 /// The fields of one cell, as channel metadata.
-pub(crate) const FIELDS_DOC: &str = "elevation:f32@0,min:f32@4,max:f32@8,confidence:f32@12,clearance:f32@16,class:u8@20,cost:u8@21 (metres; NaN unknown); with a prior also prior:u8@22 (per cent, 255 unknown),fused_cost:u8@23";
+pub(crate) const FIELDS_DOC: &str = "elevation:f32@0,min:f32@4,max:f32@8,confidence:f32@12,clearance:f32@16,class:u8@20,cost:u8@21 (metres; NaN unknown); with a prior also prior:u8 (per cent, 255 unknown),fused_cost:u8, with a type layer type:u8,type_confidence:u8 (per cent),type_cost:u8 after them (see the message's fields)";
 
 /// The code of a class in the `class` field.
 pub fn class_code(class: Class) -> u8 {
@@ -56,13 +84,28 @@ pub fn class_code(class: Class) -> u8 {
     }
 }
 
-/// The grid's fields, in the order of the table above.
-pub fn grid_fields() -> Vec<PackedElementField> {
-    grid_fields_of(false)
+/// A cell's `type`, `type_confidence` and `type_cost`.
+fn type_fields(cell: &map::Cell, types: &TypeLayer, c: map::CellIndex) -> [u8; 3] {
+    let typed = types.get(c);
+    let max = types.model().max_confidence.max(1e-6);
+    let (code, confidence) = typed
+        .as_ref()
+        .and_then(|t| t.leading.map(|l| (l.index() as u8, t.confidence)))
+        .map_or((255, 0), |(code, conf)| {
+            (code, (100.0 * conf / max).round().clamp(0.0, 100.0) as u8)
+        });
+    let cost = map::type_cost::type_cost(cell, typed.as_ref(), types.model());
+    [code, confidence, cost]
 }
 
-/// The grid's fields, with the prior's two when `fused`.
-pub fn grid_fields_of(fused: bool) -> Vec<PackedElementField> {
+/// The grid's fields, in the order of the table above.
+pub fn grid_fields() -> Vec<PackedElementField> {
+    grid_fields_of(false, false)
+}
+
+/// The grid's fields, with the prior's two when `fused` and the type
+/// layer's three when `typed`.
+pub fn grid_fields_of(fused: bool, typed: bool) -> Vec<PackedElementField> {
     let field = |name: &str, offset: u32, t: NumericType| PackedElementField {
         name: name.to_string(),
         offset,
@@ -77,9 +120,15 @@ pub fn grid_fields_of(fused: bool) -> Vec<PackedElementField> {
         field("class", 20, NumericType::Uint8),
         field("cost", 21, NumericType::Uint8),
     ];
-    if fused {
-        fields.push(field("prior", 22, NumericType::Uint8));
-        fields.push(field("fused_cost", 23, NumericType::Uint8));
+    let (prior_at, types_at, _) = layout(fused, typed);
+    if let Some(at) = prior_at {
+        fields.push(field("prior", at as u32, NumericType::Uint8));
+        fields.push(field("fused_cost", at as u32 + 1, NumericType::Uint8));
+    }
+    if let Some(at) = types_at {
+        for (k, name) in ["type", "type_confidence", "type_cost"].iter().enumerate() {
+            fields.push(field(name, (at + k) as u32, NumericType::Uint8));
+        }
     }
     fields
 }
@@ -101,24 +150,22 @@ pub struct MapSnapshot {
     pub rows: usize,
     /// The packed cells, row by row.
     pub data: Vec<u8>,
-    /// Whether each cell carries the prior's fields ([`FUSED_CELL_STRIDE`]).
+    /// Whether each cell carries the prior's fields.
     pub fused: bool,
+    /// Whether each cell carries the type layer's fields.
+    pub typed: bool,
 }
 
 impl MapSnapshot {
     /// Packs the grid's window.
     pub fn of(grid: &Grid, t_s: f64) -> MapSnapshot {
-        MapSnapshot::of_fused(grid, None, t_s)
+        MapSnapshot::of_layers(grid, ExtraLayers::default(), t_s)
     }
 
-    /// Packs the grid's window, with the prior's fields when `fusion` is given.
-    pub fn of_fused(grid: &Grid, fusion: Option<&Fusion>, t_s: f64) -> MapSnapshot {
+    /// Packs the grid's window, with the fields of the `extra` layers given.
+    pub fn of_layers(grid: &Grid, extra: ExtraLayers<'_>, t_s: f64) -> MapSnapshot {
         let window = grid.window();
-        let stride = if fusion.is_some() {
-            FUSED_CELL_STRIDE
-        } else {
-            CELL_STRIDE
-        };
+        let (prior_at, types_at, stride) = layout(extra.fusion.is_some(), extra.types.is_some());
         let res = grid.resolution_m();
         let mut data = vec![0u8; window.width * window.height * stride];
         for (out, (c, cell)) in data.chunks_exact_mut(stride).zip(grid.cells()) {
@@ -129,10 +176,13 @@ impl MapSnapshot {
             out[16..20].copy_from_slice(&cell.clearance_m.to_le_bytes());
             out[20] = class_code(cell.class);
             out[21] = cell.cost;
-            if let Some(fusion) = fusion {
+            if let (Some(at), Some(fusion)) = (prior_at, extra.fusion) {
                 let prior = fusion.prior_at(c, res);
-                out[22] = prior.map_or(255, |p| (p * 100.0).round() as u8);
-                out[23] = fusion.cost(Some(cell), prior);
+                out[at] = prior.map_or(255, |p| (p * 100.0).round() as u8);
+                out[at + 1] = fusion.cost(Some(cell), prior);
+            }
+            if let (Some(at), Some(types)) = (types_at, extra.types) {
+                out[at..at + 3].copy_from_slice(&type_fields(cell, types, c));
             }
         }
         MapSnapshot {
@@ -142,18 +192,15 @@ impl MapSnapshot {
             columns: window.width,
             rows: window.height,
             data,
-            fused: fusion.is_some(),
+            fused: extra.fusion.is_some(),
+            typed: extra.types.is_some(),
         }
     }
 
     /// The Foxglove message.
     pub fn into_message(self) -> FoxgloveGrid {
         let res = self.resolution_m;
-        let stride = if self.fused {
-            FUSED_CELL_STRIDE
-        } else {
-            CELL_STRIDE
-        };
+        let (.., stride) = layout(self.fused, self.typed);
         let corner = [
             self.min_cell.0 as f64 * res,
             self.min_cell.1 as f64 * res,
@@ -167,7 +214,7 @@ impl MapSnapshot {
             cell_size: Some(Vector2 { x: res, y: res }),
             row_stride: u32::try_from(self.columns * stride).unwrap_or(u32::MAX),
             cell_stride: stride as u32,
-            fields: grid_fields_of(self.fused),
+            fields: grid_fields_of(self.fused, self.typed),
             data: foxglove::bytes::Bytes::from(self.data),
         }
     }
@@ -186,9 +233,14 @@ mod tests {
                 1
             }
         };
-        for (fused, stride) in [(false, CELL_STRIDE), (true, FUSED_CELL_STRIDE)] {
+        for (fused, typed, stride) in [
+            (false, false, CELL_STRIDE),
+            (true, false, FUSED_CELL_STRIDE),
+            (false, true, CELL_STRIDE + 3),
+            (true, true, FUSED_CELL_STRIDE + 3),
+        ] {
             let mut end = 0;
-            for f in grid_fields_of(fused) {
+            for f in grid_fields_of(fused, typed) {
                 assert_eq!(f.offset, end, "{}", f.name);
                 end += size(f.r#type);
             }

@@ -230,7 +230,8 @@ pub use device::{DeviceRecording, DeviceTap};
 pub use file::{FileError, MAX_CHUNK_BYTES, Truncation, is_mcap_file};
 pub use foreign::{ForeignError, ForeignScans, has_foxglove_scans};
 pub use grid::{
-    CELL_STRIDE, CLASS_CODES, FUSED_CELL_STRIDE, MapSnapshot, class_code, grid_fields_of,
+    CELL_STRIDE, CLASS_CODES, ExtraLayers, FUSED_CELL_STRIDE, MapSnapshot, TYPE_CODES, class_code,
+    grid_fields_of,
 };
 pub use info::{
     FORMAT, REPORT_ATTACHMENT, RUN_METADATA, RunInfo, SCENARIO_ATTACHMENT, TOTALS_METADATA,

@@ -10,6 +10,7 @@ use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 
 use foxglove::Encode;
+use map::types::TypeLayer;
 use map::{Fusion, Grid};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions, Writer};
@@ -22,7 +23,7 @@ use crate::channels::{ChannelSpec, Topic};
 use crate::convert::{
     SceneObstacle, frame_transforms, laser_scan, nanos, point_cloud, scene_update,
 };
-use crate::grid::MapSnapshot;
+use crate::grid::{ExtraLayers, MapSnapshot};
 use crate::info::{
     REPORT_ATTACHMENT, RUN_METADATA, RunInfo, SCENARIO_ATTACHMENT, TOTALS_METADATA,
     WORLD_ATTACHMENT,
@@ -177,6 +178,9 @@ pub struct Frame<'a> {
     pub world: Option<&'a World>,
     /// The vehicle's true pose at the scan's end, for a simulated run.
     pub true_pose: Option<Pose2>,
+    /// The type layer beside the map, when the run keeps one: its fields
+    /// go with the map's (`type`, `type_confidence`, `type_cost`).
+    pub types: Option<&'a TypeLayer>,
 }
 
 impl<'a> Frame<'a> {
@@ -187,6 +191,7 @@ impl<'a> Frame<'a> {
             grid: None,
             world: None,
             true_pose: None,
+            types: None,
         }
     }
 }
@@ -255,13 +260,13 @@ enum MapFrame {
 impl MapFrame {
     fn of(
         profile: Profile,
-        (grid, fusion): (&Grid, Option<&Fusion>),
+        (grid, extra): (&Grid, ExtraLayers<'_>),
         t_s: f64,
         pose: Option<&Pose2>,
     ) -> MapFrame {
         match profile {
             Profile::Foxglove => MapFrame::Foxglove(
-                MapSnapshot::of_fused(grid, fusion, t_s),
+                MapSnapshot::of_layers(grid, extra, t_s),
                 pose.map(|p| HallwayRecord::of(grid, p, t_s)),
             ),
             Profile::Ros2 => MapFrame::Ros2(Ros2Map::of(grid, t_s)),
@@ -397,7 +402,11 @@ impl Recorder {
         {
             let t_s = end_s + self.clock_offset_s;
             let pose = scan.motion.end.pose;
-            let layers = (grid, self.fusion.as_ref());
+            let extra = ExtraLayers {
+                fusion: self.fusion.as_ref(),
+                types: frame.types,
+            };
+            let layers = (grid, extra);
             self.offer_map(MapFrame::of(self.profile, layers, t_s, Some(&pose)))?;
         }
         Ok(())
@@ -434,7 +443,13 @@ impl Recorder {
         let t_s = t_s + self.clock_offset_s;
         self.send(Event::Map(Box::new(MapFrame::of(
             self.profile,
-            (grid, self.fusion.as_ref()),
+            (
+                grid,
+                ExtraLayers {
+                    fusion: self.fusion.as_ref(),
+                    types: None,
+                },
+            ),
             t_s,
             None,
         ))))

@@ -46,6 +46,7 @@ impl<'a> Frame<'a> {
             grid: Some(state.mapper.grid()),
             world: Some(state.world),
             true_pose: Some(state.true_pose),
+            types: state.types,
         }
     }
 }

@@ -90,6 +90,8 @@ pub struct RunState<'a> {
     pub mapper: &'a Mapper,
     /// The a priori map fused into it, when the run has one.
     pub fusion: Option<&'a Fusion>,
+    /// The type layer beside it.
+    pub types: Option<&'a map::types::TypeLayer>,
     /// The world at the scan's time.
     pub world: &'a World,
     /// The scanner's mount (sensor poses are the vehicle's pose with it).
@@ -538,6 +540,7 @@ pub fn run_with<S: JudgedSource>(
             true_pose,
             mapper: &mapper,
             fusion: prior.as_ref().map(PriorChanges::fusion),
+            types: Some(&types.layer),
             world: source.world(),
             mount: &scenario.mount,
             t_s,

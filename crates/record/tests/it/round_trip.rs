@@ -530,3 +530,52 @@ fn the_same_run_gives_the_same_bytes() {
     record_drive(&b, 12, RecordOptions::default());
     assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap());
 }
+
+#[test]
+fn a_run_s_map_frames_carry_each_cell_s_type_its_confidence_and_its_cost() {
+    use record::RunRecorder;
+    use scenario::{RunOptions, Scenario};
+    // The corridor with one of each type (tests/data/types_corridor_world.toml):
+    // its south wall's face at y = −1.5, open floor along y = 0.
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+    let scenario = Scenario::load(&data.join("types_corridor.toml")).unwrap();
+    let path = scratch("grid-types");
+    let mut recorder = RunRecorder::start(&path, &scenario, "types").unwrap();
+    scenario::run(&scenario, RunOptions::default(), &mut recorder).unwrap();
+    recorder.finished().unwrap();
+    // The last frame taken during the run (the final map, taken after it,
+    // has the map's own fields only).
+    let msg: Grid = common::messages(&path)
+        .into_iter()
+        .filter(|(t, ..)| t == "/map")
+        .map(|(.., data)| decode::<Grid>(&data))
+        .rfind(|g| g.cell_stride == 25)
+        .expect("a typed map frame");
+    let tail: Vec<(&str, u32)> = msg.fields[7..]
+        .iter()
+        .map(|f| (f.name.as_str(), f.offset))
+        .collect();
+    assert_eq!(
+        tail,
+        [("type", 22), ("type_confidence", 23), ("type_cost", 24)]
+    );
+    let origin = msg.pose.unwrap().position.unwrap();
+    let at = |x: f64, y: f64| {
+        let col = ((x - origin.x) / 0.05).floor() as usize;
+        let row = ((y - origin.y) / 0.05).floor() as usize;
+        let i = row * msg.row_stride as usize + col * 25;
+        (
+            msg.data[i + 21],
+            msg.data[i + 22],
+            msg.data[i + 23],
+            msg.data[i + 24],
+        )
+    };
+    // record::TYPE_CODES: 0 floor, 1 wall, 255 none.
+    assert!(record::TYPE_CODES.starts_with("0=floor,1=wall,"));
+    let (cost, kind, confidence, type_cost) = at(8.0, -1.52);
+    assert_eq!((cost, kind, type_cost), (254, 1, 254), "the wall at x = 8");
+    assert!(confidence >= 50, "{confidence} %");
+    let (cost, kind, _, type_cost) = at(8.0, 0.0);
+    assert_eq!((cost, kind, type_cost), (0, 0, 0), "the floor at x = 8");
+}
