@@ -15,8 +15,9 @@ use scenario::{NoObserver, Outcome, RunOptions, Scenario};
 pub struct Args {
     /// The scenario file.
     pub scenario: PathBuf,
-    /// The figure: top (the map from above), 3d (the map in perspective)
-    /// or scan (the last scan in its own plane).
+    /// The figure: top (the map from above), 3d (the map in perspective),
+    /// scan (the last scan in its own plane) or types (the map from above
+    /// coloured by object type).
     #[arg(long, value_parser = parse_view)]
     pub view: View,
     /// Simulate up to this time, seconds (default: the scenario's end).

@@ -1,6 +1,7 @@
 //! The map's grid as the renderer draws it.
 
 use map::Class;
+use map::types::{ObjectType, TypeLayer};
 use render::{Cell, CellClass};
 
 /// The map's window, cell for cell: column `c`, row `r` of the result is
@@ -23,6 +24,19 @@ pub fn render_grid(grid: &map::Grid) -> render::Grid {
     }
 }
 
+/// [`render_grid`] with each cell's leading object type from `types`
+/// (floor left out: it is drawn as floor).
+pub fn render_grid_typed(grid: &map::Grid, types: &TypeLayer) -> render::Grid {
+    let mut out = render_grid(grid);
+    for (cell, index) in out.cells.iter_mut().zip(grid.window().iter()) {
+        cell.object_type = types
+            .leading(index)
+            .filter(|t| *t != ObjectType::Floor)
+            .map(|t| t.index() as u8);
+    }
+    out
+}
+
 /// One map cell as the renderer's cell.
 ///
 /// A cell no beam ever reached (class unknown, never seen) is
@@ -42,6 +56,7 @@ pub fn render_cell(cell: &map::Cell) -> Cell {
         class: render_class(cell.class),
         elevation_m: elevation_m(cell),
         lethal: cell.is_lethal(),
+        object_type: None,
     }
 }
 

@@ -27,7 +27,10 @@ pub enum FigureError {
         #[source]
         source: std::io::Error,
     },
-    /// A view name that is not `top`, `3d` or `scan`.
-    #[error("unknown view {0:?}: expected top, 3d or scan")]
+    /// A view name that is not `top`, `3d`, `scan` or `types`.
+    #[error("unknown view {0:?}: expected top, 3d, scan or types")]
     UnknownView(String),
+    /// The types view of a map made without a type layer (a replay).
+    #[error("the types view needs the type layer of a scenario run; this map has none")]
+    NoTypeLayer,
 }

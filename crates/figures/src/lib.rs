@@ -8,16 +8,20 @@
 //! that `render` stays free of the domain and the domain free of wgpu.
 //!
 //! - [`render_grid`] copies the map's window cell for cell (a cell no beam
-//!   reached is [`render::Cell::UNSEEN`]; see [`render_cell`]).
+//!   reached is [`render::Cell::UNSEEN`]; see [`render_cell`]);
+//!   [`render_grid_typed`] adds each cell's leading object type from the
+//!   type layer.
 //! - [`obstacle_meshes`] gives the world's obstacles as triangle meshes with
 //!   their ids and kinds, [`obstacle_outlines`] their plan outlines.
 //! - [`scan_points_world`] puts a scan's returns in the world, beam by beam
 //!   from the pose of its own time; [`scan_plot`] draws the scan in its plane.
 //! - A [`Snapshot`] gathers one moment — from a finished run with
 //!   [`Snapshot::of_run`], from a mapper and its last scan (a replay) with
-//!   [`Snapshot::of_mapper`], or field by field — and renders the three
+//!   [`Snapshot::of_mapper`], or field by field — and renders the
 //!   [`View`]s, or writes them all with [`Snapshot::write_figures`]
-//!   (`DIR/<stem>-top.png`, `-3d.png`, `-scan.png`).
+//!   (`DIR/<stem>-top.png`, `-3d.png`, `-scan.png`, and for a run, whose
+//!   snapshot has the type layer, `-types.png`: the top view coloured by
+//!   object type, the types in its legend).
 //!
 //! # Example
 //! ```
@@ -94,7 +98,7 @@ mod obstacles;
 mod scans;
 mod snapshot;
 
-pub use cells::{render_cell, render_class, render_grid};
+pub use cells::{render_cell, render_class, render_grid, render_grid_typed};
 pub use error::FigureError;
 pub use obstacles::{
     clip_outline, convex_hull, footprint_meets, obstacle_meshes, obstacle_outlines, outlines_of,

@@ -4,15 +4,17 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use map::types::{ObjectType, TypeLayer};
 use render::{
-    Camera, Footprint, Pose, Renderer, RgbaImage, Robot, ScanPlot, Scene3d, Style, TopScene,
+    Camera, Colouring, Footprint, Pose, Renderer, RgbaImage, Robot, ScanPlot, Scene3d, Style,
+    TopScene,
 };
 use scan::{Mount, Pose2, Scan};
 use scenario::{Outcome, RobotSpec, Scenario};
 use world::{Kind, Obstacle, ObstacleIndex, World};
 
 use crate::FigureError;
-use crate::cells::render_grid;
+use crate::cells::{render_grid, render_grid_typed};
 use crate::obstacles::{clip_outline, footprint_meets, obstacle_meshes, outlines_of};
 use crate::scans::{scan_plot, scan_points_world};
 
@@ -45,6 +47,9 @@ pub struct Snapshot<'a> {
     /// The robot's way: the path planned, the path driven, its stops and
     /// collisions (drawn in the top view, in the world's frame).
     pub trail: Trail<'a>,
+    /// The type layer beside the map, when the run kept one (the types
+    /// view draws it).
+    pub types: Option<&'a TypeLayer>,
 }
 
 /// The robot's way through a run, for the top view: all in the world's
@@ -72,6 +77,7 @@ impl<'a> Snapshot<'a> {
                 stops: &outcome.stops,
                 collisions: &outcome.report.collisions,
             },
+            types: Some(&outcome.types.layer),
             ..Snapshot::of_mapper(
                 &scenario.name,
                 &outcome.mapper,
@@ -110,6 +116,7 @@ impl<'a> Snapshot<'a> {
             world,
             camera: CameraPlacement::default(),
             trail: Trail::default(),
+            types: None,
         }
     }
 
@@ -145,7 +152,27 @@ impl<'a> Snapshot<'a> {
             driven_path_xy: self.trail.driven.to_vec(),
             stops_xy: self.trail.stops.to_vec(),
             collisions_xy: self.trail.collisions.iter().map(|c| c.xy).collect(),
+            type_names: Vec::new(),
         }
+    }
+
+    /// The types view: the top view with each cell coloured by its object
+    /// type (floor and untyped cells by their class) and the types in the
+    /// legend; `None` without a type layer.
+    pub fn types_scene(&self) -> Option<TopScene> {
+        let types = self.types?;
+        let mut scene = self.top_scene();
+        scene.grid = render_grid_typed(self.grid, types);
+        scene.type_names = ObjectType::ALL
+            .iter()
+            .map(|t| t.name().replace('_', " "))
+            .collect();
+        scene.title = Some(format!(
+            "{} — object types at {:.1} s",
+            self.label,
+            self.t_s()
+        ));
+        Some(scene)
     }
 
     /// The 3D view: the map's columns, the last scan's returns, the robot,
@@ -203,6 +230,14 @@ impl<'a> Snapshot<'a> {
     ) -> Result<RgbaImage, FigureError> {
         Ok(match view {
             View::Top => renderer.top(&self.top_scene(), size, style)?,
+            View::Types => {
+                let scene = self.types_scene().ok_or(FigureError::NoTypeLayer)?;
+                let by_type = Style {
+                    colouring: Colouring::ByType,
+                    ..style.clone()
+                };
+                renderer.top(&scene, size, &by_type)?
+            }
             View::ThreeD => renderer.view_3d(&self.scene_3d()?, size, style)?,
             View::Scan => renderer.scan(&self.scan_plot(), size, style)?,
         })
@@ -224,6 +259,7 @@ impl<'a> Snapshot<'a> {
         })?;
         View::ALL
             .iter()
+            .filter(|&&view| view != View::Types || self.types.is_some())
             .map(|&view| {
                 let path = figure_path(dir, stem, view);
                 render::save_png(&self.render(renderer, view, size, style)?, &path)?;
@@ -360,11 +396,13 @@ pub enum View {
     ThreeD,
     /// The last scan in its own plane.
     Scan,
+    /// The map from above, each cell coloured by its object type.
+    Types,
 }
 
 impl View {
     /// Every view, in the order figures are written.
-    pub const ALL: [View; 3] = [View::Top, View::ThreeD, View::Scan];
+    pub const ALL: [View; 4] = [View::Top, View::ThreeD, View::Scan, View::Types];
 
     /// The view's name on the command line and in file names.
     pub fn name(self) -> &'static str {
@@ -372,6 +410,7 @@ impl View {
             View::Top => "top",
             View::ThreeD => "3d",
             View::Scan => "scan",
+            View::Types => "types",
         }
     }
 }

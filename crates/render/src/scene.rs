@@ -38,6 +38,11 @@ pub struct Cell {
     pub elevation_m: f32,
     /// Whether the cost layer calls this cell lethal.
     pub lethal: bool,
+    /// The cell's object type, as an index into [`TopScene::type_names`]
+    /// (drawn in [`Palette::types`](crate::Palette::types) under
+    /// [`Colouring::ByType`](crate::Colouring::ByType)); `None` when the
+    /// map says none.
+    pub object_type: Option<u8>,
 }
 
 impl Cell {
@@ -47,6 +52,7 @@ impl Cell {
         class: CellClass::Unknown,
         elevation_m: 0.0,
         lethal: false,
+        object_type: None,
     };
 
     /// A sensed cell of the given class and elevation (lethal for obstacles).
@@ -56,6 +62,7 @@ impl Cell {
             class,
             elevation_m,
             lethal: class == CellClass::Obstacle,
+            object_type: None,
         }
     }
 }
@@ -312,6 +319,9 @@ pub struct TopScene {
     pub stops_xy: Vec<[f64; 2]>,
     /// Where it collided (may be empty): crosses.
     pub collisions_xy: Vec<[f64; 2]>,
+    /// The names of the cells' object types, by [`Cell::object_type`]
+    /// (the legend's labels under [`Colouring::ByType`](crate::Colouring::ByType)).
+    pub type_names: Vec<String>,
 }
 
 /// How one obstacle of the world looks in 3D: a triangle mesh.

@@ -47,6 +47,8 @@ pub struct Palette {
     /// Obstacle colours in the 3D view, one per kind (assigned in order of
     /// first appearance, then reused).
     pub kinds: [Rgba8; 6],
+    /// The object types' colours, by type index (cycled past the end).
+    pub types: [Rgba8; 10],
     /// Text on panels.
     pub text: Rgba8,
     /// The translucent panel behind the legend, the scale bar and labels.
@@ -95,6 +97,18 @@ impl Default for Palette {
                 [255, 150, 60, 255],
                 [190, 150, 255, 255],
             ],
+            types: [
+                [214, 216, 218, 255],
+                [176, 82, 60, 255],
+                [52, 168, 160, 255],
+                [0, 190, 255, 255],
+                [255, 210, 0, 255],
+                [255, 150, 60, 255],
+                [255, 0, 255, 255],
+                [150, 60, 200, 255],
+                [120, 230, 120, 255],
+                [222, 100, 36, 255],
+            ],
             text: [240, 242, 245, 255],
             panel: [16, 18, 24, 210],
             sky: [34, 38, 48, 255],
@@ -118,6 +132,9 @@ pub enum Colouring {
     /// [`Style::height_range_m`]; the other classes keep their colours
     /// (an overhang stays an overhang, whatever its height).
     ByHeight,
+    /// Cells with an object type ([`crate::Cell::object_type`]) take its
+    /// colour from [`Palette::types`]; the others keep their class's.
+    ByType,
 }
 
 /// How the world's obstacles appear in the 3D view.
@@ -214,11 +231,14 @@ impl Style {
         if self.mark_lethal && cell.lethal {
             return p.lethal;
         }
+        if let (Colouring::ByType, Some(t)) = (self.colouring, cell.object_type) {
+            return p.types[usize::from(t) % p.types.len()];
+        }
         match cell.class {
             CellClass::Unknown => p.unclassified,
             CellClass::Floor => p.floor,
             CellClass::Obstacle => match self.colouring {
-                Colouring::ByClass => p.obstacle,
+                Colouring::ByClass | Colouring::ByType => p.obstacle,
                 Colouring::ByHeight => self.height_colour(cell.elevation_m),
             },
             CellClass::Overhang => p.overhang,
@@ -235,4 +255,46 @@ impl Style {
 /// A colour as four floats in 0–1.
 pub(crate) fn to_f32(c: Rgba8) -> [f32; 4] {
     c.map(|v| f32::from(v) / 255.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::CellClass;
+
+    #[test]
+    fn by_type_a_typed_cell_takes_its_type_s_colour_and_the_others_their_class_s() {
+        let style = Style {
+            colouring: Colouring::ByType,
+            ..Style::default()
+        };
+        let p = &style.palette;
+        let wall = Cell {
+            object_type: Some(1),
+            ..Cell::sensed(CellClass::Obstacle, 1.0)
+        };
+        assert_eq!(style.cell_colour(&wall), p.types[1]);
+        // Past the palette's end the colours cycle.
+        let far = Cell {
+            object_type: Some(11),
+            ..wall
+        };
+        assert_eq!(style.cell_colour(&far), p.types[1]);
+        let untyped = Cell::sensed(CellClass::Overhang, 0.7);
+        assert_eq!(style.cell_colour(&untyped), p.overhang);
+        // Unseen stays unseen, typed or not; by class the type is ignored.
+        let unseen = Cell {
+            object_type: Some(1),
+            ..Cell::UNSEEN
+        };
+        assert_eq!(style.cell_colour(&unseen), p.unknown);
+        assert_eq!(Style::default().cell_colour(&wall), p.obstacle);
+        // Every type's colour differs from the others and from the unknown's.
+        for (i, a) in p.types.iter().enumerate() {
+            assert_ne!(*a, p.unknown);
+            for b in &p.types[i + 1..] {
+                assert_ne!(a, b);
+            }
+        }
+    }
 }

@@ -332,6 +332,31 @@ fn label_outlines(
     }
 }
 
+/// The legend's rows for the object types the grid's cells hold, in type order.
+fn type_entries(scene: &TopScene, style: &Style) -> Vec<Entry> {
+    let mut present: Vec<u8> = scene
+        .grid
+        .cells
+        .iter()
+        .filter(|c| c.known)
+        .filter_map(|c| c.object_type)
+        .collect();
+    present.sort_unstable();
+    present.dedup();
+    let colours = &style.palette.types;
+    present
+        .into_iter()
+        .map(|t| {
+            let name = scene
+                .type_names
+                .get(usize::from(t))
+                .cloned()
+                .unwrap_or_else(|| format!("type {t}"));
+            Entry::new(Swatch::Fill(colours[usize::from(t) % colours.len()]), name)
+        })
+        .collect()
+}
+
 fn legend_entries(scene: &TopScene, style: &Style) -> Vec<Entry> {
     let p = &style.palette;
     let has = |class: CellClass| scene.grid.cells.iter().any(|c| c.known && c.class == class);
@@ -342,8 +367,11 @@ fn legend_entries(scene: &TopScene, style: &Style) -> Vec<Entry> {
     if has(CellClass::Unknown) {
         entries.push(Entry::new(Swatch::Fill(p.unclassified), "unclassified"));
     }
+    if style.colouring == Colouring::ByType {
+        entries.extend(type_entries(scene, style));
+    }
     entries.push(match style.colouring {
-        Colouring::ByClass => Entry::new(Swatch::Fill(p.obstacle), "obstacle"),
+        Colouring::ByClass | Colouring::ByType => Entry::new(Swatch::Fill(p.obstacle), "obstacle"),
         Colouring::ByHeight => Entry::new(
             Swatch::Ramp(p.height_ramp),
             format!(

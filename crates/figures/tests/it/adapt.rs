@@ -319,7 +319,7 @@ fn the_scan_plot_keeps_angles_and_ranges_and_rings_at_the_range_limit() {
 #[test]
 fn views_have_their_names_and_paths() {
     let names: Vec<String> = View::ALL.iter().map(|v| v.to_string()).collect();
-    assert_eq!(names, ["top", "3d", "scan"]);
+    assert_eq!(names, ["top", "3d", "scan", "types"]);
     for view in View::ALL {
         assert_eq!(view.name().parse::<View>().unwrap(), view);
     }
@@ -414,4 +414,43 @@ fn a_mapper_snapshot_puts_the_robot_at_the_last_scans_end_pose() {
     assert!(snapshot.top_scene().outlines.is_empty());
     assert!(snapshot.scene_3d().unwrap().obstacles.is_empty());
     assert_eq!(snapshot.t_s(), 0.0266);
+}
+
+#[test]
+fn the_types_view_colours_cells_by_the_type_layer_and_only_a_run_has_one() {
+    // The corridor with one of each type: its south wall's face at
+    // y = −1.5 from x = −1 to 14.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/types_corridor.toml");
+    let scenario = Scenario::load(&path).unwrap();
+    let outcome = scenario::run(
+        &scenario,
+        RunOptions { until_s: Some(8.0) },
+        &mut NoObserver,
+    )
+    .unwrap();
+    let snapshot = Snapshot::of_run(&scenario, &outcome);
+    let scene = snapshot.types_scene().expect("a run keeps a type layer");
+    assert_eq!(scene.type_names[1], "wall");
+    assert_eq!(scene.type_names.len(), map::types::ObjectType::ALL.len());
+    let g = &scene.grid;
+    let at = |x: f64, y: f64| {
+        let col = ((x - g.origin_x_m) / g.resolution_m).floor() as usize;
+        let row = ((y - g.origin_y_m) / g.resolution_m).floor() as usize;
+        g.cells[row * g.width as usize + col]
+    };
+    // The wall's face cell is a wall; the open floor has no type drawn.
+    assert_eq!(at(4.0, -1.52).object_type, Some(1));
+    assert_eq!(at(4.0, 0.0).object_type, None);
+    assert!(at(4.0, 0.0).known);
+    // The plain top view draws no types; a replay's snapshot has no layer.
+    assert!(
+        snapshot
+            .top_scene()
+            .grid
+            .cells
+            .iter()
+            .all(|c| c.object_type.is_none())
+    );
+    let bare = Snapshot::of_mapper("m", &outcome.mapper, &outcome.last_scan, None, None);
+    assert!(bare.types_scene().is_none());
 }
