@@ -696,8 +696,18 @@ fn garbage_values_inside_a_scene_are_drawn_around() {
             driven_path_xy: vec![[0.0, f64::INFINITY], [1.0, 1.0]],
             stops_xy: vec![[f64::NAN, f64::NAN]],
             collisions_xy: vec![[f64::NEG_INFINITY, 0.0]],
+            type_names: vec![String::new()],
         };
         assert!(r.top(&top, (1, 1), &Style::default()).is_ok());
+        // A type past the names and the palette: a colour all the same, a
+        // legend row named by its number.
+        let mut typed = top.clone();
+        typed.grid.cells[7].object_type = Some(200);
+        let by_type = Style {
+            colouring: render::Colouring::ByType,
+            ..Style::default()
+        };
+        assert!(r.top(&typed, (64, 64), &by_type).is_ok());
         assert!(r.top(&top, (97, 61), &Style::default()).is_ok());
         let scene = Scene3d {
             grid,
