@@ -2,11 +2,29 @@
 //! every obstacle below the sensor in time, and its horizontal baseline
 //! misses what the seed paper says a horizontal scanner misses.
 
+use std::collections::HashMap;
 use std::path::Path;
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 use scenario::{NoObserver, RunOptions, Scenario, ScenarioReport, Status, run};
 
+/// The report of bundled scenario `name`, which must pass. Each scenario
+/// runs once however many tests ask for it (a run is deterministic); tests
+/// asking for others run theirs meanwhile.
 fn report(name: &str) -> ScenarioReport {
+    type Runs = Mutex<HashMap<String, Arc<OnceLock<ScenarioReport>>>>;
+    static RUNS: OnceLock<Runs> = OnceLock::new();
+    let cell = {
+        let mut runs = RUNS
+            .get_or_init(Runs::default)
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner);
+        Arc::clone(runs.entry(name.to_string()).or_default())
+    };
+    cell.get_or_init(|| run_bundled(name)).clone()
+}
+
+fn run_bundled(name: &str) -> ScenarioReport {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios")
         .join(format!("{name}.toml"));
