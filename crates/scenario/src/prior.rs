@@ -259,15 +259,10 @@ impl PriorChanges {
     /// Looks at the cells beams reached since the last look, at `t_s`.
     pub fn look(&mut self, grid: &Grid, t_s: f64) {
         let since = self.since_s;
-        let mut seen = Vec::new();
         for (c, cell) in grid.cells_seen_since(since) {
-            if !cell.is_known() || cell.last_seen_s < since {
-                continue;
+            if cell.is_known() && cell.last_seen_s >= since {
+                self.judge_cell(c, cell, t_s);
             }
-            seen.push((c, *cell));
-        }
-        for (c, cell) in seen {
-            self.judge_cell(c, &cell, t_s);
         }
         self.since_s = t_s;
     }
